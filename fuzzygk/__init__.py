@@ -1,0 +1,3 @@
+"""fuzzygk: the Fuzzy-GK path planner, every stage recorded."""
+
+__version__ = "0.1.0"

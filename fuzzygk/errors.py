@@ -1,0 +1,41 @@
+"""Errors the user sees. Each names the file (where there is one), the field and the problem."""
+
+from __future__ import annotations
+
+
+class FuzzyGKError(Exception):
+    """Base class for every error fuzzygk raises on purpose."""
+
+
+class InputError(FuzzyGKError, ValueError):
+    """Bad input: a missing or unreadable file, a malformed field, an impossible value.
+
+    Parameters
+    ----------
+    problem : str
+        What is wrong, in a sentence.
+    source : str, optional
+        The file (or other source) the bad value came from.
+    field : str, optional
+        The field, key or line within the source.
+    """
+
+    def __init__(self, problem: str, *, source: str | None = None, field: str | None = None):
+        self.problem = problem
+        self.source = None if source is None else str(source)
+        self.field = field
+        where = []
+        if self.source:
+            where.append(self.source)
+        if field:
+            where.append(f"field '{field}'")
+        prefix = ": ".join([", ".join(where)]) + ": " if where else ""
+        super().__init__(prefix + problem)
+
+
+class MapError(InputError):
+    """A map file cannot be read or makes no sense."""
+
+
+class ScenarioError(InputError):
+    """A scenario (start, goal, robot) is impossible on its map."""

@@ -1,0 +1,128 @@
+"""The mobile robot and its kinematic limits (paper section 2).
+
+Angles follow the paper's Table 1: a heading ``a`` points along the unit vector
+``(sin a, cos a)`` in map coordinates (x = column, y = row, origin top-left), so a
+step from ``(x, y)`` to ``(x + dx, y + dy)`` has heading ``atan2(dx, dy)``. In that
+frame ``a + pi/2`` is the robot's left, and a positive turn turns left.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+from .errors import InputError
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A rectangular robot of ``length`` x ``width`` cells with speed and turn limits.
+
+    Parameters
+    ----------
+    length, width : float
+        Footprint in cells; ``length`` lies along the heading.
+    max_speed : float
+        Cells per step.
+    max_acceleration : float
+        Largest change of speed between two steps, in cells per step.
+    max_rotation : float
+        Largest turn in one step, in radians, allowed at the lowest speed.
+    turn_at_max_speed : float
+        The share of ``max_rotation`` still allowed at ``max_speed``. The paper says
+        "large corners only occur when the speed is reduced" but gives no formula; we
+        take the turn limit linear in speed (:meth:`turn_limit`). 0.5 fits Table 1,
+        whose largest turn at speed 10 is 25 degrees with a 60 degree maximum.
+    min_speed : float, optional
+        The robot never slows below this while planning (it always makes progress, so
+        a plan is bounded). Default: ``min(max_acceleration, max_speed)``.
+    goal_radius : float, optional
+        Radius of the goal region. Default: the robot's diagonal (paper section 2).
+    """
+
+    length: float = 10.0
+    width: float = 10.0
+    max_speed: float = 10.0
+    max_acceleration: float = 3.0
+    max_rotation: float = math.radians(60.0)
+    turn_at_max_speed: float = 0.5
+    min_speed: float | None = None
+    goal_radius: float | None = None
+
+    def __post_init__(self):
+        self.validate()
+
+    def validate(self, source: str | None = None) -> None:
+        """Raise :class:`InputError` naming the field when a parameter is impossible."""
+        checks = [
+            ("length", self.length > 0, "must be > 0"),
+            ("width", self.width > 0, "must be > 0"),
+            ("max_speed", self.max_speed > 0, "must be > 0"),
+            ("max_acceleration", self.max_acceleration > 0, "must be > 0"),
+            ("max_rotation", 0 < self.max_rotation <= math.pi, "must be in (0, pi] radians"),
+            ("turn_at_max_speed", 0 < self.turn_at_max_speed <= 1, "must be in (0, 1]"),
+        ]
+        for name, ok, why in checks:
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or not ok:
+                raise InputError(f"robot {name} = {value!r} {why}", source=source, field=name)
+        if self.min_speed is not None and not (0 < self.min_speed <= self.max_speed):
+            raise InputError(
+                f"robot min_speed = {self.min_speed!r} must be in (0, max_speed]",
+                source=source,
+                field="min_speed",
+            )
+        if self.goal_radius is not None and not (self.goal_radius > 0):
+            raise InputError(
+                f"robot goal_radius = {self.goal_radius!r} must be > 0",
+                source=source,
+                field="goal_radius",
+            )
+
+    # -- derived quantities -------------------------------------------------------------
+    @property
+    def diagonal(self) -> float:
+        return math.hypot(self.length, self.width)
+
+    @property
+    def half_diagonal(self) -> float:
+        """Radius of the disc that holds the footprint in every orientation."""
+        return 0.5 * self.diagonal
+
+    @property
+    def cruise_floor(self) -> float:
+        """The lowest speed the planner uses (``min_speed`` or its default)."""
+        if self.min_speed is not None:
+            return float(self.min_speed)
+        return float(min(self.max_acceleration, self.max_speed))
+
+    @property
+    def goal_region_radius(self) -> float:
+        return float(self.goal_radius) if self.goal_radius is not None else self.diagonal
+
+    def turn_limit(self, speed: float) -> float:
+        """Largest |turn| in one step at ``speed``: linear from ``max_rotation`` at speed 0
+        down to ``turn_at_max_speed * max_rotation`` at ``max_speed``."""
+        s = min(max(speed / self.max_speed, 0.0), 1.0)
+        return self.max_rotation * (1.0 - (1.0 - self.turn_at_max_speed) * s)
+
+    @property
+    def min_turning_radius(self) -> float:
+        """r of the turning price (paper eq. 3).
+
+        A robot moving ``v`` cells per step and turning ``phi`` per step drives a regular
+        polygon inscribed in a circle of radius ``v / (2 sin(phi / 2))``. With the turn
+        limit of :meth:`turn_limit` this radius grows with ``v``, so its minimum is at the
+        lowest speed the planner uses, ``cruise_floor``:
+        ``r = v_min / (2 sin(turn_limit(v_min) / 2))``.
+        """
+        v = self.cruise_floor
+        return v / (2.0 * math.sin(0.5 * self.turn_limit(v)))
+
+    def as_dict(self) -> dict:
+        d = asdict(self)
+        d["max_rotation_deg"] = math.degrees(self.max_rotation)
+        d["goal_region_radius"] = self.goal_region_radius
+        d["min_turning_radius"] = self.min_turning_radius
+        d["cruise_floor"] = self.cruise_floor
+        return d
