@@ -1,0 +1,570 @@
+"""Occupancy-grid maps and the files they come from.
+
+A map is an ``(H, W) uint8`` occupancy grid, 1 = obstacle, 0 = free, row = y, column =
+x, origin top-left (see :mod:`fuzzygk.clearance` for the cell geometry). :func:`load_map`
+reads
+
+* images (``.png``, ``.pgm``, ``.ppm``, ``.bmp``, ``.jpg``): grey < 128 is obstacle;
+* ``.npy`` arrays of 0/1 or bool;
+* ROS ``map_server`` YAML files (``.yaml`` / ``.yml``), with their thresholds;
+* MovingAI ``.map`` files (N. Sturtevant, "Benchmarks for Grid-Based Pathfinding", 2012).
+
+:func:`load_movingai_scen` reads MovingAI ``.scen`` scenario lists. Every problem with a
+file raises :class:`~fuzzygk.errors.MapError` (or :class:`~fuzzygk.errors.InputError` for
+``.scen`` files) naming the file, the field or line, and what is wrong.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import InputError, MapError
+
+IMAGE_SUFFIXES = (".png", ".pgm", ".ppm", ".bmp", ".jpg", ".jpeg")
+YAML_SUFFIXES = (".yaml", ".yml")
+
+#: MovingAI terrain characters: passable and blocked.
+MOVINGAI_PASSABLE = ".GS"
+MOVINGAI_BLOCKED = "@OTW"
+
+#: ROS map_server defaults for optional keys.
+MAPSERVER_DEFAULTS = {"negate": 0, "occupied_thresh": 0.65, "free_thresh": 0.196, "mode": "trinary"}
+MAPSERVER_KEYS = (
+    "image",
+    "resolution",
+    "origin",
+    "negate",
+    "occupied_thresh",
+    "free_thresh",
+    "mode",
+)
+
+
+@dataclass(frozen=True, eq=False)
+class GridMap:
+    """An occupancy grid and where it came from.
+
+    Parameters
+    ----------
+    grid : (H, W) ndarray of uint8
+        1 = obstacle, 0 = free; row = y, column = x. Stored as a read-only copy.
+    source : str or None
+        The file the map was read from.
+    resolution : float
+        Metres per cell (map_server); 1.0 when unknown.
+    origin : (float, float)
+        map_server origin (x, y) of the lower-left cell, in metres.
+    name : str
+        A short name (the file's stem by default).
+    """
+
+    grid: np.ndarray
+    source: str | None = None
+    resolution: float = 1.0
+    origin: tuple[float, float] = (0.0, 0.0)
+    name: str = "map"
+    _sha256: str = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        grid = np.asarray(self.grid)
+        if grid.ndim != 2 or grid.shape[0] == 0 or grid.shape[1] == 0:
+            raise MapError(
+                f"occupancy grid must be a non-empty 2-D array, got shape {grid.shape}",
+                source=self.source,
+                field="grid",
+            )
+        if grid.dtype != np.uint8 or grid.max(initial=0) > 1:
+            grid = (grid != 0).astype(np.uint8)
+        else:
+            grid = grid.copy()
+        grid.setflags(write=False)
+        object.__setattr__(self, "grid", grid)
+        object.__setattr__(self, "origin", (float(self.origin[0]), float(self.origin[1])))
+        object.__setattr__(self, "resolution", float(self.resolution))
+        object.__setattr__(self, "_sha256", grid_sha256(grid))
+
+    @property
+    def height(self) -> int:
+        return int(self.grid.shape[0])
+
+    @property
+    def width(self) -> int:
+        return int(self.grid.shape[1])
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(height, width)."""
+        return (self.height, self.width)
+
+    @property
+    def sha256(self) -> str:
+        """Hex SHA-256 over the grid's shape, dtype and bytes (see :func:`grid_sha256`)."""
+        return self._sha256
+
+    def in_bounds(self, x: float, y: float) -> bool:
+        """True when the point ``(x, y)`` lies on the map: within a cell's square, i.e.
+        ``-0.5 <= x <= W - 0.5`` and ``-0.5 <= y <= H - 0.5``."""
+        return bool(-0.5 <= x <= self.width - 0.5 and -0.5 <= y <= self.height - 0.5)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, GridMap):
+            return NotImplemented
+        return (
+            self.sha256 == other.sha256
+            and self.source == other.source
+            and self.resolution == other.resolution
+            and self.origin == other.origin
+            and self.name == other.name
+        )
+
+    def __hash__(self) -> int:
+        return hash((self.sha256, self.source, self.resolution, self.origin, self.name))
+
+
+def grid_sha256(grid: np.ndarray) -> str:
+    """Hex SHA-256 of ``shape``, ``dtype`` and the C-ordered bytes of ``grid``."""
+    a = np.ascontiguousarray(grid)
+    h = hashlib.sha256()
+    h.update(repr(tuple(int(n) for n in a.shape)).encode())
+    h.update(a.dtype.str.encode())
+    h.update(a.tobytes())
+    return h.hexdigest()
+
+
+# -- public loaders ---------------------------------------------------------------------------
+def load_map(path: str | os.PathLike, upscale: int = 1) -> GridMap:
+    """Read an occupancy grid from ``path``, choosing the reader by the file's suffix.
+
+    Parameters
+    ----------
+    path : str or path-like
+        ``.png``/``.pgm``/``.ppm``/``.bmp``/``.jpg`` image, ``.npy`` array, ``.yaml``/``.yml``
+        map_server file or MovingAI ``.map`` file.
+    upscale : int
+        Each cell becomes ``upscale x upscale`` cells (1 = as read).
+
+    Returns
+    -------
+    GridMap
+        ``grid`` is ``(H * upscale, W * upscale) uint8``.
+
+    Raises
+    ------
+    MapError
+        Missing, empty, unreadable or inconsistent file; unknown suffix; no free cell.
+    """
+    path = Path(path)
+    source = str(path)
+    upscale = _check_upscale(upscale, source)
+    _check_file(path, source)
+    suffix = path.suffix.lower()
+    resolution, origin = 1.0, (0.0, 0.0)
+    if suffix in IMAGE_SUFFIXES:
+        grid = _read_image_grey(path, source) < 128
+    elif suffix == ".npy":
+        grid = _read_npy(path, source)
+    elif suffix in YAML_SUFFIXES:
+        doc = _read_yaml_mapping(path, source, error=MapError)
+        grid, resolution, origin = mapserver_grid(doc, path.parent, source)
+    elif suffix == ".map":
+        grid = _read_movingai_map(path, source)
+    else:
+        raise MapError(
+            f"unknown map format '{path.suffix}' (expected one of "
+            f"{', '.join(IMAGE_SUFFIXES + ('.npy',) + YAML_SUFFIXES + ('.map',))})",
+            source=source,
+        )
+    grid = upscale_grid(np.asarray(grid, dtype=np.uint8), upscale)
+    if upscale > 1:
+        resolution = resolution / upscale
+    return make_gridmap(grid, source=source, resolution=resolution, origin=origin, name=path.stem)
+
+
+def make_gridmap(
+    grid: np.ndarray,
+    *,
+    source: str | None = None,
+    resolution: float = 1.0,
+    origin: tuple[float, float] = (0.0, 0.0),
+    name: str = "map",
+) -> GridMap:
+    """Build a :class:`GridMap` from a 2-D array, checking that it has a free cell."""
+    m = GridMap(
+        grid=np.asarray(grid), source=source, resolution=resolution, origin=origin, name=name
+    )
+    if not (m.grid == 0).any():
+        raise MapError(
+            f"map has no free cell ({m.width} x {m.height}, all obstacle)",
+            source=source,
+            field="grid",
+        )
+    return m
+
+
+def upscale_grid(grid: np.ndarray, upscale: int) -> np.ndarray:
+    """(H * k, W * k) copy of ``grid`` in which each cell is a ``k x k`` block."""
+    if upscale == 1:
+        return grid
+    return np.repeat(np.repeat(grid, upscale, axis=0), upscale, axis=1)
+
+
+def mapserver_grid(
+    doc: dict[str, Any], base_dir: Path, source: str
+) -> tuple[np.ndarray, float, tuple[float, float]]:
+    """Occupancy grid of a ROS map_server description (already parsed from YAML).
+
+    Follows map_server: ``p = (255 - grey) / 255`` (``p = grey / 255`` if ``negate``);
+    occupied if ``p > occupied_thresh``, free if ``p < free_thresh``, unknown in between,
+    which counts as obstacle here. ``mode: raw`` takes the grey value as an occupancy
+    percentage (``p = grey / 100``; above 100 is unknown). Keys other than the map_server
+    ones are ignored (a scenario file adds its own).
+
+    Returns
+    -------
+    grid : (H, W) ndarray of bool
+        True = obstacle.
+    resolution : float
+    origin : (float, float)
+        x and y of the origin; a yaw, if given, is ignored as map_server does.
+    """
+    if "image" not in doc:
+        raise MapError("map_server file has no 'image' key", source=source, field="image")
+    image = doc["image"]
+    if not isinstance(image, str) or not image:
+        raise MapError(f"image must be a file name, got {image!r}", source=source, field="image")
+    resolution = _number(doc.get("resolution", 1.0), "resolution", source)
+    if not resolution > 0:
+        raise MapError(f"resolution = {resolution} must be > 0", source=source, field="resolution")
+    origin = doc.get("origin", [0.0, 0.0, 0.0])
+    if not isinstance(origin, (list, tuple)) or len(origin) not in (2, 3):
+        raise MapError(
+            f"origin must be [x, y] or [x, y, yaw], got {origin!r}", source=source, field="origin"
+        )
+    ox = _number(origin[0], "origin", source)
+    oy = _number(origin[1], "origin", source)
+    negate = doc.get("negate", MAPSERVER_DEFAULTS["negate"])
+    if isinstance(negate, bool) or negate in (0, 1):
+        negate = bool(negate)
+    else:
+        raise MapError(f"negate must be 0 or 1, got {negate!r}", source=source, field="negate")
+    occ_t = _number(doc.get("occupied_thresh", 0.65), "occupied_thresh", source)
+    free_t = _number(doc.get("free_thresh", 0.196), "free_thresh", source)
+    if not 0.0 <= free_t <= occ_t <= 1.0:
+        raise MapError(
+            f"thresholds must satisfy 0 <= free_thresh ({free_t}) <= occupied_thresh "
+            f"({occ_t}) <= 1",
+            source=source,
+            field="occupied_thresh" if not 0.0 <= occ_t <= 1.0 else "free_thresh",
+        )
+    mode = doc.get("mode", "trinary")
+    if mode not in ("trinary", "scale", "raw"):
+        raise MapError(
+            f"mode must be trinary, scale or raw, got {mode!r}", source=source, field="mode"
+        )
+    image_path = Path(image) if Path(image).is_absolute() else base_dir / image
+    _check_file(image_path, str(image_path), referenced_by=source)
+    grey = _read_image_grey(image_path, str(image_path)).astype(np.float64)
+    if mode == "raw":
+        p = grey / 100.0
+        unknown_raw = grey > 100
+    else:
+        p = grey / 255.0 if negate else (255.0 - grey) / 255.0
+        unknown_raw = np.zeros(grey.shape, dtype=bool)
+    free = (p < free_t) & ~unknown_raw
+    return ~free, resolution, (ox, oy)
+
+
+def _number(value: Any, name: str, source: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise MapError(f"{name} must be a finite number, got {value!r}", source=source, field=name)
+    return float(value)
+
+
+@dataclass(frozen=True)
+class MovingAIScenario:
+    """One line of a MovingAI ``.scen`` file; coordinates are (x, y) = (column, row)."""
+
+    bucket: int
+    map_name: str
+    width: int
+    height: int
+    start: tuple[int, int]
+    goal: tuple[int, int]
+    optimal_length: float
+
+
+def load_movingai_scen(path: str | os.PathLike) -> list[MovingAIScenario]:
+    """Read a MovingAI ``.scen`` file.
+
+    ``version 1`` files separate fields by tabs (a map name may hold spaces); older
+    ``version 1.0`` files (and files without a version line) by any whitespace. Each data
+    line is ``bucket map width height start_x start_y goal_x goal_y optimal_length``.
+
+    Raises
+    ------
+    InputError
+        Missing or empty file, or a bad line (the error names the file and line number).
+    """
+    path = Path(path)
+    source = str(path)
+    _check_file(path, source, error=InputError)
+    text = _read_text(path, source, error=InputError)
+    lines = text.splitlines()
+    if not any(line.strip() for line in lines):
+        raise InputError("scenario file is empty", source=source)
+    first = 0
+    tabs = False
+    head = lines[0].strip().split()
+    if head and head[0].lower() == "version":
+        if len(head) != 2:
+            raise InputError(f"bad version line {lines[0]!r}", source=source, field="line 1")
+        tabs = head[1] != "1.0"
+        first = 1
+    out: list[MovingAIScenario] = []
+    for i in range(first, len(lines)):
+        line = lines[i].rstrip("\r\n")
+        if not line.strip():
+            continue
+        out.append(_parse_scen_line(line, tabs, source, i + 1))
+    return out
+
+
+def _parse_scen_line(line: str, tabs: bool, source: str, lineno: int) -> MovingAIScenario:
+    where = f"line {lineno}"
+    parts = [p.strip() for p in line.strip().split("\t")] if tabs else line.split()
+    if tabs and len(parts) != 9 and "\t" not in line.strip():
+        parts = line.split()  # a 'version 1' file written with spaces
+    if len(parts) != 9:
+        raise InputError(
+            f"expected 9 fields (bucket map width height start_x start_y goal_x goal_y "
+            f"optimal_length), got {len(parts)} in {line.strip()!r}",
+            source=source,
+            field=where,
+        )
+    names = ("bucket", "map", "width", "height", "start_x", "start_y", "goal_x", "goal_y")
+    ints: dict[str, int] = {}
+    for name, value in zip(names, parts[:8], strict=True):
+        if name == "map":
+            continue
+        try:
+            ints[name] = int(value)
+        except ValueError:
+            raise InputError(
+                f"{name} must be an integer, got {value!r}", source=source, field=where
+            ) from None
+    try:
+        optimal = float(parts[8])
+    except ValueError:
+        raise InputError(
+            f"optimal_length must be a number, got {parts[8]!r}", source=source, field=where
+        ) from None
+    w, h = ints["width"], ints["height"]
+    if w <= 0 or h <= 0:
+        raise InputError(f"map size {w} x {h} must be positive", source=source, field=where)
+    for which in ("start", "goal"):
+        x, y = ints[f"{which}_x"], ints[f"{which}_y"]
+        if not (0 <= x < w and 0 <= y < h):
+            raise InputError(
+                f"{which} ({x}, {y}) lies outside the {w} x {h} map", source=source, field=where
+            )
+    if not (math.isfinite(optimal) and optimal >= 0):
+        raise InputError(f"optimal_length = {optimal} must be >= 0", source=source, field=where)
+    return MovingAIScenario(
+        bucket=ints["bucket"],
+        map_name=parts[1],
+        width=w,
+        height=h,
+        start=(ints["start_x"], ints["start_y"]),
+        goal=(ints["goal_x"], ints["goal_y"]),
+        optimal_length=optimal,
+    )
+
+
+# -- private readers --------------------------------------------------------------------------
+def _check_upscale(upscale: Any, source: str) -> int:
+    if isinstance(upscale, bool) or not isinstance(upscale, (int, np.integer)) or upscale < 1:
+        raise MapError(
+            f"upscale must be an integer >= 1, got {upscale!r}", source=source, field="upscale"
+        )
+    return int(upscale)
+
+
+def _check_file(
+    path: Path, source: str, *, error: type[InputError] = MapError, referenced_by: str | None = None
+) -> None:
+    via = f" (named by {referenced_by})" if referenced_by else ""
+    if not path.exists():
+        raise error(f"file not found{via}", source=source)
+    if not path.is_file():
+        raise error(f"not a regular file{via}", source=source)
+    if path.stat().st_size == 0:
+        raise error(f"file is empty{via}", source=source)
+
+
+def _read_text(path: Path, source: str, *, error: type[InputError] = MapError) -> str:
+    try:
+        return path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise error(f"cannot read text: {exc}", source=source) from exc
+
+
+def _read_yaml_mapping(
+    path: Path, source: str, *, error: type[InputError] = MapError
+) -> dict[str, Any]:
+    import yaml
+
+    text = _read_text(path, source, error=error)
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise error(f"not valid YAML: {exc}", source=source) from exc
+    if doc is None:
+        raise error("YAML file is empty", source=source)
+    if not isinstance(doc, dict):
+        raise error(f"YAML must be a mapping of keys, got {type(doc).__name__}", source=source)
+    return doc
+
+
+def _read_image_grey(path: Path, source: str) -> np.ndarray:
+    """(H, W) uint8 grey levels of an image file (pillow's ``L`` conversion)."""
+    from PIL import Image, UnidentifiedImageError
+
+    try:
+        with Image.open(path) as im:
+            im.load()
+            if im.mode in ("I", "I;16", "I;16B", "F"):
+                a = np.asarray(im, dtype=np.float64)
+                hi = 65535.0 if im.mode.startswith("I;16") or a.max(initial=0) > 255 else 255.0
+                grey = np.clip(np.rint(a * (255.0 / hi)), 0, 255).astype(np.uint8)
+            else:
+                grey = np.asarray(im.convert("L"), dtype=np.uint8)
+    except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
+        raise MapError(f"cannot read image: {exc}", source=source) from exc
+    if grey.ndim != 2 or grey.size == 0:
+        raise MapError(f"image has no pixels (shape {grey.shape})", source=source)
+    return grey
+
+
+def _read_npy(path: Path, source: str) -> np.ndarray:
+    try:
+        a = np.load(path, allow_pickle=False)
+    except (OSError, ValueError, EOFError) as exc:
+        raise MapError(f"cannot read .npy array: {exc}", source=source) from exc
+    if not isinstance(a, np.ndarray):
+        raise MapError("file holds no single array", source=source)
+    if a.ndim != 2:
+        raise MapError(
+            f"occupancy array must be 2-D (H, W), got shape {a.shape}", source=source, field="grid"
+        )
+    if a.size == 0:
+        raise MapError(f"occupancy array is empty (shape {a.shape})", source=source, field="grid")
+    if a.dtype == bool:
+        return a.astype(np.uint8)
+    if not (np.issubdtype(a.dtype, np.integer) or np.issubdtype(a.dtype, np.floating)):
+        raise MapError(
+            f"occupancy array has dtype {a.dtype}, expected bool or numbers",
+            source=source,
+            field="grid",
+        )
+    bad = ~((a == 0) | (a == 1))
+    if bad.any():
+        r, c = np.argwhere(bad)[0]
+        raise MapError(
+            f"occupancy array must hold only 0 and 1; found {a[r, c]!r} at row {r}, column {c}",
+            source=source,
+            field="grid",
+        )
+    return (a == 1).astype(np.uint8)
+
+
+def _read_movingai_map(path: Path, source: str) -> np.ndarray:
+    """(H, W) uint8 grid of a MovingAI ``.map`` file."""
+    text = _read_text(path, source)
+    lines = text.splitlines()
+    header: dict[str, str] = {}
+    i = 0
+    while i < len(lines):
+        words = lines[i].split()
+        i += 1
+        if not words:
+            continue
+        key = words[0].lower()
+        if key == "map" and len(words) == 1:
+            break
+        if key not in ("type", "height", "width") or len(words) != 2:
+            raise MapError(
+                f"bad header line {lines[i - 1]!r} (expected 'type octile', 'height H', "
+                f"'width W', 'map')",
+                source=source,
+                field=f"line {i}",
+            )
+        header[key] = words[1]
+    else:
+        raise MapError("no 'map' line ending the header", source=source, field="header")
+    dims = {}
+    for key in ("height", "width"):
+        if key not in header:
+            raise MapError(f"header has no '{key}' line", source=source, field=key)
+        try:
+            dims[key] = int(header[key])
+        except ValueError:
+            raise MapError(
+                f"{key} must be an integer, got {header[key]!r}", source=source, field=key
+            ) from None
+        if dims[key] <= 0:
+            raise MapError(f"{key} = {dims[key]} must be > 0", source=source, field=key)
+    h, w = dims["height"], dims["width"]
+    rows = lines[i : i + h]
+    trailing = [n for n, line in enumerate(lines[i + h :], start=i + h + 1) if line.strip()]
+    if len(rows) < h:
+        raise MapError(
+            f"header says height {h} but the file has {len(rows)} map rows",
+            source=source,
+            field="height",
+        )
+    if trailing:
+        raise MapError(
+            f"header says height {h} but there are more map rows (line {trailing[0]})",
+            source=source,
+            field="height",
+        )
+    table = np.full(256, 2, dtype=np.uint8)  # 2 = unknown character
+    for ch in MOVINGAI_PASSABLE:
+        table[ord(ch)] = 0
+    for ch in MOVINGAI_BLOCKED:
+        table[ord(ch)] = 1
+    grid = np.empty((h, w), dtype=np.uint8)
+    for r, row in enumerate(rows):
+        lineno = i + r + 1
+        if len(row) != w:
+            raise MapError(
+                f"map row {r} has {len(row)} characters, header says width {w}",
+                source=source,
+                field=f"line {lineno}",
+            )
+        raw = np.frombuffer(row.encode("utf-8", errors="replace"), dtype=np.uint8)
+        if raw.size != w:  # a multi-byte character
+            bad_col = next(c for c, ch in enumerate(row) if ord(ch) > 127)
+            _bad_char(row[bad_col], lineno, bad_col, source)
+        cells = table[raw]
+        if (cells == 2).any():
+            c = int(np.argmax(cells == 2))
+            _bad_char(row[c], lineno, c, source)
+        grid[r] = cells
+    return grid
+
+
+def _bad_char(ch: str, lineno: int, col: int, source: str) -> None:
+    raise MapError(
+        f"unknown map character {ch!r} at line {lineno}, column {col + 1} (passable: "
+        f"{' '.join(MOVINGAI_PASSABLE)}; blocked: {' '.join(MOVINGAI_BLOCKED)})",
+        source=source,
+        field=f"line {lineno}",
+    )
