@@ -477,7 +477,8 @@ def _read_npy(path: Path, source: str) -> np.ndarray:
     if bad.any():
         r, c = np.argwhere(bad)[0]
         raise MapError(
-            f"occupancy array must hold only 0 and 1; found {a[r, c]!r} at row {r}, column {c}",
+            f"occupancy array must hold only 0 and 1; found {a[r, c].item()!r} "
+            f"at row {r}, column {c}",
             source=source,
             field="grid",
         )

@@ -1,0 +1,19 @@
+"""Shared fixtures: keep this file small."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+#: The repo's sibling ``shared/`` folder (CI clones the repo beside it; never hard-code /work).
+SHARED = Path(__file__).resolve().parents[2] / "shared"
+
+
+@pytest.fixture(scope="session")
+def shared_movingai() -> Path:
+    """The real MovingAI benchmark maps and scenarios (``shared/data/movingai``)."""
+    path = SHARED / "data" / "movingai"
+    if not path.is_dir():
+        pytest.fail(f"MovingAI data not found at {path}")
+    return path
