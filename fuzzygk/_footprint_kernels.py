@@ -1,0 +1,175 @@
+"""Numba kernels: the oriented-rectangle footprint against the grid, and sensor rays.
+
+Private: the public, checked wrappers are in :mod:`fuzzygk.footprint`; plain references
+are in ``tests/naive_footprint.py``. Cells are unit squares centred on integer
+coordinates; outside the map counts as obstacle. Heading ``a`` points along
+``(sin a, cos a)``; the robot's left is ``(cos a, -sin a)``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._numba import njit
+
+
+@njit
+def rect_collides(grid, x, y, a, length, width):
+    """True when the rectangle (centre x, y; heading a) touches an obstacle square or
+    leaves the map (touching counts: the test is <=)."""
+    h, w = grid.shape
+    fx, fy = math.sin(a), math.cos(a)
+    lx, ly = fy, -fx
+    hl, hw = 0.5 * length, 0.5 * width
+    ex = hl * abs(fx) + hw * abs(lx)
+    ey = hl * abs(fy) + hw * abs(ly)
+    # the footprint must lie inside the map's outer cell edges
+    if x - ex < -0.5 or x + ex > w - 0.5 or y - ey < -0.5 or y + ey > h - 0.5:
+        return True
+    c0 = max(int(math.floor(x - ex - 0.5)), 0)
+    c1 = min(int(math.ceil(x + ex + 0.5)), w - 1)
+    r0 = max(int(math.floor(y - ey - 0.5)), 0)
+    r1 = min(int(math.ceil(y + ey + 0.5)), h - 1)
+    sq_f = 0.5 * (abs(fx) + abs(fy))  # half extent of a unit square along f
+    sq_l = 0.5 * (abs(lx) + abs(ly))
+    for r in range(r0, r1 + 1):
+        dy = y - r
+        if abs(dy) > ey + 0.5:
+            continue
+        for c in range(c0, c1 + 1):
+            if grid[r, c] == 0:
+                continue
+            dx = x - c
+            if abs(dx) > ex + 0.5:
+                continue
+            if abs(dx * fx + dy * fy) > hl + sq_f:
+                continue
+            if abs(dx * lx + dy * ly) > hw + sq_l:
+                continue
+            return True
+    return False
+
+
+@njit
+def step_collides(grid, x0, y0, a0, x1, y1, a1, length, width, max_move, max_rot):
+    """The swept check of one step of the kinematic model: turn in place from ``a0`` to
+    ``a1`` at (x0, y0), then drive straight to (x1, y1) at heading ``a1``.
+
+    Sub-poses are at most ``max_move`` cells and ``max_rot`` radians apart. Translation
+    along the heading is covered exactly when ``max_move`` < length (consecutive
+    rectangles overlap); a rotation's arcs bulge past the sampled rectangles by at most
+    ``half_diagonal * (1 - cos(max_rot / 2))`` (0.001 cells for a 10 x 10 robot at 2 deg).
+    """
+    da = a1 - a0
+    da = (da + math.pi) % (2.0 * math.pi) - math.pi
+    n_rot = int(math.ceil(abs(da) / max_rot))
+    for k in range(n_rot + 1):
+        t = k / n_rot if n_rot > 0 else 0.0
+        if rect_collides(grid, x0, y0, a0 + t * da, length, width):
+            return True
+    dist = math.hypot(x1 - x0, y1 - y0)
+    n_mov = int(math.ceil(dist / max_move))
+    for k in range(1, n_mov + 1):
+        t = k / n_mov
+        if rect_collides(grid, x0 + t * (x1 - x0), y0 + t * (y1 - y0), a1, length, width):
+            return True
+    return False
+
+
+@njit
+def ray_distance(grid, x, y, dx, dy, max_range):
+    """Distance from (x, y) along the unit vector (dx, dy) to the first obstacle square or
+    the map's edge, at most ``max_range`` (an exact grid traversal, Amanatides-Woo)."""
+    h, w = grid.shape
+    c = int(math.floor(x + 0.5))
+    r = int(math.floor(y + 0.5))
+    if c < 0 or r < 0 or c >= w or r >= h or grid[r, c] != 0:
+        return 0.0
+    big = 1e300
+    if dx > 0:
+        step_c, t_max_c, t_delta_c = 1, (c + 0.5 - x) / dx, 1.0 / dx
+    elif dx < 0:
+        step_c, t_max_c, t_delta_c = -1, (c - 0.5 - x) / dx, -1.0 / dx
+    else:
+        step_c, t_max_c, t_delta_c = 0, big, big
+    if dy > 0:
+        step_r, t_max_r, t_delta_r = 1, (r + 0.5 - y) / dy, 1.0 / dy
+    elif dy < 0:
+        step_r, t_max_r, t_delta_r = -1, (r - 0.5 - y) / dy, -1.0 / dy
+    else:
+        step_r, t_max_r, t_delta_r = 0, big, big
+    # bounded: each iteration enters a new cell; at most h + w + 2 cells lie on a ray
+    for _ in range(h + w + 2):
+        if t_max_c < t_max_r:
+            t = t_max_c
+            c += step_c
+            t_max_c += t_delta_c
+        else:
+            t = t_max_r
+            r += step_r
+            t_max_r += t_delta_r
+        if t >= max_range:
+            return max_range
+        if c < 0 or r < 0 or c >= w or r >= h or grid[r, c] != 0:
+            return t
+    return max_range
+
+
+@njit
+def footprint_clearance(clearance, x, y, a, length, width, spacing, cap):
+    """A lower bound on the distance from the rectangle to the nearest obstacle square,
+    at most ``cap``: the minimum over perimeter samples (``spacing`` apart) of the cell
+    clearance minus the sample's offset from the cell centre, minus ``spacing / 2``."""
+    h, w = clearance.shape
+    fx, fy = math.sin(a), math.cos(a)
+    lx, ly = fy, -fx
+    hl, hw = 0.5 * length, 0.5 * width
+    # corners in order: front-left, front-right, rear-right, rear-left
+    cx = np.empty(5)
+    cy = np.empty(5)
+    sgn_f = (1.0, 1.0, -1.0, -1.0)
+    sgn_l = (1.0, -1.0, -1.0, 1.0)
+    for i in range(4):
+        cx[i] = x + sgn_f[i] * hl * fx + sgn_l[i] * hw * lx
+        cy[i] = y + sgn_f[i] * hl * fy + sgn_l[i] * hw * ly
+    cx[4] = cx[0]
+    cy[4] = cy[0]
+    best = cap
+    for i in range(4):
+        seg = math.hypot(cx[i + 1] - cx[i], cy[i + 1] - cy[i])
+        n = max(int(math.ceil(seg / spacing)), 1)
+        for k in range(n):
+            t = k / n
+            px = cx[i] + t * (cx[i + 1] - cx[i])
+            py = cy[i] + t * (cy[i + 1] - cy[i])
+            c = int(math.floor(px + 0.5))
+            r = int(math.floor(py + 0.5))
+            if c < 0 or r < 0 or c >= w or r >= h:
+                return 0.0
+            d = clearance[r, c] - math.hypot(px - c, py - r) - 0.5 * spacing
+            if d < best:
+                best = d
+    return max(best, 0.0)
+
+
+@njit
+def sensors(grid, x, y, a, v, length, width, max_range, out):
+    """Fill ``out[0:6]`` with FL, FR, LFN, RFN, LFE, RFE (see footprint.obstacle_distances)."""
+    fx, fy = math.sin(a), math.cos(a)
+    lx, ly = fy, -fx
+    hl, hw = 0.5 * length, 0.5 * width
+    xl, yl = x + hl * fx + hw * lx, y + hl * fy + hw * ly
+    xr, yr = x + hl * fx - hw * lx, y + hl * fy - hw * ly
+    q = math.pi / 4.0
+    dlx, dly = math.sin(a + q), math.cos(a + q)
+    drx, dry = math.sin(a - q), math.cos(a - q)
+    out[0] = ray_distance(grid, xl, yl, fx, fy, max_range)
+    out[1] = ray_distance(grid, xr, yr, fx, fy, max_range)
+    out[2] = ray_distance(grid, xl, yl, dlx, dly, max_range)
+    out[3] = ray_distance(grid, xr, yr, drx, dry, max_range)
+    # after one step forward at the current speed
+    sx, sy = v * fx, v * fy
+    out[4] = ray_distance(grid, xl + sx, yl + sy, dlx, dly, max_range)
+    out[5] = ray_distance(grid, xr + sx, yr + sy, drx, dry, max_range)

@@ -1,0 +1,33 @@
+"""Clearance: how far a point is from the nearest obstacle.
+
+Cells are unit squares centred on integer coordinates: cell ``(x, y)`` covers
+``[x - 0.5, x + 0.5] x [y - 0.5, y + 0.5]``. Everything outside the map counts as obstacle.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import ndimage
+
+#: Distance from a cell's centre to any point of its square is at most this.
+HALF_CELL_DIAGONAL = math.sqrt(0.5)
+
+
+def center_distance_map(grid: np.ndarray) -> np.ndarray:
+    """(H, W) float64: Euclidean distance from each cell centre to the nearest obstacle
+    cell centre (0 on obstacles); the map's outside is a ring of obstacle cells."""
+    occ = np.asarray(grid) != 0
+    padded = np.pad(~occ, 1, constant_values=False)
+    return ndimage.distance_transform_edt(padded)[1:-1, 1:-1]
+
+
+def clearance_map(grid: np.ndarray) -> np.ndarray:
+    """(H, W) float64: a lower bound on the distance from each cell centre to the nearest
+    obstacle *square*: the centre distance minus half a cell diagonal (0 on obstacles).
+
+    A disc of radius ``clearance_map(grid)[y, x]`` centred on cell ``(x, y)`` touches no
+    obstacle cell, whatever direction the obstacle lies in.
+    """
+    return np.maximum(center_distance_map(grid) - HALF_CELL_DIAGONAL, 0.0)

@@ -1,0 +1,135 @@
+"""The robot's footprint on the grid: collision of the oriented rectangle, the swept
+check of one step, clearance, and the obstacle distances the fuzzy controller reads
+(paper section 4: F, FL, FR, LFN, RFN, LFE, RFE).
+
+Cells are unit squares centred on integer coordinates and the outside of the map counts
+as obstacle. Headings follow the paper (see :mod:`fuzzygk.robot`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _footprint_kernels as _k
+
+#: Sub-pose spacing of the swept check: translation (cells) and rotation (radians).
+SWEEP_MAX_MOVE = 0.5
+SWEEP_MAX_ROTATION = math.radians(2.0)
+#: Perimeter sample spacing of :func:`footprint_clearance`.
+CLEARANCE_SPACING = 0.5
+
+
+def _grid(grid: np.ndarray) -> np.ndarray:
+    g = np.asarray(grid)
+    if g.ndim != 2:
+        raise ValueError(f"grid must be 2-D, got shape {g.shape}")
+    return np.ascontiguousarray(g, dtype=np.uint8)
+
+
+def footprint_collides(grid, x, y, heading, length, width) -> bool:
+    """True when the rectangle ``length`` x ``width`` centred on (x, y) with ``heading``
+    touches an obstacle cell or leaves the map."""
+    return bool(
+        _k.rect_collides(
+            _grid(grid), float(x), float(y), float(heading), float(length), float(width)
+        )
+    )
+
+
+def step_collides(grid, pose0, pose1, length, width) -> bool:
+    """The swept footprint of one step: turn in place from pose0's heading to pose1's,
+    then drive straight to pose1. Poses are (x, y, heading)."""
+    x0, y0, a0 = map(float, pose0)
+    x1, y1, a1 = map(float, pose1)
+    return bool(
+        _k.step_collides(
+            _grid(grid),
+            x0,
+            y0,
+            a0,
+            x1,
+            y1,
+            a1,
+            float(length),
+            float(width),
+            SWEEP_MAX_MOVE,
+            SWEEP_MAX_ROTATION,
+        )
+    )
+
+
+def footprint_clearance(clearance, x, y, heading, length, width, cap=1e9) -> float:
+    """Lower bound on the distance from the footprint to the nearest obstacle (cells)."""
+    return float(
+        _k.footprint_clearance(
+            np.ascontiguousarray(clearance, dtype=np.float64),
+            float(x),
+            float(y),
+            float(heading),
+            float(length),
+            float(width),
+            CLEARANCE_SPACING,
+            float(cap),
+        )
+    )
+
+
+def ray_distance(grid, x, y, heading, max_range) -> float:
+    """Distance from (x, y) along ``heading`` to the first obstacle square, capped."""
+    return float(
+        _k.ray_distance(
+            _grid(grid), float(x), float(y), math.sin(heading), math.cos(heading), float(max_range)
+        )
+    )
+
+
+@dataclass(frozen=True)
+class ObstacleDistances:
+    """The paper's obstacle distances, in cells, each capped at the sensor range."""
+
+    FL: float
+    FR: float
+    LFN: float
+    RFN: float
+    LFE: float
+    RFE: float
+
+    @property
+    def F(self) -> float:
+        return min(self.FL, self.FR)
+
+
+def front_corners(x, y, heading, length, width):
+    """((xl, yl), (xr, yr)): the left-front and right-front corners."""
+    fx, fy = math.sin(heading), math.cos(heading)
+    lx, ly = fy, -fx
+    hl, hw = 0.5 * length, 0.5 * width
+    return (
+        (x + hl * fx + hw * lx, y + hl * fy + hw * ly),
+        (x + hl * fx - hw * lx, y + hl * fy - hw * ly),
+    )
+
+
+def obstacle_distances(grid, x, y, heading, speed, length, width, max_range):
+    """F's parts and the diagonal distances (paper section 4).
+
+    FL, FR: from the left/right front corner straight ahead. LFN, RFN: from the left/right
+    front corner along heading +45 deg / -45 deg. LFE, RFE: the same after moving forward
+    one step at ``speed``.
+    """
+    out = np.empty(6)
+    _k.sensors(
+        _grid(grid),
+        float(x),
+        float(y),
+        float(heading),
+        float(speed),
+        float(length),
+        float(width),
+        float(max_range),
+        out,
+    )
+    return ObstacleDistances(*out.tolist())

@@ -1,0 +1,117 @@
+"""The footprint kernels against the plain references in tests/naive_footprint.py."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fuzzygk import footprint as fp
+from fuzzygk.clearance import clearance_map
+from tests import naive_footprint as naive
+
+
+def random_grid(rng, h=40, w=50, n_blocks=6):
+    g = np.zeros((h, w), np.uint8)
+    for _ in range(n_blocks):
+        r, c = rng.integers(0, h), rng.integers(0, w)
+        g[r : r + rng.integers(1, 8), c : c + rng.integers(1, 8)] = 1
+    return g
+
+
+def test_rect_collision_matches_separating_axis_reference():
+    rng = np.random.default_rng(1)
+    agree = hits = 0
+    for _ in range(25):
+        g = random_grid(rng)
+        for _ in range(40):
+            x, y = rng.uniform(-2, 52), rng.uniform(-2, 42)
+            a = rng.uniform(-math.pi, math.pi)
+            L, W = rng.uniform(0.5, 9), rng.uniform(0.5, 9)
+            want = naive.rect_collides(g, x, y, a, L, W)
+            got = fp.footprint_collides(g, x, y, a, L, W)
+            assert got == want, (x, y, a, L, W)
+            agree += 1
+            hits += want
+    # both outcomes were exercised
+    assert 0.2 * agree < hits < 0.9 * agree
+
+
+def test_rect_exact_cases():
+    g = np.zeros((30, 30), np.uint8)
+    g[10, 20] = 1  # square [19.5, 20.5] x [9.5, 10.5]
+    # 4 x 4 axis-aligned robot (heading pi/2 -> facing +x) centred at (17, 10): right edge x = 19
+    assert not fp.footprint_collides(g, 17.0, 10.0, math.pi / 2, 4, 4)
+    assert fp.footprint_collides(g, 17.5, 10.0, math.pi / 2, 4, 4)  # touches x = 19.5
+    assert not fp.footprint_collides(g, 17.49, 10.0, math.pi / 2, 4, 4)
+    # leaving the map
+    assert fp.footprint_collides(g, 1.4, 5.0, 0.0, 4, 4)
+    assert not fp.footprint_collides(g, 1.5, 5.0, 0.0, 4, 4)
+
+
+def test_step_sweep_catches_a_thin_wall_between_poses():
+    g = np.zeros((40, 40), np.uint8)
+    g[:, 20] = 1  # a one-cell wall
+    a = math.pi / 2  # facing +x
+    assert not fp.footprint_collides(g, 12, 20, a, 4, 4)
+    assert not fp.footprint_collides(g, 28, 20, a, 4, 4)
+    assert fp.step_collides(g, (12, 20, a), (28, 20, a), 4, 4)
+    assert not fp.step_collides(g, (12, 20, a), (16, 20, a), 4, 4)
+
+
+def test_step_sweep_checks_the_turn_in_place():
+    g = np.zeros((40, 40), np.uint8)
+    g[10, 15] = 1
+    # a long thin robot at (10, 10) facing +y; turning to +x swings its nose through (15, 10)
+    assert not fp.footprint_collides(g, 10, 10, 0.0, 12, 2)
+    assert not fp.footprint_collides(g, 10, 10 + 1e-9, 0.0, 12, 2)
+    assert fp.footprint_collides(g, 10, 10, math.pi / 2, 12, 2)
+    g2 = np.zeros((40, 40), np.uint8)
+    g2[14, 14] = 1  # hit only mid-rotation (at 45 degrees), not at either end
+    assert not fp.footprint_collides(g2, 10, 10, 0.0, 12, 2)
+    assert not fp.footprint_collides(g2, 10, 10, math.pi / 2, 12, 2)
+    assert fp.step_collides(g2, (10, 10, 0.0), (10, 10, math.pi / 2), 12, 2)
+
+
+def test_ray_distance_matches_marching_reference():
+    rng = np.random.default_rng(2)
+    for _ in range(15):
+        g = random_grid(rng)
+        for _ in range(30):
+            x, y = rng.uniform(0, 49), rng.uniform(0, 39)
+            if g[int(math.floor(y + 0.5)), int(math.floor(x + 0.5))]:
+                continue
+            a = rng.uniform(-math.pi, math.pi)
+            want = naive.ray_distance(g, x, y, a, 30.0)
+            got = fp.ray_distance(g, x, y, a, 30.0)
+            assert got == pytest.approx(want, abs=2e-3)
+
+
+def test_obstacle_distances_exact():
+    g = np.zeros((50, 50), np.uint8)
+    g[20:30, 30:35] = 1
+    d = fp.obstacle_distances(g, 10, 25, math.pi / 2, 5, 10, 10, 60)
+    # facing +x; left = -y; front-left corner (15, 20) hits the block's face x = 29.5
+    assert d.FL == pytest.approx(14.5)
+    assert d.FR == pytest.approx(34.5)  # (15, 30) runs to the map edge x = 49.5
+    assert d.F == d.FL
+    assert d.LFN == pytest.approx(20.5 * math.sqrt(2))  # up-right diagonal to the edge y = -0.5
+    # one step of 5 cells forward changes the diagonal distances
+    assert d.LFE == pytest.approx(min(20.5, 49.5 - 20) * math.sqrt(2))
+
+
+def test_footprint_clearance_is_a_tight_lower_bound():
+    rng = np.random.default_rng(3)
+    checked = 0
+    for _ in range(6):
+        g = random_grid(rng, 30, 30, 4)
+        c = clearance_map(g)
+        for _ in range(10):
+            x, y, a = rng.uniform(5, 25), rng.uniform(5, 25), rng.uniform(-3, 3)
+            if naive.rect_collides(g, x, y, a, 4, 3):
+                continue
+            exact = naive.footprint_distance(g, x, y, a, 4, 3)
+            got = fp.footprint_clearance(c, x, y, a, 4, 3)
+            assert got <= exact + 1e-9
+            assert got >= exact - 1.5  # cell-centre clearance + sampling slack
+            checked += 1
+    assert checked > 20
