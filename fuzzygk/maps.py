@@ -171,7 +171,7 @@ def load_map(path: str | os.PathLike, upscale: int = 1) -> GridMap:
     elif suffix == ".npy":
         grid = _read_npy(path, source)
     elif suffix in YAML_SUFFIXES:
-        doc = _read_yaml_mapping(path, source, error=MapError)
+        doc = read_yaml_mapping(path, source, error=MapError)
         grid, resolution, origin = mapserver_grid(doc, path.parent, source)
     elif suffix == ".map":
         grid = _read_movingai_map(path, source)
@@ -415,7 +415,7 @@ def _read_text(path: Path, source: str, *, error: type[InputError] = MapError) -
         raise error(f"cannot read text: {exc}", source=source) from exc
 
 
-def _read_yaml_mapping(
+def read_yaml_mapping(
     path: Path, source: str, *, error: type[InputError] = MapError
 ) -> dict[str, Any]:
     import yaml

@@ -1,0 +1,454 @@
+"""Scenarios: a map, a start and a goal, the robot's start state and its limits (paper section 2).
+
+A scenario file is a ROS ``map_server`` YAML file (``image``, ``resolution``, ``origin``,
+``negate``, ``occupied_thresh``, ``free_thresh``, ``mode``) with these keys added::
+
+    name: env1
+    description: what the map recreates, and from which part of the paper
+    start: [10, 10]            # (x, y) = (column, row), cells, origin top-left
+    goal: [490, 490]
+    start_heading_deg: 60      # paper convention: heading a points along (sin a, cos a)
+    start_speed: 4             # cells per step
+    robot: {length: 10, width: 10, max_speed: 10, max_acceleration: 3,
+            max_rotation_deg: 60, turn_at_max_speed: 0.5, min_speed: 3, goal_radius: 20}
+
+(the last three robot keys are optional). :func:`load_scenario` also takes a plain map
+file (image, ``.npy``, MovingAI ``.map``) when the start and goal are given as arguments.
+Every scenario is checked by :func:`validate_scenario`: the start and goal must lie on the
+map with room for the robot's footprint, and the start speed within the robot's limits.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy import ndimage
+
+from .clearance import clearance_map
+from .errors import InputError, ScenarioError
+from .maps import (
+    MAPSERVER_KEYS,
+    YAML_SUFFIXES,
+    GridMap,
+    load_map,
+    make_gridmap,
+    mapserver_grid,
+    read_yaml_mapping,
+)
+from .robot import Robot
+
+#: Keys a scenario file may hold besides the map_server ones.
+SCENARIO_KEYS = (
+    "name",
+    "description",
+    "start",
+    "goal",
+    "start_heading_deg",
+    "start_speed",
+    "robot",
+)
+
+#: Robot keys in a scenario file (angles in degrees) and the Robot fields they fill.
+ROBOT_KEYS = {
+    "length": "length",
+    "width": "width",
+    "max_speed": "max_speed",
+    "max_acceleration": "max_acceleration",
+    "max_rotation_deg": "max_rotation",
+    "turn_at_max_speed": "turn_at_max_speed",
+    "min_speed": "min_speed",
+    "goal_radius": "goal_radius",
+}
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A planning problem: map, start state, goal and robot.
+
+    Attributes
+    ----------
+    name, description : str
+    map : GridMap
+    start, goal : (float, float)
+        (x, y) in cells.
+    start_heading : float
+        Radians, paper convention (heading ``a`` points along ``(sin a, cos a)``).
+    start_speed : float
+        Cells per step.
+    robot : Robot
+    source : str or None
+        The scenario file (or the plain map file), when there is one.
+    text : str or None
+        The scenario file's text, for attaching to a recording.
+    """
+
+    name: str
+    map: GridMap
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    start_heading: float
+    start_speed: float
+    robot: Robot
+    source: str | None = None
+    text: str | None = None
+    description: str = ""
+
+
+# -- building scenarios ------------------------------------------------------------------------
+def load_scenario(
+    path: str | os.PathLike,
+    *,
+    start: Sequence[float] | None = None,
+    goal: Sequence[float] | None = None,
+    robot_overrides: Mapping[str, Any] | None = None,
+) -> Scenario:
+    """Read a scenario file (or a plain map file plus ``start`` and ``goal``) and validate it.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A ``.yaml``/``.yml`` scenario file, or any map :func:`fuzzygk.maps.load_map` reads.
+    start, goal : (x, y), optional
+        Override the file's start and goal; required for a plain map file.
+    robot_overrides : mapping, optional
+        Robot keys as in the file's ``robot`` section (``max_rotation_deg`` in degrees, or
+        ``max_rotation`` in radians); ``None`` values are ignored.
+
+    Returns
+    -------
+    Scenario
+        For a plain map file: the default :class:`~fuzzygk.robot.Robot`, heading straight at
+        the goal, speed ``robot.cruise_floor``.
+
+    Raises
+    ------
+    InputError
+        Unreadable file, unknown key, wrong type (the message names the key).
+    MapError
+        The map cannot be read.
+    ScenarioError
+        The start or goal does not fit the robot, or the start speed is out of range.
+    """
+    path = Path(path)
+    source = str(path)
+    if path.suffix.lower() not in YAML_SUFFIXES:
+        return _plain_map_scenario(path, start, goal, robot_overrides)
+    doc = read_yaml_mapping(path, source, error=InputError)
+    text = path.read_text(encoding="utf-8")
+    allowed = SCENARIO_KEYS + MAPSERVER_KEYS
+    for key in doc:
+        if key not in allowed:
+            raise InputError(
+                f"unknown key '{key}'{_did_you_mean(key, allowed)}; allowed keys: "
+                f"{', '.join(allowed)}",
+                source=source,
+                field=str(key),
+            )
+    grid, resolution, origin = mapserver_grid(doc, path.parent, source)
+    gmap = make_gridmap(
+        grid,
+        source=str(path.parent / doc["image"]),
+        resolution=resolution,
+        origin=origin,
+        name=path.stem,
+    )
+    name = _string(doc.get("name", path.stem), "name", source)
+    description = _string(doc.get("description", ""), "description", source)
+    p_start = _point(start, "start", source) if start is not None else None
+    p_goal = _point(goal, "goal", source) if goal is not None else None
+    for key, given in (("start", p_start), ("goal", p_goal)):
+        if given is None and key not in doc:
+            raise InputError(
+                f"no '{key}' given (in the file or as an argument)", source=source, field=key
+            )
+    p_start = p_start or _point(doc["start"], "start", source)
+    p_goal = p_goal or _point(doc["goal"], "goal", source)
+    robot_doc = doc.get("robot", {})
+    if not isinstance(robot_doc, Mapping):
+        raise InputError(
+            f"robot must be a mapping of robot keys, got {robot_doc!r}",
+            source=source,
+            field="robot",
+        )
+    robot = _robot(robot_doc, robot_overrides, source)
+    heading_deg = _number(doc.get("start_heading_deg", 0.0), "start_heading_deg", source)
+    speed = doc.get("start_speed")
+    speed = robot.cruise_floor if speed is None else _number(speed, "start_speed", source)
+    s = Scenario(
+        name=name,
+        map=gmap,
+        start=p_start,
+        goal=p_goal,
+        start_heading=math.radians(heading_deg),
+        start_speed=speed,
+        robot=robot,
+        source=source,
+        text=text,
+        description=description,
+    )
+    validate_scenario(s)
+    return s
+
+
+def make_scenario(
+    grid: np.ndarray | GridMap,
+    start: Sequence[float],
+    goal: Sequence[float],
+    robot: Robot | None = None,
+    start_heading: float = 0.0,
+    start_speed: float | None = None,
+    name: str = "custom",
+    description: str = "",
+) -> Scenario:
+    """Build and validate a scenario in code.
+
+    Parameters
+    ----------
+    grid : (H, W) ndarray or GridMap
+        Occupancy grid, 1 = obstacle.
+    start, goal : (x, y)
+    robot : Robot, optional
+        Default: ``Robot()``.
+    start_heading : float
+        Radians, paper convention.
+    start_speed : float, optional
+        Default: ``robot.cruise_floor``.
+    """
+    gmap = grid if isinstance(grid, GridMap) else make_gridmap(np.asarray(grid), name=name)
+    robot = Robot() if robot is None else robot
+    if not isinstance(robot, Robot):
+        raise InputError(f"robot must be a Robot, got {type(robot).__name__}", field="robot")
+    heading = _number(start_heading, "start_heading", None)
+    speed = robot.cruise_floor if start_speed is None else _number(start_speed, "start_speed", None)
+    s = Scenario(
+        name=str(name),
+        map=gmap,
+        start=_point(start, "start", None),
+        goal=_point(goal, "goal", None),
+        start_heading=heading,
+        start_speed=speed,
+        robot=robot,
+        source=None,
+        text=None,
+        description=str(description),
+    )
+    validate_scenario(s)
+    return s
+
+
+def validate_scenario(s: Scenario) -> None:
+    """Check that the robot can stand at the start and the goal, and the start speed.
+
+    The disc of radius ``robot.half_diagonal`` (which holds the footprint in every
+    orientation) around the start and around the goal must be clear of obstacles and lie
+    on the map. The clearance of a point is taken as :func:`fuzzygk.clearance.clearance_map`
+    at its nearest cell minus the distance from the point to that cell's centre (a lower
+    bound on the distance to the nearest obstacle square).
+
+    Raises
+    ------
+    ScenarioError
+        Naming the scenario's file and the field (``start``, ``goal``, ``start_speed``,
+        ``start_heading``) with the numbers that are wrong.
+    """
+    gmap, robot = s.map, s.robot
+    clear = clearance_map(gmap.grid)
+    need = robot.half_diagonal
+    for field, point in (("start", s.start), ("goal", s.goal)):
+        x, y = point
+        shown = f"{field} ({_fmt(x)}, {_fmt(y)})"
+        if not (math.isfinite(x) and math.isfinite(y)) or not gmap.in_bounds(x, y):
+            raise ScenarioError(
+                f"{shown} lies outside the {gmap.width} x {gmap.height} map "
+                f"(x in [0, {gmap.width - 1}], y in [0, {gmap.height - 1}])",
+                source=s.source,
+                field=field,
+            )
+        cx, cy = _nearest_cell(x, y, gmap)
+        if gmap.grid[cy, cx]:
+            raise ScenarioError(
+                f"{shown} is inside an obstacle (cell ({cx}, {cy}))", source=s.source, field=field
+            )
+        c = float(clear[cy, cx]) - math.hypot(x - cx, y - cy)
+        if c < need:
+            raise ScenarioError(
+                f"{shown} is {max(c, 0.0):.1f} cells from an obstacle; the robot needs "
+                f"{need:.2f} (half its diagonal, {robot.length:g} x {robot.width:g} robot)",
+                source=s.source,
+                field=field,
+            )
+    if not math.isfinite(s.start_heading):
+        raise ScenarioError(
+            f"start_heading = {s.start_heading!r} must be finite",
+            source=s.source,
+            field="start_heading",
+        )
+    if not (math.isfinite(s.start_speed) and 0.0 <= s.start_speed <= robot.max_speed):
+        raise ScenarioError(
+            f"start_speed = {_fmt(s.start_speed)} must be in [0, max_speed = "
+            f"{_fmt(robot.max_speed)}]",
+            source=s.source,
+            field="start_speed",
+        )
+
+
+def footprint_path_exists(
+    grid: np.ndarray | GridMap,
+    start: Sequence[float],
+    goal: Sequence[float],
+    radius: float,
+    goal_radius: float,
+) -> bool:
+    """Whether a disc of ``radius`` can slide from ``start`` into the goal region.
+
+    A breadth-first flood fill (4-connected, :func:`scipy.ndimage.label`) over the cells
+    whose clearance (:func:`fuzzygk.clearance.clearance_map`) is at least ``radius``;
+    True when the start's nearest cell is such a cell and its component holds a cell
+    within ``goal_radius`` of ``goal``.
+
+    Parameters
+    ----------
+    grid : (H, W) ndarray or GridMap
+        Occupancy grid, 1 = obstacle.
+    start, goal : (x, y)
+    radius, goal_radius : float
+        Cells.
+    """
+    g = grid.grid if isinstance(grid, GridMap) else np.asarray(grid)
+    if g.ndim != 2 or g.size == 0:
+        raise InputError(f"grid must be a non-empty 2-D array, got shape {g.shape}", field="grid")
+    sx, sy = _point(start, "start", None)
+    gx, gy = _point(goal, "goal", None)
+    radius = _number(radius, "radius", None)
+    goal_radius = _number(goal_radius, "goal_radius", None)
+    h, w = g.shape
+    if not (-0.5 <= sx <= w - 0.5 and -0.5 <= sy <= h - 0.5):
+        return False
+    fits = clearance_map(g) >= radius
+    cx = min(max(int(math.floor(sx + 0.5)), 0), w - 1)
+    cy = min(max(int(math.floor(sy + 0.5)), 0), h - 1)
+    if not fits[cy, cx]:
+        return False
+    labels, _ = ndimage.label(fits)
+    component = labels == labels[cy, cx]
+    ys, xs = np.nonzero(component)
+    return bool(np.any((xs - gx) ** 2 + (ys - gy) ** 2 <= goal_radius**2))
+
+
+# -- helpers -------------------------------------------------------------------------------------
+def _plain_map_scenario(path, start, goal, robot_overrides) -> Scenario:
+    source = str(path)
+    for key, value in (("start", start), ("goal", goal)):
+        if value is None:
+            raise InputError(
+                f"a plain map file needs '{key}' given as an argument (or use a .yaml "
+                f"scenario file)",
+                source=source,
+                field=key,
+            )
+    gmap = load_map(path)
+    robot = _robot({}, robot_overrides, source)
+    p_start = _point(start, "start", source)
+    p_goal = _point(goal, "goal", source)
+    s = Scenario(
+        name=path.stem,
+        map=gmap,
+        start=p_start,
+        goal=p_goal,
+        start_heading=math.atan2(p_goal[0] - p_start[0], p_goal[1] - p_start[1]),
+        start_speed=robot.cruise_floor,
+        robot=robot,
+        source=source,
+        text=None,
+        description=f"{path.name} with start and goal from the command line",
+    )
+    validate_scenario(s)
+    return s
+
+
+def _robot(doc: Mapping[str, Any], overrides: Mapping[str, Any] | None, source: str) -> Robot:
+    kwargs: dict[str, Any] = {}
+    for key, value in doc.items():
+        if key not in ROBOT_KEYS:
+            raise InputError(
+                f"unknown robot key '{key}'{_did_you_mean(key, ROBOT_KEYS)}; allowed: "
+                f"{', '.join(ROBOT_KEYS)}",
+                source=source,
+                field=f"robot.{key}",
+            )
+        kwargs[key] = value
+    for key, value in (overrides or {}).items():
+        if value is None:
+            continue
+        if key not in ROBOT_KEYS and key != "max_rotation":
+            raise InputError(
+                f"unknown robot override '{key}'{_did_you_mean(key, ROBOT_KEYS)}; allowed: "
+                f"{', '.join(ROBOT_KEYS)}, max_rotation",
+                field=f"robot.{key}",
+            )
+        if key in ("max_rotation", "max_rotation_deg"):  # one replaces the other
+            kwargs.pop("max_rotation", None)
+            kwargs.pop("max_rotation_deg", None)
+        kwargs[key] = value
+    fields: dict[str, float] = {}
+    for key, value in kwargs.items():
+        number = _number(value, f"robot.{key}", source)
+        target = ROBOT_KEYS.get(key, key)
+        fields[target] = math.radians(number) if key == "max_rotation_deg" else number
+    try:
+        return Robot(**fields)
+    except InputError as exc:
+        raise InputError(exc.problem, source=source, field=f"robot.{exc.field}") from exc
+
+
+def _did_you_mean(key: Any, allowed) -> str:
+    close = difflib.get_close_matches(str(key), list(allowed), n=1)
+    return f" (did you mean '{close[0]}'?)" if close else ""
+
+
+def _number(value: Any, name: str, source: str | None) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InputError(f"{name} must be a number, got {value!r}", source=source, field=name)
+    value = float(value)
+    if not math.isfinite(value):
+        raise InputError(f"{name} must be finite, got {value!r}", source=source, field=name)
+    return value
+
+
+def _string(value: Any, name: str, source: str | None) -> str:
+    if not isinstance(value, str):
+        raise InputError(f"{name} must be a string, got {value!r}", source=source, field=name)
+    return value
+
+
+def _point(value: Any, name: str, source: str | None) -> tuple[float, float]:
+    if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, (Sequence, np.ndarray)):
+        raise InputError(f"{name} must be [x, y], got {value!r}", source=source, field=name)
+    if len(value) != 2:
+        raise InputError(
+            f"{name} must be [x, y] (2 numbers), got {len(value)} values",
+            source=source,
+            field=name,
+        )
+    x = _number(value[0], name, source)
+    y = _number(value[1], name, source)
+    return (x, y)
+
+
+def _nearest_cell(x: float, y: float, gmap: GridMap) -> tuple[int, int]:
+    cx = min(max(int(math.floor(x + 0.5)), 0), gmap.width - 1)
+    cy = min(max(int(math.floor(y + 0.5)), 0), gmap.height - 1)
+    return cx, cy
+
+
+def _fmt(v: float) -> str:
+    if math.isfinite(v) and v == round(v):
+        return str(int(v))
+    return f"{v:g}"
