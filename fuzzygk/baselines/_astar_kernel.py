@@ -1,0 +1,210 @@
+"""A* on an 8-connected grid: the numba kernel and its plain heapq reference.
+
+Moves cost 1 (orthogonal) and sqrt(2) (diagonal); a diagonal move needs both orthogonal
+cells it passes between to be usable (no corner cutting). The heuristic is the octile
+distance, which is consistent, so a node's cost is final when it is expanded. The open list
+is an indexed binary heap with decrease-key, ordered by (f, h, node index): deterministic
+ties, preferring nodes nearer the goal.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+
+import numpy as np
+
+from .._numba import njit
+
+SQRT2 = math.sqrt(2.0)
+#: The 8 moves (dx, dy), orthogonal first.
+MOVES_DX = np.array([1, -1, 0, 0, 1, 1, -1, -1], dtype=np.int64)
+MOVES_DY = np.array([0, 0, 1, -1, 1, -1, 1, -1], dtype=np.int64)
+
+
+@njit
+def _octile(x, y, gx, gy):
+    dx = abs(x - gx)
+    dy = abs(y - gy)
+    return max(dx, dy) + (SQRT2 - 1.0) * min(dx, dy)
+
+
+@njit
+def _before(a, b, f, h):
+    """Heap order: smaller f, then smaller h, then smaller node index."""
+    if f[a] != f[b]:
+        return f[a] < f[b]
+    if h[a] != h[b]:
+        return h[a] < h[b]
+    return a < b
+
+
+@njit
+def _sift_up(heap, pos, f, h, i):
+    node = heap[i]
+    while i > 0:
+        parent = (i - 1) // 2
+        if not _before(node, heap[parent], f, h):
+            break
+        heap[i] = heap[parent]
+        pos[heap[i]] = i
+        i = parent
+    heap[i] = node
+    pos[node] = i
+
+
+@njit
+def _sift_down(heap, pos, f, h, size, i):
+    node = heap[i]
+    while True:
+        child = 2 * i + 1
+        if child >= size:
+            break
+        if child + 1 < size and _before(heap[child + 1], heap[child], f, h):
+            child += 1
+        if not _before(heap[child], node, f, h):
+            break
+        heap[i] = heap[child]
+        pos[heap[i]] = i
+        i = child
+    heap[i] = node
+    pos[node] = i
+
+
+@njit
+def astar_kernel(usable, sx, sy, gx, gy, dx_moves, dy_moves):
+    """A* from (sx, sy) to (gx, gy) over cells with ``usable[y, x] != 0``.
+
+    Returns
+    -------
+    found : bool
+    cost : float
+        Path cost (inf when not found).
+    nodes : (K,) int64
+        Node indices ``y * W + x`` of the path, start first (empty when not found).
+    expanded : int
+        Nodes expanded.
+    """
+    hgt, wid = usable.shape
+    n = hgt * wid
+    g = np.full(n, np.inf)
+    f = np.full(n, np.inf)
+    h = np.zeros(n)
+    parent = np.full(n, -1, dtype=np.int64)
+    closed = np.zeros(n, dtype=np.bool_)
+    heap = np.empty(n, dtype=np.int64)
+    pos = np.full(n, -1, dtype=np.int64)
+    start = sy * wid + sx
+    goal = gy * wid + gx
+    g[start] = 0.0
+    h[start] = _octile(sx, sy, gx, gy)
+    f[start] = h[start]
+    heap[0] = start
+    pos[start] = 0
+    size = 1
+    expanded = 0
+    found = False
+    for _ in range(n):  # each node is expanded at most once
+        if size == 0:
+            break
+        u = heap[0]
+        size -= 1
+        pos[u] = -1
+        if size > 0:
+            heap[0] = heap[size]
+            pos[heap[0]] = 0
+            _sift_down(heap, pos, f, h, size, 0)
+        closed[u] = True
+        expanded += 1
+        if u == goal:
+            found = True
+            break
+        ux = u % wid
+        uy = u // wid
+        for k in range(8):
+            mx = dx_moves[k]
+            my = dy_moves[k]
+            vx = ux + mx
+            vy = uy + my
+            if vx < 0 or vx >= wid or vy < 0 or vy >= hgt or usable[vy, vx] == 0:
+                continue
+            diagonal = mx != 0 and my != 0
+            if diagonal and (usable[uy, vx] == 0 or usable[vy, ux] == 0):
+                continue
+            v = vy * wid + vx
+            if closed[v]:
+                continue
+            ng = g[u] + (SQRT2 if diagonal else 1.0)
+            if ng < g[v]:
+                g[v] = ng
+                parent[v] = u
+                if pos[v] < 0:
+                    h[v] = _octile(vx, vy, gx, gy)
+                    f[v] = ng + h[v]
+                    heap[size] = v
+                    pos[v] = size
+                    size += 1
+                    _sift_up(heap, pos, f, h, size - 1)
+                else:
+                    f[v] = ng + h[v]
+                    _sift_up(heap, pos, f, h, pos[v])
+    if not found:
+        return False, np.inf, np.empty(0, dtype=np.int64), expanded
+    count = 1
+    v = goal
+    for _ in range(n):
+        if v == start:
+            break
+        v = parent[v]
+        count += 1
+    nodes = np.empty(count, dtype=np.int64)
+    v = goal
+    for i in range(count - 1, -1, -1):
+        nodes[i] = v
+        v = parent[v]
+    return True, g[goal], nodes, expanded
+
+
+def astar_reference(usable: np.ndarray, start, goal):
+    """Plain-Python A* (heapq, lazy deletion) with the same moves and costs.
+
+    Returns ``(cost, path)``: ``path`` a list of (x, y) cells, start first; ``(inf, [])``
+    when the goal cannot be reached.
+    """
+    usable = np.asarray(usable) != 0
+    hgt, wid = usable.shape
+    (sx, sy), (gx, gy) = (int(start[0]), int(start[1])), (int(goal[0]), int(goal[1]))
+
+    def heuristic(x, y):
+        dx, dy = abs(x - gx), abs(y - gy)
+        return max(dx, dy) + (SQRT2 - 1.0) * min(dx, dy)
+
+    g = {(sx, sy): 0.0}
+    parent = {}
+    closed = set()
+    open_list = [(heuristic(sx, sy), 0, (sx, sy))]
+    counter = 1
+    while open_list:
+        _, _, u = heapq.heappop(open_list)
+        if u in closed:
+            continue
+        closed.add(u)
+        if u == (gx, gy):
+            path = [u]
+            while path[-1] != (sx, sy):
+                path.append(parent[path[-1]])
+            return g[u], path[::-1]
+        ux, uy = u
+        for mx, my in zip(MOVES_DX.tolist(), MOVES_DY.tolist(), strict=True):
+            vx, vy = ux + mx, uy + my
+            if not (0 <= vx < wid and 0 <= vy < hgt) or not usable[vy, vx]:
+                continue
+            if mx and my and not (usable[uy, vx] and usable[vy, ux]):
+                continue
+            ng = g[u] + (SQRT2 if mx and my else 1.0)
+            if ng < g.get((vx, vy), math.inf):
+                g[(vx, vy)] = ng
+                parent[(vx, vy)] = u
+                heapq.heappush(open_list, (ng + heuristic(vx, vy), counter, (vx, vy)))
+                counter += 1
+    return math.inf, []

@@ -1,0 +1,111 @@
+"""Rapidly-exploring random tree (RRT), the paper's section 5 baseline (Table 2).
+
+LaValle, "Rapidly-exploring random trees: a new tool for path planning", TR 98-11, Iowa
+State University, 1998. Each iteration draws a target (the goal with probability
+``goal_bias``, else uniform over the map), extends the nearest tree node towards it by at
+most ``step`` cells, and keeps the new node when the footprint disc swept along the edge is
+free (:mod:`._collision`). The plan succeeds when a new node lies within ``goal_radius`` of
+the goal and the straight edge to the goal is free; the goal is then the path's last point.
+Seeded: the uniforms come from ``numpy.random.default_rng(seed)``, drawn before the loop.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..clearance import clearance_map
+from ..errors import InputError
+from ._collision import segments_free
+from ._common import check_count, check_grid, check_point, check_positive, check_seed
+from ._rrt_kernel import rrt_kernel
+from .result import BaselineResult, failure, success
+
+PLANNER = "rrt"
+
+
+def rrt(
+    grid,
+    start,
+    goal,
+    radius: float = 0.0,
+    *,
+    seed: int = 0,
+    step: float = 15.0,
+    goal_bias: float = 0.05,
+    max_iters: int = 20000,
+    goal_radius: float | None = None,
+) -> BaselineResult:
+    """Plan with an RRT grown from ``start``.
+
+    Parameters
+    ----------
+    grid : (H, W) array_like
+        Occupancy grid, nonzero = obstacle.
+    start, goal : (2,) array_like
+        (x, y) on the map.
+    radius : float
+        Footprint disc radius in cells (0 = point robot).
+    seed : int
+        Seed of the ``numpy.random.Generator`` that draws the targets.
+    step : float
+        Longest tree edge, in cells; range (0, inf).
+    goal_bias : float
+        Probability of drawing the goal as target; range [0, 1].
+    max_iters : int
+        Iterations before giving up; range [1, inf).
+    goal_radius : float, optional
+        A node this near the goal may connect to it (default: ``step``).
+
+    Returns
+    -------
+    BaselineResult
+        ``path`` from start to goal along the tree; ``expanded`` = iterations run.
+    """
+    t0 = time.perf_counter()
+    grid = check_grid(grid)
+    s = check_point(start, "start", grid)
+    g = check_point(goal, "goal", grid)
+    radius = check_positive(radius, "radius", allow_zero=True)
+    seed = check_seed(seed)
+    step = check_positive(step, "step")
+    goal_bias = check_positive(goal_bias, "goal_bias", allow_zero=True)
+    if goal_bias > 1:
+        raise InputError(f"goal_bias = {goal_bias} must be in [0, 1]", field="goal_bias")
+    max_iters = check_count(max_iters, "max_iters")
+    goal_radius = step if goal_radius is None else check_positive(goal_radius, "goal_radius")
+    clear = clearance_map(grid)
+
+    ends = np.stack([s, g])
+    ok = segments_free(grid, clear, ends, ends, radius)
+    for name, p, free in (("start", s, ok[0]), ("goal", g, ok[1])):
+        if not free:
+            return failure(
+                PLANNER,
+                f"{name} ({p[0]:g}, {p[1]:g}) is within {radius:g} of an obstacle",
+                time.perf_counter() - t0,
+                0,
+                seed,
+            )
+    h, w = grid.shape
+    u = np.random.default_rng(seed).random((max_iters, 3))
+    lo = np.array([-0.5, -0.5])
+    hi = np.array([w - 0.5, h - 0.5])
+    found, nodes, parent, iterations = rrt_kernel(
+        grid, clear, radius, s[0], s[1], g[0], g[1], step, goal_bias, goal_radius, u, lo, hi
+    )
+    if not found:
+        return failure(
+            PLANNER,
+            f"goal not reached in {iterations} iterations ({nodes.shape[0]} tree nodes)",
+            time.perf_counter() - t0,
+            iterations,
+            seed,
+        )
+    order = [nodes.shape[0] - 1]
+    for _ in range(nodes.shape[0]):  # a parent chain is at most the tree's size
+        if parent[order[-1]] < 0:
+            break
+        order.append(int(parent[order[-1]]))
+    return success(PLANNER, nodes[order[::-1]], time.perf_counter() - t0, iterations, seed)
