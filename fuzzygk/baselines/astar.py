@@ -95,10 +95,12 @@ def astar(grid, start, goal, radius: float = 0.0) -> BaselineResult:
     blocked = inflate(grid, radius)
     for name, cell in (("start", s), ("goal", g)):
         if blocked[cell[1], cell[0]]:
-            what = "an obstacle" if grid[cell[1], cell[0]] else f"within {radius:g} of an obstacle"
+            what = (
+                "on an obstacle" if grid[cell[1], cell[0]] else f"within {radius:g} of an obstacle"
+            )
             return failure(
                 PLANNER,
-                f"{name} cell ({cell[0]}, {cell[1]}) is on {what}",
+                f"{name} cell ({cell[0]}, {cell[1]}) is {what}",
                 time.perf_counter() - t0,
                 0,
             )
