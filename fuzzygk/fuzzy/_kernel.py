@@ -1,0 +1,233 @@
+"""Numba kernel: one Mamdani evaluation of a compiled rule base (paper section 4).
+
+It reproduces scikit-fuzzy 0.5.0's ``ControlSystemSimulation.compute`` step by step,
+so the two agree bit for bit on memberships and firing strengths (and on the crisp
+output to rounding):
+
+1. fuzzify: clip each input to its universe (``clip_to_bounds``), then read every
+   term's sampled membership by ``np.interp``'s arithmetic;
+2. rules: AND = min, NOT = 1 - mu; a rule's strength cuts its output term
+   (implication = min) and the cuts of one term are combined by max;
+3. aggregate: the output set is ``max_k min(cut_k, mf_k)``; for the centroid the
+   output samples are joined by the points where each used term crosses its cut
+   level (scikit-fuzzy's ``find_memberships``), and the piecewise-linear centroid
+   of ``skfuzzy.defuzzify.centroid`` is taken over them.
+
+The reference it is tested against is :mod:`fuzzygk.fuzzy.reference`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._numba import njit
+
+STATUS_OK = 0
+STATUS_NO_RULE_FIRED = 1
+STATUS_NAN_INPUT = 2
+
+_EPS = np.finfo(np.float64).eps
+
+
+@njit
+def evaluate_kernel(
+    inputs,
+    grid,
+    grid_start,
+    term_start,
+    term_table,
+    table_start,
+    rule_terms,
+    rule_negated,
+    rule_size,
+    rule_consequent,
+    out_x,
+    out_mf,
+    out_slope,
+    out_used,
+    memberships,
+    strengths,
+    aggregated,
+    cuts,
+    merged,
+):
+    """Evaluate the system once, filling the caller's arrays; allocates nothing.
+
+    Parameters
+    ----------
+    inputs : (n_inputs,) float64
+    grid ... out_used
+        The arrays of :class:`~fuzzygk.fuzzy.rulebase.CompiledRulebase`.
+    memberships : (T,) float64, out
+        Every input term's membership degree (0 for the terms of a NaN input).
+    strengths : (R,) float64, out
+        Every rule's firing strength (all 0 when an input is NaN).
+    aggregated : (N,) float64, out
+        The aggregated output set on the output universe samples.
+    cuts : (K,) float64, scratch
+    merged : (N + K * (N - 1),) float64, scratch
+
+    Returns
+    -------
+    crisp : float
+        Centroid of the aggregated set; 0.0 unless the status is ``STATUS_OK``.
+    status : int
+        ``STATUS_OK``, ``STATUS_NO_RULE_FIRED`` or ``STATUS_NAN_INPUT``.
+    """
+    n_inputs = grid_start.size - 1
+    nan_input = False
+    for i in range(n_inputs):
+        x = inputs[i]
+        if np.isnan(x):
+            nan_input = True
+            for t in range(term_start[i], term_start[i + 1]):
+                memberships[t] = 0.0
+            continue
+        g0 = grid_start[i]
+        n = grid_start[i + 1] - g0
+        lo = grid[g0]
+        hi = grid[g0 + n - 1]
+        if x > hi:
+            x = hi
+        if x < lo:
+            x = lo
+        # np.interp: j with grid[j] <= x < grid[j + 1], or the last sample.
+        if x == hi:
+            j = n - 1
+        else:
+            a = 0
+            b = n - 1
+            while b - a > 1:
+                m = (a + b) // 2
+                if grid[g0 + m] <= x:
+                    a = m
+                else:
+                    b = m
+            j = a
+        exact = j == n - 1 or grid[g0 + j] == x
+        for t in range(term_start[i], term_start[i + 1]):
+            s = table_start[t] + j
+            if exact:
+                memberships[t] = term_table[s]
+            else:
+                slope = (term_table[s + 1] - term_table[s]) / (grid[g0 + j + 1] - grid[g0 + j])
+                memberships[t] = slope * (x - grid[g0 + j]) + term_table[s]
+
+    n_out = out_x.size
+    n_terms_out = out_used.size
+    if nan_input:
+        strengths[:] = 0.0
+        aggregated[:] = 0.0
+        return 0.0, STATUS_NAN_INPUT
+
+    # Rules: strength = min over clauses; each output term's cut = max over its rules.
+    for k in range(n_terms_out):
+        cuts[k] = 0.0
+    for r in range(rule_size.size):
+        s = 1.0
+        for c in range(rule_size[r]):
+            mu = memberships[rule_terms[r, c]]
+            if rule_negated[r, c]:
+                mu = 1.0 - mu
+            if c == 0 or mu < s:
+                s = mu
+        strengths[r] = s
+        k = rule_consequent[r]
+        if s > cuts[k]:
+            cuts[k] = s
+
+    fired = False
+    for k in range(n_terms_out):
+        if out_used[k] and cuts[k] > 0.0:
+            fired = True
+    for j in range(n_out):
+        v = 0.0
+        for k in range(n_terms_out):
+            if out_used[k]:
+                w = min(cuts[k], out_mf[k, j])
+                if w > v:
+                    v = w
+        aggregated[j] = v
+    if not fired:
+        return 0.0, STATUS_NO_RULE_FIRED
+
+    # Output samples joined by each used term's crossings of its cut level.
+    m = 0
+    for j in range(n_out - 1):
+        merged[m] = out_x[j]
+        m += 1
+        for k in range(n_terms_out):
+            if not out_used[k]:
+                continue
+            y = cuts[k]
+            ya = out_mf[k, j]
+            yb = out_mf[k, j + 1]
+            if y == 0.0:
+                ca = ya > y
+                cb = yb > y
+            else:
+                ca = ya >= y
+                cb = yb >= y
+            if ca != cb:
+                merged[m] = out_x[j] + (y - ya) * (out_x[j + 1] - out_x[j]) / (yb - ya)
+                m += 1
+    merged[m] = out_x[n_out - 1]
+    m += 1
+    # Nearly sorted already: insertion sort, then drop exact duplicates (np.union1d).
+    for p in range(1, m):
+        v = merged[p]
+        q = p - 1
+        while q >= 0 and merged[q] > v:
+            merged[q + 1] = merged[q]
+            q -= 1
+        merged[q + 1] = v
+    w = 1
+    for p in range(1, m):
+        if merged[p] != merged[w - 1]:
+            merged[w] = merged[p]
+            w += 1
+    m = w
+
+    # Piecewise-linear centroid (skfuzzy.defuzzify.centroid) over the joined samples.
+    sum_moment_area = 0.0
+    sum_area = 0.0
+    jj = 0
+    x1 = 0.0
+    y1 = 0.0
+    for p in range(m):
+        x2 = merged[p]
+        if x2 < out_x[0] or x2 > out_x[n_out - 1]:
+            y2 = 0.0
+        elif x2 == out_x[n_out - 1]:
+            y2 = aggregated[n_out - 1]
+        else:
+            while out_x[jj + 1] <= x2:
+                jj += 1
+            if out_x[jj] == x2:
+                y2 = aggregated[jj]
+            else:
+                y2 = 0.0
+                for k in range(n_terms_out):
+                    if out_used[k]:
+                        u = out_slope[k, jj] * (x2 - out_x[jj]) + out_mf[k, jj]
+                        u = min(cuts[k], u)
+                        if u > y2:
+                            y2 = u
+        if p > 0 and not ((y1 == y2 and y2 == 0.0) or x1 == x2):
+            if y1 == y2:
+                moment = 0.5 * (x1 + x2)
+                area = (x2 - x1) * y1
+            elif y1 == 0.0 and y2 != 0.0:
+                moment = 2.0 / 3.0 * (x2 - x1) + x1
+                area = 0.5 * (x2 - x1) * y2
+            elif y2 == 0.0 and y1 != 0.0:
+                moment = 1.0 / 3.0 * (x2 - x1) + x1
+                area = 0.5 * (x2 - x1) * y1
+            else:
+                moment = (2.0 / 3.0 * (x2 - x1) * (y2 + 0.5 * y1)) / (y1 + y2) + x1
+                area = 0.5 * (x2 - x1) * (y1 + y2)
+            sum_moment_area += moment * area
+            sum_area += area
+        x1 = x2
+        y1 = y2
+    return sum_moment_area / max(sum_area, _EPS), STATUS_OK

@@ -1,0 +1,312 @@
+"""The Fuzzy-GK turn controller as a Mamdani fuzzy inference system (paper section 4).
+
+"Due to the large number of fuzzy sets considered, the traditional Mamdani inference
+method was chosen ..., using the max-min operation to compose the algorithm. The
+fuzzy inference system integrates the obstacle distance (including front, left
+front, and right front), the angle between the direction of the target point and
+the direction of motion, the distance to the target point, and the previous
+direction turn. The output is the angle of the next turn."
+
+:class:`FuzzySystem` wraps a declared rule base (``rulebase.toml``) compiled to
+arrays and evaluated by a numba kernel. :meth:`FuzzySystem.evaluate` returns every
+internal (memberships, rule strengths, aggregated output set) as an
+:class:`Evaluation`; :meth:`FuzzySystem.evaluate_into` is the planner's
+allocation-free fast path. The output is never NaN: when no rule fires or an input
+is NaN the crisp value is 0.0 and the status says so.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from . import _kernel
+from .rulebase import OPERATORS, Rulebase, compile_rulebase, load_rulebase, parse_rulebase
+
+#: Status names, indexed by the kernel's status codes.
+STATUS_NAMES = ("ok", "no_rule_fired", "nan_input")
+STATUS_OK = _kernel.STATUS_OK
+STATUS_NO_RULE_FIRED = _kernel.STATUS_NO_RULE_FIRED
+STATUS_NAN_INPUT = _kernel.STATUS_NAN_INPUT
+
+
+def default_rulebase_path() -> Path:
+    """The packaged rule base, ``fuzzygk/fuzzy/rulebase.toml``."""
+    return Path(str(resources.files("fuzzygk.fuzzy").joinpath("rulebase.toml")))
+
+
+@dataclass(frozen=True, eq=False)
+class Evaluation:
+    """One evaluation of the fuzzy system, every stage kept (arrays are read-only).
+
+    Attributes
+    ----------
+    inputs : (n_inputs,) float64
+        The crisp inputs as given (before clipping to the universes).
+    memberships : (n_terms,) float64
+        Membership degree of every input term, order of :attr:`FuzzySystem.term_names`.
+    strengths : (n_rules,) float64
+        Firing strength of every rule, order of :attr:`FuzzySystem.rule_names`.
+    aggregated : (n_out,) float64
+        Aggregated output set on :attr:`FuzzySystem.output_universe`.
+    crisp : float
+        Centroid of the aggregated set; 0.0 when ``status`` is not "ok".
+    fired : bool
+        ``status == "ok"``.
+    status : str
+        "ok", "no_rule_fired" or "nan_input".
+    """
+
+    inputs: np.ndarray
+    memberships: np.ndarray
+    strengths: np.ndarray
+    aggregated: np.ndarray
+    crisp: float
+    fired: bool
+    status: str
+
+
+class FuzzySystem:
+    """A compiled Mamdani system: min AND, max OR, min implication, max aggregation,
+    centroid defuzzification.
+
+    Build it with :meth:`from_toml` (or :meth:`from_text`). One instance holds scratch
+    buffers used by :meth:`evaluate_into`: do not share one instance between threads.
+
+    Parameters
+    ----------
+    rulebase : Rulebase
+        A validated declaration (:func:`fuzzygk.fuzzy.rulebase.load_rulebase`).
+    """
+
+    def __init__(self, rulebase: Rulebase):
+        self._rb = rulebase
+        self._c = c = compile_rulebase(rulebase)
+        self._cuts = np.zeros(c.out_mf.shape[0])
+        self._merged = np.zeros(c.merged_capacity)
+        self._args = (
+            c.grid,
+            c.grid_start,
+            c.term_start,
+            c.term_table,
+            c.table_start,
+            c.rule_terms,
+            c.rule_negated,
+            c.rule_size,
+            c.rule_consequent,
+            c.out_universe,
+            c.out_mf,
+            c.out_slope,
+            c.out_used,
+        )
+        self._input_names = tuple(v.name for v in rulebase.inputs)
+        self._term_names = tuple(f"{v.name}.{t.name}" for v in rulebase.inputs for t in v.terms)
+        self._rule_names = tuple(r.name for r in rulebase.rules)
+        self._rule_texts = tuple(r.text(rulebase.output.name) for r in rulebase.rules)
+        universe = c.out_universe.copy()
+        universe.setflags(write=False)
+        self._universe = universe
+
+    # ------------------------------------------------------------ construction
+
+    @classmethod
+    def from_toml(cls, path=None) -> FuzzySystem:
+        """Load a rule base file (default: the packaged ``rulebase.toml``).
+
+        Raises
+        ------
+        InputError
+            Naming the file, the field or rule, and the problem.
+        """
+        return cls(load_rulebase(default_rulebase_path() if path is None else path))
+
+    @classmethod
+    def from_text(cls, text: str, source: str = "<string>") -> FuzzySystem:
+        """Build from rule base TOML text; ``source`` names it in errors."""
+        return cls(parse_rulebase(text, source=source))
+
+    # ------------------------------------------------------------ description
+
+    @property
+    def rulebase(self) -> Rulebase:
+        """The validated declaration."""
+        return self._rb
+
+    @property
+    def compiled(self):
+        """The :class:`~fuzzygk.fuzzy.rulebase.CompiledRulebase` the kernel evaluates."""
+        return self._c
+
+    @property
+    def source(self) -> str:
+        """Where the rule base came from (a path or ``<string>``)."""
+        return self._rb.source
+
+    @property
+    def toml_text(self) -> str:
+        """The rule base file's raw text (for a recorder to attach)."""
+        return self._rb.text
+
+    @property
+    def input_names(self) -> list[str]:
+        """Input names in the order :meth:`evaluate` expects them."""
+        return list(self._input_names)
+
+    @property
+    def output_name(self) -> str:
+        return self._rb.output.name
+
+    @property
+    def term_names(self) -> list[str]:
+        """``"INPUT.term"`` for every input term, in kernel (membership array) order."""
+        return list(self._term_names)
+
+    @property
+    def rule_names(self) -> list[str]:
+        return list(self._rule_names)
+
+    @property
+    def rule_texts(self) -> list[str]:
+        """``"IF F is near AND ... THEN TURN is left_big"`` for every rule."""
+        return list(self._rule_texts)
+
+    @property
+    def output_universe(self) -> np.ndarray:
+        """(n_out,) float64, read-only: the samples of :attr:`Evaluation.aggregated`."""
+        return self._universe
+
+    @property
+    def n_inputs(self) -> int:
+        return len(self._input_names)
+
+    @property
+    def n_terms(self) -> int:
+        return len(self._term_names)
+
+    @property
+    def n_rules(self) -> int:
+        return len(self._rule_names)
+
+    @property
+    def n_out(self) -> int:
+        return int(self._universe.size)
+
+    def as_dict(self) -> dict:
+        """The declaration as JSON-able data (for the run configuration record)."""
+
+        def var(v):
+            return {
+                "name": v.name,
+                "purpose": v.purpose,
+                "universe": [v.universe[0], v.universe[1]],
+                "samples": v.samples,
+                "terms": [{"name": t.name, "mf": t.mf, "params": list(t.params)} for t in v.terms],
+            }
+
+        out = {
+            "inputs": [var(v) for v in self._rb.inputs],
+            "output": var(self._rb.output),
+            "rules": [
+                {
+                    "name": r.name,
+                    "if": [[v, t, bool(neg)] for v, t, neg in r.antecedent],
+                    "then": r.consequent,
+                    "text": text,
+                    "purpose": r.purpose,
+                }
+                for r, text in zip(self._rb.rules, self._rule_texts)
+            ],
+        }
+        out.update(OPERATORS)
+        return out
+
+    # ------------------------------------------------------------ evaluation
+
+    def evaluate(self, inputs) -> Evaluation:
+        """Evaluate once and keep every stage.
+
+        Parameters
+        ----------
+        inputs : (n_inputs,) array_like of float, or mapping name -> float
+            Crisp inputs in :attr:`input_names` order. Values outside a universe are
+            clipped to it; NaN gives status "nan_input".
+
+        Returns
+        -------
+        Evaluation
+
+        Raises
+        ------
+        InputError
+            When ``inputs`` has the wrong length, unknown names or non-numbers.
+        """
+        x = self._check_inputs(inputs)
+        memberships = np.zeros(self.n_terms)
+        strengths = np.zeros(self.n_rules)
+        aggregated = np.zeros(self.n_out)
+        crisp, code = self.evaluate_into(x, memberships, strengths, aggregated)
+        for a in (x, memberships, strengths, aggregated):
+            a.setflags(write=False)
+        return Evaluation(
+            inputs=x,
+            memberships=memberships,
+            strengths=strengths,
+            aggregated=aggregated,
+            crisp=crisp,
+            fired=code == STATUS_OK,
+            status=STATUS_NAMES[code],
+        )
+
+    def evaluate_into(self, inputs, memberships, strengths, aggregated) -> tuple[float, int]:
+        """The planner's fast path: fill the caller's arrays, allocate nothing.
+
+        No checks are made: ``inputs`` must be a C-contiguous (n_inputs,) float64 array
+        and the outputs writable C-contiguous float64 arrays of shapes (n_terms,),
+        (n_rules,) and (n_out,).
+
+        Returns
+        -------
+        crisp : float
+            The turn / max_rotation; 0.0 unless ``status == STATUS_OK``.
+        status : int
+            ``STATUS_OK`` (0), ``STATUS_NO_RULE_FIRED`` (1) or ``STATUS_NAN_INPUT`` (2);
+            the name is ``STATUS_NAMES[status]``.
+        """
+        return _kernel.evaluate_kernel(
+            inputs, *self._args, memberships, strengths, aggregated, self._cuts, self._merged
+        )
+
+    def _check_inputs(self, inputs) -> np.ndarray:
+        where = f"{self.source} inputs"
+        if isinstance(inputs, dict):
+            unknown = sorted(set(inputs) - set(self._input_names))
+            missing = [n for n in self._input_names if n not in inputs]
+            if unknown or missing:
+                raise InputError(
+                    f"inputs must name exactly {', '.join(self._input_names)}"
+                    + (f"; unknown {unknown}" if unknown else "")
+                    + (f"; missing {missing}" if missing else ""),
+                    source=where,
+                )
+            inputs = [inputs[n] for n in self._input_names]
+        try:
+            x = np.array(inputs, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InputError(f"inputs must be numbers, got {inputs!r}", source=where) from None
+        if x.shape != (self.n_inputs,):
+            raise InputError(
+                f"expected {self.n_inputs} inputs ({', '.join(self._input_names)}), "
+                f"got shape {x.shape}",
+                source=where,
+            )
+        return x
+
+    def __repr__(self) -> str:
+        return (
+            f"FuzzySystem({self.source!r}: {self.n_inputs} inputs, {self.n_terms} terms, "
+            f"{self.n_rules} rules, {self.n_out} output samples)"
+        )
