@@ -263,5 +263,5 @@ def foxglove_schema_bytes(name: str) -> bytes:
 
 
 def schema_bytes(schema: dict) -> bytes:
-    """Canonical bytes of one of our schemas (sorted keys: byte-stable)."""
-    return json.dumps(schema, sort_keys=True, separators=(",", ":")).encode()
+    """Compact bytes of one of our schemas (keys in declared order)."""
+    return json.dumps(schema, separators=(",", ":")).encode()

@@ -1,0 +1,473 @@
+"""Read a fuzzygk MCAP log back: topics as Polars DataFrames, the config, the attachments.
+
+The file is parsed record by record here (not with the mcap package's readers) so that a
+damaged file still gives everything it can: the parser walks the data section from the
+front, keeps every chunk that decompresses and parses whole, and lists what it could not
+read in a :class:`McapReport` (a file cut short, a chunk whose bytes were changed, a
+missing footer). The summary section is not needed. JSON payloads are decoded in bulk:
+one topic's payloads are joined with newlines and read by :func:`polars.read_ndjson`, with
+column types taken from the channel's JSON Schema when it is one of ours.
+
+Every DataFrame gets a ``log_time`` column (UInt64 nanoseconds) besides the message's own
+fields. A channel written with a newer schema version than this code knows raises
+:class:`SchemaVersionError` naming the file, the topic and both versions.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import struct
+import warnings
+import zlib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import polars as pl
+
+from fuzzygk.errors import InputError
+from fuzzygk.records import SCHEMA_VERSION
+
+from .schemas import CONFIG_METADATA, STATUS_METADATA, VERSION_KEY
+
+MAGIC = b"\x89MCAP0\r\n"
+_OPNAMES = {
+    0x01: "Header",
+    0x02: "Footer",
+    0x03: "Schema",
+    0x04: "Channel",
+    0x05: "Message",
+    0x06: "Chunk",
+    0x07: "MessageIndex",
+    0x08: "ChunkIndex",
+    0x09: "Attachment",
+    0x0A: "AttachmentIndex",
+    0x0B: "Statistics",
+    0x0C: "Metadata",
+    0x0D: "MetadataIndex",
+    0x0E: "SummaryOffset",
+    0x0F: "DataEnd",
+}
+_U16 = struct.Struct("<H")
+_U32 = struct.Struct("<I")
+_U64 = struct.Struct("<Q")
+_REC = struct.Struct("<BQ")
+_MSG = struct.Struct("<HIQQ")
+_CHUNK = struct.Struct("<QQQI")
+
+
+class SchemaVersionError(InputError):
+    """A channel was written with a newer schema version than this code reads."""
+
+    def __init__(self, path: str, topic: str, found: int, known: int) -> None:
+        self.topic, self.found, self.known = topic, found, known
+        super().__init__(
+            f"topic {topic} was written with fuzzygk schema version {found}, but this "
+            f"fuzzygk reads schema versions up to {known}: upgrade fuzzygk to read it",
+            source=path,
+            field=topic,
+        )
+
+
+class McapDamageWarning(UserWarning):
+    """Part of an MCAP file could not be read; the rest was returned."""
+
+
+class McapDamageError(InputError):
+    """Part of an MCAP file could not be read (raised with ``on_damage="raise"``)."""
+
+
+@dataclass
+class McapReport:
+    """What was read from a file and what was damaged.
+
+    Attributes
+    ----------
+    complete : bool
+        The footer and the closing magic were read: the writer finished the file.
+    damage : list of str
+        One sentence per problem (with byte offsets); empty for a sound file.
+    chunks, chunks_lost, messages : int
+        Chunks read whole, chunks dropped as unreadable, messages returned.
+    status : dict
+        The ``fuzzygk.recording`` metadata (``complete``, ``summary``, ``error``, ``steps``)
+        when the file has it: whether the plan's summary arrived, and the exception that
+        interrupted it.
+    """
+
+    path: str
+    complete: bool = False
+    damage: list[str] = field(default_factory=list)
+    chunks: int = 0
+    chunks_lost: int = 0
+    messages: int = 0
+    status: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return not self.damage
+
+    @property
+    def interrupted(self) -> bool:
+        """The recording ended without a summary or with an error (or was cut short)."""
+        return self.status.get("complete") != "true"
+
+    def describe(self) -> str:
+        head = f"{self.path}: " + ("damaged MCAP file" if self.damage else "MCAP file OK")
+        lines = [head, f"  read {self.chunks} chunks, {self.messages} messages"]
+        if self.chunks_lost:
+            lines.append(f"  lost {self.chunks_lost} chunk(s)")
+        lines += [f"  - {d}" for d in self.damage]
+        return "\n".join(lines)
+
+
+@dataclass
+class Channel:
+    id: int
+    topic: str
+    schema_name: str
+    schema: bytes
+    message_encoding: str
+    metadata: dict[str, str]
+
+
+@dataclass
+class McapContents:
+    """Everything parsed from one file (raw payloads, not yet decoded)."""
+
+    path: str
+    profile: str = ""
+    library: str = ""
+    channels: dict[int, Channel] = field(default_factory=dict)
+    payloads: dict[int, list[bytes]] = field(default_factory=dict)
+    log_times: dict[int, list[int]] = field(default_factory=dict)
+    metadata: dict[str, dict[str, str]] = field(default_factory=dict)
+    attachments: dict[str, bytes] = field(default_factory=dict)
+    report: McapReport | None = None
+
+    def topics(self) -> dict[str, int]:
+        return {c.topic: cid for cid, c in self.channels.items()}
+
+
+# -- low-level parsing ---------------------------------------------------------------
+def _str(buf, pos: int) -> tuple[str, int]:
+    (n,) = _U32.unpack_from(buf, pos)
+    end = pos + 4 + n
+    if end > len(buf):
+        raise ValueError("string runs past the end of its record")
+    return bytes(buf[pos + 4 : end]).decode("utf-8"), end
+
+
+def _map(buf, pos: int) -> tuple[dict[str, str], int]:
+    (n,) = _U32.unpack_from(buf, pos)
+    pos += 4
+    end = pos + n
+    out = {}
+    while pos < end:
+        k, pos = _str(buf, pos)
+        v, pos = _str(buf, pos)
+        out[k] = v
+    return out, end
+
+
+class _Parser:
+    def __init__(self, path: str) -> None:
+        self.c = McapContents(path=path, report=McapReport(path=path))
+        self.schemas: dict[int, tuple[str, bytes]] = {}
+        self.pending_channels: dict[int, tuple[int, str, str, dict]] = {}
+
+    def schema(self, buf, pos: int) -> None:
+        (sid,) = _U16.unpack_from(buf, pos)
+        name, p = _str(buf, pos + 2)
+        _enc, p = _str(buf, p)
+        (n,) = _U32.unpack_from(buf, p)
+        self.schemas[sid] = (name, bytes(buf[p + 4 : p + 4 + n]))
+
+    def channel(self, buf, pos: int) -> None:
+        cid, sid = struct.unpack_from("<HH", buf, pos)
+        topic, p = _str(buf, pos + 4)
+        enc, p = _str(buf, p)
+        meta, p = _map(buf, p)
+        name, data = self.schemas.get(sid, ("", b""))
+        self.c.channels[cid] = Channel(cid, topic, name, data, enc, meta)
+        self.c.payloads.setdefault(cid, [])
+        self.c.log_times.setdefault(cid, [])
+
+    def records(self, buf, start: int, end: int, msgs: list | None) -> None:
+        """Schema, Channel and Message records in ``buf[start:end]`` (a chunk's contents)."""
+        pos = start
+        unpack_rec, unpack_msg = _REC.unpack_from, _MSG.unpack_from
+        while pos < end:
+            if pos + 9 > end:
+                raise ValueError("record header runs past the end")
+            op, length = unpack_rec(buf, pos)
+            body = pos + 9
+            nxt = body + length
+            if nxt > end:
+                raise ValueError(f"{_OPNAMES.get(op, op)} record runs past the end")
+            if op == 0x05:
+                cid, _seq, log_time, _pub = unpack_msg(buf, body)
+                msgs.append((cid, log_time, buf[body + 22 : nxt]))
+            elif op == 0x03:
+                self.schema(buf, body)
+            elif op == 0x04:
+                self.channel(buf, body)
+            pos = nxt
+
+    def chunk(self, buf, pos: int, end: int) -> None:
+        _t0, _t1, usize, ucrc = _CHUNK.unpack_from(buf, pos)
+        comp, p = _str(buf, pos + _CHUNK.size)
+        (n,) = _U64.unpack_from(buf, p)
+        data = bytes(buf[p + 8 : p + 8 + n])
+        if p + 8 + n > end:
+            raise ValueError("chunk data runs past the end of its record")
+        if comp == "zstd":
+            import zstandard
+
+            data = zstandard.ZstdDecompressor().decompress(data, max_output_size=usize)
+        elif comp == "lz4":
+            import lz4.frame
+
+            data = lz4.frame.decompress(data)
+        elif comp:
+            raise ValueError(f"unknown chunk compression {comp!r}")
+        if len(data) != usize:
+            raise ValueError(f"chunk holds {len(data)} bytes, its header says {usize}")
+        if ucrc and zlib.crc32(data) != ucrc:
+            raise ValueError("chunk CRC mismatch: its bytes were changed")
+        msgs: list = []
+        self.records(data, 0, len(data), msgs)
+        self.commit(msgs)
+
+    def commit(self, msgs: list) -> None:
+        payloads, times = self.c.payloads, self.c.log_times
+        for cid, t, data in msgs:
+            if cid not in payloads:  # a message whose channel record was lost
+                continue
+            payloads[cid].append(data)
+            times[cid].append(t)
+        self.c.report.messages += len(msgs)
+
+    def parse(self, buf: bytes) -> McapContents:
+        rep = self.c.report
+        n = len(buf)
+        if buf[:8] != MAGIC:
+            raise InputError("not an MCAP file (no MCAP magic at the start)", source=self.c.path)
+        pos = 8
+        while pos < n:
+            if pos + 9 > n:
+                rep.damage.append(f"file cut short at byte {pos}: incomplete record header")
+                break
+            op, length = _REC.unpack_from(buf, pos)
+            body = pos + 9
+            end = body + length
+            name = _OPNAMES.get(op, f"opcode {op:#x}")
+            if end > n:
+                rep.damage.append(
+                    f"file cut short at byte {n}: {name} record at byte {pos} needs "
+                    f"{length} bytes, only {n - body} present"
+                )
+                if op == 0x06:
+                    rep.chunks_lost += 1
+                break
+            try:
+                if op == 0x01:
+                    self.c.profile, p = _str(buf, body)
+                    self.c.library, _ = _str(buf, p)
+                elif op == 0x03:
+                    self.schema(buf, body)
+                elif op == 0x04:
+                    self.channel(buf, body)
+                elif op == 0x05:
+                    msgs: list = []
+                    self.records(buf, pos, end, msgs)
+                    self.commit(msgs)
+                elif op == 0x06:
+                    self.chunk(buf, body, end)
+                    rep.chunks += 1
+                elif op == 0x09:
+                    _lt, _ct = struct.unpack_from("<QQ", buf, body)
+                    aname, p = _str(buf, body + 16)
+                    _media, p = _str(buf, p)
+                    (k,) = _U64.unpack_from(buf, p)
+                    self.c.attachments[aname] = bytes(buf[p + 8 : p + 8 + k])
+                elif op == 0x0C:
+                    mname, p = _str(buf, body)
+                    self.c.metadata[mname], _ = _map(buf, p)
+                elif op == 0x02:
+                    if buf[end : end + 8] == MAGIC and end + 8 == n:
+                        rep.complete = True
+                    else:
+                        rep.damage.append(f"bytes after the footer at {end} are not MCAP magic")
+                    break
+            except Exception as exc:  # noqa: BLE001 - any failure here is damage to report
+                if op == 0x06:
+                    rep.chunks_lost += 1
+                rep.damage.append(f"{name} record at byte {pos} unreadable: {exc}")
+            pos = end
+        if not rep.complete and not any("cut short" in d for d in rep.damage):
+            rep.damage.append("no footer: the file was not finished")
+        rep.status = dict(self.c.metadata.get(STATUS_METADATA, {}))
+        return self.c
+
+
+def scan(path: str | os.PathLike) -> McapContents:
+    """Parse ``path`` into raw payloads per channel and a :class:`McapReport`."""
+    p = str(path)
+    try:
+        buf = Path(p).read_bytes()
+    except OSError as exc:
+        raise InputError(f"cannot read MCAP file: {exc.strerror or exc}", source=p) from exc
+    return _Parser(p).parse(buf)
+
+
+# -- decoding ------------------------------------------------------------------------
+def _polars_type(prop: dict):
+    t = prop.get("type")
+    types = set(t) if isinstance(t, list) else {t}
+    types.discard("null")
+    if types == {"integer"}:
+        return pl.Int64
+    if types == {"number"}:
+        return pl.Float64
+    if types == {"string"}:
+        return pl.String
+    if types == {"boolean"}:
+        return pl.Boolean
+    if types == {"array"}:
+        inner = _polars_type(prop.get("items", {}))
+        return None if inner is None else pl.List(inner)
+    return None
+
+
+def _polars_schema(ch: Channel) -> tuple[dict | None, dict | None]:
+    """(full schema, overrides) from one of our planner.* JSON Schemas; (None, None) else."""
+    if not ch.schema_name.startswith("planner."):
+        return None, None
+    try:
+        js = json.loads(ch.schema)
+    except ValueError:
+        return None, None
+    props, required = js.get("properties", {}), set(js.get("required", []))
+    types = {k: _polars_type(v) for k, v in props.items()}
+    if all(v is not None for v in types.values()) and required == set(props):
+        return types, None
+    return None, {k: v for k, v in types.items() if v is not None and k in required}
+
+
+def _check_version(path: str, ch: Channel) -> None:
+    try:
+        v = int(ch.metadata.get(VERSION_KEY, "0"))
+    except ValueError:
+        v = 0
+    if v > SCHEMA_VERSION:
+        raise SchemaVersionError(path, ch.topic, v, SCHEMA_VERSION)
+
+
+def _decode(contents: McapContents, cid: int) -> pl.DataFrame:
+    ch = contents.channels[cid]
+    _check_version(contents.path, ch)
+    payloads = contents.payloads.get(cid, [])
+    times = pl.Series("log_time", contents.log_times.get(cid, []), dtype=pl.UInt64)
+    if ch.message_encoding != "json":
+        return pl.DataFrame({"log_time": times, "data": [bytes(p) for p in payloads]})
+    if not payloads:
+        full, _ = _polars_schema(ch)
+        return pl.DataFrame(schema={**(full or {}), "log_time": pl.UInt64})
+    full, overrides = _polars_schema(ch)
+    text = b"\n".join(payloads)
+    try:
+        df = pl.read_ndjson(
+            io.BytesIO(text), schema=full, schema_overrides=overrides, infer_schema_length=None
+        )
+    except Exception as exc:  # noqa: BLE001 - name the topic, not polars internals
+        raise InputError(
+            f"cannot decode JSON messages: {exc}", source=contents.path, field=ch.topic
+        ) from exc
+    return df.with_columns(times)
+
+
+def _handle_damage(report: McapReport, on_damage: str) -> None:
+    if report.ok or on_damage == "ignore":
+        return
+    if on_damage == "raise":
+        raise McapDamageError(report.describe(), source=report.path)
+    warnings.warn(report.describe(), McapDamageWarning, stacklevel=3)
+
+
+@dataclass
+class Recording:
+    """A whole log: topics as DataFrames, config, attachments and the damage report."""
+
+    topics: dict[str, pl.DataFrame]
+    config: dict
+    attachments: dict[str, bytes]
+    report: McapReport
+
+
+def read_recording(path: str | os.PathLike) -> Recording:
+    """Everything in ``path``; damage is in ``.report`` (no warning)."""
+    c = scan(path)
+    topics = {c.channels[cid].topic: _decode(c, cid) for cid in c.channels}
+    return Recording(topics, _config(c), dict(c.attachments), c.report)
+
+
+def read_topics(path: str | os.PathLike, *, on_damage: str = "warn") -> dict[str, pl.DataFrame]:
+    """Every topic of ``path`` as a DataFrame (one row per message, plus ``log_time``).
+
+    Parameters
+    ----------
+    on_damage : {"warn", "raise", "ignore"}
+        What to do when part of the file is unreadable: warn with a
+        :class:`McapDamageWarning` describing the damage (the default), raise
+        :class:`McapDamageError`, or say nothing. Readable messages are returned either way.
+    """
+    c = scan(path)
+    _handle_damage(c.report, on_damage)
+    return {c.channels[cid].topic: _decode(c, cid) for cid in c.channels}
+
+
+def read_topic(path: str | os.PathLike, topic: str, *, on_damage: str = "warn") -> pl.DataFrame:
+    """One topic of ``path`` as a DataFrame; InputError when the file has no such topic."""
+    c = scan(path)
+    _handle_damage(c.report, on_damage)
+    by_topic = c.topics()
+    if topic not in by_topic:
+        raise InputError(
+            f"no topic {topic!r} (topics: {', '.join(sorted(by_topic))})",
+            source=str(path),
+            field=topic,
+        )
+    return _decode(c, by_topic[topic])
+
+
+def _config(c: McapContents) -> dict:
+    meta = c.metadata.get(CONFIG_METADATA)
+    if meta is None:
+        return {}
+    out = {}
+    for k, v in meta.items():
+        try:
+            out[k] = json.loads(v)
+        except ValueError as exc:
+            raise InputError(f"config value is not JSON: {exc}", source=c.path, field=k) from exc
+    version = out.get("schema_version", 0)
+    if isinstance(version, int) and version > SCHEMA_VERSION:
+        raise SchemaVersionError(c.path, CONFIG_METADATA, version, SCHEMA_VERSION)
+    return out
+
+
+def read_config(path: str | os.PathLike) -> dict:
+    """The run configuration (metadata ``fuzzygk.config``), values decoded; {} if absent."""
+    return _config(scan(path))
+
+
+def read_attachments(path: str | os.PathLike) -> dict[str, bytes]:
+    """Attachment name -> bytes (the scenario file, ``rule_base.toml``)."""
+    return dict(scan(path).attachments)
+
+
+def inspect_file(path: str | os.PathLike) -> McapReport:
+    """Only the damage report of ``path``."""
+    return scan(path).report
