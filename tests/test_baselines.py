@@ -200,10 +200,12 @@ def test_sampling_planners_reproducible_and_collision_free(planner):
 @pytest.mark.parametrize("planner", [prm, rrt])
 def test_sampling_planners_on_movingai_map(shared_movingai, planner):
     grid = load_map(shared_movingai / "den312d.map").grid
-    start, goal = (7, 75), (60, 38)  # a den312d.scen pair, optimum 78.5
+    start, goal = (7, 75), (60, 38)  # a den312d.scen pair, 8-connected optimum 78.5
     res = planner(grid, start, goal, 0.5, seed=0)
     assert res.success, res.reason
-    assert res.length >= 78.5
+    # any-angle edges may beat the 8-connected optimum; never the straight line
+    assert res.length >= math.dist(start, goal)
+    assert res.path.shape[0] >= 3  # the straight line is blocked
     assert_collision_free(grid, res.path, 0.5)
 
 
