@@ -1,0 +1,231 @@
+"""The ``fuzzygk`` command: guide, plan, bench, replay, analyze, report.
+
+The core (``fuzzygk``) computes; this module is where files get written. The recorders
+and the viewer are imported only by the subcommands that need them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from .errors import FuzzyGKError
+
+
+def _scenario(args):
+    from .scenario import load_scenario
+
+    overrides = {}
+    for key in ("length", "width", "max_speed", "max_acceleration", "max_rotation_deg",
+                "turn_at_max_speed", "min_speed", "goal_radius"):
+        val = getattr(args, key, None)
+        if val is not None:
+            overrides[key] = val
+    return load_scenario(args.scenario, start=args.start, goal=args.goal,
+                         robot_overrides=overrides or None)
+
+
+def _add_scenario_args(p):
+    p.add_argument("scenario", help="scenario YAML (maps/env1.yaml) or a map file with --start/--goal")
+    p.add_argument("--start", nargs=2, type=float, metavar=("X", "Y"))
+    p.add_argument("--goal", nargs=2, type=float, metavar=("X", "Y"))
+    p.add_argument("--json", action="store_true", help="print JSON instead of text")
+    p.add_argument("--plot", type=Path, metavar="PNG", help="write a figure")
+
+
+def _add_robot_args(p):
+    g = p.add_argument_group("robot overrides")
+    g.add_argument("--length", type=float)
+    g.add_argument("--width", type=float)
+    g.add_argument("--max-speed", dest="max_speed", type=float)
+    g.add_argument("--max-acceleration", dest="max_acceleration", type=float)
+    g.add_argument("--max-rotation", dest="max_rotation_deg", type=float, metavar="DEG")
+    g.add_argument("--turn-at-max-speed", dest="turn_at_max_speed", type=float)
+    g.add_argument("--min-speed", dest="min_speed", type=float)
+    g.add_argument("--goal-radius", dest="goal_radius", type=float)
+
+
+def _fmt_pt(p):
+    return f"({p[0]:.1f}, {p[1]:.1f})"
+
+
+def _save(fig, path: Path):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=120)
+
+
+def cmd_guide(args) -> int:
+    from .stages import build_search_space
+
+    scn = _scenario(args)
+    s = build_search_space(scn.map.grid, scn.robot, scn.start, scn.goal, scn.start_heading)
+    g = s.guide
+    out = {
+        "scenario": scn.name,
+        "boundary_points": int(len(s.boundary.points)),
+        "raw_markers": int(len(s.markers.raw)),
+        "markers": int(len(s.markers.points)),
+        "graph_nodes": int(len(s.graph.nodes)),
+        "graph_edges": int(len(s.graph.edges)),
+        "pruned_edges": int(s.graph.pruned_edges),
+        "turning_radius": s.graph.turning_radius,
+        "found": bool(g.found),
+        "guide_sequence": [[float(a), float(b)] for a, b in g.points],
+        "cost": float(g.cost),
+        "length": float(g.length),
+        "turning_cost": float(g.turning_cost),
+        "stage_ms": {k: v * 1e3 for k, v in s.timings.items()},
+    }
+    if args.json:
+        print(json.dumps(out, indent=2))
+    else:
+        print(f"scenario        {scn.name}")
+        print(f"boundary points {out['boundary_points']}")
+        print(f"markers         {out['markers']} kept of {out['raw_markers']} raw")
+        print(f"graph           {out['graph_nodes']} nodes, {out['graph_edges']} edges "
+              f"({out['pruned_edges']} visible pairs pruned)")
+        if g.found:
+            print(f"guide sequence  {len(g.points)} points: "
+                  + " -> ".join(_fmt_pt(p) for p in g.points))
+            print(f"cost            {g.cost:.2f} (length {g.length:.2f} + turning price "
+                  f"{g.turning_cost:.2f}, r = {s.graph.turning_radius:.3f})")
+        else:
+            print("guide sequence  none: the goal cannot be reached with this footprint")
+        print("stage times     " + ", ".join(f"{k} {v:.2f} ms" for k, v in
+                                             out["stage_ms"].items()))
+    if args.plot:
+        from .plotting import guide_figure
+
+        _save(guide_figure(scn, s), args.plot)
+    return 0 if g.found else 1
+
+
+def _summary_dict(res) -> dict:
+    s = res.summary
+    return {
+        "scenario": res.scenario.name,
+        "success": s.success,
+        "reason": s.reason,
+        "steps": s.steps,
+        "path_length": s.path_length,
+        "guide_cost": s.guide_cost,
+        "min_clearance": s.min_clearance,
+        "max_abs_turn": s.max_abs_turn,
+        "max_abs_turn_deg": math.degrees(s.max_abs_turn),
+        "max_abs_speed_change": s.max_abs_speed_change,
+        "stage_ms": {k: v * 1e3 for k, v in s.stage_seconds.items()},
+    }
+
+
+def cmd_plan(args) -> int:
+    from contextlib import ExitStack
+
+    from .planner import PlannerParams, plan
+    from .recorder import TeeRecorder
+
+    scn = _scenario(args)
+    params = PlannerParams(use_guide=not args.reactive, max_steps=args.max_steps)
+    with ExitStack() as stack:
+        recs = []
+        if args.mcap:
+            from recorders.mcap_recorder import McapRecorder
+
+            recs.append(stack.enter_context(McapRecorder(args.mcap, timings=not args.no_timings)))
+        if args.rrd:
+            from recorders.rerun_recorder import RerunRecorder
+
+            recs.append(stack.enter_context(RerunRecorder(args.rrd)))
+        res = plan(scn, params=params, recorder=TeeRecorder(*recs) if recs else None)
+    df = res.table.to_polars()
+    if args.table:
+        args.table.parent.mkdir(parents=True, exist_ok=True)
+        if args.table.suffix == ".parquet":
+            df.write_parquet(args.table)
+        else:
+            df.write_csv(args.table)
+    summ = _summary_dict(res)
+    if args.json:
+        summ["table"] = df.select(["Step", "X", "Y", "Angle", "Speed", "Price", "turn",
+                                   "mode"]).to_dicts()
+        print(json.dumps(summ, indent=2))
+    else:
+        import polars as pl
+
+        with pl.Config(tbl_rows=args.rows, tbl_cols=12, float_precision=6,
+                       tbl_hide_dataframe_shape=True, tbl_hide_column_data_types=True):
+            print(df.select(["Step", "X", "Y", "Angle", "Speed", "Price", "turn", "mode"]))
+        print(("SUCCESS: " if res.success else "FAILURE: ") + res.reason)
+        print(f"steps {summ['steps']}, path length {summ['path_length']:.2f}, guide cost "
+              f"{summ['guide_cost']:.2f}, min clearance {summ['min_clearance']:.2f}, "
+              f"max |turn| {summ['max_abs_turn_deg']:.1f} deg, max |dv| "
+              f"{summ['max_abs_speed_change']:.3f}")
+        print("stage times " + ", ".join(f"{k} {v:.2f} ms" for k, v in summ["stage_ms"].items()))
+    if args.plot:
+        from .plotting import plan_figure
+
+        _save(plan_figure(res), args.plot)
+    return 0 if res.success else 1
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="fuzzygk", description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("guide", help="search space and Dijkstra guide sequence (paper sec. 3)")
+    _add_scenario_args(p)
+    _add_robot_args(p)
+    p.set_defaults(func=cmd_guide)
+
+    p = sub.add_parser("plan", help="the full Fuzzy-GK plan: the paper's Table 1")
+    _add_scenario_args(p)
+    _add_robot_args(p)
+    p.add_argument("--table", type=Path, help="write the step table (.csv or .parquet)")
+    p.add_argument("--mcap", type=Path, help="record every stage to an MCAP file")
+    p.add_argument("--rrd", type=Path, help="record every stage to a Rerun .rrd file")
+    p.add_argument("--no-timings", action="store_true",
+                   help="leave wall-clock timings out of the MCAP (byte-identical reruns)")
+    p.add_argument("--reactive", action="store_true",
+                   help="the traditional fuzzy planner: no guide sequence")
+    p.add_argument("--max-steps", type=int, help="step budget")
+    p.add_argument("--rows", type=int, default=30, help="table rows to print")
+    p.set_defaults(func=cmd_plan)
+
+    for name, mod, helptext in (
+        ("bench", "fuzzygk.bench", "compare Fuzzy-GK with A*, PRM, RRT and reactive fuzzy"),
+        ("replay", "viewer.replay", "replay an MCAP recording into Rerun"),
+        ("analyze", "viewer.analysis", "rule-firing statistics over recordings (Polars)"),
+        ("report", "viewer.report", "figures and an HTML page from a recording"),
+    ):
+        p = sub.add_parser(name, help=helptext)
+        try:
+            module = __import__(mod, fromlist=["add_arguments"])
+        except ImportError:
+            p.set_defaults(func=lambda a, n=name: _missing(n))
+            continue
+        module.add_arguments(p)
+        p.set_defaults(func=module.run)
+    return ap
+
+
+def _missing(name):
+    print(f"fuzzygk {name}: not available in this installation", file=sys.stderr)
+    return 2
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except FuzzyGKError as exc:
+        print(f"fuzzygk: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("fuzzygk: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

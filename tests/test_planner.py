@@ -1,0 +1,158 @@
+"""The full Fuzzy-GK plan on the shipped maps: every limit on every step, Table 1's shape,
+determinism, and failures that say why."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fuzzygk import footprint as fp
+from fuzzygk.errors import InputError, ScenarioError
+from fuzzygk.planner import MODES, REACHED, PlannerParams, plan
+from fuzzygk.recorder import MemoryRecorder
+from fuzzygk.robot import Robot
+from fuzzygk.scenario import load_scenario, make_scenario
+
+MAPS = Path(__file__).resolve().parents[1] / "maps"
+SHIPPED = ["env1", "env2", "env3", "mk"]
+
+
+@pytest.fixture(scope="module")
+def results():
+    return {name: plan(MAPS / f"{name}.yaml") for name in SHIPPED}
+
+
+def assert_every_step_within_limits(res):
+    """Speed, acceleration, turn limit at that speed, and the swept footprint: every step."""
+    t, robot, grid = res.table, res.scenario.robot, res.scenario.map.grid
+    assert t.step.tolist() == list(range(1, len(t) + 1))
+    assert (t.x[0], t.y[0]) == tuple(res.scenario.start)
+    assert t.angle[0] == pytest.approx(res.scenario.start_heading)
+    assert set(t.mode.tolist()) <= set(MODES)
+    for k in range(1, len(t)):
+        v, v0 = t.speed[k], t.speed[k - 1]
+        assert 0 < v <= robot.max_speed + 1e-12
+        assert abs(v - v0) <= robot.max_acceleration + 1e-9
+        assert abs(t.turn[k]) <= robot.turn_limit(v) + 1e-9
+        # the kinematic model: heading += turn; position += speed * (sin, cos)(heading)
+        a = t.angle[k - 1] + t.turn[k]
+        assert math.cos(a - t.angle[k]) == pytest.approx(1.0)
+        assert t.x[k] == pytest.approx(t.x[k - 1] + v * math.sin(a), abs=1e-9)
+        assert t.y[k] == pytest.approx(t.y[k - 1] + v * math.cos(a), abs=1e-9)
+        assert t.price[k] == pytest.approx(t.price[k - 1] + v)
+        pose0 = (t.x[k - 1], t.y[k - 1], t.angle[k - 1])
+        pose1 = (t.x[k], t.y[k], t.angle[k])
+        assert not fp.step_collides(grid, pose0, pose1, robot.length, robot.width), k
+    assert np.all(t.clearance >= 0)
+    assert np.all(np.isfinite(res.fuzzy.crisp))
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_maps_succeed_within_every_limit(results, name):
+    res = results[name]
+    assert res.success, res.reason
+    assert res.reason == REACHED
+    assert res.steps < res.params["max_steps"]
+    t = res.table
+    goal = res.scenario.goal
+    assert math.hypot(t.x[-1] - goal[0], t.y[-1] - goal[1]) <= res.scenario.robot.goal_region_radius
+    assert_every_step_within_limits(res)
+
+
+def test_env1_runs_like_table_1(results):
+    """Table 1: speed 4, 7, 10 over the first steps in the open, then Price = sum of speeds."""
+    t = results["env1"].table
+    assert t.speed[:3].tolist() == [4.0, 7.0, 10.0]
+    assert t.price[0] == 0.0 and t.price[1] == 7.0 and t.price[2] == 17.0
+    assert t.angle[0] == pytest.approx(1.047198, abs=1e-6)
+
+
+def test_env1_path_is_close_to_the_footprint_optimum(results):
+    from fuzzygk.baselines.astar import astar
+
+    res = results["env1"]
+    scn = res.scenario
+    best = astar(scn.map.grid, scn.start, scn.goal, radius=scn.robot.half_diagonal)
+    assert best.success
+    # the plan ends on entering the goal region; compare like with like
+    optimum = best.length - scn.robot.goal_region_radius
+    ratio = res.path_length / optimum
+    assert 0.9 < ratio < 1.25, ratio
+
+
+def test_same_input_same_table_bit_for_bit():
+    a = plan(MAPS / "env1.yaml")
+    b = plan(MAPS / "env1.yaml")
+    for col, va in a.table.columns().items():
+        assert np.array_equal(va, getattr(b.table, col)), col
+    assert np.array_equal(a.fuzzy.strengths, b.fuzzy.strengths)
+
+
+def test_recording_does_not_change_the_plan():
+    rec = MemoryRecorder()
+    a = plan(MAPS / "env1.yaml")
+    b = plan(MAPS / "env1.yaml", recorder=rec)
+    assert np.array_equal(a.table.x, b.table.x) and np.array_equal(a.table.y, b.table.y)
+    kinds = [r.kind for r in rec.records]
+    assert kinds[0] == "config" and kinds[1] == "map" and kinds[-1] == "summary"
+    for k in ("boundary_points", "markers", "graph", "guide", "timing", "step", "event"):
+        assert k in kinds, k
+    steps = rec.of_kind("step")
+    assert len(steps) == a.steps
+    assert [s.step for s in steps] == a.table.step.tolist()
+    assert steps[5].memberships.shape == (a.fuzzy.memberships.shape[1],)
+    assert np.array_equal(np.array([s.x for s in steps]), a.table.x)
+
+
+def _room(size=120, wall=4):
+    g = np.zeros((size, size), np.uint8)
+    lo, hi = 60, 100
+    g[lo - wall : hi + wall, lo - wall : lo] = 1
+    g[lo - wall : hi + wall, hi : hi + wall] = 1
+    g[lo - wall : lo, lo - wall : hi + wall] = 1
+    g[hi : hi + wall, lo - wall : hi + wall] = 1
+    return g
+
+
+def test_unreachable_goal_in_a_closed_room_fails_with_a_reason():
+    robot = Robot(length=4, width=4, max_speed=4, max_acceleration=2)
+    scn = make_scenario(_room(), (20, 20), (80, 80), robot, start_heading=0.5)
+    res = plan(scn)
+    assert not res.success
+    assert "guide" in res.reason
+    reactive = plan(scn, params=PlannerParams(use_guide=False, max_steps=400))
+    assert not reactive.success
+    assert reactive.reason  # stalled, boxed in or out of budget: said, not hung
+
+
+def test_start_or_goal_in_an_obstacle_is_a_clear_error():
+    robot = Robot(length=4, width=4, max_speed=4, max_acceleration=2)
+    with pytest.raises(ScenarioError, match="start"):
+        make_scenario(_room(), (62, 80), (20, 20), robot)
+    with pytest.raises(ScenarioError, match="goal"):
+        make_scenario(_room(), (20, 20), (500, 20), robot)
+
+
+@pytest.mark.parametrize("field,value", [("length", 0.0), ("width", -1.0), ("max_speed", 0.0)])
+def test_degenerate_robot_is_a_clear_error(field, value):
+    with pytest.raises(InputError, match=field):
+        Robot(**{field: value})
+
+
+def test_reactive_planner_steers_at_the_goal_only(results):
+    res = plan(MAPS / "env1.yaml", params=PlannerParams(use_guide=False))
+    assert set(res.table.mode[1:].tolist()) == {"reactive"}
+    if res.success:
+        assert_every_step_within_limits(res)
+    else:
+        assert res.reason
+
+
+def test_step_budget_ends_a_plan_with_a_reason():
+    res = plan(MAPS / "env1.yaml", params=PlannerParams(max_steps=10))
+    assert not res.success
+    assert "budget" in res.reason
+    assert res.steps == 10
