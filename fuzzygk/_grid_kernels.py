@@ -1,0 +1,177 @@
+"""Numba kernels of the search space (paper section 3): boundary points, rays, markers.
+
+Private: :mod:`fuzzygk.search_space` checks the inputs and assembles the records; the
+plain references the tests compare against are in ``tests/naive.py``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._numba import njit
+
+#: Ray directions (dx, dy) in the order they are cast from each boundary point:
+#: left, right, up, down.
+RAY_DX = np.array([-1, 1, 0, 0], dtype=np.int64)
+RAY_DY = np.array([0, 0, -1, 1], dtype=np.int64)
+
+
+@njit
+def _free(grid, x, y):
+    """True when cell (x, y) lies on the map and is free (outside counts as obstacle)."""
+    h, w = grid.shape
+    return 0 <= x < w and 0 <= y < h and grid[y, x] == 0
+
+
+@njit
+def boundary_points_kernel(grid):
+    """(N, 2) int64 (x, y) of obstacle cells with >= 2 free 4-neighbours, row-major."""
+    h, w = grid.shape
+    out = np.empty((h * w, 2), dtype=np.int64)
+    n = 0
+    for y in range(h):
+        for x in range(w):
+            if grid[y, x] == 0:
+                continue
+            k = 0
+            if _free(grid, x - 1, y):
+                k += 1
+            if _free(grid, x + 1, y):
+                k += 1
+            if _free(grid, x, y - 1):
+                k += 1
+            if _free(grid, x, y + 1):
+                k += 1
+            if k >= 2:
+                out[n, 0] = x
+                out[n, 1] = y
+                n += 1
+    return out[:n].copy()
+
+
+@njit
+def ray_markers_kernel(grid, cells, dxs, dys):
+    """Midpoints of the free runs next to each boundary cell, in each ray direction.
+
+    Parameters
+    ----------
+    grid : (H, W) uint8
+    cells : (N, 2) int64 (x, y) boundary points
+    dxs, dys : (4,) int64 ray directions
+
+    Returns
+    -------
+    raw : (M, 2) float64 (x, y) midpoints, ordered by boundary point then direction
+    origin : (M,) int64 index of the boundary point each ray started from
+    """
+    h, w = grid.shape
+    n = cells.shape[0]
+    nd = dxs.shape[0]
+    raw = np.empty((n * nd, 2), dtype=np.float64)
+    origin = np.empty(n * nd, dtype=np.int64)
+    m = 0
+    bound = h + w  # a ray never crosses more cells than this
+    for i in range(n):
+        bx = cells[i, 0]
+        by = cells[i, 1]
+        for d in range(nd):
+            dx = dxs[d]
+            dy = dys[d]
+            x = bx + dx
+            y = by + dy
+            if not _free(grid, x, y):
+                continue  # first neighbour blocked (or off the map): no segment
+            length = 0
+            for _ in range(bound):
+                if not _free(grid, x + dx, y + dy):
+                    break
+                x += dx
+                y += dy
+                length += 1
+            # run from (bx + dx, by + dy) to (x, y): midpoint
+            raw[m, 0] = 0.5 * (bx + dx + x)
+            raw[m, 1] = 0.5 * (by + dy + y)
+            origin[m] = i
+            m += 1
+    return raw[:m].copy(), origin[:m].copy()
+
+
+@njit
+def point_clearance_lb(clearance, x, y):
+    """A lower bound on the distance from the point (x, y) to the nearest obstacle square.
+
+    ``clearance[cy, cx] - |(x, y) - (cx, cy)|`` for the nearest cell centre (cx, cy) (the
+    distance to an obstacle grows by at most the distance moved). Off the map the nearest
+    cell is an obstacle (clearance 0), so the result is negative there.
+    """
+    h, w = clearance.shape
+    cx = int(math.floor(x + 0.5))
+    cy = int(math.floor(y + 0.5))
+    ex = x - cx
+    ey = y - cy
+    d = math.sqrt(ex * ex + ey * ey)
+    if 0 <= cx < w and 0 <= cy < h:
+        return clearance[cy, cx] - d
+    return -d
+
+
+@njit
+def points_clearance_lb(clearance, points):
+    """(N,) float64 :func:`point_clearance_lb` of each (x, y) row of ``points``."""
+    n = points.shape[0]
+    out = np.empty(n, dtype=np.float64)
+    for i in range(n):
+        out[i] = point_clearance_lb(clearance, points[i, 0], points[i, 1])
+    return out
+
+
+@njit
+def merge_kernel(points, order, radius, width, height):
+    """Greedy merge of near-duplicate markers, in a fixed order.
+
+    Visits ``points[order[k]]`` for k = 0, 1, ...; a point is kept unless an already kept
+    point lies within ``radius`` (distance <= radius), in which case it is merged into it.
+    A bucket grid of cell size ``radius`` makes each look-up O(1) on average.
+
+    Returns
+    -------
+    (K,) int64 indices into ``points`` of the kept points, in visiting order.
+    """
+    n = order.shape[0]
+    kept = np.empty(n, dtype=np.int64)
+    nk = 0
+    if n == 0:
+        return kept[:0].copy()
+    size = max(radius, 1.0)
+    bw = int(math.ceil((width + 1.0) / size)) + 1
+    bh = int(math.ceil((height + 1.0) / size)) + 1
+    head = np.full(bw * bh, -1, dtype=np.int64)  # first kept point of each bucket
+    nxt = np.full(points.shape[0], -1, dtype=np.int64)  # next kept point, same bucket
+    r2 = radius * radius
+    for k in range(n):
+        i = order[k]
+        x = points[i, 0]
+        y = points[i, 1]
+        gx = min(max(int((x + 0.5) // size), 0), bw - 1)
+        gy = min(max(int((y + 0.5) // size), 0), bh - 1)
+        close = False
+        for yy in range(max(gy - 1, 0), min(gy + 2, bh)):
+            for xx in range(max(gx - 1, 0), min(gx + 2, bw)):
+                j = head[yy * bw + xx]
+                for _ in range(n):  # bounded walk of one bucket's list
+                    if j < 0 or close:
+                        break
+                    ddx = points[j, 0] - x
+                    ddy = points[j, 1] - y
+                    if ddx * ddx + ddy * ddy <= r2:
+                        close = True
+                    j = nxt[j]
+        if not close:
+            kept[nk] = i
+            nk += 1
+            b = gy * bw + gx
+            nxt[i] = head[b]
+            head[b] = i
+    return kept[:nk].copy()

@@ -1,0 +1,288 @@
+"""Search space design (paper section 3): boundary points and markers.
+
+The paper: "a point can be judged as a boundary point when at least one of the four
+directions up, down, left, right ... can touch the feasible area. However, to reduce the
+number of boundary points ... the points that can touch the feasible area in at least two
+directions are selected as boundary points. After that, a line segment is made from the
+boundary point to explore the feasible area until the next obstacle is encountered. The
+midpoint of the line segment ... is taken as a marker point."
+
+Here:
+
+* a **boundary point** is an obstacle cell with at least two free 4-neighbours (outside
+  the map is not free). A solid rectangle standing in free space yields its four corners;
+* from each boundary point four **rays** (left, right, up, down) run through free space.
+  The ray's segment runs from the first free cell to the last free cell before the next
+  obstacle cell or the map edge; its midpoint is a **raw marker**. When the first
+  neighbour in a direction is an obstacle (or off the map) there is no segment and no
+  marker: that direction looks into the obstacle itself;
+* a raw marker is **dropped** when the robot's footprint does not fit there: a lower bound
+  on its distance to the nearest obstacle square (:func:`point_clearance`) is below the
+  robot's half diagonal, the radius of a disc holding the footprint in every orientation;
+* the fitting markers are **merged**: visited by decreasing clearance (ties by raw index),
+  each is kept unless a kept marker lies within ``merge_radius``. The default radius is
+  half the footprint's smaller side: the robot standing on the kept marker, in any
+  orientation, covers every marker merged into it, so those give the guide no place to go
+  that the kept one does not. Keeping the largest clearance keeps the safest target (a
+  ray's midpoint in a wide room is pulled towards the room's centre this way). Merging is
+  a heuristic: a merged marker may see a node the kept one does not, so it can in rare
+  cases lengthen the guide sequence; ``merge_radius=0`` merges exact duplicates only (two
+  boundary points facing each other across a run give the same midpoint).
+
+:func:`segment_clear` (the swept-disc line-of-sight test of the search graph, also used by
+the controller for "goal in line of sight") lives here because it reads only the
+clearance map.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import _graph_kernels as gr
+from . import _grid_kernels as gk
+from .clearance import clearance_map
+from .errors import InputError
+from .records import BoundaryPoints, Markers
+from .robot import Robot
+
+__all__ = [
+    "as_grid",
+    "boundary_points",
+    "raw_markers",
+    "point_clearance",
+    "markers",
+    "default_merge_radius",
+    "segment_clear",
+    "SAMPLE_SPACING",
+]
+
+#: Largest spacing of the samples of :func:`segment_clear`, in cells.
+SAMPLE_SPACING = gr.SAMPLE_SPACING
+
+
+def as_grid(grid, source: str | None = None) -> np.ndarray:
+    """(H, W) C-contiguous uint8 0/1 grid (nonzero = obstacle; no copy when already so).
+
+    Raises
+    ------
+    InputError
+        ``grid`` is not a non-empty 2-D array of numbers or booleans.
+    """
+    a = np.asarray(grid)
+    if a.ndim != 2 or a.shape[0] == 0 or a.shape[1] == 0:
+        raise InputError(
+            f"occupancy grid must be a non-empty 2-D array, got shape {a.shape}",
+            source=source,
+            field="grid",
+        )
+    if not (a.dtype == bool or np.issubdtype(a.dtype, np.number)):
+        raise InputError(
+            f"occupancy grid must hold numbers or booleans, got dtype {a.dtype}",
+            source=source,
+            field="grid",
+        )
+    if a.dtype != np.uint8 or a.max(initial=0) > 1:
+        a = (a != 0).astype(np.uint8)
+    return np.ascontiguousarray(a)
+
+
+def _as_clearance(clearance, shape, source=None) -> np.ndarray:
+    c = np.ascontiguousarray(np.asarray(clearance, dtype=np.float64))
+    if c.shape != tuple(shape):
+        raise InputError(
+            f"clearance map has shape {c.shape}, the grid {tuple(shape)}",
+            source=source,
+            field="clearance",
+        )
+    return c
+
+
+def boundary_points(grid) -> np.ndarray:
+    """Boundary points: obstacle cells touching free space in at least two of the four
+    directions (up, down, left, right; outside the map is not free).
+
+    Parameters
+    ----------
+    grid : (H, W) array
+        Occupancy grid, nonzero = obstacle.
+
+    Returns
+    -------
+    (N, 2) ndarray of float64
+        (x, y) cell centres, sorted row-major (by y, then x).
+    """
+    return gk.boundary_points_kernel(as_grid(grid)).astype(np.float64)
+
+
+def raw_markers(grid, boundary: np.ndarray | None = None) -> np.ndarray:
+    """Raw markers: midpoints of the free runs next to each boundary point.
+
+    Parameters
+    ----------
+    grid : (H, W) array
+        Occupancy grid, nonzero = obstacle.
+    boundary : (N, 2) array of integer-valued (x, y), optional
+        Boundary points; :func:`boundary_points` of ``grid`` by default.
+
+    Returns
+    -------
+    (M, 2) ndarray of float64
+        (x, y) midpoints, ordered by boundary point, then ray direction (left, right, up,
+        down); coordinates are integers or half-integers. ``M <= 4 N``.
+    """
+    g = as_grid(grid)
+    cells = _boundary_cells(g, boundary)
+    raw, _ = gk.ray_markers_kernel(g, cells, gk.RAY_DX, gk.RAY_DY)
+    return raw
+
+
+def _boundary_cells(g: np.ndarray, boundary) -> np.ndarray:
+    if boundary is None:
+        return gk.boundary_points_kernel(g)
+    b = np.asarray(boundary, dtype=np.float64).reshape(-1, 2)
+    cells = np.rint(b).astype(np.int64)
+    h, w = g.shape
+    if (
+        (cells[:, 0] < 0).any()
+        or (cells[:, 0] >= w).any()
+        or (cells[:, 1] < 0).any()
+        or (cells[:, 1] >= h).any()
+    ):
+        raise InputError("boundary points must lie on the map", field="boundary")
+    return np.ascontiguousarray(cells)
+
+
+def point_clearance(clearance: np.ndarray, points) -> np.ndarray:
+    """A lower bound on the distance from each point to the nearest obstacle square.
+
+    Parameters
+    ----------
+    clearance : (H, W) float64
+        :func:`fuzzygk.clearance.clearance_map` of the grid.
+    points : (N, 2) array of (x, y)
+
+    Returns
+    -------
+    (N,) ndarray of float64
+        ``clearance`` at the nearest cell centre minus the distance to that centre
+        (negative off the map).
+    """
+    c = np.ascontiguousarray(np.asarray(clearance, dtype=np.float64))
+    p = np.ascontiguousarray(np.asarray(points, dtype=np.float64).reshape(-1, 2))
+    return gk.points_clearance_lb(c, p)
+
+
+def default_merge_radius(robot: Robot) -> float:
+    """Half the footprint's smaller side: the disc the footprint covers in any orientation."""
+    return 0.5 * min(robot.length, robot.width)
+
+
+def markers(
+    grid,
+    robot: Robot,
+    *,
+    clearance: np.ndarray | None = None,
+    boundary: np.ndarray | None = None,
+    merge_radius: float | None = None,
+) -> Markers:
+    """Markers of paper section 3: ray midpoints where the robot fits, near-duplicates merged.
+
+    Parameters
+    ----------
+    grid : (H, W) array
+        Occupancy grid, nonzero = obstacle.
+    robot : Robot
+    clearance : (H, W) float64, optional
+        :func:`fuzzygk.clearance.clearance_map` of ``grid`` (computed when not given).
+    boundary : (N, 2) array, optional
+        Boundary points (computed when not given).
+    merge_radius : float, optional
+        Markers within this distance of a kept marker are merged into it;
+        :func:`default_merge_radius` by default, 0 merges exact duplicates only.
+
+    Returns
+    -------
+    Markers
+        ``points`` are ordered by their index in ``raw`` (``source`` increasing).
+    """
+    g = as_grid(grid)
+    c = clearance_map(g) if clearance is None else _as_clearance(clearance, g.shape)
+    radius = default_merge_radius(robot) if merge_radius is None else float(merge_radius)
+    if not (np.isfinite(radius) and radius >= 0):
+        raise InputError(f"merge_radius = {merge_radius!r} must be >= 0", field="merge_radius")
+    cells = _boundary_cells(g, boundary)
+    raw, _ = gk.ray_markers_kernel(g, cells, gk.RAY_DX, gk.RAY_DY)
+    kept, dropped = _merge(raw, c, robot.half_diagonal, radius, g.shape)
+    return Markers(
+        raw=raw,
+        points=raw[kept].copy(),
+        source=kept,
+        merge_radius=radius,
+        dropped_no_fit=dropped,
+        merged=int(raw.shape[0] - dropped - kept.shape[0]),
+    )
+
+
+def _merge(raw, clearance, fit, radius, shape):
+    """Indices into ``raw`` of the kept markers (increasing) and the number that did not fit."""
+    clr = gk.points_clearance_lb(clearance, raw)
+    fits = np.flatnonzero(clr >= fit)
+    # decreasing clearance, ties by raw index: a stable sort of -clearance
+    order = fits[np.argsort(-clr[fits], kind="stable")]
+    kept = gk.merge_kernel(raw, np.ascontiguousarray(order), radius, shape[1], shape[0])
+    return np.sort(kept), int(raw.shape[0] - fits.shape[0])
+
+
+def boundary_record(grid) -> BoundaryPoints:
+    """:class:`~fuzzygk.records.BoundaryPoints` of ``grid``."""
+    return BoundaryPoints(points=boundary_points(grid))
+
+
+def _point(p, name: str) -> tuple[float, float]:
+    try:
+        a = np.asarray(p, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a point (x, y), got {p!r}", field=name) from None
+    if a.shape != (2,) or not np.isfinite(a).all():
+        raise InputError(f"{name} must be a finite point (x, y), got {p!r}", field=name)
+    return float(a[0]), float(a[1])
+
+
+def _clearance(clearance) -> np.ndarray:
+    c = np.ascontiguousarray(np.asarray(clearance, dtype=np.float64))
+    if c.ndim != 2 or c.size == 0:
+        raise InputError(
+            f"clearance map must be a non-empty 2-D array, got shape {c.shape}", field="clearance"
+        )
+    return c
+
+
+def segment_clear(clearance, p, q, radius: float) -> bool:
+    """True only if the disc of ``radius`` swept from p to q touches no obstacle square.
+
+    Conservative (it may say False for a segment that is just clear): samples lie at most
+    :data:`SAMPLE_SPACING` (0.5 cells) apart and each must satisfy
+    ``clearance[nearest cell] - |sample - cell centre| - SAMPLE_SPACING / 2 >= radius``;
+    where the margin is larger the sweep jumps ahead by it (sphere tracing), which keeps
+    long clear segments cheap. It says True for any segment whose true distance to the
+    obstacles is at least ``radius + 2.4`` everywhere (the clearance map's and the
+    nearest-centre's slack plus half the spacing). The answer does not depend on the
+    order of p and q. Off the map counts as obstacle.
+
+    Parameters
+    ----------
+    clearance : (H, W) float64
+        :func:`fuzzygk.clearance.clearance_map` of the grid.
+    p, q : (2,) array of (x, y)
+    radius : float
+        >= 0.
+    """
+    c = _clearance(clearance)
+    px, py = _point(p, "p")
+    qx, qy = _point(q, "q")
+    radius = float(radius)
+    if not (math.isfinite(radius) and radius >= 0):
+        raise InputError(f"radius = {radius!r} must be >= 0", field="radius")
+    return bool(gr.segment_clear_kernel(c, px, py, qx, qy, radius, SAMPLE_SPACING))

@@ -1,0 +1,145 @@
+"""The search-space stages of a plan (paper section 3), listed in one place.
+
+::
+
+    clearance        fuzzygk.clearance.clearance_map       (H, W) distance lower bounds
+    boundary_points  fuzzygk.search_space.boundary_points  obstacle cells with >= 2 free sides
+    markers          fuzzygk.search_space.markers          ray midpoints that fit, merged
+    graph            fuzzygk.guide.search_graph            start, goal, markers; swept edges
+    guide            fuzzygk.guide.guide_sequence          Dijkstra over (previous, current)
+
+:func:`build_search_space` runs them in this order and hands each record (and a
+:class:`~fuzzygk.records.StageTiming` after each stage) to ``emit``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .clearance import clearance_map
+from .errors import InputError
+from .guide import guide_sequence, search_graph
+from .records import BoundaryPoints, GuideSequence, Markers, SearchGraph, StageTiming
+from .robot import Robot
+from .search_space import _as_clearance, as_grid, boundary_points, markers
+
+#: Stage names, in the order they run (the keys of :attr:`SearchSpace.timings`).
+STAGES = ("clearance", "boundary_points", "markers", "graph", "guide")
+
+
+@dataclass(frozen=True)
+class SearchSpace:
+    """Everything section 3 produces for one start and goal.
+
+    Attributes
+    ----------
+    boundary, markers, graph, guide : the stage records
+    timings : dict
+        Stage name (:data:`STAGES`) -> wall-clock seconds (``time.perf_counter``).
+    clearance : (H, W) float64
+        :func:`fuzzygk.clearance.clearance_map` of the grid.
+    """
+
+    boundary: BoundaryPoints
+    markers: Markers
+    graph: SearchGraph
+    guide: GuideSequence
+    timings: dict
+    clearance: np.ndarray
+
+
+def _check_point(p, name: str, shape) -> np.ndarray:
+    try:
+        a = np.asarray(p, dtype=np.float64).reshape(-1)
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be a point (x, y), got {p!r}", field=name) from None
+    if a.shape != (2,) or not np.isfinite(a).all():
+        raise InputError(f"{name} must be a finite point (x, y), got {p!r}", field=name)
+    h, w = shape
+    if not (-0.5 <= a[0] <= w - 0.5 and -0.5 <= a[1] <= h - 0.5):
+        raise InputError(f"{name} ({a[0]:g}, {a[1]:g}) lies outside the {w} x {h} map", field=name)
+    return a
+
+
+def build_search_space(
+    grid,
+    robot: Robot,
+    start,
+    goal,
+    start_heading: float,
+    *,
+    clearance: np.ndarray | None = None,
+    emit: Callable[[object], None] | None = None,
+) -> SearchSpace:
+    """Run the search-space stages: clearance, boundary points, markers, graph, guide.
+
+    Parameters
+    ----------
+    grid : (H, W) array
+        Occupancy grid, nonzero = obstacle.
+    robot : Robot
+    start, goal : (2,) array of (x, y)
+        On the map.
+    start_heading : float
+        Radians, paper convention.
+    clearance : (H, W) float64, optional
+        A precomputed :func:`fuzzygk.clearance.clearance_map` (its stage then takes ~0 s).
+    emit : callable, optional
+        Called with each record as it is produced, and with a ``StageTiming`` after each
+        stage.
+
+    Returns
+    -------
+    SearchSpace
+        ``guide.found`` is False when the graph does not join start and goal.
+
+    Raises
+    ------
+    InputError
+        The grid is not 2-D, a point is off the map, the heading is not finite.
+    """
+    g = as_grid(grid)
+    s = _check_point(start, "start", g.shape)
+    q = _check_point(goal, "goal", g.shape)
+    if not isinstance(robot, Robot):
+        raise InputError(f"robot must be a fuzzygk.robot.Robot, got {type(robot).__name__}")
+    h = float(start_heading)
+    if not math.isfinite(h):
+        raise InputError(f"start_heading = {start_heading!r} must be finite", field="start_heading")
+    timings: dict[str, float] = {}
+
+    def done(stage: str, t0: float, record=None) -> None:
+        timings[stage] = time.perf_counter() - t0
+        if emit is not None:
+            if record is not None:
+                emit(record)
+            emit(StageTiming(stage=stage, seconds=timings[stage]))
+
+    t0 = time.perf_counter()
+    c = clearance_map(g) if clearance is None else _as_clearance(clearance, g.shape)
+    done("clearance", t0)
+
+    t0 = time.perf_counter()
+    boundary = BoundaryPoints(points=boundary_points(g))
+    done("boundary_points", t0, boundary)
+
+    t0 = time.perf_counter()
+    mk = markers(g, robot, clearance=c, boundary=boundary.points)
+    done("markers", t0, mk)
+
+    t0 = time.perf_counter()
+    graph = search_graph(c, robot, s, q, mk.points)
+    done("graph", t0, graph)
+
+    t0 = time.perf_counter()
+    guide = guide_sequence(graph, h)
+    done("guide", t0, guide)
+
+    return SearchSpace(
+        boundary=boundary, markers=mk, graph=graph, guide=guide, timings=timings, clearance=c
+    )

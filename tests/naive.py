@@ -1,0 +1,143 @@
+"""Plain numpy/Python references for the search-space and guide kernels (as stumpy does).
+
+Readable, slow, written from the definitions in fuzzygk.search_space and fuzzygk.guide
+rather than from the kernels.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def boundary_points(grid: np.ndarray) -> np.ndarray:
+    """(N, 2) float64 (x, y): obstacle cells with >= 2 free 4-neighbours, row-major."""
+    free = np.pad(np.asarray(grid) == 0, 1, constant_values=False)
+    count = free[1:-1, :-2].astype(int) + free[1:-1, 2:] + free[:-2, 1:-1] + free[2:, 1:-1]
+    ys, xs = np.nonzero((np.asarray(grid) != 0) & (count >= 2))
+    return np.column_stack([xs, ys]).astype(np.float64)
+
+
+def raw_markers(grid: np.ndarray, boundary: np.ndarray) -> np.ndarray:
+    """(M, 2) midpoints of the free runs left, right, up, down of each boundary point."""
+    g = np.asarray(grid)
+    h, w = g.shape
+
+    def free(x, y):
+        return 0 <= x < w and 0 <= y < h and g[y, x] == 0
+
+    out = []
+    for bx, by in np.asarray(boundary, dtype=int):
+        for dx, dy in ((-1, 0), (1, 0), (0, -1), (0, 1)):
+            cells = []
+            x, y = bx + dx, by + dy
+            while free(x, y):
+                cells.append((x, y))
+                x, y = x + dx, y + dy
+            if cells:
+                (x0, y0), (x1, y1) = cells[0], cells[-1]
+                out.append(((x0 + x1) / 2, (y0 + y1) / 2))
+    return np.array(out, dtype=np.float64).reshape(-1, 2)
+
+
+def point_clearance(clearance: np.ndarray, x: float, y: float) -> float:
+    """Clearance at the nearest cell centre minus the distance to it (off the map: -d)."""
+    h, w = clearance.shape
+    cx, cy = math.floor(x + 0.5), math.floor(y + 0.5)
+    d = math.hypot(x - cx, y - cy)
+    return (clearance[cy, cx] if 0 <= cx < w and 0 <= cy < h else 0.0) - d
+
+
+def merge(raw: np.ndarray, clearance: np.ndarray, fit: float, radius: float):
+    """(kept raw indices increasing, dropped count): greedy by decreasing clearance."""
+    clr = np.array([point_clearance(clearance, x, y) for x, y in raw])
+    candidates = sorted((i for i in range(len(raw)) if clr[i] >= fit), key=lambda i: (-clr[i], i))
+    kept: list[int] = []
+    for i in candidates:
+        if all(math.dist(raw[i], raw[j]) > radius for j in kept):
+            kept.append(i)
+    return np.array(sorted(kept), dtype=np.int64), int(len(raw) - len(candidates))
+
+
+def obstacle_distance(grid: np.ndarray, x: float, y: float) -> float:
+    """Exact distance from (x, y) to the nearest obstacle square or the map's outside."""
+    g = np.asarray(grid)
+    h, w = g.shape
+    outside = min(x + 0.5, w - 0.5 - x, y + 0.5, h - 0.5 - y)
+    if outside <= 0:
+        return 0.0
+    ys, xs = np.nonzero(g)
+    if xs.size == 0:
+        return outside
+    dx = np.maximum(np.abs(x - xs) - 0.5, 0.0)
+    dy = np.maximum(np.abs(y - ys) - 0.5, 0.0)
+    return float(min(outside, np.sqrt(dx * dx + dy * dy).min()))
+
+
+def swept_distance(grid: np.ndarray, p, q, step: float = 0.02) -> float:
+    """Smallest obstacle distance of points spaced <= ``step`` along p -> q (brute force,
+    every point against every obstacle square and the map's outside); the true minimum
+    is at most ``step / 2`` below it."""
+    g = np.asarray(grid)
+    h, w = g.shape
+    p, q = np.asarray(p, float), np.asarray(q, float)
+    n = max(int(math.ceil(math.dist(p, q) / step)), 1)
+    t = np.arange(n + 1)[:, None] / n
+    x, y = (p + (q - p) * t).T
+    outside = np.minimum.reduce([x + 0.5, w - 0.5 - x, y + 0.5, h - 0.5 - y])
+    best = float(np.maximum(outside, 0.0).min())
+    ys, xs = np.nonzero(g)
+    if xs.size:
+        dx = np.maximum(np.abs(x[:, None] - xs[None]) - 0.5, 0.0)
+        dy = np.maximum(np.abs(y[:, None] - ys[None]) - 0.5, 0.0)
+        best = min(best, float(np.sqrt(dx * dx + dy * dy).min()))
+    return best
+
+
+def heading(p, q) -> float:
+    return math.atan2(q[0] - p[0], q[1] - p[1])
+
+
+def wrap(a: float) -> float:
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+def path_cost(nodes, path, start_heading: float, r: float) -> tuple[float, float]:
+    """(length, turning price) of a node path under eqs. 1-4."""
+    length = turning = 0.0
+    prev = start_heading
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        hd = heading(nodes[a], nodes[b])
+        length += math.dist(nodes[a], nodes[b])
+        turning += 2.0 * math.pi * r * abs(wrap(hd - prev)) / math.pi
+        prev = hd
+    return length, turning
+
+
+def exhaustive_guide(nodes, edges, start: int, goal: int, start_heading: float, r: float):
+    """(cost, path) minimising eqs. 1-4 over every simple path; (inf, None) if none."""
+    adj: dict[int, list[int]] = {i: [] for i in range(len(nodes))}
+    for a, b in edges:
+        adj[int(a)].append(int(b))
+        adj[int(b)].append(int(a))
+    best = (math.inf, None)
+
+    def walk(path, seen):
+        nonlocal best
+        v = path[-1]
+        if v == goal:
+            cost = sum(path_cost(nodes, path, start_heading, r))
+            if cost < best[0]:
+                best = (cost, list(path))
+            return
+        for w in adj[v]:
+            if w not in seen:
+                seen.add(w)
+                path.append(w)
+                walk(path, seen)
+                path.pop()
+                seen.discard(w)
+
+    walk([start], {start})
+    return best
