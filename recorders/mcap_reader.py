@@ -263,11 +263,23 @@ class _Parser:
             body = pos + 9
             end = body + length
             name = _OPNAMES.get(op, f"opcode {op:#x}")
-            if end > n:
-                rep.damage.append(
-                    f"file cut short at byte {n}: {name} record at byte {pos} needs "
-                    f"{length} bytes, only {n - body} present"
-                )
+            if op not in _OPNAMES or end > n:
+                nxt = _resync(buf, pos + 1, n)
+                if nxt >= 0:
+                    rep.damage.append(
+                        f"bytes {pos}-{nxt} unreadable (bad {name} record header); "
+                        f"resumed at the chunk at byte {nxt}"
+                    )
+                    rep.chunks_lost += 1
+                    pos = nxt
+                    continue
+                if end > n:
+                    rep.damage.append(
+                        f"file cut short at byte {n}: {name} record at byte {pos} needs "
+                        f"{length} bytes, only {n - body} present"
+                    )
+                else:
+                    rep.damage.append(f"bytes {pos}-{n} unreadable (bad record header)")
                 if op == 0x06:
                     rep.chunks_lost += 1
                 break
@@ -310,6 +322,25 @@ class _Parser:
             rep.damage.append("no footer: the file was not finished")
         rep.status = dict(self.c.metadata.get(STATUS_METADATA, {}))
         return self.c
+
+
+def _resync(buf: bytes, start: int, n: int) -> int:
+    """Offset of the next plausible Chunk record at or after ``start``, or -1.
+
+    Plausible: opcode 0x06, a length that fits in the file, and a known opcode (or the end
+    of the file) right after it. Bounded by the file length.
+    """
+    p = start
+    while p < n:
+        p = buf.find(b"\x06", p, n)
+        if p < 0 or p + 9 > n:
+            return -1
+        (length,) = _U64.unpack_from(buf, p + 1)
+        e = p + 9 + length
+        if length > _CHUNK.size and e <= n and (e == n or buf[e] in _OPNAMES):
+            return p
+        p += 1
+    return -1
 
 
 def scan(path: str | os.PathLike) -> McapContents:
@@ -471,3 +502,18 @@ def read_attachments(path: str | os.PathLike) -> dict[str, bytes]:
 def inspect_file(path: str | os.PathLike) -> McapReport:
     """Only the damage report of ``path``."""
     return scan(path).report
+
+
+class JsonDecoderFactory:
+    """A decoder factory for the mcap package's readers (it has no JSON decoder built in).
+
+    Example::
+
+        reader = mcap.reader.make_reader(f, decoder_factories=[JsonDecoderFactory()])
+        for schema, channel, message, obj in reader.iter_decoded_messages(): ...
+    """
+
+    def decoder_for(self, message_encoding: str, schema):
+        if message_encoding != "json":
+            return None
+        return json.loads
