@@ -19,17 +19,28 @@ def _scenario(args):
     from .scenario import load_scenario
 
     overrides = {}
-    for key in ("length", "width", "max_speed", "max_acceleration", "max_rotation_deg",
-                "turn_at_max_speed", "min_speed", "goal_radius"):
+    for key in (
+        "length",
+        "width",
+        "max_speed",
+        "max_acceleration",
+        "max_rotation_deg",
+        "turn_at_max_speed",
+        "min_speed",
+        "goal_radius",
+    ):
         val = getattr(args, key, None)
         if val is not None:
             overrides[key] = val
-    return load_scenario(args.scenario, start=args.start, goal=args.goal,
-                         robot_overrides=overrides or None)
+    return load_scenario(
+        args.scenario, start=args.start, goal=args.goal, robot_overrides=overrides or None
+    )
 
 
 def _add_scenario_args(p):
-    p.add_argument("scenario", help="scenario YAML (maps/env1.yaml) or a map file with --start/--goal")
+    p.add_argument(
+        "scenario", help="scenario YAML (maps/env1.yaml), or a map file with --start/--goal"
+    )
     p.add_argument("--start", nargs=2, type=float, metavar=("X", "Y"))
     p.add_argument("--goal", nargs=2, type=float, metavar=("X", "Y"))
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
@@ -85,17 +96,22 @@ def cmd_guide(args) -> int:
         print(f"scenario        {scn.name}")
         print(f"boundary points {out['boundary_points']}")
         print(f"markers         {out['markers']} kept of {out['raw_markers']} raw")
-        print(f"graph           {out['graph_nodes']} nodes, {out['graph_edges']} edges "
-              f"({out['pruned_edges']} visible pairs pruned)")
+        print(
+            f"graph           {out['graph_nodes']} nodes, {out['graph_edges']} edges "
+            f"({out['pruned_edges']} visible pairs pruned)"
+        )
         if g.found:
-            print(f"guide sequence  {len(g.points)} points: "
-                  + " -> ".join(_fmt_pt(p) for p in g.points))
-            print(f"cost            {g.cost:.2f} (length {g.length:.2f} + turning price "
-                  f"{g.turning_cost:.2f}, r = {s.graph.turning_radius:.3f})")
+            print(
+                f"guide sequence  {len(g.points)} points: "
+                + " -> ".join(_fmt_pt(p) for p in g.points)
+            )
+            print(
+                f"cost            {g.cost:.2f} (length {g.length:.2f} + turning price "
+                f"{g.turning_cost:.2f}, r = {s.graph.turning_radius:.3f})"
+            )
         else:
             print("guide sequence  none: the goal cannot be reached with this footprint")
-        print("stage times     " + ", ".join(f"{k} {v:.2f} ms" for k, v in
-                                             out["stage_ms"].items()))
+        print("stage times     " + ", ".join(f"{k} {v:.2f} ms" for k, v in out["stage_ms"].items()))
     if args.plot:
         from .plotting import guide_figure
 
@@ -148,20 +164,28 @@ def cmd_plan(args) -> int:
             df.write_csv(args.table)
     summ = _summary_dict(res)
     if args.json:
-        summ["table"] = df.select(["Step", "X", "Y", "Angle", "Speed", "Price", "turn",
-                                   "mode"]).to_dicts()
+        summ["table"] = df.select(
+            ["Step", "X", "Y", "Angle", "Speed", "Price", "turn", "mode"]
+        ).to_dicts()
         print(json.dumps(summ, indent=2))
     else:
         import polars as pl
 
-        with pl.Config(tbl_rows=args.rows, tbl_cols=12, float_precision=6,
-                       tbl_hide_dataframe_shape=True, tbl_hide_column_data_types=True):
+        with pl.Config(
+            tbl_rows=args.rows,
+            tbl_cols=12,
+            float_precision=6,
+            tbl_hide_dataframe_shape=True,
+            tbl_hide_column_data_types=True,
+        ):
             print(df.select(["Step", "X", "Y", "Angle", "Speed", "Price", "turn", "mode"]))
         print(("SUCCESS: " if res.success else "FAILURE: ") + res.reason)
-        print(f"steps {summ['steps']}, path length {summ['path_length']:.2f}, guide cost "
-              f"{summ['guide_cost']:.2f}, min clearance {summ['min_clearance']:.2f}, "
-              f"max |turn| {summ['max_abs_turn_deg']:.1f} deg, max |dv| "
-              f"{summ['max_abs_speed_change']:.3f}")
+        print(
+            f"steps {summ['steps']}, path length {summ['path_length']:.2f}, guide cost "
+            f"{summ['guide_cost']:.2f}, min clearance {summ['min_clearance']:.2f}, "
+            f"max |turn| {summ['max_abs_turn_deg']:.1f} deg, max |dv| "
+            f"{summ['max_abs_speed_change']:.3f}"
+        )
         print("stage times " + ", ".join(f"{k} {v:.2f} ms" for k, v in summ["stage_ms"].items()))
     if args.plot:
         from .plotting import plan_figure
@@ -185,10 +209,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--table", type=Path, help="write the step table (.csv or .parquet)")
     p.add_argument("--mcap", type=Path, help="record every stage to an MCAP file")
     p.add_argument("--rrd", type=Path, help="record every stage to a Rerun .rrd file")
-    p.add_argument("--no-timings", action="store_true",
-                   help="leave wall-clock timings out of the MCAP (byte-identical reruns)")
-    p.add_argument("--reactive", action="store_true",
-                   help="the traditional fuzzy planner: no guide sequence")
+    p.add_argument(
+        "--no-timings",
+        action="store_true",
+        help="leave wall-clock timings out of the MCAP (byte-identical reruns)",
+    )
+    p.add_argument(
+        "--reactive", action="store_true", help="the traditional fuzzy planner: no guide sequence"
+    )
     p.add_argument("--max-steps", type=int, help="step budget")
     p.add_argument("--rows", type=int, default=30, help="table rows to print")
     p.set_defaults(func=cmd_plan)

@@ -29,14 +29,11 @@ from .footprint import CLEARANCE_SPACING, SWEEP_MAX_MOVE, SWEEP_MAX_ROTATION
 from .fuzzy import FuzzySystem
 from .recorder import Recorder, emitter
 from .records import (
-    BoundaryPoints,
     Event,
     GuideSequence,
     MapRecord,
-    Markers,
     PlanSummary,
     RunConfig,
-    SearchGraph,
     StageTiming,
     StepRecord,
 )
@@ -140,8 +137,14 @@ class StepTable:
         cols = self.columns()
         df = pl.DataFrame({k: (v.tolist() if v.dtype.kind == "U" else v) for k, v in cols.items()})
         return df.rename(
-            {"step": "Step", "x": "X", "y": "Y", "angle": "Angle", "speed": "Speed",
-             "price": "Price"}
+            {
+                "step": "Step",
+                "x": "X",
+                "y": "Y",
+                "angle": "Angle",
+                "speed": "Speed",
+                "price": "Price",
+            }
         )
 
 
@@ -306,8 +309,9 @@ def _governor(grid, robot, x, y, a, v, v_next, turn_prop, n_turns):
         for t in order:
             a1 = a + t
             x1, y1 = x + s * math.sin(a1), y + s * math.cos(a1)
-            if not _fk.step_collides(grid, x, y, a, x1, y1, a1, L, W, SWEEP_MAX_MOVE,
-                                     SWEEP_MAX_ROTATION):
+            if not _fk.step_collides(
+                grid, x, y, a, x1, y1, a1, L, W, SWEEP_MAX_MOVE, SWEEP_MAX_ROTATION
+            ):
                 return t, float(s)
     return None
 
@@ -371,8 +375,7 @@ def plan(
         if emit:
             emit(_run_config(scn, pre_params, fis))
             emit(MapRecord(grid=grid, resolution=scn.map.resolution, origin=scn.map.origin))
-        search = build_search_space(grid, robot, scn.start, scn.goal, scn.start_heading,
-                                    emit=emit)
+        search = build_search_space(grid, robot, scn.start, scn.goal, scn.start_heading, emit=emit)
         timings.update(search.timings)
         clr = search.clearance
         guide = search.guide
@@ -389,10 +392,14 @@ def plan(
         if emit:
             emit(StageTiming("clearance", timings["clearance"]))
         guide_pts = np.array([scn.start, scn.goal], dtype=np.float64)
-        guide = GuideSequence(points=guide_pts, node_indices=np.array([0, 1]),
-                              cost=float("nan"), length=float(np.hypot(*(guide_pts[1] -
-                                                                        guide_pts[0]))),
-                              turning_cost=0.0, found=True)
+        guide = GuideSequence(
+            points=guide_pts,
+            node_indices=np.array([0, 1]),
+            cost=float("nan"),
+            length=float(np.hypot(*(guide_pts[1] - guide_pts[0]))),
+            turning_cost=0.0,
+            found=True,
+        )
         guide_len = 2.0 * (h + w)
     p = params.resolved(robot, guide_len, float(h + w))
 
@@ -417,8 +424,16 @@ def plan(
     )
     if emit:
         emit(summary)
-    return PlanResult(scenario=scn, success=success, reason=reason, table=table, fuzzy=trace,
-                      search=search, summary=summary, params=p)
+    return PlanResult(
+        scenario=scn,
+        success=success,
+        reason=reason,
+        table=table,
+        fuzzy=trace,
+        search=search,
+        summary=summary,
+        params=p,
+    )
 
 
 def _follow(grid, clr, scn, fis, p, guide: GuideSequence, use_guide, emit):
@@ -445,10 +460,21 @@ def _follow(grid, clr, scn, fis, p, guide: GuideSequence, use_guide, emit):
 
     def push(step, x, y, a, v, price, turn, tx, ty, mode, gi, fallback, crisp, fired, vt):
         c = _fk.footprint_clearance(clr, x, y, a, L, W, CLEARANCE_SPACING, rng_cells)
-        for k, val in (("step", step), ("x", x), ("y", y), ("angle", a), ("speed", v),
-                       ("price", price), ("turn", turn), ("target_x", tx), ("target_y", ty),
-                       ("mode", mode), ("guide_index", gi), ("clearance", c),
-                       ("fallback", fallback)):
+        for k, val in (
+            ("step", step),
+            ("x", x),
+            ("y", y),
+            ("angle", a),
+            ("speed", v),
+            ("price", price),
+            ("turn", turn),
+            ("target_x", tx),
+            ("target_y", ty),
+            ("mode", mode),
+            ("guide_index", gi),
+            ("clearance", c),
+            ("fallback", fallback),
+        ):
             rows[k].append(val)
         tr["inputs"].append(inputs.copy())
         tr["memberships"].append(mu.copy())
@@ -457,18 +483,41 @@ def _follow(grid, clr, scn, fis, p, guide: GuideSequence, use_guide, emit):
         tr["crisp"].append(crisp)
         tr["fired"].append(fired)
         if emit:
-            emit(StepRecord(step=step, x=x, y=y, angle=a, speed=v, price=price, turn=turn,
-                            target=(tx, ty), mode=mode, guide_index=gi, clearance=c,
-                            inputs=inputs.copy(), memberships=mu.copy(), strengths=st.copy(),
-                            aggregated=agg.copy(), crisp=crisp, fired=fired,
-                            fallback=fallback, speed_target=vt))
+            emit(
+                StepRecord(
+                    step=step,
+                    x=x,
+                    y=y,
+                    angle=a,
+                    speed=v,
+                    price=price,
+                    turn=turn,
+                    target=(tx, ty),
+                    mode=mode,
+                    guide_index=gi,
+                    clearance=c,
+                    inputs=inputs.copy(),
+                    memberships=mu.copy(),
+                    strengths=st.copy(),
+                    aggregated=agg.copy(),
+                    crisp=crisp,
+                    fired=fired,
+                    fallback=fallback,
+                    speed_target=vt,
+                )
+            )
 
     def finish(success, reason):
         table = StepTable(**{k: np.asarray(v) for k, v in rows.items()})
         trace = FuzzyTrace(**{k: np.asarray(v) for k, v in tr.items()})
         if emit:
-            emit(Event(step=len(table), level="info" if success else "error",
-                       message=("success: " if success else "failure: ") + reason))
+            emit(
+                Event(
+                    step=len(table),
+                    level="info" if success else "error",
+                    message=("success: " if success else "failure: ") + reason,
+                )
+            )
         return table, trace, success, reason
 
     push(1, x, y, a, v, 0.0, 0.0, x, y, "start", 1, "", 0.0, False, v)
@@ -477,8 +526,7 @@ def _follow(grid, clr, scn, fis, p, guide: GuideSequence, use_guide, emit):
     if math.hypot(goal[0] - x, goal[1] - y) <= goal_r:
         return finish(True, REACHED)
 
-    follower = _GuideFollower(np.asarray(guide.points, dtype=np.float64), clr, robot, p,
-                              use_guide)
+    follower = _GuideFollower(np.asarray(guide.points, dtype=np.float64), clr, robot, p, use_guide)
     best_remaining, best_step = follower.remaining(x, y), 1
     for step in range(2, p["max_steps"] + 1):
         tx, ty, mode, events = follower.target(x, y)
@@ -507,12 +555,14 @@ def _follow(grid, clr, scn, fis, p, guide: GuideSequence, use_guide, emit):
         turn = min(max(turn_prop, -lim), lim)
         a1 = a + turn
         x1, y1 = x + v_next * math.sin(a1), y + v_next * math.cos(a1)
-        if _fk.step_collides(grid, x, y, a, x1, y1, a1, L, W, SWEEP_MAX_MOVE,
-                             SWEEP_MAX_ROTATION):
+        if _fk.step_collides(grid, x, y, a, x1, y1, a1, L, W, SWEEP_MAX_MOVE, SWEEP_MAX_ROTATION):
             alt = _governor(grid, robot, x, y, a, v, v_next, turn_prop, p["governor_turns"])
             if alt is None:
-                return finish(False, f"boxed in at step {step}: no collision-free step "
-                                     "within the speed, acceleration and turn limits")
+                return finish(
+                    False,
+                    f"boxed in at step {step}: no collision-free step "
+                    "within the speed, acceleration and turn limits",
+                )
             turn, v_next = alt
             fallback = (fallback + "; " if fallback else "") + "governor: fuzzy step collided"
             a1 = a + turn
@@ -520,16 +570,34 @@ def _follow(grid, clr, scn, fis, p, guide: GuideSequence, use_guide, emit):
         x, y, a, v = x1, y1, _wrap_heading(a1), v_next
         price += v_next
         prev_turn = turn
-        push(step, x, y, a, v, price, turn, tx, ty, mode, follower.i, fallback, float(crisp),
-             fired, v_target)
+        push(
+            step,
+            x,
+            y,
+            a,
+            v,
+            price,
+            turn,
+            tx,
+            ty,
+            mode,
+            follower.i,
+            fallback,
+            float(crisp),
+            fired,
+            v_target,
+        )
         if math.hypot(goal[0] - x, goal[1] - y) <= goal_r:
             return finish(True, REACHED)
         rem = follower.remaining(x, y)
         if rem < best_remaining - p["stall_progress"]:
             best_remaining, best_step = rem, step
         elif step - best_step >= p["stall_steps"]:
-            return finish(False, f"stalled: no progress along the guide sequence for "
-                                 f"{p['stall_steps']} steps (guide point {follower.i})")
+            return finish(
+                False,
+                f"stalled: no progress along the guide sequence for "
+                f"{p['stall_steps']} steps (guide point {follower.i})",
+            )
     return finish(False, f"step budget of {p['max_steps']} steps exhausted")
 
 

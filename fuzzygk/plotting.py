@@ -17,8 +17,15 @@ def _figure(*args, **kwargs):
 def draw_map(ax, grid: np.ndarray) -> None:
     """The grid in image coordinates: x = column to the right, y = row downward."""
     h, w = grid.shape
-    ax.imshow(grid, cmap="gray_r", vmin=0, vmax=1.6, origin="upper", interpolation="nearest",
-              extent=(-0.5, w - 0.5, h - 0.5, -0.5))
+    ax.imshow(
+        grid,
+        cmap="gray_r",
+        vmin=0,
+        vmax=1.6,
+        origin="upper",
+        interpolation="nearest",
+        extent=(-0.5, w - 0.5, h - 0.5, -0.5),
+    )
     ax.set_xlim(-0.5, w - 0.5)
     ax.set_ylim(h - 0.5, -0.5)
     ax.set_aspect("equal")
@@ -32,8 +39,9 @@ def draw_search(ax, search, *, edges: bool = True) -> None:
 
     if edges and len(search.graph.edges):
         segs = search.graph.nodes[search.graph.edges]
-        ax.add_collection(LineCollection(segs, colors="#9ecae1", linewidths=0.4, alpha=0.6,
-                                         zorder=1))
+        ax.add_collection(
+            LineCollection(segs, colors="#9ecae1", linewidths=0.4, alpha=0.6, zorder=1)
+        )
     b = search.boundary.points
     if len(b):
         ax.scatter(b[:, 0], b[:, 1], s=3, c="#e6550d", label="boundary points", zorder=2)
@@ -42,8 +50,7 @@ def draw_search(ax, search, *, edges: bool = True) -> None:
         ax.scatter(m[:, 0], m[:, 1], s=5, c="#3182bd", label="markers", zorder=3)
     g = search.guide.points
     if len(g):
-        ax.plot(g[:, 0], g[:, 1], "-o", c="#31a354", ms=4, lw=1.5, label="guide sequence",
-                zorder=4)
+        ax.plot(g[:, 0], g[:, 1], "-o", c="#31a354", ms=4, lw=1.5, label="guide sequence", zorder=4)
 
 
 def guide_figure(scenario, search):
@@ -72,12 +79,19 @@ def plan_figure(result):
     ax.plot(t.x, t.y, "-", c="#d62728", lw=1.5, label="Fuzzy-GK path")
     ax.plot(*result.scenario.start, "g^", ms=9)
     ax.plot(*result.scenario.goal, "r*", ms=12)
-    circ = plt.Circle(result.scenario.goal, result.scenario.robot.goal_region_radius,
-                      fill=False, ls="--", color="r")
+    circ = plt.Circle(
+        result.scenario.goal,
+        result.scenario.robot.goal_region_radius,
+        fill=False,
+        ls="--",
+        color="r",
+    )
     ax.add_patch(circ)
     status = "success" if result.success else f"FAILED: {result.reason}"
-    ax.set_title(f"{result.scenario.name}: {status}, {result.steps} steps, "
-                 f"length {result.path_length:.1f}", fontsize=9)
+    ax.set_title(
+        f"{result.scenario.name}: {status}, {result.steps} steps, length {result.path_length:.1f}",
+        fontsize=9,
+    )
     ax.legend(loc="upper right", fontsize=7)
     a1 = fig.add_subplot(gs[0, 1])
     a1.plot(t.step, t.speed, "-o", ms=2)

@@ -14,7 +14,7 @@ from fuzzygk.errors import InputError, ScenarioError
 from fuzzygk.planner import MODES, REACHED, PlannerParams, plan
 from fuzzygk.recorder import MemoryRecorder
 from fuzzygk.robot import Robot
-from fuzzygk.scenario import load_scenario, make_scenario
+from fuzzygk.scenario import make_scenario
 
 MAPS = Path(__file__).resolve().parents[1] / "maps"
 SHIPPED = ["env1", "env2", "env3", "mk"]
