@@ -222,7 +222,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_plan)
 
     for name, mod, helptext in (
-        ("bench", "fuzzygk.bench", "compare Fuzzy-GK with A*, PRM, RRT and reactive fuzzy"),
+        ("bench", "fuzzygk.cli_bench", "compare Fuzzy-GK with A*, PRM, RRT and reactive fuzzy"),
         ("replay", "viewer.replay", "replay an MCAP recording into Rerun"),
         ("analyze", "viewer.analysis", "rule-firing statistics over recordings (Polars)"),
         ("report", "viewer.report", "figures and an HTML page from a recording"),
