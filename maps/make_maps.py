@@ -337,6 +337,11 @@ def scenario_yaml(name: str, spec: dict) -> str:
     return head + yaml.safe_dump(doc, sort_keys=False, width=90, default_flow_style=None)
 
 
+def read_png(path: Path) -> np.ndarray:
+    with Image.open(path) as im:
+        return np.asarray(im)
+
+
 def png_bytes(grid: np.ndarray) -> np.ndarray:
     return np.where(grid, 0, 255).astype(np.uint8)
 
@@ -356,7 +361,7 @@ def main(argv=None) -> int:
               f"{gap:.0f} cells")  # fmt: skip
         png, yml = HERE / f"{name}.png", HERE / f"{name}.yaml"
         if args.check:
-            same = png.exists() and np.array_equal(np.asarray(Image.open(png)), png_bytes(grid))
+            same = png.exists() and np.array_equal(read_png(png), png_bytes(grid))
             same = same and yml.exists() and yml.read_text() == scenario_yaml(name, spec)
             if not same:
                 failures.append(f"{name}: committed files differ from the script's output")

@@ -270,3 +270,22 @@ def test_env3_straight_line_runs_into_the_pocket():
         px, py = hx - 25 * ux, hy - 25 * uy
         ray = [(round(px + side * k * -uy), round(py + side * k * ux)) for k in range(1, 90)]
         assert any(pocket[y, x] for x, y in ray), f"no pocket wall on side {side}"
+
+
+def test_scenario_yaml_is_also_a_map_server_file():
+    from fuzzygk.maps import load_map
+
+    m = load_map(MAPS / "env2.yaml")  # the scenario keys are ignored by the map reader
+    assert m.shape == (500, 500) and m.grid[250, 250] == 0
+    assert m.sha256 == load_scenario(MAPS / "env2.yaml").map.sha256
+
+
+def test_committed_maps_match_their_script(capsys):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("make_maps", MAPS / "make_maps.py")
+    make_maps = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(make_maps)
+    # --check redraws every map, re-runs its gap / clearance / reachability checks and
+    # compares with the committed PNG and YAML bytes; it writes nothing
+    assert make_maps.main(["--check"]) == 0, capsys.readouterr().out
