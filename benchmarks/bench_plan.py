@@ -1,0 +1,72 @@
+"""Full Fuzzy-GK plan: warm median per shipped map, and the whole-process wall time of
+``fuzzygk plan maps/env1.yaml`` once numba's cache is warm.
+
+    python benchmarks/bench_plan.py [--repeat 15]
+
+Targets (issue 3): 20 ms on env1, 100 ms on env2 and env3; 2 s for the whole process.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from fuzzygk.planner import plan  # noqa: E402
+from fuzzygk.recorder import NULL_RECORDER  # noqa: E402
+from fuzzygk.scenario import load_scenario  # noqa: E402
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeat", type=int, default=15)
+    args = ap.parse_args()
+    print(
+        f"{'map':6} {'steps':>5} {'length':>8} {'median ms':>10} {'min ms':>8}  stages (median ms)"
+    )
+    for path in sorted((ROOT / "maps").glob("*.yaml")):
+        scn = load_scenario(path)
+        plan(scn)  # JIT / cache warm-up
+        times, stages = [], {}
+        for _ in range(args.repeat):
+            t0 = time.perf_counter()
+            res = plan(scn, recorder=NULL_RECORDER)
+            times.append(time.perf_counter() - t0)
+            for k, v in res.summary.stage_seconds.items():
+                stages.setdefault(k, []).append(v)
+        st = ", ".join(
+            f"{k} {statistics.median(v) * 1e3:.2f}" for k, v in stages.items() if k != "total"
+        )
+        print(
+            f"{scn.name:6} {res.steps:5d} {res.path_length:8.1f} "
+            f"{statistics.median(times) * 1e3:10.2f} {min(times) * 1e3:8.2f}  {st}"
+        )
+    cmd = [
+        sys.executable,
+        "-m",
+        "fuzzygk.cli",
+        "plan",
+        str(ROOT / "maps" / "env1.yaml"),
+        "--rows",
+        "0",
+    ]
+    subprocess.run(cmd, check=True, capture_output=True, cwd=ROOT)  # warm numba's cache
+    walls = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        subprocess.run(cmd, check=True, capture_output=True, cwd=ROOT)
+        walls.append(time.perf_counter() - t0)
+    print(
+        f"whole process `fuzzygk plan maps/env1.yaml`: median {statistics.median(walls):.2f} s "
+        f"(min {min(walls):.2f} s) over {len(walls)} runs, numba cache warm"
+    )
+
+
+if __name__ == "__main__":
+    main()
