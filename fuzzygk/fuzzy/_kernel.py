@@ -231,3 +231,115 @@ def evaluate_kernel(
         x1 = x2
         y1 = y2
     return sum_moment_area / max(sum_area, _EPS), STATUS_OK
+
+
+# ------------------------------------------------------------------ packed entry point
+# Numba's dispatcher costs about 0.3 us per array argument; the planner calls the
+# kernel once per step, so the compiled arrays travel packed in one float64 and one
+# int64 array (7 arguments instead of 19) and are unpacked as views inside.
+
+_HEADER = 8  # n_inputs, n_terms, n_rules, width, n_out, n_out_terms, grid size, table size
+
+
+def pack(c):
+    """Pack a :class:`~fuzzygk.fuzzy.rulebase.CompiledRulebase` for :func:`evaluate_packed`.
+
+    Returns
+    -------
+    fdata : (F,) float64
+        grid, term_table, out_x, out_mf (row-major), out_slope (row-major).
+    idata : (I,) int64
+        A header of sizes, then grid_start, term_start, table_start, rule_terms
+        (row-major), rule_negated, rule_size, rule_consequent, out_used.
+    work_size : int
+        Length of the float64 scratch array: cuts (K) + merged points.
+    """
+    n_rules, width = c.rule_terms.shape
+    k, n = c.out_mf.shape
+    header = [
+        c.grid_start.size - 1,
+        c.term_input.size,
+        n_rules,
+        width,
+        n,
+        k,
+        c.grid.size,
+        c.term_table.size,
+    ]
+    idata = np.concatenate(
+        [
+            np.asarray(header, dtype=np.int64),
+            c.grid_start,
+            c.term_start,
+            c.table_start,
+            c.rule_terms.ravel(),
+            c.rule_negated.ravel().astype(np.int64),
+            c.rule_size,
+            c.rule_consequent,
+            c.out_used.astype(np.int64),
+        ]
+    ).astype(np.int64)
+    fdata = np.concatenate(
+        [c.grid, c.term_table, c.out_universe, c.out_mf.ravel(), c.out_slope.ravel()]
+    ).astype(np.float64)
+    return fdata, idata, k + c.merged_capacity
+
+
+@njit
+def evaluate_packed(inputs, fdata, idata, memberships, strengths, aggregated, work):
+    """:func:`evaluate_kernel` on packed arrays (see :func:`pack`); allocates nothing."""
+    n_in = idata[0]
+    n_terms = idata[1]
+    n_rules = idata[2]
+    width = idata[3]
+    n_out = idata[4]
+    k = idata[5]
+    g = idata[6]
+    tt = idata[7]
+    p = _HEADER
+    grid_start = idata[p : p + n_in + 1]
+    p += n_in + 1
+    term_start = idata[p : p + n_in + 1]
+    p += n_in + 1
+    table_start = idata[p : p + n_terms]
+    p += n_terms
+    rule_terms = idata[p : p + n_rules * width].reshape((n_rules, width))
+    p += n_rules * width
+    rule_negated = idata[p : p + n_rules * width].reshape((n_rules, width))
+    p += n_rules * width
+    rule_size = idata[p : p + n_rules]
+    p += n_rules
+    rule_consequent = idata[p : p + n_rules]
+    p += n_rules
+    out_used = idata[p : p + k]
+    q = 0
+    grid = fdata[q : q + g]
+    q += g
+    term_table = fdata[q : q + tt]
+    q += tt
+    out_x = fdata[q : q + n_out]
+    q += n_out
+    out_mf = fdata[q : q + k * n_out].reshape((k, n_out))
+    q += k * n_out
+    out_slope = fdata[q : q + k * (n_out - 1)].reshape((k, n_out - 1))
+    return evaluate_kernel(
+        inputs,
+        grid,
+        grid_start,
+        term_start,
+        term_table,
+        table_start,
+        rule_terms,
+        rule_negated,
+        rule_size,
+        rule_consequent,
+        out_x,
+        out_mf,
+        out_slope,
+        out_used,
+        memberships,
+        strengths,
+        aggregated,
+        work[:k],
+        work[k:],
+    )

@@ -86,23 +86,8 @@ class FuzzySystem:
     def __init__(self, rulebase: Rulebase):
         self._rb = rulebase
         self._c = c = compile_rulebase(rulebase)
-        self._cuts = np.zeros(c.out_mf.shape[0])
-        self._merged = np.zeros(c.merged_capacity)
-        self._args = (
-            c.grid,
-            c.grid_start,
-            c.term_start,
-            c.term_table,
-            c.table_start,
-            c.rule_terms,
-            c.rule_negated,
-            c.rule_size,
-            c.rule_consequent,
-            c.out_universe,
-            c.out_mf,
-            c.out_slope,
-            c.out_used,
-        )
+        self._fdata, self._idata, work_size = _kernel.pack(c)
+        self._work = np.zeros(work_size)
         self._input_names = tuple(v.name for v in rulebase.inputs)
         self._term_names = tuple(f"{v.name}.{t.name}" for v in rulebase.inputs for t in v.terms)
         self._rule_names = tuple(r.name for r in rulebase.rules)
@@ -276,8 +261,8 @@ class FuzzySystem:
             ``STATUS_OK`` (0), ``STATUS_NO_RULE_FIRED`` (1) or ``STATUS_NAN_INPUT`` (2);
             the name is ``STATUS_NAMES[status]``.
         """
-        return _kernel.evaluate_kernel(
-            inputs, *self._args, memberships, strengths, aggregated, self._cuts, self._merged
+        return _kernel.evaluate_packed(
+            inputs, self._fdata, self._idata, memberships, strengths, aggregated, self._work
         )
 
     def _check_inputs(self, inputs) -> np.ndarray:
