@@ -1,0 +1,11 @@
+"""The viewer: reads fuzzygk MCAP recordings, never re-runs the planner.
+
+* :mod:`viewer.replay` (``fuzzygk replay``): an MCAP recording back into Rerun, through
+  the same :class:`recorders.rerun_recorder.RerunRecorder` a live plan uses.
+* :mod:`viewer.analysis` (``fuzzygk analyze``): rule-firing statistics, membership
+  distributions, fallbacks and kinematic margins with Polars (lazy, over many runs).
+* :mod:`viewer.report` (``fuzzygk report``): PNG figures and a self-contained HTML page.
+
+Each command module has ``add_arguments(parser)`` and ``run(args) -> int``; heavy
+libraries (rerun, matplotlib) are imported inside functions.
+"""
