@@ -9,7 +9,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import ndimage
+
+from . import _clearance_kernels as _k
 
 #: Distance from a cell's centre to any point of its square is at most this.
 HALF_CELL_DIAGONAL = math.sqrt(0.5)
@@ -18,9 +19,10 @@ HALF_CELL_DIAGONAL = math.sqrt(0.5)
 def center_distance_map(grid: np.ndarray) -> np.ndarray:
     """(H, W) float64: Euclidean distance from each cell centre to the nearest obstacle
     cell centre (0 on obstacles); the map's outside is a ring of obstacle cells."""
-    occ = np.asarray(grid) != 0
-    padded = np.pad(~occ, 1, constant_values=False)
-    return ndimage.distance_transform_edt(padded)[1:-1, 1:-1]
+    g = np.asarray(grid)
+    if g.ndim != 2:
+        raise ValueError(f"grid must be 2-D, got shape {g.shape}")
+    return _k.center_distance(np.ascontiguousarray(g != 0, dtype=np.uint8))
 
 
 def clearance_map(grid: np.ndarray) -> np.ndarray:

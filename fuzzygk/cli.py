@@ -136,6 +136,44 @@ def _summary_dict(res) -> dict:
     }
 
 
+TABLE_COLUMNS = (
+    ("Step", "step", "{:>5d}"),
+    ("X", "x", "{:>10.4f}"),
+    ("Y", "y", "{:>10.4f}"),
+    ("Angle", "angle", "{:>9.6f}"),
+    ("Speed", "speed", "{:>9.6f}"),
+    ("Price", "price", "{:>10.4f}"),
+    ("turn", "turn", "{:>9.6f}"),
+    ("mode", "mode", "{:>8}"),
+)
+
+
+def _table_rows(table) -> list[dict]:
+    cols = {name: getattr(table, attr).tolist() for name, attr, _ in TABLE_COLUMNS}
+    return [dict(zip(cols, vals)) for vals in zip(*cols.values())]
+
+
+def _print_table(table, rows: int) -> None:
+    """Table 1 as text: the first and last rows when there are more than ``rows``."""
+    n = len(table)
+    if rows <= 0:
+        return
+    idx = (
+        list(range(n))
+        if n <= rows
+        else list(range(rows - rows // 3)) + [-1] + list(range(n - rows // 3, n))
+    )
+    widths = [len(fmt.format(getattr(table, attr)[0])) for _, attr, fmt in TABLE_COLUMNS]
+    print("  ".join(name.rjust(w) for (name, _, _), w in zip(TABLE_COLUMNS, widths)))
+    for i in idx:
+        if i < 0:
+            print("  ".join("...".rjust(w) for w in widths))
+            continue
+        print(
+            "  ".join(fmt.format(getattr(table, attr)[i].item()) for _, attr, fmt in TABLE_COLUMNS)
+        )
+
+
 def cmd_plan(args) -> int:
     from contextlib import ExitStack
 
@@ -155,8 +193,8 @@ def cmd_plan(args) -> int:
 
             recs.append(stack.enter_context(RerunRecorder(args.rrd)))
         res = plan(scn, params=params, recorder=TeeRecorder(*recs) if recs else None)
-    df = res.table.to_polars()
     if args.table:
+        df = res.table.to_polars()  # polars only when a file is asked for (0.4 s import)
         args.table.parent.mkdir(parents=True, exist_ok=True)
         if args.table.suffix == ".parquet":
             df.write_parquet(args.table)
@@ -164,21 +202,10 @@ def cmd_plan(args) -> int:
             df.write_csv(args.table)
     summ = _summary_dict(res)
     if args.json:
-        summ["table"] = df.select(
-            ["Step", "X", "Y", "Angle", "Speed", "Price", "turn", "mode"]
-        ).to_dicts()
+        summ["table"] = _table_rows(res.table)
         print(json.dumps(summ, indent=2))
     else:
-        import polars as pl
-
-        with pl.Config(
-            tbl_rows=args.rows,
-            tbl_cols=12,
-            float_precision=6,
-            tbl_hide_dataframe_shape=True,
-            tbl_hide_column_data_types=True,
-        ):
-            print(df.select(["Step", "X", "Y", "Angle", "Speed", "Price", "turn", "mode"]))
+        _print_table(res.table, args.rows)
         print(("SUCCESS: " if res.success else "FAILURE: ") + res.reason)
         print(
             f"steps {summ['steps']}, path length {summ['path_length']:.2f}, guide cost "

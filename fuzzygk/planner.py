@@ -15,6 +15,7 @@ obstacles; the tests check every one of these limits on every step.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from dataclasses import asdict, dataclass, field
@@ -316,6 +317,12 @@ def _governor(grid, robot, x, y, a, v, v_next, turn_prop, n_turns):
     return None
 
 
+@functools.lru_cache(maxsize=1)
+def default_fuzzy_system() -> FuzzySystem:
+    """The packaged rule base, parsed and compiled once per process (about 50 ms)."""
+    return FuzzySystem.from_toml()
+
+
 def _run_config(scn: Scenario, params: dict, fis: FuzzySystem) -> RunConfig:
     return RunConfig(
         scenario_name=scn.name,
@@ -362,7 +369,7 @@ def plan(
     """
     scn = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     params = params or PlannerParams()
-    fis = fuzzy or FuzzySystem.from_toml()
+    fis = fuzzy or default_fuzzy_system()
     emit = emitter(recorder)
     robot = scn.robot
     grid = np.ascontiguousarray(scn.map.grid, dtype=np.uint8)

@@ -29,7 +29,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy import ndimage
 
 from .clearance import clearance_map
 from .errors import InputError, ScenarioError
@@ -336,6 +335,8 @@ def footprint_path_exists(
     cy = min(max(int(math.floor(sy + 0.5)), 0), h - 1)
     if not fits[cy, cx]:
         return False
+    from scipy import ndimage  # imported here: scipy.ndimage costs ~0.5 s to import
+
     labels, _ = ndimage.label(fits)
     component = labels == labels[cy, cx]
     ys, xs = np.nonzero(component)

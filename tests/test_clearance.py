@@ -1,0 +1,37 @@
+"""The distance-transform kernel against scipy's exact EDT, and the clearance bound."""
+
+import math
+
+import numpy as np
+from scipy import ndimage
+
+from fuzzygk.clearance import HALF_CELL_DIAGONAL, center_distance_map, clearance_map
+
+
+def scipy_center_distance(grid):
+    padded = np.pad(grid == 0, 1, constant_values=False)
+    return ndimage.distance_transform_edt(padded)[1:-1, 1:-1]
+
+
+def test_matches_scipy_edt_on_random_and_real_maps(shared_movingai):
+    from fuzzygk.maps import load_map
+
+    rng = np.random.default_rng(0)
+    grids = [(rng.random((37, 53)) < p).astype(np.uint8) for p in (0.0, 0.01, 0.1, 0.5)]
+    grids.append(load_map(shared_movingai / "den312d.map").grid)
+    grids.append(load_map(shared_movingai / "Berlin_1_256.map").grid)
+    for g in grids:
+        np.testing.assert_allclose(center_distance_map(g), scipy_center_distance(g), atol=1e-9)
+
+
+def test_hand_cases():
+    g = np.zeros((5, 7), np.uint8)
+    d = center_distance_map(g)
+    # an empty map: the nearest obstacle is the ring outside it
+    assert d[2, 3] == 3.0 and d[0, 0] == 1.0 and d[2, 0] == 1.0
+    g[2, 3] = 1
+    d = center_distance_map(g)
+    assert d[2, 3] == 0.0 and d[1, 2] == math.sqrt(2)
+    c = clearance_map(g)
+    assert c[2, 3] == 0.0
+    assert c[2, 2] == 1.0 - HALF_CELL_DIAGONAL
