@@ -77,25 +77,28 @@ def visible_pairs_kernel(clearance, nodes, radius, spacing):
     (E, 2) int64 pairs, row-major in (i, j)
     """
     n = nodes.shape[0]
-    cap = 1024
-    out = np.empty((cap, 2), dtype=np.int64)
-    m = 0
+    vis = np.zeros((n, n), dtype=np.bool_)
     for i in range(n):
         for j in range(i + 1, n):
             if nodes[i, 0] == nodes[j, 0] and nodes[i, 1] == nodes[j, 1]:
                 continue  # zero-length: no heading
-            if segment_clear_kernel(
+            vis[i, j] = segment_clear_kernel(
                 clearance, nodes[i, 0], nodes[i, 1], nodes[j, 0], nodes[j, 1], radius, spacing
-            ):
-                if m == cap:
-                    cap *= 2
-                    bigger = np.empty((cap, 2), dtype=np.int64)
-                    bigger[:m] = out[:m]
-                    out = bigger
-                out[m, 0] = i
-                out[m, 1] = j
+            )
+    m = 0
+    for i in range(n):
+        for j in range(i + 1, n):
+            if vis[i, j]:
                 m += 1
-    return out[:m].copy()
+    out = np.empty((m, 2), dtype=np.int64)
+    k = 0
+    for i in range(n):
+        for j in range(i + 1, n):
+            if vis[i, j]:
+                out[k, 0] = i
+                out[k, 1] = j
+                k += 1
+    return out
 
 
 @njit
@@ -175,6 +178,15 @@ def wrap_angle(a):
     return math.atan2(math.sin(a), math.cos(a))
 
 
+@njit
+def heading_change(a, b):
+    """|a - b| wrapped to [0, pi], for headings a, b in [-pi, pi] (no transcendentals)."""
+    d = abs(a - b)
+    if d > math.pi:
+        d = 2.0 * math.pi - d
+    return d
+
+
 # -- indexed binary min-heap over integer keys (decrease-key) ---------------------------
 @njit
 def _sift_up(heap, pos, key, k):
@@ -219,12 +231,16 @@ def guide_kernel(nodes, ptr, nbr, start, goal, start_heading, r):
     the next move depends on the previous point. The start state is the start node with
     the start heading. The cost of moving v -> w after u -> v is ``|vw| + 2 r |dtheta|``
     (eq. 3: ``2 pi r |dtheta| / pi``), ``dtheta`` the heading change wrapped to [-pi, pi].
-    The search is A* with the Euclidean distance to the goal as heuristic: it is
-    consistent (``|v g| <= |v w| + |w g| <= cost + |w g|``), so the first goal state popped
-    is the true minimum, as plain Dijkstra would find, with fewer states expanded.
+    The search is A* (Dijkstra on reduced costs) with a consistent heuristic, the
+    straight-line distance to the goal plus the least turning price still to pay (see the
+    key below): the first goal state popped is the true minimum, as plain Dijkstra would
+    find, with fewer states expanded. Consistency: ``|v g| <= |v w| + |w g|``, and with
+    ``m(x) = min(x, pi / 2)`` and ``d`` the angular distance,
+    ``m(d(aim_v, h_e)) <= d(h_f, h_e) + m(d(aim_v, h_f)) <= d(h_f, h_e) + m(d(aim_w, h_f))``
+    because ``aim_v`` lies on the shorter arc between ``h_f`` and ``aim_w``.
     Going straight back (v -> u after u -> v) is never expanded: it closes a loop, and a
     loop never lowers the cost (its length is > 0 and its turns add up to at least the
-    turn it skips).
+    turn it skips). Nor is v -> w after u -> v when u and w are joined (see ``seen``).
 
     Parameters
     ----------
@@ -251,8 +267,25 @@ def guide_kernel(nodes, ptr, nbr, start, goal, start_heading, r):
         dy = nodes[nbr[e], 1] - nodes[src[e], 1]
         elen[e] = math.hypot(dx, dy)
         ehead[e] = heading(dx, dy)
-    gx = nodes[goal, 0]
-    gy = nodes[goal, 1]
+    n = nodes.shape[0]
+    togo = np.empty(n, dtype=np.float64)  # straight-line distance to the goal
+    aim = np.empty(n, dtype=np.float64)  # heading straight at the goal
+    for v in range(n):
+        togo[v] = math.hypot(nodes[v, 0] - nodes[goal, 0], nodes[v, 1] - nodes[goal, 1])
+        aim[v] = heading(nodes[goal, 0] - nodes[v, 0], nodes[goal, 1] - nodes[v, 1])
+    # A* key of the state (u -> w): cost so far + |w g| + 2 r min(|aim[w] - heading|, pi/2).
+    # The turning part is a lower bound: the rest of the path sums to w -> g, so one of its
+    # headings deviates from the current heading by at least min(|aim - heading|, pi / 2)
+    # (a sum of vectors within an arc narrower than pi stays within it), and the turning
+    # price pays at least that deviation.
+    half_pi = 0.5 * math.pi
+    # seen[u, w]: u and w are joined. Moving u -> v -> w when u sees w is never needed: the
+    # shortcut u -> w is no longer, and no more turning, since heading(u -> w) lies on the
+    # shorter arc between heading(u -> v) and heading(v -> w), so an optimal path exists
+    # that never uses such a move (shortcut until none is left).
+    seen = np.zeros((n, n), dtype=np.bool_)
+    for e in range(m):
+        seen[src[e], nbr[e]] = True
     inf = np.inf
     dist = np.full(m, inf)
     key = np.full(m, inf)
@@ -269,7 +302,9 @@ def guide_kernel(nodes, ptr, nbr, start, goal, start_heading, r):
         w = nbr[e]
         d = elen[e] + 2.0 * r * abs(wrap_angle(ehead[e] - start_heading))
         dist[e] = d
-        key[e] = d + math.hypot(nodes[w, 0] - gx, nodes[w, 1] - gy)
+        key[e] = d + togo[w]
+        if w != goal:
+            key[e] += 2.0 * r * min(heading_change(aim[w], ehead[e]), half_pi)
         heap[size] = e
         pos[e] = size
         size += 1
@@ -295,12 +330,14 @@ def guide_kernel(nodes, ptr, nbr, start, goal, start_heading, r):
         u = src[e]
         for f in range(ptr[v], ptr[v + 1]):
             w = nbr[f]
-            if w == u or done[f]:
+            if w == u or done[f] or seen[u, w]:
                 continue
-            d = dist[e] + elen[f] + 2.0 * r * abs(wrap_angle(ehead[f] - ehead[e]))
+            d = dist[e] + elen[f] + 2.0 * r * heading_change(ehead[f], ehead[e])
             if d < dist[f]:
                 dist[f] = d
-                key[f] = d + math.hypot(nodes[w, 0] - gx, nodes[w, 1] - gy)
+                key[f] = d + togo[w]
+                if w != goal:
+                    key[f] += 2.0 * r * min(heading_change(aim[w], ehead[f]), half_pi)
                 pred[f] = e
                 if pos[f] < 0:
                     heap[size] = f

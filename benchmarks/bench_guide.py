@@ -1,0 +1,110 @@
+"""Per-stage times of the search space (paper section 3) on every scenario in maps/ and on
+Berlin_1_256 upscaled 2x.
+
+Run from the repo root::
+
+    python benchmarks/bench_guide.py [--repeat 15]
+
+Each case is run once to compile the kernels (numba caches them on disk), then
+``--repeat`` warm runs; the medians of each stage are printed with the counts of boundary
+points, raw markers, kept markers and edges.
+
+Berlin 512 x 512: the MovingAI map upscaled 2x (each cell a 2 x 2 block), robot 10 x 10.
+Start and goal: from the ``.scen`` entries, cell (x, y) becomes cell (2x, 2y); of the
+entries whose start and goal both have clearance >= the robot's half diagonal and lie in
+the same 8-connected component of {clearance >= half diagonal}, the one with the farthest
+apart start and goal (straight-line distance).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy import ndimage
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from fuzzygk.clearance import clearance_map  # noqa: E402
+from fuzzygk.maps import load_map, load_movingai_scen  # noqa: E402
+from fuzzygk.robot import Robot  # noqa: E402
+from fuzzygk.search_space import point_clearance  # noqa: E402
+from fuzzygk.stages import STAGES, build_search_space  # noqa: E402
+
+BERLIN = Path("/work/shared/data/movingai/Berlin_1_256")
+
+
+def berlin_case():
+    grid = load_map(BERLIN.with_suffix(".map"), upscale=2).grid
+    robot = Robot(length=10, width=10)
+    c = clearance_map(grid)
+    labels, _ = ndimage.label(c >= robot.half_diagonal, structure=np.ones((3, 3)))
+    best = None
+    for s in load_movingai_scen(BERLIN.with_suffix(".scen")):
+        a = np.array(s.start, dtype=float) * 2
+        b = np.array(s.goal, dtype=float) * 2
+        if point_clearance(c, [a, b]).min() < robot.half_diagonal:
+            continue
+        la, lb = labels[int(a[1]), int(a[0])], labels[int(b[1]), int(b[0])]
+        if la != lb:
+            continue
+        d = float(np.hypot(*(a - b)))
+        if best is None or d > best[0]:
+            best = (d, tuple(a), tuple(b))
+    _, start, goal = best
+    heading = float(np.arctan2(goal[0] - start[0], goal[1] - start[1]))
+    return "Berlin_1_256 x2", grid, robot, start, goal, heading
+
+
+def scenario_cases():
+    try:
+        from fuzzygk.scenario import load_scenario
+    except ImportError:
+        return []
+    out = []
+    for path in sorted((ROOT / "maps").glob("*.yaml")):
+        s = load_scenario(path)
+        out.append((s.name, np.asarray(s.map.grid), s.robot, s.start, s.goal, s.start_heading))
+    return out
+
+
+def run(case, repeat: int) -> None:
+    name, grid, robot, start, goal, heading = case
+    build_search_space(grid, robot, start, goal, heading)  # compile / warm up
+    times = {k: [] for k in (*STAGES, "total")}
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        space = build_search_space(grid, robot, start, goal, heading)
+        times["total"].append(time.perf_counter() - t0)
+        for k in STAGES:
+            times[k].append(space.timings[k])
+    med = {k: 1e3 * statistics.median(v) for k, v in times.items()}
+    g = space.guide
+    print(
+        f"{name:16s} {grid.shape[1]}x{grid.shape[0]} "
+        + " ".join(f"{k}={med[k]:.2f}" for k in STAGES)
+        + f" | total={med['total']:.2f} ms"
+        + f" | boundary={len(space.boundary.points)} raw={len(space.markers.raw)}"
+        + f" kept={len(space.markers.points)} edges={len(space.graph.edges)}"
+        + f" pruned={space.graph.pruned_edges}"
+        + f" | guide found={g.found} points={len(g.points)} cost={g.cost:.1f}"
+        + f" start={tuple(start)} goal={tuple(goal)}"
+    )
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=15)
+    args = ap.parse_args(argv)
+    print("median ms per stage over warm runs")
+    for case in [*scenario_cases(), berlin_case()]:
+        run(case, args.repeat)
+
+
+if __name__ == "__main__":
+    main()
