@@ -26,29 +26,37 @@ def _free(grid, x, y):
 
 
 @njit
+def _free_sides(grid, x, y):
+    k = 0
+    if _free(grid, x - 1, y):
+        k += 1
+    if _free(grid, x + 1, y):
+        k += 1
+    if _free(grid, x, y - 1):
+        k += 1
+    if _free(grid, x, y + 1):
+        k += 1
+    return k
+
+
+@njit
 def boundary_points_kernel(grid):
     """(N, 2) int64 (x, y) of obstacle cells with >= 2 free 4-neighbours, row-major."""
     h, w = grid.shape
-    out = np.empty((h * w, 2), dtype=np.int64)
     n = 0
+    for y in range(h):  # count first: the output is small, the grid may be large
+        for x in range(w):
+            if grid[y, x] != 0 and _free_sides(grid, x, y) >= 2:
+                n += 1
+    out = np.empty((n, 2), dtype=np.int64)
+    k = 0
     for y in range(h):
         for x in range(w):
-            if grid[y, x] == 0:
-                continue
-            k = 0
-            if _free(grid, x - 1, y):
+            if grid[y, x] != 0 and _free_sides(grid, x, y) >= 2:
+                out[k, 0] = x
+                out[k, 1] = y
                 k += 1
-            if _free(grid, x + 1, y):
-                k += 1
-            if _free(grid, x, y - 1):
-                k += 1
-            if _free(grid, x, y + 1):
-                k += 1
-            if k >= 2:
-                out[n, 0] = x
-                out[n, 1] = y
-                n += 1
-    return out[:n].copy()
+    return out
 
 
 @njit
