@@ -280,6 +280,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("fuzzygk: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # e.g. `fuzzygk plan ... | head`
+        sys.stderr.close()
+        return 0
 
 
 if __name__ == "__main__":
