@@ -194,8 +194,11 @@ class _Parser:
         self.c.payloads.setdefault(cid, [])
         self.c.log_times.setdefault(cid, [])
 
-    def records(self, buf, start: int, end: int, msgs: list | None) -> None:
-        """Schema, Channel and Message records in ``buf[start:end]`` (a chunk's contents)."""
+    def records(self, buf, start: int, end: int, msgs: dict) -> None:
+        """Schema, Channel and Message records in ``buf[start:end]`` (a chunk's contents).
+
+        Messages go to ``msgs[channel_id] = (payloads, log_times)``.
+        """
         pos = start
         unpack_rec, unpack_msg = _REC.unpack_from, _MSG.unpack_from
         while pos < end:
@@ -208,7 +211,11 @@ class _Parser:
                 raise ValueError(f"{_OPNAMES.get(op, op)} record runs past the end")
             if op == 0x05:
                 cid, _seq, log_time, _pub = unpack_msg(buf, body)
-                msgs.append((cid, log_time, buf[body + 22 : nxt]))
+                lists = msgs.get(cid)
+                if lists is None:
+                    lists = msgs[cid] = ([], [])
+                lists[0].append(buf[body + 22 : nxt])
+                lists[1].append(log_time)
             elif op == 0x03:
                 self.schema(buf, body)
             elif op == 0x04:
@@ -236,18 +243,18 @@ class _Parser:
             raise ValueError(f"chunk holds {len(data)} bytes, its header says {usize}")
         if ucrc and zlib.crc32(data) != ucrc:
             raise ValueError("chunk CRC mismatch: its bytes were changed")
-        msgs: list = []
+        msgs: dict = {}
         self.records(data, 0, len(data), msgs)
         self.commit(msgs)
 
-    def commit(self, msgs: list) -> None:
+    def commit(self, msgs: dict) -> None:
         payloads, times = self.c.payloads, self.c.log_times
-        for cid, t, data in msgs:
-            if cid not in payloads:  # a message whose channel record was lost
+        for cid, (data, t) in msgs.items():
+            if cid not in payloads:  # messages whose channel record was lost
                 continue
-            payloads[cid].append(data)
-            times[cid].append(t)
-        self.c.report.messages += len(msgs)
+            payloads[cid].extend(data)
+            times[cid].extend(t)
+            self.c.report.messages += len(data)
 
     def parse(self, buf: bytes) -> McapContents:
         rep = self.c.report
@@ -292,7 +299,7 @@ class _Parser:
                 elif op == 0x04:
                     self.channel(buf, body)
                 elif op == 0x05:
-                    msgs: list = []
+                    msgs: dict = {}
                     self.records(buf, pos, end, msgs)
                     self.commit(msgs)
                 elif op == 0x06:
@@ -396,7 +403,12 @@ def _check_version(path: str, ch: Channel) -> None:
         raise SchemaVersionError(path, ch.topic, v, SCHEMA_VERSION)
 
 
-def _decode(contents: McapContents, cid: int) -> pl.DataFrame:
+#: Schemas decoded to a ``json`` string column by default: Polars parses their deeply
+#: nested lists of structs at well under 1,000 messages a second.
+RAW_JSON_SCHEMAS = frozenset({"foxglove.SceneUpdate"})
+
+
+def _decode(contents: McapContents, cid: int, nested: bool = False) -> pl.DataFrame:
     ch = contents.channels[cid]
     _check_version(contents.path, ch)
     payloads = contents.payloads.get(cid, [])
@@ -406,11 +418,17 @@ def _decode(contents: McapContents, cid: int) -> pl.DataFrame:
     if not payloads:
         full, _ = _polars_schema(ch)
         return pl.DataFrame(schema={**(full or {}), "log_time": pl.UInt64})
+    if ch.schema_name in RAW_JSON_SCHEMAS and not nested:
+        raw = pl.Series("json", payloads, dtype=pl.Binary).cast(pl.String)
+        return pl.DataFrame([raw, times])
     full, overrides = _polars_schema(ch)
     text = b"\n".join(payloads)
     try:
+        # Our flat schemas give the column types; Foxglove's nested messages are uniform
+        # per topic, so the first rows suffice to infer them (scanning all is very slow).
+        infer = None if ch.schema_name.startswith("planner.") else 100
         df = pl.read_ndjson(
-            io.BytesIO(text), schema=full, schema_overrides=overrides, infer_schema_length=None
+            io.BytesIO(text), schema=full, schema_overrides=overrides, infer_schema_length=infer
         )
     except Exception as exc:  # noqa: BLE001 - name the topic, not polars internals
         raise InputError(
@@ -437,14 +455,16 @@ class Recording:
     report: McapReport
 
 
-def read_recording(path: str | os.PathLike) -> Recording:
+def read_recording(path: str | os.PathLike, *, nested: bool = False) -> Recording:
     """Everything in ``path``; damage is in ``.report`` (no warning)."""
     c = scan(path)
-    topics = {c.channels[cid].topic: _decode(c, cid) for cid in c.channels}
+    topics = {c.channels[cid].topic: _decode(c, cid, nested) for cid in c.channels}
     return Recording(topics, _config(c), dict(c.attachments), c.report)
 
 
-def read_topics(path: str | os.PathLike, *, on_damage: str = "warn") -> dict[str, pl.DataFrame]:
+def read_topics(
+    path: str | os.PathLike, *, on_damage: str = "warn", nested: bool = False
+) -> dict[str, pl.DataFrame]:
     """Every topic of ``path`` as a DataFrame (one row per message, plus ``log_time``).
 
     Parameters
@@ -453,14 +473,21 @@ def read_topics(path: str | os.PathLike, *, on_damage: str = "warn") -> dict[str
         What to do when part of the file is unreadable: warn with a
         :class:`McapDamageWarning` describing the damage (the default), raise
         :class:`McapDamageError`, or say nothing. Readable messages are returned either way.
+    nested : bool
+        Decode ``foxglove.SceneUpdate`` topics into nested struct columns (slow: Polars
+        parses them at well under 1,000 messages a second). By default they come back as
+        a ``json`` string column (decode with ``pl.col("json").str.json_decode()``).
     """
     c = scan(path)
     _handle_damage(c.report, on_damage)
-    return {c.channels[cid].topic: _decode(c, cid) for cid in c.channels}
+    return {c.channels[cid].topic: _decode(c, cid, nested) for cid in c.channels}
 
 
-def read_topic(path: str | os.PathLike, topic: str, *, on_damage: str = "warn") -> pl.DataFrame:
-    """One topic of ``path`` as a DataFrame; InputError when the file has no such topic."""
+def read_topic(
+    path: str | os.PathLike, topic: str, *, on_damage: str = "warn", nested: bool = False
+) -> pl.DataFrame:
+    """One topic of ``path`` as a DataFrame (see :func:`read_topics`); InputError when the
+    file has no such topic."""
     c = scan(path)
     _handle_damage(c.report, on_damage)
     by_topic = c.topics()
@@ -470,7 +497,7 @@ def read_topic(path: str | os.PathLike, topic: str, *, on_damage: str = "warn") 
             source=str(path),
             field=topic,
         )
-    return _decode(c, by_topic[topic])
+    return _decode(c, by_topic[topic], nested)
 
 
 def _config(c: McapContents) -> dict:
