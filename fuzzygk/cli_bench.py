@@ -1,0 +1,196 @@
+"""``fuzzygk bench``: the paper's Table 2 comparison on shipped scenarios and MovingAI maps.
+
+Command-line glue over :mod:`fuzzygk.compare` (which computes); this module prints tables,
+shows a progress bar on stderr and writes the per-run rows as Parquet.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from .errors import InputError
+
+#: MovingAI defaults: a 4 x 4 robot on the map upscaled by 2 (2 x 2 original cells).
+MOVINGAI_ROBOT = {
+    "length": 4.0,
+    "width": 4.0,
+    "max_speed": 4.0,
+    "max_acceleration": 2.0,
+    "max_rotation_deg": 60.0,
+}
+
+
+def _default_scenarios() -> list[Path]:
+    """The shipped scenarios maps/*.yaml (beside the package in a checkout)."""
+    root = Path(__file__).resolve().parents[1] / "maps"
+    return sorted(root.glob("*.yaml"))
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """The ``bench`` subcommand's arguments."""
+    from .compare import ALL_PLANNERS, CORE_PLANNERS
+    from .peers import OMPL_TIME_LIMIT
+
+    p.add_argument(
+        "scenarios",
+        nargs="*",
+        type=Path,
+        metavar="SCENARIO.yaml",
+        help="scenario files (default: the shipped maps/*.yaml, unless --movingai is given)",
+    )
+    m = p.add_argument_group("MovingAI maps")
+    m.add_argument("--movingai", type=Path, metavar="MAP.map", action="append", default=[])
+    m.add_argument(
+        "--scen",
+        type=Path,
+        metavar="MAP.scen",
+        action="append",
+        default=[],
+        help="one per --movingai (default: the .map's name with .scen)",
+    )
+    m.add_argument("--scale", type=int, default=2, help="upscale factor K (default 2)")
+    m.add_argument("--count", type=int, default=10, help="scenarios per map (default 10)")
+    m.add_argument("--robot-length", type=float, default=MOVINGAI_ROBOT["length"])
+    m.add_argument("--robot-width", type=float, default=MOVINGAI_ROBOT["width"])
+    m.add_argument("--max-speed", type=float, default=MOVINGAI_ROBOT["max_speed"])
+    m.add_argument("--max-acceleration", type=float, default=MOVINGAI_ROBOT["max_acceleration"])
+    m.add_argument(
+        "--max-rotation", type=float, default=MOVINGAI_ROBOT["max_rotation_deg"], metavar="DEG"
+    )
+    p.add_argument(
+        "--planners",
+        default=",".join(CORE_PLANNERS),
+        help=f"comma-separated, from {','.join(ALL_PLANNERS)} (default: %(default)s)",
+    )
+    p.add_argument("--seeds", type=int, default=5, help="runs of each seeded planner")
+    p.add_argument("--out", type=Path, metavar="RESULTS.parquet", help="write the per-run rows")
+    p.add_argument("--markdown", type=Path, metavar="TABLE.md", help="write the tables as markdown")
+    p.add_argument("--ompl-time", type=float, default=OMPL_TIME_LIMIT, help="OMPL budget (s)")
+    p.add_argument("--ompl-simplify", action="store_true", help="simplify OMPL's paths")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _robot(args):
+    from .robot import Robot
+
+    try:
+        return Robot(
+            length=args.robot_length,
+            width=args.robot_width,
+            max_speed=args.max_speed,
+            max_acceleration=args.max_acceleration,
+            max_rotation=math.radians(args.max_rotation),
+        )
+    except InputError as exc:
+        raise InputError(exc.problem, source="command line", field=exc.field) from None
+
+
+def _collect(args):
+    """(scenarios, notes): the scenarios to run and one line per MovingAI map."""
+    from .compare import movingai_scenarios
+    from .scenario import load_scenario
+
+    scenarios, notes = [], []
+    files = list(args.scenarios) or ([] if args.movingai else _default_scenarios())
+    if not files and not args.movingai:
+        raise InputError("no scenarios given and no maps/*.yaml found", field="scenarios")
+    for f in files:
+        scenarios.append(load_scenario(f))
+    if args.scen and len(args.scen) != len(args.movingai):
+        raise InputError(
+            f"{len(args.movingai)} --movingai maps but {len(args.scen)} --scen files",
+            field="--scen",
+        )
+    if args.count < 1:
+        raise InputError(f"--count {args.count} must be >= 1", field="--count")
+    robot = _robot(args) if args.movingai else None
+    for i, mp in enumerate(args.movingai):
+        scen = args.scen[i] if args.scen else mp.with_suffix(".scen")
+        sel = movingai_scenarios(mp, scen, scale=args.scale, robot=robot, count=args.count)
+        scenarios.extend(sel.scenarios)
+        notes.append(
+            f"{mp.stem}: {len(sel.scenarios)} scenarios (scale {args.scale}, "
+            f"{robot.length:g} x {robot.width:g} robot); {len(sel.invalid)} of "
+            f"{sel.tried} entries tried were invalid for this footprint"
+            + (f" (e.g. {sel.invalid[0]['problem']})" if sel.invalid else "")
+        )
+    return scenarios, notes
+
+
+def _fmt_table(df) -> str:
+    import polars as pl
+
+    with pl.Config(
+        tbl_rows=-1,
+        tbl_cols=-1,
+        tbl_width_chars=250,
+        float_precision=3,
+        tbl_hide_dataframe_shape=True,
+        tbl_hide_column_data_types=True,
+        tbl_formatting="ASCII_MARKDOWN",
+    ):
+        return str(df)
+
+
+def run(args) -> int:
+    """Run the comparison; 0 when every run could be made (plans may fail: that is data)."""
+    from . import compare as C
+
+    planners = C.check_planners([p for p in args.planners.split(",") if p.strip()])
+    skipped = [p for p in planners if not C.available(p)]
+    for p in skipped:
+        print(
+            f"fuzzygk bench: skipping {p}: OMPL's Python bindings are not installed "
+            "(pip install ompl, or pip install -e .[peers])",
+            file=sys.stderr,
+        )
+    planners = [p for p in planners if p not in skipped]
+    if not planners:
+        raise InputError("no planner left to run", field="--planners")
+    if args.seeds < 1:
+        raise InputError(f"--seeds {args.seeds} must be >= 1", field="--seeds")
+    scenarios, notes = _collect(args)
+    for n in notes:
+        print(n)
+    total = len(scenarios) * len(C.runs_of(planners, args.seeds))
+    bar = None
+    if not args.no_progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=total, file=sys.stderr, unit="run", desc="bench")
+
+    def progress(scn, planner):
+        if bar is not None:
+            bar.set_postfix_str(f"{scn} {planner}", refresh=False)
+            bar.update(1)
+
+    try:
+        rows = C.compare(
+            scenarios,
+            planners,
+            args.seeds,
+            ompl_time=args.ompl_time,
+            ompl_simplify=args.ompl_simplify,
+            progress=progress,
+        )
+    finally:
+        if bar is not None:
+            bar.close()
+    table = C.aggregate(rows)
+    overall = C.summary_by_planner(rows)
+    print(_fmt_table(table))
+    print()
+    print(_fmt_table(overall))
+    if args.out:
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        rows.write_parquet(args.out)
+        print(f"wrote {len(rows)} runs to {args.out}")
+    if args.markdown:
+        args.markdown.parent.mkdir(parents=True, exist_ok=True)
+        text = "\n".join(notes) + ("\n\n" if notes else "")
+        text += _fmt_table(table) + "\n\n" + _fmt_table(overall) + "\n"
+        args.markdown.write_text(text, encoding="utf-8")
+    return 0
