@@ -250,7 +250,11 @@ def _float_block(df: pl.DataFrame, cols: list[str]) -> np.ndarray:
 
 
 def step_records(rec: Loaded, steps: range | None = None) -> list[StepRecord]:
-    """The StepRecords of the file, sorted by step; only those in ``steps`` if given."""
+    """The StepRecords of the file, sorted by step; only those in ``steps`` if given.
+
+    A step of a damaged file whose /planner/fuzzy_output message was lost is left out
+    (its record would be incomplete).
+    """
     df = rec.steps
     if not df.height:
         return []
@@ -277,6 +281,8 @@ def step_records(rec: Loaded, steps: range | None = None) -> list[StepRecord]:
         strict=True,
     )
     for i, (step, mode, gi, fired, fallback) in enumerate(cols):
+        if fo is not None and int(step) not in agg:
+            continue  # a step whose messages were cut off half way (damaged file)
         x, y, angle, speed, price, turn, tx, ty, clearance, crisp, speed_target = num[i].tolist()
         out.append(
             StepRecord(
