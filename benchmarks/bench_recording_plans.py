@@ -1,0 +1,79 @@
+"""Recording overhead on real plans: env1, env2, env3 (issue 4).
+
+    python benchmarks/bench_recording_plans.py [--repeat 7]
+
+For each map, the median wall time of the whole plan with: no recorder, the NullRecorder,
+a MemoryRecorder (the cost of building the records), MCAP, Rerun, and both together.
+Targets: both recorders add under 100 ms to a plan; the NullRecorder under 2%.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from fuzzygk.planner import plan  # noqa: E402
+from fuzzygk.recorder import NULL_RECORDER, MemoryRecorder, TeeRecorder  # noqa: E402
+from fuzzygk.scenario import load_scenario  # noqa: E402
+from recorders.mcap_recorder import McapRecorder  # noqa: E402
+from recorders.rerun_recorder import RerunRecorder  # noqa: E402
+
+
+def timed(scn, kind, d: Path, i: int) -> float:
+    t0 = time.perf_counter()
+    if kind == "none":
+        plan(scn)
+    elif kind == "null":
+        plan(scn, recorder=NULL_RECORDER)
+    elif kind == "memory":
+        plan(scn, recorder=MemoryRecorder())
+    elif kind == "mcap":
+        with McapRecorder(d / f"{i}.mcap") as m:
+            plan(scn, recorder=m)
+    elif kind == "rerun":
+        with RerunRecorder(d / f"{i}.rrd") as r:
+            plan(scn, recorder=r)
+    else:
+        with McapRecorder(d / f"{i}.mcap") as m, RerunRecorder(d / f"{i}.rrd") as r:
+            plan(scn, recorder=TeeRecorder(m, r))
+    return time.perf_counter() - t0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeat", type=int, default=7)
+    args = ap.parse_args()
+    kinds = ("none", "null", "memory", "mcap", "rerun", "both")
+    print(f"median ms over {args.repeat} warm runs (interleaved)")
+    print(
+        f"{'map':6} {'steps':>5} " + " ".join(f"{k:>8}" for k in kinds) + "  both-added  null-added"
+    )
+    with tempfile.TemporaryDirectory() as tmp:
+        d = Path(tmp)
+        for name in ("env1", "env2", "env3"):
+            scn = load_scenario(ROOT / "maps" / f"{name}.yaml")
+            steps = plan(scn).steps
+            for k in kinds:
+                timed(scn, k, d, 0)  # warm-up (JIT, caches)
+            samples = {k: [] for k in kinds}
+            for i in range(args.repeat):  # interleave so load changes hit every kind alike
+                for k in kinds:
+                    samples[k].append(timed(scn, k, d, i))
+            med = {k: statistics.median(v) * 1e3 for k, v in samples.items()}
+            print(
+                f"{name:6} {steps:5d} "
+                + " ".join(f"{med[k]:8.2f}" for k in kinds)
+                + f"  {med['both'] - med['none']:8.1f} ms"
+                + f"  {100 * (med['null'] - med['none']) / med['none']:+6.1f} %"
+            )
+
+
+if __name__ == "__main__":
+    main()
