@@ -156,3 +156,26 @@ def test_step_budget_ends_a_plan_with_a_reason():
     assert not res.success
     assert "budget" in res.reason
     assert res.steps == 10
+
+
+def test_narrow_u_turn_holds_the_temporary_target_on_the_guide_point():
+    """Paper sec. 4: in a narrow, large-angle turn the target is fixed on the next guide
+    coordinate. Two 30-cell corridors joined by a 29-cell U-turn."""
+    g = np.zeros((200, 200), np.uint8)
+    g[:60, :] = 1
+    g[130:, :] = 1
+    g[90:100, :170] = 1
+    robot = Robot(length=6, width=6, max_speed=5, max_acceleration=2)
+    scn = make_scenario(g, (20, 75), (20, 115), robot, start_heading=math.pi / 2)
+    res = plan(scn)
+    assert res.success, res.reason
+    assert_every_step_within_limits(res)
+    modes = res.table.mode.tolist()
+    assert "fixed" in modes
+    fixed = [k for k, m in enumerate(modes) if m == "fixed"]
+    # while fixed, the temporary target is a guide point itself, not a blend
+    guide = {tuple(p) for p in res.search.guide.points.tolist()}
+    for k in fixed:
+        assert (res.table.target_x[k], res.table.target_y[k]) in guide
+    # the order of modes along the way: blend before the turn, the goal locked after it
+    assert modes.index("blend") < fixed[0] < modes.index("goal")
