@@ -67,7 +67,7 @@ def point_square_distance(px, py, c, r):
     return math.hypot(ddx, ddy)
 
 
-def footprint_distance(grid, x, y, a, length, width, n=200):
+def footprint_distance(grid, x, y, a, length, width, n=80):
     """Distance from the rectangle's perimeter (sampled densely) to obstacle squares and
     to the map's outside."""
     h, w = grid.shape
