@@ -67,19 +67,18 @@ def point_square_distance(px, py, c, r):
     return math.hypot(ddx, ddy)
 
 
-def footprint_distance(grid, x, y, a, length, width, n=80):
+def footprint_distance(grid, x, y, a, length, width, n=200):
     """Distance from the rectangle's perimeter (sampled densely) to obstacle squares and
-    to the map's outside."""
+    to the map's outside (numpy broadcasting over every obstacle cell)."""
     h, w = grid.shape
-    cs = corners(x, y, a, length, width)
-    obs = list(zip(*np.nonzero(grid)))
-    best = math.inf
-    for i in range(4):
-        (x0, y0), (x1, y1) = cs[i], cs[(i + 1) % 4]
-        for k in range(n):
-            t = k / n
-            px, py = x0 + t * (x1 - x0), y0 + t * (y1 - y0)
-            best = min(best, px + 0.5, py + 0.5, w - 0.5 - px, h - 0.5 - py)
-            for r, c in obs:
-                best = min(best, point_square_distance(px, py, c, r))
-    return best
+    cs = np.array(corners(x, y, a, length, width) + [corners(x, y, a, length, width)[0]])
+    t = np.arange(n) / n
+    pts = np.concatenate([cs[i] + t[:, None] * (cs[i + 1] - cs[i]) for i in range(4)])
+    px, py = pts[:, 0:1], pts[:, 1:2]
+    edge = np.minimum.reduce([px + 0.5, py + 0.5, w - 0.5 - px, h - 0.5 - py]).min()
+    rows, cols = np.nonzero(grid)
+    if len(rows) == 0:
+        return float(edge)
+    ddx = np.maximum(np.abs(px - cols[None, :]) - 0.5, 0.0)
+    ddy = np.maximum(np.abs(py - rows[None, :]) - 0.5, 0.0)
+    return float(min(edge, np.hypot(ddx, ddy).min()))
