@@ -3,8 +3,10 @@
 * :mod:`viewer.replay` (``fuzzygk replay``): an MCAP recording back into Rerun, through
   the same :class:`recorders.rerun_recorder.RerunRecorder` a live plan uses.
 * :mod:`viewer.analysis` (``fuzzygk analyze``): rule-firing statistics, membership
-  distributions, fallbacks and kinematic margins with Polars (lazy, over many runs).
-* :mod:`viewer.report` (``fuzzygk report``): PNG figures and a self-contained HTML page.
+  distributions, fallbacks and kinematic margins with Polars (lazy, over many runs;
+  the implementation is :mod:`viewer.stats`, loaded on first use).
+* :mod:`viewer.report` (``fuzzygk report``): PNG figures (:mod:`viewer.figures`) and a
+  self-contained HTML page.
 
 Each command module has ``add_arguments(parser)`` and ``run(args) -> int``; heavy
 libraries (rerun, matplotlib) are imported inside functions.

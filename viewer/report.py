@@ -145,7 +145,7 @@ def report(
 
     import matplotlib.pyplot as plt
 
-    from . import analysis
+    from . import stats
     from ._recording import open_recording
     from .figures import FIGURES
 
@@ -166,7 +166,7 @@ def report(
         images[name] = (png, caption)
     tables = {}
     if rec.steps.height and any(c.startswith("rule_") for c in rec.steps.columns):
-        tables = analysis.analyze(analysis._frame(rec, rec.path.stem).lazy(), threshold)
+        tables = stats.analyze(stats._frame(rec, rec.path.stem).lazy(), threshold)
     page = out / "report.html"
     page.write_text(build_html(rec, images, tables), encoding="utf-8")
     written["html"] = page
