@@ -137,3 +137,21 @@ def test_truncated_recording_replays_its_complete_part(live, tmp_path):
         n = replay(cut, out)
     assert 0 < n < live[2].steps
     assert read_rrd(out)["/map/robot/position"]["step"] == list(range(1, n + 1))
+
+
+def test_with_a_display_the_cli_opens_the_viewer_on_the_replay(live, monkeypatch, capsys):
+    import subprocess as sp
+
+    launched = []
+
+    class FakePopen:
+        def __init__(self, cmd, **kw):
+            launched.append(cmd)
+
+    monkeypatch.setenv("DISPLAY", ":99")
+    monkeypatch.setattr(sp, "Popen", FakePopen)
+    assert main(["replay", str(live[0]), "--steps", "1:3"]) == 0
+    (cmd,) = launched
+    assert cmd[:3] == [sys.executable, "-m", "rerun"]
+    assert read_rrd(cmd[3])["/map/robot/position"]["step"] == [1, 2]
+    assert "into the Rerun viewer" in capsys.readouterr().out
