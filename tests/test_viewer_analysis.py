@@ -182,6 +182,12 @@ def test_kinematic_margins(tables):
     assert s["speed"]["violations"] == 0 and s["speed"]["steps"] == 5
 
 
+def test_no_acceleration_margin_across_a_lost_step(tiny):
+    frame = analysis.steps_frame(tiny).filter(pl.col("step") != 3)
+    m = analysis.margins(frame.lazy())
+    assert m["accel_margin"].to_list() == [None, 0.0, None, 2.5]
+
+
 def test_lazy_analysis_over_many_parquet_exports(tiny, tmp_path):
     copies = []
     for i in range(3):

@@ -26,7 +26,8 @@ Definitions (``threshold`` defaults to 0.05):
 * *quiet steps*: inference steps where no rule fired (by the threshold, or the record's
   own ``fired`` flag is false) or a fallback ran (``fallback != ""``);
 * *margins* per step: speed ``max_speed - speed``; acceleration
-  ``max_acceleration - |speed - previous speed|`` (none on a run's first step); turn
+  ``max_acceleration - |speed - previous speed|`` (none on a run's first step, nor after a
+  step lost from a damaged file); turn
   ``turn_limit(speed) - |turn|`` with :meth:`fuzzygk.robot.Robot.turn_limit`
   (linear from ``max_rotation`` at speed 0 to ``turn_at_max_speed * max_rotation`` at
   ``max_speed``); clearance, the step's own clearance. A negative margin is a violation.
@@ -320,7 +321,10 @@ def turn_limit_expr(speed: pl.Expr) -> pl.Expr:
 
 
 def _margins_lazy(lf: pl.LazyFrame) -> pl.LazyFrame:
-    dv = pl.col("speed") - pl.col("speed").shift(1).over("run", order_by="step")
+    prev = pl.col("speed").shift(1).over("run", order_by="step")
+    prev_step = pl.col("step").shift(1).over("run", order_by="step")
+    # no speed change across a gap (steps lost from a damaged file)
+    dv = pl.when(prev_step == pl.col("step") - 1).then(pl.col("speed") - prev)
     lf = lf.with_columns(dv.alias("dv"), turn_limit_expr(pl.col("speed")).alias("turn_limit"))
     return lf.select(
         *_KEYS,
