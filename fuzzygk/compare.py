@@ -50,7 +50,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -622,7 +622,11 @@ def movingai_scenarios(
     :class:`ScenarioError`) is recorded in ``invalid`` and the next is tried; at most every
     entry of the file is tried.
 
-    The start heading points at the goal; the start speed is the robot's cruise floor.
+    MovingAI entries give no heading. The robot starts facing along its route: the first
+    segment of the footprint-aware optimum (:func:`footprint_optimum`), or at the goal when
+    there is none. Heading at the goal put some robots nose-first against a wall with the
+    route behind them, a U-turn no planner without reversing can make in a narrow corridor.
+    The start speed is the robot's cruise floor.
     Scenario names are ``<map>-b<bucket>-<entry>``.
     """
     robot = robot or Robot(length=4, width=4, max_speed=4, max_acceleration=2)
@@ -669,6 +673,10 @@ def movingai_scenarios(
             except ScenarioError as exc:
                 invalid.append({"line": i, "bucket": b, "problem": exc.problem})
                 continue
+            opt = footprint_optimum(scn)
+            if opt.found and len(opt.path) >= 2:
+                (x0, y0), (x1, y1) = opt.path[0], opt.path[1]
+                scn = replace(scn, start_heading=math.atan2(x1 - x0, y1 - y0))
             chosen.append(scn)
         if not progressed:
             break

@@ -292,29 +292,52 @@ def _speed_law(robot, v, turn_prop, front, goal_dist):
     return min(max(v_next, floor), robot.max_speed), v_target
 
 
+def _clear(grid, robot, x, y, a, turn, speed) -> bool:
+    """True when the step (turn, then drive ``speed``) keeps the swept footprint clear."""
+    a1 = a + turn
+    x1, y1 = x + speed * math.sin(a1), y + speed * math.cos(a1)
+    return not _fk.step_collides(
+        grid, x, y, a, x1, y1, a1, robot.length, robot.width, SWEEP_MAX_MOVE, SWEEP_MAX_ROTATION
+    )
+
+
+#: Turns (as shares of the limit) tried by the one-step look-ahead of :func:`_viable`.
+_LOOKAHEAD_SHARES = (0.0, 0.5, -0.5, 1.0, -1.0, 0.25, -0.25, 0.75, -0.75)
+
+
+def _viable(grid, robot, x, y, a, v) -> bool:
+    """One step of look-ahead: from pose (x, y, a) at speed ``v`` some next step at the
+    slowest reachable speed is clear, i.e. the pose is not a dead end."""
+    s = max(v - robot.max_acceleration, robot.cruise_floor)
+    lim = robot.turn_limit(s)
+    return any(_clear(grid, robot, x, y, a, k * lim, s) for k in _LOOKAHEAD_SHARES)
+
+
 def _governor(grid, robot, x, y, a, v, v_next, turn_prop, n_turns):
     """A collision-free (turn, speed) within the limits, nearest the fuzzy proposal, or None.
 
     Tried in order: speeds v_next, then slower ones down to ``v - max_acceleration``; at
-    each, turns from the fuzzy turn outward over the allowed range.
+    each, turns from the fuzzy turn outward over the allowed range. A step after which the
+    robot still has a clear step (see :func:`_viable`) is preferred; only when there is
+    none is a merely clear step taken.
     """
     floor = robot.cruise_floor
     v_lo = max(v - robot.max_acceleration, floor)
     speeds = [v_next] + [s for s in np.linspace(v_next, v_lo, 3)[1:] if s < v_next - 1e-9]
-    L, W = robot.length, robot.width
+    first_clear = None
     for s in speeds:
         lim = robot.turn_limit(s)
-        cands = np.linspace(-lim, lim, 2 * n_turns + 1)
         t0 = min(max(turn_prop, -lim), lim)
-        order = sorted(cands.tolist(), key=lambda t: (abs(t - t0), t))
-        for t in order:
+        turns = np.linspace(-lim, lim, 2 * n_turns + 1).tolist()
+        for t in sorted(turns, key=lambda t: (abs(t - t0), t)):
+            if not _clear(grid, robot, x, y, a, t, s):
+                continue
             a1 = a + t
-            x1, y1 = x + s * math.sin(a1), y + s * math.cos(a1)
-            if not _fk.step_collides(
-                grid, x, y, a, x1, y1, a1, L, W, SWEEP_MAX_MOVE, SWEEP_MAX_ROTATION
-            ):
+            if _viable(grid, robot, x + s * math.sin(a1), y + s * math.cos(a1), a1, s):
                 return t, float(s)
-    return None
+            if first_clear is None:
+                first_clear = (t, float(s))
+    return first_clear
 
 
 @functools.lru_cache(maxsize=1)
@@ -562,7 +585,8 @@ def _follow(grid, clr, scn, fis, p, guide: GuideSequence, use_guide, emit):
         turn = min(max(turn_prop, -lim), lim)
         a1 = a + turn
         x1, y1 = x + v_next * math.sin(a1), y + v_next * math.cos(a1)
-        if _fk.step_collides(grid, x, y, a, x1, y1, a1, L, W, SWEEP_MAX_MOVE, SWEEP_MAX_ROTATION):
+        ok = _clear(grid, robot, x, y, a, turn, v_next)
+        if not ok or not _viable(grid, robot, x1, y1, a1, v_next):
             alt = _governor(grid, robot, x, y, a, v, v_next, turn_prop, p["governor_turns"])
             if alt is None:
                 return finish(
@@ -570,8 +594,9 @@ def _follow(grid, clr, scn, fis, p, guide: GuideSequence, use_guide, emit):
                     f"boxed in at step {step}: no collision-free step "
                     "within the speed, acceleration and turn limits",
                 )
+            why = "fuzzy step collided" if not ok else "fuzzy step led to a dead end"
             turn, v_next = alt
-            fallback = (fallback + "; " if fallback else "") + "governor: fuzzy step collided"
+            fallback = (fallback + "; " if fallback else "") + "governor: " + why
             a1 = a + turn
             x1, y1 = x + v_next * math.sin(a1), y + v_next * math.cos(a1)
         x, y, a, v = x1, y1, _wrap_heading(a1), v_next
