@@ -183,3 +183,25 @@ def test_failed_plan_is_recorded_with_its_reason(tmp_path):
     assert summ["success"] is False and "budget" in summ["reason"]
     assert read_topic(path, "/planner/steps").height == 12
     assert json.loads(json.dumps(summ["reason"])) == res.reason
+
+
+def test_every_message_of_a_real_plan_validates_against_its_embedded_schema(recorded):
+    import jsonschema
+
+    _, _, d = recorded
+    validators, counts = {}, {}
+    with open(d / "run.mcap", "rb") as f:
+        for schema, channel, message in make_reader(f).iter_messages():
+            if schema.id not in validators:
+                assert schema.encoding == "jsonschema"
+                validators[schema.id] = jsonschema.Draft202012Validator(json.loads(schema.data))
+            validators[schema.id].validate(json.loads(message.data))
+            counts[schema.name] = counts.get(schema.name, 0) + 1
+    for name in (
+        "foxglove.Grid",
+        "foxglove.SceneUpdate",
+        "foxglove.PoseInFrame",
+        "foxglove.Log",
+        "planner.Step",
+    ):
+        assert counts.get(name, 0) > 0, name
