@@ -372,3 +372,396 @@ def guide_kernel(nodes, ptr, nbr, start, goal, start_heading, r):
         e = pred[e]
     out[0] = start
     return out, dist[found], length, turning, expanded
+
+
+# -- lazy visibility: the guide search decides a pair only when the search needs it -----
+#: Pair states of the visibility cache of :func:`lazy_guide_kernel`.
+UNKNOWN = 0
+VISIBLE = 1
+BLOCKED = 2
+#: Detour buckets per node in :func:`lazy_guide_kernel`: bucket j starts at
+#: ``bucket * (2 ** (j / BUCKETS_PER_OCTAVE) - 1)``, at most BUCKETS of them (the last is
+#: open-ended). Octaves of :data:`DETOUR_BUCKET` = 8 cells were the fastest of widths
+#: 4..16 and 1..3 buckets per octave on maps/env3 and Berlin 2x (fewer continuations
+#: against fewer pair tests).
+BUCKETS = 40
+BUCKETS_PER_OCTAVE = 1
+DETOUR_BUCKET = 8.0
+
+
+@njit
+def _grow_f(a, cap):
+    out = np.empty((a.shape[0], cap), dtype=a.dtype)
+    out[:, : a.shape[1]] = a
+    return out
+
+
+@njit
+def _push(hkey, hitem, size, k, item):
+    """Push (k, item) on the binary min-heap ``hkey[:size]`` (room for one more)."""
+    i = size
+    while i > 0:
+        parent = (i - 1) >> 1
+        if hkey[parent] <= k:
+            break
+        hkey[i] = hkey[parent]
+        hitem[i] = hitem[parent]
+        i = parent
+    hkey[i] = k
+    hitem[i] = item
+
+
+@njit
+def _pop(hkey, hitem, size):
+    """Remove and return the root (key, item) of the binary min-heap ``hkey[:size]``."""
+    k0 = hkey[0]
+    item0 = hitem[0]
+    size -= 1
+    if size > 0:
+        k = hkey[size]
+        item = hitem[size]
+        i = 0
+        while True:
+            c = 2 * i + 1
+            if c >= size:
+                break
+            if c + 1 < size and hkey[c + 1] < hkey[c]:
+                c += 1
+            if hkey[c] >= k:
+                break
+            hkey[i] = hkey[c]
+            hitem[i] = hitem[c]
+            i = c
+        hkey[i] = k
+        hitem[i] = item
+    return k0, item0
+
+
+@njit
+def _check(clearance, nodes, radius, spacing, vis, a, b):
+    """Decide the pair (a, b) with :func:`segment_clear_kernel`, cached both ways."""
+    if segment_clear_kernel(
+        clearance, nodes[a, 0], nodes[a, 1], nodes[b, 0], nodes[b, 1], radius, spacing
+    ):
+        s = VISIBLE
+    else:
+        s = BLOCKED
+    vis[a, b] = s
+    vis[b, a] = s
+    return s
+
+
+@njit
+def lazy_guide_kernel(
+    clearance, nodes, radius, spacing, start, goal, start_heading, r, bucket, prune_checks
+):
+    """The minimum of :func:`guide_kernel` on the visibility graph of ``nodes``, testing
+    only the pairs the search needs.
+
+    The same A* over directed-edge states (v -> w), with the same costs and the same
+    consistent key, on the visibility graph of ``nodes``; but a node's neighbour list is
+    built only as far as the search asks for it, and every tested pair is cached both
+    ways in ``vis``:
+
+    * **Partial expansion.** When v first becomes current, the other nodes w are
+      counting-sorted into buckets of their detour ``x = |v w| + |w g| - |v g|`` (g the
+      goal); bucket j starts at ``lo[j] = bucket * (2 ** j - 1)``. A successor
+      (v -> w) of a state (u -> v) of cost ``dist`` has a key of at least
+      ``dist + |v g| + x`` (the turning terms are >= 0). So expanding (u -> v) relaxes
+      bucket after bucket while ``dist + |v g| + lo[j]`` is at most the key (u -> v) was
+      popped with, and leaves the rest in the heap as a continuation with that lower
+      bound as its key. A* only needs each successor in the heap before the heap's
+      minimum passes the successor's key, and this never pushes one later, so the first
+      state popped into the goal has the minimum cost of the full search. Far-off nodes
+      are never looked at.
+    * **Lazy lists.** The visible nodes of bucket j of v are found (with
+      :func:`segment_clear_kernel`, or the cached answer) the first time any state at v
+      needs bucket j, and kept; they become the states (v -> w), in a growing pool.
+    * **Pruning.** Going straight back (u -> v -> u), and u -> v -> w when u sees w, are
+      never relaxed (the shortcut u -> w is no longer and turns no more, see
+      :func:`guide_kernel`). With ``prune_checks`` an untested pair (u, w) is tested for
+      this; without, only pairs already known to be visible prune. Either way a fully
+      shortcut optimal path stays, so the minimum is unchanged.
+
+    Returns
+    -------
+    path : (G,) int64 node indices, empty when the goal is unreachable
+    cost, length, turning : float
+    vis : (n, n) uint8, ``VISIBLE`` / ``BLOCKED`` for every tested pair, else ``UNKNOWN``
+    stats : (7,) int64
+        states expanded, pairs tested with :func:`segment_clear_kernel`, nodes that have
+        been current, continuations pushed, relaxations, states pushed, stale heap entries
+    """
+    n = nodes.shape[0]
+    inf = np.inf
+    half_pi = 0.5 * math.pi
+    vis = np.zeros((n, n), dtype=np.uint8)
+    stats = np.zeros(7, dtype=np.int64)
+    if start == goal:
+        out = np.empty(1, dtype=np.int64)
+        out[0] = start
+        return out, 0.0, 0.0, 0.0, vis, stats
+    # bucket lower edges, up to the largest detour there can be (twice the diagonal of
+    # the nodes' bounding box); the last bucket is open-ended
+    span = 2.0 * math.hypot(
+        nodes[:, 0].max() - nodes[:, 0].min(), nodes[:, 1].max() - nodes[:, 1].min()
+    )
+    nb = 1
+    for _ in range(BUCKETS - 1):
+        if bucket * (2.0 ** (nb / BUCKETS_PER_OCTAVE) - 1.0) > span:
+            break
+        nb += 1
+    lo = np.empty(nb + 1, dtype=np.float64)
+    for j in range(nb):
+        lo[j] = bucket * (2.0 ** (j / BUCKETS_PER_OCTAVE) - 1.0)
+    lo[nb] = inf
+    # the narrowest bucket's width q: a table from int(x / q) to x's bucket
+    q = bucket * (2.0 ** (1.0 / BUCKETS_PER_OCTAVE) - 1.0)
+    tmax = int(lo[nb - 1] / q) + 1
+    table = np.empty(tmax + 1, dtype=np.int64)
+    j = 0
+    for t in range(tmax + 1):
+        while j + 1 < nb and lo[j + 1] <= t * q:
+            j += 1
+        table[t] = j  # lo[j] <= t * q <= x
+    togo = np.empty(n, dtype=np.float64)  # straight-line distance to the goal
+    aim = np.empty(n, dtype=np.float64)  # heading straight at the goal
+    for v in range(n):
+        togo[v] = math.hypot(nodes[v, 0] - nodes[goal, 0], nodes[v, 1] - nodes[goal, 1])
+        aim[v] = heading(nodes[goal, 0] - nodes[v, 0], nodes[goal, 1] - nodes[v, 1])
+    # per node that has been current (a block): its other nodes by bucket, the bucket
+    # starts in that order, and where each built bucket's visible states are in the pool
+    blk = np.full(n, -1, dtype=np.int64)
+    nblocks = 0
+    bcap = min(n, 16)
+    order = np.empty((bcap, n), dtype=np.int32)
+    bptr = np.empty((bcap, nb + 1), dtype=np.int64)
+    vstart = np.empty((bcap, nb), dtype=np.int64)
+    vcnt = np.empty((bcap, nb), dtype=np.int64)
+    vmin = np.empty((bcap, nb), dtype=np.float64)  # least detour of a visible node
+    built = np.empty(bcap, dtype=np.int64)  # buckets built
+    cnt = np.empty(nb + 1, dtype=np.int64)
+    bucket_of = np.empty(n, dtype=np.int64)
+    # the pool of states (v -> w), v's visible nodes in bucket order
+    cap = 16 * n
+    fl = np.empty((4, cap), dtype=np.float64)  # rows: length, heading, dist, key
+    it = np.empty((5, cap), dtype=np.int64)  # rows: v, w, pred, next bucket, closed
+    plen, phead, pdist, pkey = fl[0], fl[1], fl[2], fl[3]
+    psrc, pdst, pred, pcur, closed = it[0], it[1], it[2], it[3], it[4]
+    used = 0
+    hcap = 16 * n
+    hkey = np.empty(hcap, dtype=np.float64)
+    hitem = np.empty(hcap, dtype=np.int64)
+    size = 0
+    start_cur = 0
+    found = -1
+    e = -1  # the state to expand; -1: the start
+    pop_key = -inf  # the key it was popped with
+    # each pass expands a state or a continuation: at most n * n states, each continued
+    # at most once per bucket; the loop ends at the goal or when the heap runs dry
+    for _ in range(n * n * (nb + 1) + 1):
+        if e < 0:
+            u = -1
+            v = start
+        else:
+            u = psrc[e]
+            v = pdst[e]
+        if blk[v] < 0:  # v's block: sorted when v first becomes current
+            if nblocks == bcap:
+                bcap = min(2 * bcap, n)
+                order = _grow_f(order.T, bcap).T.copy()
+                bptr = _grow_f(bptr.T, bcap).T.copy()
+                vstart = _grow_f(vstart.T, bcap).T.copy()
+                vcnt = _grow_f(vcnt.T, bcap).T.copy()
+                vmin = _grow_f(vmin.T, bcap).T.copy()
+                nbuilt = np.empty(bcap, dtype=np.int64)
+                nbuilt[:nblocks] = built[:nblocks]
+                built = nbuilt
+            b = nblocks
+            blk[v] = b
+            nblocks += 1
+            stats[2] += 1
+            cnt[:] = 0
+            vx = nodes[v, 0]
+            vy = nodes[v, 1]
+            for w in range(n):
+                dx = nodes[w, 0] - vx
+                dy = nodes[w, 1] - vy
+                d2 = dx * dx + dy * dy
+                if d2 == 0.0:  # v itself, or a node at the same position: never joined
+                    if w != v:
+                        vis[v, w] = BLOCKED
+                        vis[w, v] = BLOCKED
+                    bucket_of[w] = -1
+                    continue
+                x = math.sqrt(d2) + togo[w] - togo[v]
+                t = int(x / q) if x > 0.0 else 0
+                j = table[min(t, tmax)]
+                bucket_of[w] = j
+                cnt[j + 1] += 1
+            for j in range(nb):
+                cnt[j + 1] += cnt[j]
+            bptr[b] = cnt
+            for w in range(n):
+                j = bucket_of[w]
+                if j >= 0:
+                    order[b, cnt[j]] = w
+                    cnt[j] += 1
+            built[b] = 0
+        b = blk[v]
+        j = start_cur if e < 0 else pcur[e]
+        de = 0.0 if e < 0 else pdist[e]
+        eh = start_heading if e < 0 else phead[e]
+        # relax bucket after bucket while their lower bound does not exceed pop_key
+        for _ in range(nb):
+            while j < nb and (bptr[b, j] == bptr[b, j + 1] or (j < built[b] and vcnt[b, j] == 0)):
+                j += 1  # no node, or no visible node, in bucket j
+            if j >= nb:
+                break
+            # a lower bound on the key of every successor in buckets j, j + 1, ...
+            bound = de + togo[v] + (vmin[b, j] if j < built[b] else lo[j]) - 1e-9
+            if bound > pop_key:  # the rest waits as a continuation
+                if size == hcap:
+                    hcap *= 2
+                    hkey = np.concatenate((hkey, np.empty(hcap - size)))
+                    hitem = np.concatenate((hitem, np.empty(hcap - size, dtype=np.int64)))
+                _push(hkey, hitem, size, bound, -(e + 2))
+                size += 1
+                stats[3] += 1
+                break
+            for jj in range(built[b], j + 1):  # the visible states of bucket jj
+                need = used + bptr[b, jj + 1] - bptr[b, jj]
+                if need > cap:
+                    cap = max(2 * cap, need)
+                    fl = _grow_f(fl, cap)
+                    it = _grow_f(it, cap)
+                    plen, phead, pdist, pkey = fl[0], fl[1], fl[2], fl[3]
+                    psrc, pdst, pred, pcur, closed = it[0], it[1], it[2], it[3], it[4]
+                vstart[b, jj] = used
+                xmin = inf
+                for a in range(bptr[b, jj], bptr[b, jj + 1]):
+                    w = order[b, a]
+                    s = vis[v, w]
+                    if s == UNKNOWN:
+                        stats[1] += 1
+                        s = _check(clearance, nodes, radius, spacing, vis, v, w)
+                    if s == VISIBLE:
+                        dx = nodes[w, 0] - nodes[v, 0]
+                        dy = nodes[w, 1] - nodes[v, 1]
+                        plen[used] = math.hypot(dx, dy)
+                        xmin = min(xmin, plen[used] + togo[w] - togo[v])
+                        phead[used] = heading(dx, dy)
+                        pdist[used] = inf
+                        pkey[used] = inf
+                        psrc[used] = v
+                        pdst[used] = w
+                        pred[used] = -1
+                        pcur[used] = 0
+                        closed[used] = 0
+                        used += 1
+                vcnt[b, jj] = used - vstart[b, jj]
+                vmin[b, jj] = max(xmin, lo[jj])
+                built[b] = jj + 1
+            for f in range(vstart[b, j], vstart[b, j] + vcnt[b, j]):
+                w = pdst[f]
+                stats[4] += 1
+                if closed[f] != 0 or w == u:
+                    continue
+                if u >= 0:
+                    s = vis[u, w]
+                    if s == UNKNOWN and prune_checks:
+                        stats[1] += 1
+                        s = _check(clearance, nodes, radius, spacing, vis, u, w)
+                    if s == VISIBLE:
+                        continue
+                hd = phead[f]
+                if e < 0:
+                    d = plen[f] + 2.0 * r * abs(wrap_angle(hd - start_heading))
+                else:
+                    d = de + plen[f] + 2.0 * r * heading_change(hd, eh)
+                if d < pdist[f]:
+                    pdist[f] = d
+                    k = d + togo[w]
+                    if w != goal:
+                        k += 2.0 * r * min(heading_change(aim[w], hd), half_pi)
+                    pkey[f] = k
+                    pred[f] = e
+                    if size == hcap:
+                        hcap *= 2
+                        hkey = np.concatenate((hkey, np.empty(hcap - size)))
+                        hitem = np.concatenate((hitem, np.empty(hcap - size, dtype=np.int64)))
+                    _push(hkey, hitem, size, k, f)
+                    size += 1
+                    stats[5] += 1
+            j += 1
+        if e < 0:
+            start_cur = j
+        else:
+            pcur[e] = j
+        # the next entry: a continuation or an open state
+        e = -2
+        for _ in range(size):
+            k, item = _pop(hkey, hitem, size)
+            size -= 1
+            if item < 0:  # continuation of state -(item + 2)
+                e = -(item + 2)
+                pop_key = k
+                break
+            if closed[item] != 0 or k > pkey[item]:
+                stats[6] += 1
+                continue  # stale entry
+            closed[item] = 1
+            stats[0] += 1
+            if pdst[item] == goal:
+                found = item
+                break
+            e = item
+            pop_key = k
+            break
+        if found >= 0 or e == -2:
+            break
+    if found < 0:
+        return np.empty(0, dtype=np.int64), inf, inf, inf, vis, stats
+    nedges = 0
+    e = found
+    for _ in range(used):
+        nedges += 1
+        e = pred[e]
+        if e < 0:
+            break
+    out = np.empty(nedges + 1, dtype=np.int64)
+    e = found
+    k = nedges
+    length = 0.0
+    turning = 0.0
+    for _ in range(used):
+        out[k] = pdst[e]
+        k -= 1
+        length += plen[e]
+        before = start_heading if pred[e] < 0 else phead[pred[e]]
+        turning += 2.0 * r * abs(wrap_angle(phead[e] - before))
+        if pred[e] < 0:
+            break
+        e = pred[e]
+    out[0] = start
+    return out, pdist[found], length, turning, vis, stats
+
+
+@njit
+def visible_pairs_of(vis):
+    """(E, 2) int64 pairs i < j with ``vis[i, j] == VISIBLE``, row-major."""
+    n = vis.shape[0]
+    m = 0
+    for i in range(n):
+        for j in range(i + 1, n):
+            if vis[i, j] == VISIBLE:
+                m += 1
+    out = np.empty((m, 2), dtype=np.int64)
+    k = 0
+    for i in range(n):
+        for j in range(i + 1, n):
+            if vis[i, j] == VISIBLE:
+                out[k, 0] = i
+                out[k, 1] = j
+                k += 1
+    return out

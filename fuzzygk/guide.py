@@ -37,6 +37,22 @@ aligned with the segment, the footprint stays inside that band of half-width
 **Search.** Because the cost depends on the predecessor, the search runs over directed
 edges (previous, current), with a binary heap, and returns the true minimum over all
 paths of the graph (:func:`fuzzygk._graph_kernels.guide_kernel`).
+
+**Lazy visibility (the default in** :func:`fuzzygk.stages.build_search_space` **).**
+Testing all pairs costs O(n^2) segment tests (337k on maps/env3), most of them for nodes
+the search never reaches. :func:`lazy_guide` runs the same A* on the same visibility graph
+but builds a node's neighbour list only when a state with that node as "current" is
+expanded, and only as far as that state's cost can still matter (successors sorted by
+their detour past the goal line; see :func:`fuzzygk._graph_kernels.lazy_guide_kernel`).
+It returns the minimum cost of :func:`guide_sequence` on :func:`search_graph` (up to
+rounding of the collinear pruning, ~1e-13), and a :class:`~fuzzygk.records.SearchGraph`
+holding only the pairs it tested and found visible (``complete=False``). The pruning of
+the lazy search:
+
+* the "u sees w" shortcut rule and "no straight back", exactly as in the full search;
+* no collinear pruning: it would need the tests of pairs the search skips, and with the
+  shortcut rule it changes nothing for the search (i -> j -> k is skipped when i sees k,
+  the edge i -> k taken instead, at the same cost).
 """
 
 from __future__ import annotations
@@ -55,6 +71,8 @@ __all__ = [
     "segment_clear",
     "search_graph",
     "guide_sequence",
+    "graph_nodes",
+    "lazy_guide",
     "turning_price",
     "heading",
     "START_INDEX",
@@ -106,12 +124,7 @@ def search_graph(
         ``edges`` (E, 2) int64 with i < j, sorted; ``weights`` their lengths.
     """
     c = _clearance(clearance)
-    s = _point(start, "start")
-    g = _point(goal, "goal")
-    m = np.asarray(markers, dtype=np.float64).reshape(-1, 2)
-    if not np.isfinite(m).all():
-        raise InputError("markers must be finite (x, y) points", field="markers")
-    nodes = np.ascontiguousarray(np.vstack([np.array([s, g], dtype=np.float64), m]))
+    nodes = graph_nodes(start, goal, markers)
     pairs = gr.visible_pairs_kernel(c, nodes, 0.5 * robot.width, SAMPLE_SPACING)
     pruned = 0
     if prune and pairs.shape[0]:
@@ -127,6 +140,113 @@ def search_graph(
         goal_index=GOAL_INDEX,
         turning_radius=float(robot.min_turning_radius),
         pruned_edges=pruned,
+    )
+
+
+def graph_nodes(start, goal, markers) -> np.ndarray:
+    """(n, 2) float64 nodes of the search graph: start (0), goal (1), then the markers.
+
+    Raises
+    ------
+    InputError
+        A point is not a finite (x, y).
+    """
+    s = _point(start, "start")
+    g = _point(goal, "goal")
+    m = np.asarray(markers, dtype=np.float64).reshape(-1, 2)
+    if not np.isfinite(m).all():
+        raise InputError("markers must be finite (x, y) points", field="markers")
+    return np.ascontiguousarray(np.vstack([np.array([s, g], dtype=np.float64), m]))
+
+
+def lazy_guide(
+    clearance,
+    robot: Robot,
+    nodes,
+    start_heading: float,
+    *,
+    bucket: float = gr.DETOUR_BUCKET,
+) -> tuple[SearchGraph, GuideSequence, dict]:
+    """The guide sequence of :func:`guide_sequence` on :func:`search_graph`, testing only
+    the pairs the search needs (see the module docstring).
+
+    Parameters
+    ----------
+    clearance : (H, W) float64
+        :func:`fuzzygk.clearance.clearance_map` of the grid.
+    robot : Robot
+    nodes : (n, 2) array
+        :func:`graph_nodes`: start (0), goal (1), markers.
+    start_heading : float
+        Radians, paper convention.
+    bucket : float
+        Width in cells of the first detour bucket (speed only, never the answer).
+
+    Returns
+    -------
+    graph : SearchGraph
+        ``edges`` are the pairs found visible while the search ran (i < j, sorted),
+        ``complete=False``, ``pruned_edges=0``.
+    guide : GuideSequence
+    stats : dict
+        ``expanded`` states, ``pair_tests`` (segment tests), ``current_nodes`` (nodes
+        whose neighbour lists were started), ``continuations``, ``relaxations``.
+    """
+    c = _clearance(clearance)
+    nd = np.ascontiguousarray(np.asarray(nodes, dtype=np.float64).reshape(-1, 2))
+    if nd.shape[0] < 2 or not np.isfinite(nd).all():
+        raise InputError("nodes must be finite (x, y) points, start and goal first", field="nodes")
+    h = float(start_heading)
+    if not math.isfinite(h):
+        raise InputError(f"start_heading = {start_heading!r} must be finite", field="start_heading")
+    if not (math.isfinite(bucket) and bucket > 0):
+        raise InputError(f"bucket = {bucket!r} must be > 0", field="bucket")
+    r = float(robot.min_turning_radius)
+    s_pt, g_pt = nd[START_INDEX], nd[GOAL_INDEX]
+    if s_pt[0] == g_pt[0] and s_pt[1] == g_pt[1]:  # already there: nothing to drive
+        path = np.array([START_INDEX, GOAL_INDEX], dtype=np.int64)
+        vis = np.zeros((nd.shape[0], nd.shape[0]), dtype=np.uint8)
+        st = np.zeros(7, dtype=np.int64)
+        guide = GuideSequence(nd[path].copy(), path, 0.0, 0.0, 0.0, found=True)
+    else:
+        path, cost, length, turning, vis, st = gr.lazy_guide_kernel(
+            c, nd, 0.5 * robot.width, SAMPLE_SPACING, START_INDEX, GOAL_INDEX, h, r,
+            float(bucket), True,
+        )  # fmt: skip
+        guide = _guide_record(nd, path, length, turning)
+    pairs = gr.visible_pairs_of(vis)
+    d = nd[pairs[:, 1]] - nd[pairs[:, 0]]
+    graph = SearchGraph(
+        nodes=nd,
+        edges=pairs,
+        weights=np.hypot(d[:, 0], d[:, 1]),
+        start_index=START_INDEX,
+        goal_index=GOAL_INDEX,
+        turning_radius=r,
+        pruned_edges=0,
+        complete=False,
+    )
+    keys = ("expanded", "pair_tests", "current_nodes", "continuations", "relaxations")
+    return graph, guide, {k: int(v) for k, v in zip(keys, st[:5], strict=True)}
+
+
+def _guide_record(nodes, path, length, turning) -> GuideSequence:
+    if path.shape[0] == 0:
+        return GuideSequence(
+            points=np.empty((0, 2), dtype=np.float64),
+            node_indices=np.empty(0, dtype=np.int64),
+            cost=math.inf,
+            length=math.inf,
+            turning_cost=math.inf,
+            found=False,
+        )
+    return GuideSequence(
+        points=nodes[path].copy(),
+        node_indices=path,
+        cost=float(length + turning),
+        length=float(length),
+        turning_cost=float(turning),
+        found=True,
     )
 
 
@@ -175,20 +295,4 @@ def guide_sequence(graph: SearchGraph, start_heading: float) -> GuideSequence:
     path, cost, length, turning, _ = gr.guide_kernel(
         nodes, ptr, nbr, int(graph.start_index), int(graph.goal_index), h, graph.turning_radius
     )
-    if path.shape[0] == 0:
-        return GuideSequence(
-            points=np.empty((0, 2), dtype=np.float64),
-            node_indices=np.empty(0, dtype=np.int64),
-            cost=math.inf,
-            length=math.inf,
-            turning_cost=math.inf,
-            found=False,
-        )
-    return GuideSequence(
-        points=nodes[path].copy(),
-        node_indices=path,
-        cost=float(length + turning),
-        length=float(length),
-        turning_cost=float(turning),
-        found=True,
-    )
+    return _guide_record(nodes, path, length, turning)

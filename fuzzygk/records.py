@@ -93,6 +93,9 @@ class SearchGraph:
     goal_index: int
     turning_radius: float  #: r of eq. 3
     pruned_edges: int = 0  #: visible pairs left out (see guide.py for why it is safe)
+    #: True: ``edges`` are the whole visibility graph; False: only the pairs the lazy guide
+    #: search (fuzzygk.guide.lazy_guide) tested and found visible
+    complete: bool = True
 
 
 @dataclass(frozen=True)

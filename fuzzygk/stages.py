@@ -5,11 +5,25 @@
     clearance        fuzzygk.clearance.clearance_map       (H, W) distance lower bounds
     boundary_points  fuzzygk.search_space.boundary_points  obstacle cells with >= 2 free sides
     markers          fuzzygk.search_space.markers          ray midpoints that fit, merged
-    graph            fuzzygk.guide.search_graph            start, goal, markers; swept edges
-    guide            fuzzygk.guide.guide_sequence          Dijkstra over (previous, current)
+    graph            fuzzygk.guide.graph_nodes             start, goal, markers (the nodes)
+    guide            fuzzygk.guide.lazy_guide              A* over (previous, current),
+                                                           testing visibility on demand
 
 :func:`build_search_space` runs them in this order and hands each record (and a
 :class:`~fuzzygk.records.StageTiming` after each stage) to ``emit``.
+
+**The graph and guide stages are one search.** By default the visibility graph is not
+built up front: :func:`fuzzygk.guide.lazy_guide` tests a pair of nodes only when the
+guide search needs it (the minimum cost is that of the full graph; see
+:mod:`fuzzygk.guide`). So the ``graph`` time is only the assembly of the node array, the
+``guide`` time is the whole search including every segment test, and the
+:class:`~fuzzygk.records.SearchGraph` record, emitted once the search has ended (just
+before the ``graph`` timing), holds the **edges that were evaluated**: every visible pair
+found while the search ran, with ``complete=False``; it is not the visibility graph.
+``full_graph=True`` restores the two stages of before: ``graph`` tests every pair
+(:func:`fuzzygk.guide.search_graph`, collinear pruning), ``guide`` searches that graph
+(:func:`fuzzygk.guide.guide_sequence`), and the record is the complete visibility graph,
+e.g. for drawing it.
 """
 
 from __future__ import annotations
@@ -23,7 +37,7 @@ import numpy as np
 
 from .clearance import clearance_map
 from .errors import InputError
-from .guide import guide_sequence, search_graph
+from .guide import graph_nodes, guide_sequence, lazy_guide, search_graph
 from .records import BoundaryPoints, GuideSequence, Markers, SearchGraph, StageTiming
 from .robot import Robot
 from .search_space import _as_clearance, as_grid, boundary_points, markers
@@ -75,6 +89,7 @@ def build_search_space(
     *,
     clearance: np.ndarray | None = None,
     emit: Callable[[object], None] | None = None,
+    full_graph: bool = False,
 ) -> SearchSpace:
     """Run the search-space stages: clearance, boundary points, markers, graph, guide.
 
@@ -91,7 +106,10 @@ def build_search_space(
         A precomputed :func:`fuzzygk.clearance.clearance_map` (its stage then takes ~0 s).
     emit : callable, optional
         Called with each record as it is produced, and with a ``StageTiming`` after each
-        stage.
+        stage (lazy search: the graph record and its timing come when the search ends).
+    full_graph : bool
+        Test every pair of nodes and record the complete visibility graph (slow on maps
+        with many markers); by default only the pairs the guide search needs.
 
     Returns
     -------
@@ -113,8 +131,8 @@ def build_search_space(
         raise InputError(f"start_heading = {start_heading!r} must be finite", field="start_heading")
     timings: dict[str, float] = {}
 
-    def done(stage: str, t0: float, record=None) -> None:
-        timings[stage] = time.perf_counter() - t0
+    def done(stage: str, t0: float, record=None, seconds: float | None = None) -> None:
+        timings[stage] = time.perf_counter() - t0 if seconds is None else seconds
         if emit is not None:
             if record is not None:
                 emit(record)
@@ -132,13 +150,22 @@ def build_search_space(
     mk = markers(g, robot, clearance=c, boundary=boundary.points)
     done("markers", t0, mk)
 
-    t0 = time.perf_counter()
-    graph = search_graph(c, robot, s, q, mk.points)
-    done("graph", t0, graph)
-
-    t0 = time.perf_counter()
-    guide = guide_sequence(graph, h)
-    done("guide", t0, guide)
+    if full_graph:
+        t0 = time.perf_counter()
+        graph = search_graph(c, robot, s, q, mk.points)
+        done("graph", t0, graph)
+        t0 = time.perf_counter()
+        guide = guide_sequence(graph, h)
+        done("guide", t0, guide)
+    else:
+        t0 = time.perf_counter()
+        nodes = graph_nodes(s, q, mk.points)
+        t_nodes = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        graph, guide, _ = lazy_guide(c, robot, nodes, h)
+        t_search = time.perf_counter() - t0
+        done("graph", t0, graph, seconds=t_nodes)
+        done("guide", t0, guide, seconds=t_search)
 
     return SearchSpace(
         boundary=boundary, markers=mk, graph=graph, guide=guide, timings=timings, clearance=c
