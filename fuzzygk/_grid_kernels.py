@@ -41,21 +41,40 @@ def _free_sides(grid, x, y):
 
 @njit
 def boundary_points_kernel(grid):
-    """(N, 2) int64 (x, y) of obstacle cells with >= 2 free 4-neighbours, row-major."""
+    """(N, 2) int64 (x, y) of obstacle cells with >= 2 free 4-neighbours, row-major.
+
+    One pass over the grid, row by row: the free-neighbour counts of a row are summed
+    without branches (outside the map adds nothing), then the row's hits are appended
+    (the write is unconditional, only the count moves).
+    """
     h, w = grid.shape
-    n = 0
-    for y in range(h):  # count first: the output is small, the grid may be large
-        for x in range(w):
-            if grid[y, x] != 0 and _free_sides(grid, x, y) >= 2:
-                n += 1
-    out = np.empty((n, 2), dtype=np.int64)
+    hits = np.empty(h * w, dtype=np.int64)  # flat indices; only the used part is touched
+    cnt = np.empty(w, dtype=np.uint8)
     k = 0
     for y in range(h):
+        row = grid[y]
         for x in range(w):
-            if grid[y, x] != 0 and _free_sides(grid, x, y) >= 2:
-                out[k, 0] = x
-                out[k, 1] = y
-                k += 1
+            cnt[x] = 0
+        if y > 0:
+            up = grid[y - 1]
+            for x in range(w):
+                cnt[x] += np.uint8(up[x] == 0)
+        if y < h - 1:
+            down = grid[y + 1]
+            for x in range(w):
+                cnt[x] += np.uint8(down[x] == 0)
+        for x in range(1, w):
+            cnt[x] += np.uint8(row[x - 1] == 0)
+        for x in range(w - 1):
+            cnt[x] += np.uint8(row[x + 1] == 0)
+        base = y * w
+        for x in range(w):
+            hits[k] = base + x
+            k += (row[x] != 0) & (cnt[x] >= 2)
+    out = np.empty((k, 2), dtype=np.int64)
+    for i in range(k):
+        out[i, 0] = hits[i] % w
+        out[i, 1] = hits[i] // w
     return out
 
 
