@@ -3,11 +3,15 @@ Berlin_1_256 upscaled 2x.
 
 Run from the repo root::
 
-    python benchmarks/bench_guide.py [--repeat 15]
+    python benchmarks/bench_guide.py [--repeat 15] [--full-graph]
 
 Each case is run once to compile the kernels (numba caches them on disk), then
 ``--repeat`` warm runs; the medians of each stage are printed with the counts of boundary
-points, raw markers, kept markers and edges.
+points, raw markers, kept markers and edges. By default the guide search tests visibility
+lazily: ``graph`` is then only the node array, ``guide`` the whole search with its segment
+tests, and ``edges`` the visible pairs it found (``complete=False``), with the number of
+segment tests it made (``tests``). ``--full-graph`` times the complete visibility graph
+and the search over it instead.
 
 Berlin 512 x 512: the MovingAI map upscaled 2x (each cell a 2 x 2 block), robot 10 x 10.
 Start and goal: from the ``.scen`` entries, cell (x, y) becomes cell (2x, 2y); of the
@@ -31,6 +35,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from fuzzygk.clearance import clearance_map  # noqa: E402
+from fuzzygk.guide import lazy_guide  # noqa: E402
 from fuzzygk.maps import load_map, load_movingai_scen  # noqa: E402
 from fuzzygk.robot import Robot  # noqa: E402
 from fuzzygk.search_space import point_clearance  # noqa: E402
@@ -73,37 +78,43 @@ def scenario_cases():
     return out
 
 
-def run(case, repeat: int) -> None:
+def run(case, repeat: int, full_graph: bool) -> None:
     name, grid, robot, start, goal, heading = case
-    build_search_space(grid, robot, start, goal, heading)  # compile / warm up
+    build_search_space(grid, robot, start, goal, heading, full_graph=full_graph)  # warm up
     times = {k: [] for k in (*STAGES, "total")}
     for _ in range(repeat):
         t0 = time.perf_counter()
-        space = build_search_space(grid, robot, start, goal, heading)
+        space = build_search_space(grid, robot, start, goal, heading, full_graph=full_graph)
         times["total"].append(time.perf_counter() - t0)
         for k in STAGES:
             times[k].append(space.timings[k])
     med = {k: 1e3 * statistics.median(v) for k, v in times.items()}
     g = space.guide
+    if space.graph.complete:
+        tests = f"{len(space.graph.nodes) * (len(space.graph.nodes) - 1) // 2}"
+    else:
+        _, _, stats = lazy_guide(space.clearance, robot, space.graph.nodes, heading)
+        tests = f"{stats['pair_tests']}"
     print(
         f"{name:16s} {grid.shape[1]}x{grid.shape[0]} "
         + " ".join(f"{k}={med[k]:.2f}" for k in STAGES)
         + f" | total={med['total']:.2f} ms"
         + f" | boundary={len(space.boundary.points)} raw={len(space.markers.raw)}"
         + f" kept={len(space.markers.points)} edges={len(space.graph.edges)}"
-        + f" pruned={space.graph.pruned_edges}"
+        + f" complete={space.graph.complete} tests={tests} pruned={space.graph.pruned_edges}"
         + f" | guide found={g.found} points={len(g.points)} cost={g.cost:.1f}"
-        + f" start={tuple(start)} goal={tuple(goal)}"
+        + f" start={tuple(map(float, start))} goal={tuple(map(float, goal))}"
     )
 
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=15)
+    ap.add_argument("--full-graph", action="store_true", help="test every pair up front")
     args = ap.parse_args(argv)
-    print("median ms per stage over warm runs")
+    print("median ms per stage over warm runs" + (" (full graph)" if args.full_graph else ""))
     for case in [*scenario_cases(), berlin_case()]:
-        run(case, args.repeat)
+        run(case, args.repeat, args.full_graph)
 
 
 if __name__ == "__main__":

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from fuzzygk.clearance import clearance_map
 from fuzzygk.errors import InputError
-from fuzzygk.guide import guide_sequence, search_graph, turning_price
+from fuzzygk.guide import graph_nodes, guide_sequence, lazy_guide, search_graph, turning_price
 from fuzzygk.maps import load_map
 from fuzzygk.records import BoundaryPoints, GuideSequence, Markers, SearchGraph, StageTiming
 from fuzzygk.robot import Robot
@@ -22,6 +22,7 @@ from fuzzygk.stages import STAGES, build_search_space
 from tests import naive
 
 MOVINGAI = Path("/work/shared/data/movingai")
+MAPS = Path(__file__).resolve().parents[1] / "maps"
 
 
 def graph_of(nodes, edges, r) -> SearchGraph:
@@ -227,6 +228,19 @@ def test_build_search_space_emits_every_record_and_timing():
     assert space.guide.points[:, 1].max() > 28
     quiet = build_search_space(g, robot, (8, 5), (52, 5), 0.0, clearance=space.clearance)
     assert quiet.guide.cost == space.guide.cost
+    # by default the graph record holds the evaluated pairs only; full_graph: all of them
+    assert not space.graph.complete
+    seen = []
+    full = build_search_space(g, robot, (8, 5), (52, 5), 0.0, emit=seen.append, full_graph=True)
+    assert [type(r) for r in seen] == kinds
+    assert full.graph.complete and full.guide.cost == pytest.approx(space.guide.cost)
+    want = search_graph(full.clearance, robot, (8, 5), (52, 5), full.markers.points)
+    np.testing.assert_array_equal(full.graph.edges, want.edges)
+    assert {tuple(e) for e in space.graph.edges} <= {
+        tuple(e) for e in search_graph(
+            full.clearance, robot, (8, 5), (52, 5), full.markers.points, prune=False
+        ).edges
+    }  # fmt: skip
 
 
 def test_build_search_space_unreachable_goal():
@@ -257,3 +271,150 @@ def test_build_search_space_checks_inputs(kwargs, match):
     args.update(kwargs)
     with pytest.raises(InputError, match=match):
         build_search_space(**args)
+
+
+# -- lazy visibility: the same minimum as the full graph ---------------------------------
+def assert_lazy_matches_full(c, robot, start, goal, markers, h0):
+    """Lazy and full searches agree; the lazy record holds only truly visible pairs."""
+    full_graph = search_graph(c, robot, start, goal, markers)
+    full = guide_sequence(full_graph, h0)
+    graph, lazy, stats = lazy_guide(c, robot, graph_nodes(start, goal, markers), h0)
+    assert lazy.found == full.found
+    assert not graph.complete and graph.pruned_edges == 0 and full_graph.complete
+    unpruned = {tuple(e) for e in search_graph(c, robot, start, goal, markers, prune=False).edges}
+    tested = {tuple(e) for e in graph.edges}
+    assert tested <= unpruned  # every recorded edge is a visible pair of the full graph
+    if not full.found:
+        assert math.isinf(lazy.cost) and lazy.points.shape == (0, 2)
+        return full, lazy, stats
+    assert lazy.cost == pytest.approx(full.cost, rel=1e-9, abs=1e-9)
+    path = lazy.node_indices.tolist()
+    if path != full.node_indices.tolist():  # only when two sequences tie
+        assert sum(naive.path_cost(graph.nodes, path, h0, graph.turning_radius)) == (
+            pytest.approx(full.cost, rel=1e-9)
+        )
+    assert all((min(a, b), max(a, b)) in tested for a, b in itertools.pairwise(path))
+    length, turning = naive.path_cost(graph.nodes, path, h0, graph.turning_radius)
+    assert lazy.length == pytest.approx(length) and lazy.turning_cost == pytest.approx(turning)
+    # the recorded edges hold an optimal path: searching them gives the same minimum
+    again = guide_sequence(graph, h0)
+    assert again.cost == pytest.approx(full.cost, rel=1e-9)
+    assert stats["pair_tests"] <= len(unpruned) + len(full_graph.nodes) ** 2
+    return full, lazy, stats
+
+
+def random_room(rng, h, w):
+    g = np.zeros((h, w), dtype=np.uint8)
+    for _ in range(rng.integers(2, 9)):
+        y, x = rng.integers(0, h - 4), rng.integers(0, w - 4)
+        g[y : y + rng.integers(2, h // 3), x : x + rng.integers(2, w // 3)] = 1
+    return g
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_lazy_guide_matches_the_full_graph_on_random_maps(seed):
+    rng = np.random.default_rng(seed)
+    g = random_room(rng, int(rng.integers(30, 70)), int(rng.integers(30, 70)))
+    robot = Robot(length=2, width=1.5)
+    c = clearance_map(g)
+    space = build_search_space(g, robot, (0, 0), (0, 0), 0.0, clearance=c)
+    free = np.argwhere(c >= robot.half_diagonal + 0.5)
+    if len(free) < 2:
+        pytest.skip("no room for the robot")
+    for _ in range(4):
+        (sy, sx), (gy, gx) = free[rng.choice(len(free), size=2, replace=False)]
+        h0 = float(rng.uniform(-math.pi, math.pi))
+        for bucket_markers in (space.markers.points, space.markers.points[::3]):
+            assert_lazy_matches_full(c, robot, (sx, sy), (gx, gy), bucket_markers, h0)
+
+
+@st.composite
+def small_maps(draw):
+    h, w = draw(st.integers(8, 20)), draw(st.integers(8, 20))
+    cells = draw(st.lists(st.booleans(), min_size=h * w, max_size=h * w))
+    g = (np.array(cells).reshape(h, w) & (np.arange(h * w).reshape(h, w) % 3 == 0)).astype(np.uint8)
+    n = draw(st.integers(2, 7))
+    coords = st.tuples(st.integers(0, 2 * w - 2), st.integers(0, 2 * h - 2))
+    pts = draw(st.lists(coords, min_size=n, max_size=n))
+    return g, np.asarray(pts, dtype=np.float64) / 2.0, draw(st.floats(-4, 4))
+
+
+@settings(max_examples=150, deadline=None)
+@given(small_maps(), st.sampled_from([0.0, 0.3, 0.8]), st.sampled_from([0.25, 8.0]))
+def test_lazy_guide_is_the_exhaustive_minimum_over_visible_pairs(case, half_width, bucket):
+    g, pts, h0 = case
+    c = clearance_map(g)
+    robot = Robot(length=max(2 * half_width, 0.1), width=max(2 * half_width, 0.1))
+    radius = robot.width / 2
+    edges = [
+        (i, j)
+        for i, j in itertools.combinations(range(len(pts)), 2)
+        if (pts[i] != pts[j]).any() and segment_clear(c, pts[i], pts[j], radius)
+    ]
+    r = robot.min_turning_radius
+    best, best_path = naive.exhaustive_guide(pts, edges, 0, 1, h0, r)
+    graph, lazy, _ = lazy_guide(c, robot, pts, h0, bucket=bucket)
+    assert {tuple(e) for e in graph.edges} <= set(edges)
+    if (pts[0] == pts[1]).all():
+        assert lazy.found and lazy.cost == 0.0
+        return
+    if best_path is None:
+        assert not lazy.found
+        return
+    assert lazy.found and lazy.cost == pytest.approx(best, rel=1e-9, abs=1e-9)
+    path = lazy.node_indices.tolist()
+    assert path[0] == 0 and path[-1] == 1 and len(set(path)) == len(path)
+
+
+@pytest.mark.parametrize("name", ["env1", "env2", "env3", "mk"])
+def test_lazy_guide_matches_the_full_graph_on_the_shipped_maps(name):
+    from fuzzygk.scenario import load_scenario
+
+    scn = load_scenario(MAPS / f"{name}.yaml")
+    grid = np.asarray(scn.map.grid)
+    lazy = build_search_space(grid, scn.robot, scn.start, scn.goal, scn.start_heading)
+    full = build_search_space(
+        grid, scn.robot, scn.start, scn.goal, scn.start_heading,
+        clearance=lazy.clearance, full_graph=True,
+    )  # fmt: skip
+    assert full.graph.complete and not lazy.graph.complete
+    assert lazy.guide.found and full.guide.found
+    assert lazy.guide.cost == pytest.approx(full.guide.cost, rel=1e-9)
+    assert lazy.guide.node_indices.tolist() == full.guide.node_indices.tolist()
+    # far fewer pairs than the whole graph are needed where there are many markers
+    if len(full.graph.nodes) > 200:
+        assert len(lazy.graph.edges) < len(full.graph.edges) / 2
+    for h0 in (0.0, 2.0):
+        assert_lazy_matches_full(
+            lazy.clearance, scn.robot, scn.start, scn.goal, lazy.markers.points, h0
+        )
+
+
+def test_lazy_guide_matches_the_full_graph_on_berlin_2x():
+    path = MOVINGAI / "Berlin_1_256.map"
+    if not path.exists():
+        pytest.skip("Berlin_1_256.map not available")
+    grid = load_map(path, upscale=2).grid
+    robot = Robot(length=10, width=10)
+    c = clearance_map(grid)
+    start, goal = (16.0, 424.0), (500.0, 34.0)  # benchmarks/bench_guide.py's case
+    assert point_clearance(c, [start, goal]).min() >= robot.half_diagonal
+    space = build_search_space(grid, robot, start, goal, 0.0, clearance=c)
+    for h0 in (0.0, math.atan2(goal[0] - start[0], goal[1] - start[1])):
+        full, lazy, _ = assert_lazy_matches_full(c, robot, start, goal, space.markers.points, h0)
+        assert full.found
+        assert lazy.node_indices.tolist() == full.node_indices.tolist()
+
+
+def test_lazy_guide_start_on_goal_and_bad_input():
+    c = clearance_map(corridor_map())
+    robot = Robot(length=4, width=4)
+    graph, g, _ = lazy_guide(c, robot, [(8, 5), (8, 5), (20, 20)], 0.0)
+    assert g.found and g.cost == 0.0 and g.node_indices.tolist() == [0, 1]
+    assert graph.edges.shape == (0, 2)
+    with pytest.raises(InputError, match="start_heading"):
+        lazy_guide(c, robot, [(8, 5), (52, 5)], math.nan)
+    with pytest.raises(InputError, match="nodes"):
+        lazy_guide(c, robot, [(8, 5)], 0.0)
+    with pytest.raises(InputError, match="bucket"):
+        lazy_guide(c, robot, [(8, 5), (52, 5)], 0.0, bucket=0.0)
