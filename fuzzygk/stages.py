@@ -53,6 +53,8 @@ class SearchSpace:
     Attributes
     ----------
     boundary, markers, graph, guide : the stage records
+        ``graph`` is the complete visibility graph only with ``full_graph=True``
+        (``graph.complete``); by default it holds the pairs the lazy search found visible.
     timings : dict
         Stage name (:data:`STAGES`) -> wall-clock seconds (``time.perf_counter``).
     clearance : (H, W) float64
