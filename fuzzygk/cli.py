@@ -72,7 +72,14 @@ def cmd_guide(args) -> int:
     from .stages import build_search_space
 
     scn = _scenario(args)
-    s = build_search_space(scn.map.grid, scn.robot, scn.start, scn.goal, scn.start_heading)
+    s = build_search_space(
+        scn.map.grid,
+        scn.robot,
+        scn.start,
+        scn.goal,
+        scn.start_heading,
+        full_graph=args.full_graph or args.plot is not None,
+    )
     g = s.guide
     out = {
         "scenario": scn.name,
@@ -82,6 +89,7 @@ def cmd_guide(args) -> int:
         "graph_nodes": int(len(s.graph.nodes)),
         "graph_edges": int(len(s.graph.edges)),
         "pruned_edges": int(s.graph.pruned_edges),
+        "complete_graph": bool(s.graph.complete),
         "turning_radius": s.graph.turning_radius,
         "found": bool(g.found),
         "guide_sequence": [[float(a), float(b)] for a, b in g.points],
@@ -98,7 +106,11 @@ def cmd_guide(args) -> int:
         print(f"markers         {out['markers']} kept of {out['raw_markers']} raw")
         print(
             f"graph           {out['graph_nodes']} nodes, {out['graph_edges']} edges "
-            f"({out['pruned_edges']} visible pairs pruned)"
+            + (
+                f"({out['pruned_edges']} visible pairs pruned)"
+                if s.graph.complete
+                else "(the visible pairs the lazy search found; --full-graph for all)"
+            )
         )
         if g.found:
             print(
@@ -227,6 +239,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("guide", help="search space and Dijkstra guide sequence (paper sec. 3)")
     _add_scenario_args(p)
+    p.add_argument(
+        "--full-graph",
+        action="store_true",
+        help="build the whole visibility graph (default: only the pairs the search needs; "
+        "--plot implies it)",
+    )
     _add_robot_args(p)
     p.set_defaults(func=cmd_guide)
 

@@ -309,6 +309,7 @@ class McapRecorder:
                 "goal_index": int(g.goal_index),
                 "turning_radius": _f(g.turning_radius),
                 "pruned_edges": int(g.pruned_edges),
+                "complete": bool(g.complete),
             },
         )
         segs = g.nodes[e.reshape(-1)] if len(e) else g.nodes[:0]

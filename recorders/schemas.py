@@ -203,6 +203,7 @@ def analysis_schemas() -> dict[str, dict]:
                 "goal_index": _INT,
                 "turning_radius": _NUM_OR_NULL,
                 "pruned_edges": _INT,
+                "complete": _BOOL,
             },
         ),
         "planner.Guide": _obj(

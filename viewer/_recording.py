@@ -226,6 +226,7 @@ def static_records(rec: Loaded) -> list:
                 goal_index=int(g["goal_index"]),
                 turning_radius=_num(g["turning_radius"]),
                 pruned_edges=int(g["pruned_edges"]),
+                complete=bool(g["complete"]) if g.get("complete") is not None else True,
             )
         )
     q = _row(rec.topic("/planner/guide"))
