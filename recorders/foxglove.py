@@ -49,6 +49,13 @@ def _f(v: float) -> float:
     return v if math.isfinite(v) else 0.0
 
 
+def _finite_xy(pts) -> list[list[float]]:
+    """(N, 2) points as lists, non-finite values replaced by 0 (vectorised: a graph has
+    tens of thousands of edge end points)."""
+    p = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
+    return np.where(np.isfinite(p), p, 0.0).tolist()
+
+
 def _color(rgba: tuple[float, float, float, float]) -> dict:
     r, g, b, a = rgba
     return {"r": r, "g": g, "b": b, "a": a}
@@ -108,7 +115,14 @@ def points(
     """One entity of spheres (or unit cubes) at the (N, 2) points ``pts``."""
     col = _color(rgba)
     dims = {"x": size, "y": size, "z": size}
-    prims = [{"pose": _pose(x, y), "size": dims, "color": col} for x, y in np.asarray(pts).tolist()]
+    prims = [
+        {
+            "pose": {"position": {"x": x, "y": y, "z": 0.0}, "orientation": _IDENTITY},
+            "size": dims,
+            "color": col,
+        }
+        for x, y in _finite_xy(pts)
+    ]
     return _entity(entity_id, ns, **{"cubes" if cubes else "spheres": prims})
 
 
@@ -120,17 +134,22 @@ def lines(
     *,
     line_type: int = 0,
     thickness: float = 0.2,
+    indices=None,
 ) -> dict:
-    """One entity with one LinePrimitive through (N, 2) ``pts`` (0 strip, 1 loop, 2 list)."""
+    """One entity with one LinePrimitive through (N, 2) ``pts`` (0 strip, 1 loop, 2 list).
+
+    ``indices`` (optional ints into ``pts``) draw each point as often as it is listed
+    without repeating its coordinates: a graph's edges as a LINE_LIST over its nodes.
+    """
     prim = {
         "type": line_type,
         "pose": _pose(0.0, 0.0),
         "thickness": thickness,
         "scale_invariant": False,
-        "points": [{"x": _f(x), "y": _f(y), "z": 0.0} for x, y in np.asarray(pts).tolist()],
+        "points": [{"x": x, "y": y, "z": 0.0} for x, y in _finite_xy(pts)],
         "color": _color(rgba),
         "colors": [],
-        "indices": [],
+        "indices": [] if indices is None else np.asarray(indices, dtype=np.int64).tolist(),
     }
     return _entity(entity_id, ns, lines=[prim])
 

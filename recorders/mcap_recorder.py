@@ -312,8 +312,17 @@ class McapRecorder:
                 "complete": bool(g.complete),
             },
         )
-        segs = g.nodes[e.reshape(-1)] if len(e) else g.nodes[:0]
-        ent = fg.lines("graph_edges", segs, self._now, (0.5, 0.5, 0.9, 0.6), line_type=2)
+        # a LINE_LIST over the nodes, indexed by the edges: each node's coordinates once
+        # (an empty index list would mean "no indexing", so no edges -> no points)
+        pts = g.nodes if len(e) else g.nodes[:0]
+        ent = fg.lines(
+            "graph_edges",
+            pts,
+            self._now,
+            (0.5, 0.5, 0.9, 0.6),
+            line_type=2,
+            indices=e.reshape(-1),
+        )
         ent_nodes = fg.points("graph_nodes", g.nodes, self._now, (0.3, 0.3, 0.9, 1.0), 0.5)
         self._write("/viz/graph", fg.scene(ent, ent_nodes))
 

@@ -205,3 +205,14 @@ def test_every_message_of_a_real_plan_validates_against_its_embedded_schema(reco
         "planner.Step",
     ):
         assert counts.get(name, 0) > 0, name
+
+
+def test_foxglove_graph_scene_draws_every_recorded_edge(recorded):
+    res, _, d = recorded
+    scene = json.loads(read_topic(d / "run.mcap", "/viz/graph")["json"][0])
+    (line,) = [e for e in scene["entities"] if e["id"] == "graph_edges"][0]["lines"]
+    assert line["type"] == 2  # LINE_LIST
+    idx = np.asarray(line["indices"]).reshape(-1, 2)
+    pts = np.array([[p["x"], p["y"]] for p in line["points"]])
+    assert np.array_equal(idx, res.search.graph.edges)
+    assert np.array_equal(pts, res.search.graph.nodes)
