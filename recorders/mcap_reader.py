@@ -24,11 +24,13 @@ import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import polars as pl
 
 from fuzzygk.errors import InputError
 from fuzzygk.records import SCHEMA_VERSION
 
+from . import _mcap_scan as _scan
 from .schemas import CONFIG_METADATA, STATUS_METADATA, VERSION_KEY
 
 MAGIC = b"\x89MCAP0\r\n"
@@ -172,8 +174,9 @@ def _map(buf, pos: int) -> tuple[dict[str, str], int]:
 
 
 class _Parser:
-    def __init__(self, path: str) -> None:
+    def __init__(self, path: str, topics: set[str] | None = None) -> None:
         self.c = McapContents(path=path, report=McapReport(path=path))
+        self.topics = None if topics is None else set(topics)
         self.schemas: dict[int, tuple[str, bytes]] = {}
         self.pending_channels: dict[int, tuple[int, str, str, dict]] = {}
 
@@ -197,30 +200,43 @@ class _Parser:
     def records(self, buf, start: int, end: int, msgs: dict) -> None:
         """Schema, Channel and Message records in ``buf[start:end]`` (a chunk's contents).
 
-        Messages go to ``msgs[channel_id] = (payloads, log_times)``.
+        Messages go to ``msgs[channel_id] = (payloads, log_times)``. The record headers are
+        walked by a numba kernel (:mod:`recorders._mcap_scan`); message headers are read
+        with numpy, all at once.
         """
-        pos = start
-        unpack_rec, unpack_msg = _REC.unpack_from, _MSG.unpack_from
-        while pos < end:
-            if pos + 9 > end:
-                raise ValueError("record header runs past the end")
-            op, length = unpack_rec(buf, pos)
-            body = pos + 9
-            nxt = body + length
-            if nxt > end:
-                raise ValueError(f"{_OPNAMES.get(op, op)} record runs past the end")
-            if op == 0x05:
-                cid, _seq, log_time, _pub = unpack_msg(buf, body)
-                lists = msgs.get(cid)
-                if lists is None:
-                    lists = msgs[cid] = ([], [])
-                lists[0].append(buf[body + 22 : nxt])
-                lists[1].append(log_time)
-            elif op == 0x03:
-                self.schema(buf, body)
-            elif op == 0x04:
-                self.channel(buf, body)
-            pos = nxt
+        arr = np.frombuffer(buf, dtype=np.uint8)
+        ops, bodies, nexts, status, bad_op = _scan.scan_records(arr, start, end)
+        if status == _scan.HEADER_PAST_END:
+            raise ValueError("record header runs past the end")
+        if status == _scan.RECORD_PAST_END:
+            raise ValueError(f"{_OPNAMES.get(int(bad_op), int(bad_op))} record runs past the end")
+        for k in np.flatnonzero((ops == 0x03) | (ops == 0x04)).tolist():
+            if ops[k] == 0x03:
+                self.schema(buf, int(bodies[k]))
+            else:
+                self.channel(buf, int(bodies[k]))
+        sel = ops == 0x05
+        if not sel.any():
+            return
+        b, nx = bodies[sel], nexts[sel]
+        if np.any(nx - b < 22):
+            raise ValueError("Message record shorter than its header")
+        cids = arr[b].astype(np.int64) | (arr[b + 1].astype(np.int64) << 8)
+        # log_time: the uint64 after the channel id (2 bytes) and the sequence (4 bytes)
+        times = np.ascontiguousarray(arr[(b + 6)[:, None] + np.arange(8)]).view("<u8")[:, 0]
+        starts = (b + 22).tolist()
+        stops = nx.tolist()
+        for cid in np.unique(cids).tolist():
+            idx = np.flatnonzero(cids == cid)
+            ch = self.c.channels.get(cid)
+            if self.topics is not None and ch is not None and ch.topic not in self.topics:
+                self.c.report.messages += len(idx)  # counted, not kept
+                continue
+            lists = msgs.get(cid)
+            if lists is None:
+                lists = msgs[cid] = ([], [])
+            lists[0].extend([buf[starts[i] : stops[i]] for i in idx.tolist()])
+            lists[1].extend(times[idx].tolist())
 
     def chunk(self, buf, pos: int, end: int) -> None:
         _t0, _t1, usize, ucrc = _CHUNK.unpack_from(buf, pos)
@@ -350,14 +366,17 @@ def _resync(buf: bytes, start: int, n: int) -> int:
     return -1
 
 
-def scan(path: str | os.PathLike) -> McapContents:
-    """Parse ``path`` into raw payloads per channel and a :class:`McapReport`."""
+def scan(path: str | os.PathLike, topics: set[str] | None = None) -> McapContents:
+    """Parse ``path`` into raw payloads per channel and a :class:`McapReport`.
+
+    With ``topics``, only those topics' payloads are kept (the others are counted and
+    skipped: slicing them out costs as much as reading them)."""
     p = str(path)
     try:
         buf = Path(p).read_bytes()
     except OSError as exc:
         raise InputError(f"cannot read MCAP file: {exc.strerror or exc}", source=p) from exc
-    return _Parser(p).parse(buf)
+    return _Parser(p, topics).parse(buf)
 
 
 # -- decoding ------------------------------------------------------------------------
@@ -488,7 +507,7 @@ def read_topic(
 ) -> pl.DataFrame:
     """One topic of ``path`` as a DataFrame (see :func:`read_topics`); InputError when the
     file has no such topic."""
-    c = scan(path)
+    c = scan(path, topics={topic})
     _handle_damage(c.report, on_damage)
     by_topic = c.topics()
     if topic not in by_topic:
