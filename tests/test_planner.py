@@ -71,16 +71,18 @@ def test_env1_runs_like_table_1(results):
 
 
 def test_env1_path_is_close_to_the_footprint_optimum(results):
-    from fuzzygk.baselines.astar import astar
+    """The shortest footprint-feasible path: A* for the robot's disc, string-pulled
+    (fuzzygk.compare.footprint_optimum). The plan stops on entering the goal region, so the
+    distance left to the goal is added back."""
+    from fuzzygk.compare import footprint_optimum
 
     res = results["env1"]
     scn = res.scenario
-    best = astar(scn.map.grid, scn.start, scn.goal, radius=scn.robot.half_diagonal)
-    assert best.success
-    # the plan ends on entering the goal region; compare like with like
-    optimum = best.length - scn.robot.goal_region_radius
-    ratio = res.path_length / optimum
-    assert 0.9 < ratio < 1.25, ratio
+    best = footprint_optimum(scn)
+    assert best.found
+    left = math.hypot(res.table.x[-1] - scn.goal[0], res.table.y[-1] - scn.goal[1])
+    ratio = (res.path_length + left) / best.length
+    assert 1.0 <= ratio < 1.05, ratio  # measured: 1.013
 
 
 def test_same_input_same_table_bit_for_bit():
