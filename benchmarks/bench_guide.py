@@ -93,7 +93,7 @@ def run(case, repeat: int, full_graph: bool) -> None:
     if space.graph.complete:
         tests = f"{len(space.graph.nodes) * (len(space.graph.nodes) - 1) // 2}"
     else:
-        _, _, stats = lazy_guide(space.clearance, robot, space.graph.nodes, heading)
+        _, _, stats = lazy_guide(space.clearance, robot, space.graph.nodes, heading, grid=grid)
         tests = f"{stats['pair_tests']}"
     print(
         f"{name:16s} {grid.shape[1]}x{grid.shape[0]} "

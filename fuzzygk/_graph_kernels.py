@@ -10,7 +10,8 @@ import math
 
 import numpy as np
 
-from ._grid_kernels import point_clearance_lb
+from ._disc_kernels import border_dist, squares_clear_near
+from ._grid_kernels import BOUND_EPS, point_clearance_lb, point_distance_ub, point_fits
 from ._numba import njit
 
 #: Largest spacing between the points where :func:`segment_clear_kernel` may fail a sample.
@@ -19,21 +20,56 @@ SAMPLE_SPACING = 0.5
 PRECHECK_LEVELS = 4
 #: ... while the checked points are at least this many cells apart.
 PRECHECK_GAP = 4.0
+#: Near misses of :func:`segment_clear_kernel` are decided exactly over pieces of
+#: ``PIECE_RADII * radius + PIECE_MIN`` cells of the segment.
+PIECE_RADII = 2.0
+PIECE_MIN = 2.0
 
 
 @njit
-def segment_clear_kernel(clearance, px, py, qx, qy, radius, spacing):
-    """True only if a disc of ``radius`` swept from p to q touches no obstacle square.
+def _at(px, py, dx, dy, length, s):
+    """The point at arc length ``s`` of the segment p -> p + (dx, dy); exactly q at the end."""
+    if s >= length:
+        return px + dx, py + dy
+    t = s / length
+    return px + t * dx, py + t * dy
 
-    Samples ``s`` along the segment each get ``e(s) = point_clearance_lb(s) - radius``, the
-    margin by which the disc at ``s`` clears every obstacle; the disc at any point within
-    ``e(s)`` of ``s`` is clear too. A sample fails when ``e(s) < spacing / 2``; otherwise
-    the next sample is placed ``spacing / 2`` beyond the covered part (sphere tracing), so
-    consecutive samples are at least ``spacing`` apart, the covered intervals overlap and
-    the loop ends after at most ``length / spacing + 2`` samples. The midpoint is checked
-    first (a cheap reject for segments through an obstacle). Endpoints are put in a
-    canonical (lexicographic) order first, so the answer does not depend on direction.
+
+@njit
+def segment_clear_kernel(grid, clearance, px, py, qx, qy, radius, spacing):
+    """Is the disc of ``radius`` swept from p to q farther than ``radius`` from every
+    obstacle square and the map's outside? Exact with a grid, conservative without.
+
+    ``grid`` is the (H, W) occupancy grid of ``clearance``, or a (0, 0) array for the
+    conservative test (False where the lower bound cannot prove the segment clear).
+
+    1. **Certificate.** Samples ``s`` along the segment each get the margin
+       ``e(s) = point_clearance_lb(s) - radius - BOUND_EPS``: the disc at any point within
+       ``e(s)`` of ``s`` is clear. A sample passes when ``e(s) >= spacing / 2`` and the next
+       one is placed ``spacing / 2`` beyond the covered part (sphere tracing), so the
+       covered intervals overlap and each step gains at least ``spacing``.
+    2. **Refutation.** Where a sample fails, :func:`point_distance_ub` (an upper bound on
+       the true distance) at samples at most ``spacing / 2`` apart over the next piece of
+       the segment (``PIECE_RADII * radius + PIECE_MIN`` cells from the last proven point):
+       a bound below ``radius`` proves the segment blocked.
+    3. **Exact decision.** Otherwise the piece is a near miss and is decided square by
+       square: every obstacle square near the piece is measured against the whole segment
+       (:func:`fuzzygk._disc_kernels.squares_clear_near`, the arithmetic of
+       :func:`fuzzygk._disc_kernels.segment_free_exact`); one within ``radius`` blocks the
+       segment, else the piece joins the proven part and the sweep goes on. The map's
+       outside is tested exactly once, first (its distance is least at an end point).
+
+    Before the sweep the points at 1/2, 1/4, 3/4, 1/8, ... of the segment (a bisection
+    order, while more than ``PRECHECK_GAP`` cells apart) are refuted cheaply: their lower
+    bound fails and (with a grid) their upper bound is below ``radius``. End points are put
+    in a canonical (lexicographic) order first. The bounds only decide when they clear
+    ``radius`` by ``BOUND_EPS``, so rounding never decides a grazing case: with a grid the
+    answer is that of :func:`fuzzygk._disc_kernels.segment_free_exact` on the canonically
+    ordered segment (every square it measures is measured with the same arithmetic, every
+    other is farther than ``radius + BOUND_EPS`` or nearer than ``radius - BOUND_EPS``), so
+    it does not depend on the direction either.
     """
+    exact = grid.shape[0] > 0
     if (px > qx) or (px == qx and py > qy):
         px, qx = qx, px
         py, qy = qy, py
@@ -42,34 +78,62 @@ def segment_clear_kernel(clearance, px, py, qx, qy, radius, spacing):
     dy = qy - py
     length = math.hypot(dx, dy)
     if length == 0.0:
-        return point_clearance_lb(clearance, px, py) - radius >= half
-    # cheap rejects first: the points at 1/2, 1/4, 3/4, 1/8, ... of the segment (a
-    # bisection order), while they are more than PRECHECK_GAP cells apart
+        if not exact:
+            return point_clearance_lb(clearance, px, py) - radius - BOUND_EPS >= 0.0
+        return point_fits(grid, clearance, px, py, radius)
+    # cheap rejects first, in a bisection order, while the points are PRECHECK_GAP apart
     parts = 2
     for _ in range(PRECHECK_LEVELS):
         if length < parts * PRECHECK_GAP:
             break
         for k in range(1, parts, 2):
             t = k / parts
-            if point_clearance_lb(clearance, px + t * dx, py + t * dy) - radius < half:
-                return False
+            x = px + t * dx
+            y = py + t * dy
+            if point_clearance_lb(clearance, x, y) - radius - BOUND_EPS < half:
+                if not exact:
+                    return False
+                if point_distance_ub(grid, clearance, x, y) + BOUND_EPS <= radius:
+                    return False
         parts *= 2
-    ux = dx / length
-    uy = dy / length
+    if exact and border_dist(px, py, qx, qy, clearance.shape[0], clearance.shape[1]) <= radius:
+        return False  # the map's outside is within reach (exactly: least at an end point)
+    piece = PIECE_RADII * radius + PIECE_MIN
+    proven = 0.0  # [0, proven] is known to be clear
     s = 0.0
     for _ in range(int(length / spacing) + 3):
-        e = point_clearance_lb(clearance, px + s * ux, py + s * uy) - radius
-        if e < half:
+        x, y = _at(px, py, dx, dy, length, s)
+        e = point_clearance_lb(clearance, x, y) - radius - BOUND_EPS
+        if e >= half:  # covers [s - e, s + e], which holds [proven, s] (s - proven <= half)
+            covered = s + e
+            if covered >= length:
+                return True
+            proven = covered
+            s = min(covered + half, length)
+            continue
+        if not exact:
             return False
-        covered = s + e
-        if covered >= length:
+        end = min(proven + piece, length)
+        # refute: upper bounds at most `half` apart over [proven, end]
+        n = int(math.ceil((end - proven) / half)) + 1
+        for k in range(n):
+            u = proven + (end - proven) * k / (n - 1)
+            x, y = _at(px, py, dx, dy, length, u)
+            if point_distance_ub(grid, clearance, x, y) + BOUND_EPS <= radius:
+                return False
+        ux, uy = _at(px, py, dx, dy, length, proven)
+        vx, vy = _at(px, py, dx, dy, length, end)
+        if not squares_clear_near(grid, px, py, qx, qy, radius, ux, uy, vx, vy):
+            return False
+        if end >= length:
             return True
-        s = min(covered + half, length)
-    return False  # not reached: each step covers at least `spacing` more
+        proven = end
+        s = min(end + half, length)
+    return False  # not reached: each step proves at least `spacing` more
 
 
 @njit
-def visible_pairs_kernel(clearance, nodes, radius, spacing):
+def visible_pairs_kernel(grid, clearance, nodes, radius, spacing):
     """All pairs i < j of distinct nodes whose segment passes :func:`segment_clear_kernel`.
 
     Returns
@@ -83,7 +147,7 @@ def visible_pairs_kernel(clearance, nodes, radius, spacing):
             if nodes[i, 0] == nodes[j, 0] and nodes[i, 1] == nodes[j, 1]:
                 continue  # zero-length: no heading
             vis[i, j] = segment_clear_kernel(
-                clearance, nodes[i, 0], nodes[i, 1], nodes[j, 0], nodes[j, 1], radius, spacing
+                grid, clearance, nodes[i, 0], nodes[i, 1], nodes[j, 0], nodes[j, 1], radius, spacing
             )
     m = 0
     for i in range(n):
@@ -438,10 +502,10 @@ def _pop(hkey, hitem, size):
 
 
 @njit
-def _check(clearance, nodes, radius, spacing, vis, a, b):
+def _check(grid, clearance, nodes, radius, spacing, vis, a, b):
     """Decide the pair (a, b) with :func:`segment_clear_kernel`, cached both ways."""
     if segment_clear_kernel(
-        clearance, nodes[a, 0], nodes[a, 1], nodes[b, 0], nodes[b, 1], radius, spacing
+        grid, clearance, nodes[a, 0], nodes[a, 1], nodes[b, 0], nodes[b, 1], radius, spacing
     ):
         s = VISIBLE
     else:
@@ -453,7 +517,7 @@ def _check(clearance, nodes, radius, spacing, vis, a, b):
 
 @njit
 def lazy_guide_kernel(
-    clearance, nodes, radius, spacing, start, goal, start_heading, r, bucket, prune_checks
+    grid, clearance, nodes, radius, spacing, start, goal, start_heading, r, bucket, prune_checks
 ):
     """The minimum of :func:`guide_kernel` on the visibility graph of ``nodes``, testing
     only the pairs the search needs.
@@ -644,7 +708,7 @@ def lazy_guide_kernel(
                     s = vis[v, w]
                     if s == UNKNOWN:
                         stats[1] += 1
-                        s = _check(clearance, nodes, radius, spacing, vis, v, w)
+                        s = _check(grid, clearance, nodes, radius, spacing, vis, v, w)
                     if s == VISIBLE:
                         dx = nodes[w, 0] - nodes[v, 0]
                         dy = nodes[w, 1] - nodes[v, 1]
@@ -671,7 +735,7 @@ def lazy_guide_kernel(
                     s = vis[u, w]
                     if s == UNKNOWN and prune_checks:
                         stats[1] += 1
-                        s = _check(clearance, nodes, radius, spacing, vis, u, w)
+                        s = _check(grid, clearance, nodes, radius, spacing, vis, u, w)
                     if s == VISIBLE:
                         continue
                 hd = phead[f]

@@ -10,7 +10,16 @@ import math
 
 import numpy as np
 
+from ._disc_kernels import point_free_exact
 from ._numba import njit
+
+#: Upper bound on a cell centre's distance to the nearest obstacle square, from its clearance
+#: map value: ``center distance - 1/2 <= clearance + sqrt(1/2) - 1/2`` (see
+#: :func:`point_distance_ub`).
+UB_SLACK = math.sqrt(0.5) - 0.5
+#: Rounding guard of the bound tests: a bound decides only when it clears the radius by at
+#: least this much; closer calls go to the exact square-by-square test.
+BOUND_EPS = 1e-9
 
 #: Ray directions (dx, dy) in the order they are cast from each boundary point:
 #: left, right, up, down.
@@ -142,6 +151,56 @@ def point_clearance_lb(clearance, x, y):
     if 0 <= cx < w and 0 <= cy < h:
         return clearance[cy, cx] - d
     return -d
+
+
+@njit
+def point_distance_ub(grid, clearance, x, y):
+    """An upper bound on the distance from (x, y) to the nearest obstacle square.
+
+    With c the nearest cell centre: the distance is at most ``D(c) + |(x, y) - c|``
+    (1-Lipschitz), and ``D(c) <= center_distance[c] - 1/2`` (the square of the nearest
+    obstacle centre holds the disc of radius 1/2 about that centre; the map's outside is a
+    ring of such squares), with ``center_distance <= clearance + sqrt(1/2)``
+    (:func:`fuzzygk.clearance.clearance_map` subtracts sqrt(1/2) and clips at 0). On an
+    obstacle cell ``D(c) = 0``; off the map (or on its edge) the distance is 0.
+    """
+    h, w = clearance.shape
+    cx = int(math.floor(x + 0.5))
+    cy = int(math.floor(y + 0.5))
+    if not (0 <= cx < w and 0 <= cy < h):
+        return 0.0
+    ex = x - cx
+    ey = y - cy
+    d = math.sqrt(ex * ex + ey * ey)
+    if grid[cy, cx] != 0:
+        return d
+    return clearance[cy, cx] + UB_SLACK + d
+
+
+@njit
+def point_fits(grid, clearance, x, y, r):
+    """Exactly :func:`fuzzygk._disc_kernels.point_free_exact`: is the disc of radius ``r``
+    about (x, y) farther than ``r`` from every obstacle square and the map's outside?
+
+    The clearance lower bound decides when it exceeds ``r`` (by :data:`BOUND_EPS`), the
+    upper bound :func:`point_distance_ub` when it is below ``r``; only the close calls are
+    measured square by square.
+    """
+    if point_clearance_lb(clearance, x, y) - BOUND_EPS > r:
+        return True
+    if point_distance_ub(grid, clearance, x, y) + BOUND_EPS < r:
+        return False
+    return point_free_exact(grid, x, y, r)
+
+
+@njit
+def points_fit(grid, clearance, points, r):
+    """(N,) bool :func:`point_fits` of each (x, y) row of ``points``."""
+    n = points.shape[0]
+    out = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        out[i] = point_fits(grid, clearance, points[i, 0], points[i, 1], r)
+    return out
 
 
 @njit

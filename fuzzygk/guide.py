@@ -16,7 +16,10 @@ not 0. The first move turns from the start heading.
 
 **Graph.** Nodes are the start (index 0), the goal (index 1) and the markers. Two nodes
 are joined when the robot can drive the straight segment between them: the disc of radius
-``robot.width / 2`` swept along it touches no obstacle (:func:`segment_clear`). Driving
+``robot.width / 2`` swept along it touches no obstacle (:func:`segment_clear`: the swept
+disc stays farther than the radius from every obstacle square and the map's outside;
+exact when the occupancy grid is passed, as :func:`fuzzygk.stages.build_search_space`
+does, conservative by up to ~2.4 cells without it). Driving
 aligned with the segment, the footprint stays inside that band of half-width
 ``width / 2``; at the ends it turns on the spot inside the disc of radius
 ``half_diagonal``, which the markers' own clearance guarantees.
@@ -65,7 +68,7 @@ from . import _graph_kernels as gr
 from .errors import InputError
 from .records import GuideSequence, SearchGraph
 from .robot import Robot
-from .search_space import SAMPLE_SPACING, _clearance, _point, segment_clear
+from .search_space import SAMPLE_SPACING, _clearance, _optional_grid, _point, segment_clear
 
 __all__ = [
     "segment_clear",
@@ -103,6 +106,7 @@ def search_graph(
     markers,
     *,
     prune: bool = True,
+    grid=None,
 ) -> SearchGraph:
     """The visibility graph over start (node 0), goal (node 1) and the markers.
 
@@ -117,6 +121,9 @@ def search_graph(
         Usually :attr:`fuzzygk.records.Markers.points`.
     prune : bool
         Leave out exactly collinear redundant pairs (see the module docstring).
+    grid : (H, W) array, optional
+        The occupancy grid of ``clearance``: the visibility test is then exact
+        (:func:`segment_clear`); without it, conservative.
 
     Returns
     -------
@@ -124,8 +131,9 @@ def search_graph(
         ``edges`` (E, 2) int64 with i < j, sorted; ``weights`` their lengths.
     """
     c = _clearance(clearance)
+    g = _optional_grid(grid, c.shape)
     nodes = graph_nodes(start, goal, markers)
-    pairs = gr.visible_pairs_kernel(c, nodes, 0.5 * robot.width, SAMPLE_SPACING)
+    pairs = gr.visible_pairs_kernel(g, c, nodes, 0.5 * robot.width, SAMPLE_SPACING)
     pruned = 0
     if prune and pairs.shape[0]:
         redundant = gr.collinear_redundant_kernel(nodes, pairs)
@@ -166,6 +174,7 @@ def lazy_guide(
     start_heading: float,
     *,
     bucket: float = gr.DETOUR_BUCKET,
+    grid=None,
 ) -> tuple[SearchGraph, GuideSequence, dict]:
     """The guide sequence of :func:`guide_sequence` on :func:`search_graph`, testing only
     the pairs the search needs (see the module docstring).
@@ -181,6 +190,9 @@ def lazy_guide(
         Radians, paper convention.
     bucket : float
         Width in cells of the first detour bucket (speed only, never the answer).
+    grid : (H, W) array, optional
+        The occupancy grid of ``clearance``: the visibility test is then exact
+        (:func:`segment_clear`); without it, conservative.
 
     Returns
     -------
@@ -193,6 +205,7 @@ def lazy_guide(
         whose neighbour lists were started), ``continuations``, ``relaxations``.
     """
     c = _clearance(clearance)
+    g = _optional_grid(grid, c.shape)
     nd = np.ascontiguousarray(np.asarray(nodes, dtype=np.float64).reshape(-1, 2))
     if nd.shape[0] < 2 or not np.isfinite(nd).all():
         raise InputError("nodes must be finite (x, y) points, start and goal first", field="nodes")
@@ -210,7 +223,7 @@ def lazy_guide(
         guide = GuideSequence(nd[path].copy(), path, 0.0, 0.0, 0.0, found=True)
     else:
         path, cost, length, turning, vis, st = gr.lazy_guide_kernel(
-            c, nd, 0.5 * robot.width, SAMPLE_SPACING, START_INDEX, GOAL_INDEX, h, r,
+            g, c, nd, 0.5 * robot.width, SAMPLE_SPACING, START_INDEX, GOAL_INDEX, h, r,
             float(bucket), True,
         )  # fmt: skip
         guide = _guide_record(nd, path, length, turning)

@@ -16,10 +16,13 @@ Here:
   obstacle cell or the map edge; its midpoint is a **raw marker**. When the first
   neighbour in a direction is an obstacle (or off the map) there is no segment and no
   marker: that direction looks into the obstacle itself;
-* a raw marker is **dropped** when the robot's footprint does not fit there: a lower bound
-  on its distance to the nearest obstacle square (:func:`point_clearance`) is below the
-  robot's half diagonal, the radius of a disc holding the footprint in every orientation;
-* the fitting markers are **merged**: visited by decreasing clearance (ties by raw index),
+* a raw marker is **dropped** when the robot's footprint does not fit there: its exact
+  distance to the nearest obstacle square (or the map's outside) is not greater than the
+  robot's half diagonal, the radius of a disc holding the footprint in every orientation
+  (:func:`marker_fits`; the clearance bounds decide all but the close calls, which are
+  measured square by square);
+* the fitting markers are **merged**: visited by decreasing clearance lower bound
+  (:func:`point_clearance`; ties by raw index),
   each is kept unless a kept marker lies within ``merge_radius``. The default radius is
   half the footprint's smaller side: the robot standing on the kept marker, in any
   orientation, covers every marker merged into it, so those give the guide no place to go
@@ -30,8 +33,8 @@ Here:
   boundary points facing each other across a run give the same midpoint).
 
 :func:`segment_clear` (the swept-disc line-of-sight test of the search graph, also used by
-the controller for "goal in line of sight") lives here because it reads only the
-clearance map.
+the controller for "goal in line of sight") lives here: it reads the clearance map, and
+the occupancy grid too when it is given (then it is exact).
 """
 
 from __future__ import annotations
@@ -52,6 +55,7 @@ __all__ = [
     "boundary_points",
     "raw_markers",
     "point_clearance",
+    "marker_fits",
     "markers",
     "default_merge_radius",
     "segment_clear",
@@ -174,6 +178,36 @@ def point_clearance(clearance: np.ndarray, points) -> np.ndarray:
     return gk.points_clearance_lb(c, p)
 
 
+def marker_fits(grid, points, radius: float, clearance: np.ndarray | None = None) -> np.ndarray:
+    """Exactly: is each point farther than ``radius`` from every obstacle square and from
+    the map's outside (the disc of ``radius`` about it does not touch an obstacle)?
+
+    Parameters
+    ----------
+    grid : (H, W) array
+        Occupancy grid, nonzero = obstacle.
+    points : (N, 2) array of (x, y)
+    radius : float
+        >= 0; :attr:`fuzzygk.robot.Robot.half_diagonal` for the markers.
+    clearance : (H, W) float64, optional
+        :func:`fuzzygk.clearance.clearance_map` of ``grid`` (computed when not given); its
+        bounds decide all but the close calls, which are measured square by square.
+
+    Returns
+    -------
+    (N,) ndarray of bool
+    """
+    g = as_grid(grid)
+    c = clearance_map(g) if clearance is None else _as_clearance(clearance, g.shape)
+    r = float(radius)
+    if not (math.isfinite(r) and r >= 0):
+        raise InputError(f"radius = {radius!r} must be >= 0", field="radius")
+    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    if not np.isfinite(p).all():
+        raise InputError("points must be finite (x, y)", field="points")
+    return gk.points_fit(g, c, np.ascontiguousarray(p), r)
+
+
 def default_merge_radius(robot: Robot) -> float:
     """Half the footprint's smaller side: the disc the footprint covers in any orientation."""
     return 0.5 * min(robot.length, robot.width)
@@ -214,7 +248,7 @@ def markers(
         raise InputError(f"merge_radius = {merge_radius!r} must be >= 0", field="merge_radius")
     cells = _boundary_cells(g, boundary)
     raw, _ = gk.ray_markers_kernel(g, cells, gk.RAY_DX, gk.RAY_DY)
-    kept, dropped = _merge(raw, c, robot.half_diagonal, radius, g.shape)
+    kept, dropped = _merge(raw, g, c, robot.half_diagonal, radius)
     return Markers(
         raw=raw,
         points=raw[kept].copy(),
@@ -225,10 +259,11 @@ def markers(
     )
 
 
-def _merge(raw, clearance, fit, radius, shape):
+def _merge(raw, grid, clearance, fit, radius):
     """Indices into ``raw`` of the kept markers (increasing) and the number that did not fit."""
+    shape = grid.shape
     clr = gk.points_clearance_lb(clearance, raw)
-    fits = np.flatnonzero(clr >= fit)
+    fits = np.flatnonzero(gk.points_fit(grid, clearance, raw, fit))
     # decreasing clearance, ties by raw index: a stable sort of -clearance
     order = fits[np.argsort(-clr[fits], kind="stable")]
     kept = gk.merge_kernel(raw, np.ascontiguousarray(order), radius, shape[1], shape[0])
@@ -259,17 +294,41 @@ def _clearance(clearance) -> np.ndarray:
     return c
 
 
-def segment_clear(clearance, p, q, radius: float) -> bool:
-    """True only if the disc of ``radius`` swept from p to q touches no obstacle square.
+def _optional_grid(grid, shape) -> np.ndarray:
+    """The occupancy grid for the exact kernels, or a (0, 0) array (conservative) for None."""
+    if grid is None:
+        return np.zeros((0, 0), dtype=np.uint8)
+    g = as_grid(grid)
+    if g.shape != tuple(shape):
+        raise InputError(
+            f"occupancy grid has shape {g.shape}, the clearance map {tuple(shape)}", field="grid"
+        )
+    return g
 
-    Conservative (it may say False for a segment that is just clear): samples lie at most
-    :data:`SAMPLE_SPACING` (0.5 cells) apart and each must satisfy
-    ``clearance[nearest cell] - |sample - cell centre| - SAMPLE_SPACING / 2 >= radius``;
-    where the margin is larger the sweep jumps ahead by it (sphere tracing), which keeps
-    long clear segments cheap. It says True for any segment whose true distance to the
-    obstacles is at least ``radius + 2.4`` everywhere (the clearance map's and the
-    nearest-centre's slack plus half the spacing). The answer does not depend on the
-    order of p and q. Off the map counts as obstacle.
+
+def segment_clear(clearance, p, q, radius: float, grid=None) -> bool:
+    """Is the segment p -> q *clear* for a disc of ``radius``?
+
+    **Clear** means: every point of the segment is farther than ``radius`` (strictly) from
+    every obstacle square and from the map's outside, i.e. the disc swept from p to q does
+    not even touch an obstacle (the convention of :mod:`fuzzygk._disc_kernels` and of the
+    baselines' exact test). A segment that grazes an obstacle at exactly ``radius`` is not
+    clear. A point (p == q) is clear when its disc is.
+
+    With ``grid`` the answer is **exact** (up to ~1e-13 cells of rounding on oblique
+    segments): samples at most :data:`SAMPLE_SPACING` apart prove the segment clear from
+    the clearance lower bound (sphere tracing: where the margin is large the sweep jumps
+    ahead by it); where a sample fails, an upper bound on the true distance
+    (``clearance + sqrt(1/2) - 1/2`` at the nearest cell plus the offset from its centre)
+    below ``radius`` proves it blocked; the remaining near misses are decided square by
+    square (see :func:`fuzzygk._graph_kernels.segment_clear_kernel`).
+
+    Without ``grid`` only the certificate runs: conservative, False wherever the lower
+    bound cannot prove the segment clear; True is then still always right, and any segment
+    whose true distance to the obstacles is at least ``radius + 2.4`` everywhere is found
+    clear (the clearance map's and the nearest centre's slack plus half the spacing).
+
+    The answer does not depend on the order of p and q.
 
     Parameters
     ----------
@@ -278,11 +337,14 @@ def segment_clear(clearance, p, q, radius: float) -> bool:
     p, q : (2,) array of (x, y)
     radius : float
         >= 0.
+    grid : (H, W) array, optional
+        The occupancy grid of ``clearance`` (nonzero = obstacle); makes the test exact.
     """
     c = _clearance(clearance)
+    g = _optional_grid(grid, c.shape)
     px, py = _point(p, "p")
     qx, qy = _point(q, "q")
     radius = float(radius)
     if not (math.isfinite(radius) and radius >= 0):
         raise InputError(f"radius = {radius!r} must be >= 0", field="radius")
-    return bool(gr.segment_clear_kernel(c, px, py, qx, qy, radius, SAMPLE_SPACING))
+    return bool(gr.segment_clear_kernel(g, c, px, py, qx, qy, radius, SAMPLE_SPACING))

@@ -15,9 +15,12 @@
 **The graph and guide stages are one search.** By default the visibility graph is not
 built up front: :func:`fuzzygk.guide.lazy_guide` tests a pair of nodes only when the
 guide search needs it (the minimum cost is that of the full graph; see
-:mod:`fuzzygk.guide`). So the ``graph`` time is only the assembly of the node array, the
-``guide`` time is the whole search including every segment test, and the
-:class:`~fuzzygk.records.SearchGraph` record, emitted once the search has ended (just
+:mod:`fuzzygk.guide`). Both pass the occupancy grid to the visibility test, which is
+then exact (:func:`fuzzygk.search_space.segment_clear`), and the markers' fit test is
+exact too (:func:`fuzzygk.search_space.marker_fits`). So the ``graph`` time is only the
+assembly of the node array, the ``guide`` time is the whole search including every
+segment test, and the :class:`~fuzzygk.records.SearchGraph` record, emitted once the
+search has ended (just
 before the ``graph`` timing), holds the **edges that were evaluated**: every visible pair
 found while the search ran, with ``complete=False``; it is not the visibility graph.
 ``full_graph=True`` restores the two stages of before: ``graph`` tests every pair
@@ -154,7 +157,7 @@ def build_search_space(
 
     if full_graph:
         t0 = time.perf_counter()
-        graph = search_graph(c, robot, s, q, mk.points)
+        graph = search_graph(c, robot, s, q, mk.points, grid=g)
         done("graph", t0, graph)
         t0 = time.perf_counter()
         guide = guide_sequence(graph, h)
@@ -164,7 +167,7 @@ def build_search_space(
         nodes = graph_nodes(s, q, mk.points)
         t_nodes = time.perf_counter() - t0
         t0 = time.perf_counter()
-        graph, guide, _ = lazy_guide(c, robot, nodes, h)
+        graph, guide, _ = lazy_guide(c, robot, nodes, h, grid=g)
         t_search = time.perf_counter() - t0
         done("graph", t0, graph, seconds=t_nodes)
         done("guide", t0, guide, seconds=t_search)

@@ -49,10 +49,12 @@ def point_clearance(clearance: np.ndarray, x: float, y: float) -> float:
     return (clearance[cy, cx] if 0 <= cx < w and 0 <= cy < h else 0.0) - d
 
 
-def merge(raw: np.ndarray, clearance: np.ndarray, fit: float, radius: float):
-    """(kept raw indices increasing, dropped count): greedy by decreasing clearance."""
+def merge(raw: np.ndarray, grid: np.ndarray, clearance: np.ndarray, fit: float, radius: float):
+    """(kept raw indices increasing, dropped count): the markers farther than ``fit`` from
+    every obstacle square (exact), greedy by decreasing clearance lower bound."""
     clr = np.array([point_clearance(clearance, x, y) for x, y in raw])
-    candidates = sorted((i for i in range(len(raw)) if clr[i] >= fit), key=lambda i: (-clr[i], i))
+    fits = [obstacle_distance(grid, x, y) > fit for x, y in raw]
+    candidates = sorted((i for i in range(len(raw)) if fits[i]), key=lambda i: (-clr[i], i))
     kept: list[int] = []
     for i in candidates:
         if all(math.dist(raw[i], raw[j]) > radius for j in kept):
@@ -73,6 +75,65 @@ def obstacle_distance(grid: np.ndarray, x: float, y: float) -> float:
     dx = np.maximum(np.abs(x - xs) - 0.5, 0.0)
     dy = np.maximum(np.abs(y - ys) - 0.5, 0.0)
     return float(min(outside, np.sqrt(dx * dx + dy * dy).min()))
+
+
+def segment_distance(grid: np.ndarray, p, q) -> float:
+    """Exact distance from the segment p -> q to the obstacles: every obstacle square and
+    the map's outside (0 when the segment meets one).
+
+    The outside: each of ``x + 0.5``, ``W - 0.5 - x``, ... is linear along the segment, so
+    its least value is at an end point. A square: 0 if an end point lies in it or the
+    segment crosses one of its four edges; otherwise the least of the end points' distances
+    to the square and the square's corners' distances to the segment.
+    """
+    g = np.asarray(grid)
+    h, w = g.shape
+    p, q = np.asarray(p, float), np.asarray(q, float)
+    outside = min(min(x + 0.5, w - 0.5 - x, y + 0.5, h - 0.5 - y) for x, y in (p, q))
+    if outside <= 0:
+        return 0.0
+    ys, xs = np.nonzero(g)
+    if xs.size == 0:
+        return float(outside)
+    lo = np.column_stack([xs - 0.5, ys - 0.5])
+    hi = np.column_stack([xs + 0.5, ys + 0.5])
+
+    def inside(pt):
+        return ((lo <= pt) & (pt <= hi)).all(axis=1)
+
+    meets = inside(p) | inside(q)
+    v = q - p
+    for axis in (0, 1):  # edges x = const (axis 0), y = const (axis 1)
+        other = 1 - axis
+        for edge in (lo[:, axis], hi[:, axis]):
+            if v[axis] == 0:
+                on = p[axis] == edge
+                a, b = sorted((p[other], q[other]))
+                meets |= on & (a <= hi[:, other]) & (b >= lo[:, other])
+            else:
+                t = (edge - p[axis]) / v[axis]
+                c = p[other] + t * v[other]
+                meets |= (t >= 0) & (t <= 1) & (c >= lo[:, other]) & (c <= hi[:, other])
+    if meets.any():
+        return 0.0
+    best = np.inf
+    for pt in (p, q):  # end points to the squares
+        d = np.maximum(np.maximum(lo - pt, pt - hi), 0.0)
+        best = min(best, float(np.hypot(d[:, 0], d[:, 1]).min()))
+    l2 = float(v @ v)
+    for cx in (lo[:, 0], hi[:, 0]):  # corners to the segment
+        for cy in (lo[:, 1], hi[:, 1]):
+            c = np.column_stack([cx, cy])
+            t = np.zeros(len(c)) if l2 == 0 else np.clip(((c - p) @ v) / l2, 0.0, 1.0)
+            f = p + t[:, None] * v
+            best = min(best, float(np.hypot(*(c - f).T).min()))
+    return float(min(outside, best))
+
+
+def segment_clear(grid: np.ndarray, p, q, radius: float) -> bool:
+    """The definition of "clear": the segment is farther than ``radius`` from every obstacle
+    square and from the map's outside."""
+    return segment_distance(grid, p, q) > radius
 
 
 def swept_distance(grid: np.ndarray, p, q, step: float = 0.02) -> float:

@@ -160,19 +160,22 @@ def test_graph_edges_are_exactly_the_clear_pairs_and_pruning_keeps_the_optimum()
     robot = Robot(length=4, width=4)
     markers = np.array([[15, 33.5], [45, 33.5], [30, 33.5], [10, 10], [50, 10], [20, 33.5]])
     start, goal = (8.0, 5.0), (52.0, 5.0)
-    full = search_graph(c, robot, start, goal, markers, prune=False)
-    nodes = full.nodes
-    expected = [
-        (i, j)
-        for i, j in itertools.combinations(range(len(nodes)), 2)
-        if segment_clear(c, nodes[i], nodes[j], robot.width / 2)
-    ]
+    # without the grid: the conservative test's pairs
+    loose = search_graph(c, robot, start, goal, markers, prune=False)
+    nodes = loose.nodes
+    pairs = list(itertools.combinations(range(len(nodes)), 2))
+    expected = [(i, j) for i, j in pairs if segment_clear(c, nodes[i], nodes[j], robot.width / 2)]
+    assert loose.edges.tolist() == [list(e) for e in expected]
+    # with the grid: exactly the pairs that are clear by definition (brute force)
+    full = search_graph(c, robot, start, goal, markers, prune=False, grid=g)
+    expected = [(i, j) for i, j in pairs if naive.segment_clear(g, nodes[i], nodes[j], 2.0)]
     assert full.edges.tolist() == [list(e) for e in expected]
+    assert set(map(tuple, loose.edges.tolist())) <= set(expected)
     assert full.pruned_edges == 0 and (0, 1) not in expected  # the wall blocks start-goal
     np.testing.assert_allclose(
         full.weights, np.hypot(*(nodes[full.edges[:, 1]] - nodes[full.edges[:, 0]]).T)
     )
-    pruned = search_graph(c, robot, start, goal, markers)
+    pruned = search_graph(c, robot, start, goal, markers, grid=g)
     # (20, 33.5) lies between (15, 33.5) and (30, 33.5), which lie on (15..45, 33.5)
     assert pruned.pruned_edges > 0
     assert len(pruned.edges) + pruned.pruned_edges == len(full.edges)
@@ -193,12 +196,13 @@ def test_graph_and_guide_on_a_real_map_match_exhaustive_edges():
     c = clearance_map(grid)
     robot = Robot(length=1.0, width=1.0, max_speed=2.0, max_acceleration=1.0)
     space = build_search_space(grid, robot, (23, 67), (57, 72), 0.0, clearance=c)
-    full = search_graph(c, robot, (23, 67), (57, 72), space.markers.points, prune=False)
+    pts = space.markers.points
+    full = search_graph(c, robot, (23, 67), (57, 72), pts, prune=False, grid=grid)
     a, b = guide_sequence(full, 0.0), space.guide
     assert a.found and b.found and b.cost == pytest.approx(a.cost, rel=1e-12)
-    # every guide leg is drivable by the swept disc
+    # every guide leg is drivable by the swept disc (brute force)
     for p, q in itertools.pairwise(b.points):
-        assert segment_clear(c, p, q, robot.width / 2)
+        assert naive.segment_clear(grid, p, q, robot.width / 2)
 
 
 # -- the stages ------------------------------------------------------------------------
@@ -223,7 +227,8 @@ def test_build_search_space_emits_every_record_and_timing():
     assert tuple(space.timings) == STAGES and all(t >= 0 for t in space.timings.values())
     assert space.guide.found and space.guide.node_indices[0] == 0
     np.testing.assert_array_equal(space.boundary.points[0], [28, 27])
-    assert (point_clearance(space.clearance, space.markers.points) >= robot.half_diagonal).all()
+    hd = robot.half_diagonal
+    assert all(naive.obstacle_distance(g, x, y) > hd for x, y in space.markers.points)
     # the guide goes round the wall, through the gap below it
     assert space.guide.points[:, 1].max() > 28
     quiet = build_search_space(g, robot, (8, 5), (52, 5), 0.0, clearance=space.clearance)
@@ -234,11 +239,11 @@ def test_build_search_space_emits_every_record_and_timing():
     full = build_search_space(g, robot, (8, 5), (52, 5), 0.0, emit=seen.append, full_graph=True)
     assert [type(r) for r in seen] == kinds
     assert full.graph.complete and full.guide.cost == pytest.approx(space.guide.cost)
-    want = search_graph(full.clearance, robot, (8, 5), (52, 5), full.markers.points)
+    want = search_graph(full.clearance, robot, (8, 5), (52, 5), full.markers.points, grid=g)
     np.testing.assert_array_equal(full.graph.edges, want.edges)
     assert {tuple(e) for e in space.graph.edges} <= {
         tuple(e) for e in search_graph(
-            full.clearance, robot, (8, 5), (52, 5), full.markers.points, prune=False
+            full.clearance, robot, (8, 5), (52, 5), full.markers.points, prune=False, grid=g
         ).edges
     }  # fmt: skip
 
@@ -274,14 +279,15 @@ def test_build_search_space_checks_inputs(kwargs, match):
 
 
 # -- lazy visibility: the same minimum as the full graph ---------------------------------
-def assert_lazy_matches_full(c, robot, start, goal, markers, h0):
+def assert_lazy_matches_full(c, robot, start, goal, markers, h0, grid=None):
     """Lazy and full searches agree; the lazy record holds only truly visible pairs."""
-    full_graph = search_graph(c, robot, start, goal, markers)
+    full_graph = search_graph(c, robot, start, goal, markers, grid=grid)
     full = guide_sequence(full_graph, h0)
-    graph, lazy, stats = lazy_guide(c, robot, graph_nodes(start, goal, markers), h0)
+    graph, lazy, stats = lazy_guide(c, robot, graph_nodes(start, goal, markers), h0, grid=grid)
     assert lazy.found == full.found
     assert not graph.complete and graph.pruned_edges == 0 and full_graph.complete
-    unpruned = {tuple(e) for e in search_graph(c, robot, start, goal, markers, prune=False).edges}
+    unpruned = search_graph(c, robot, start, goal, markers, prune=False, grid=grid)
+    unpruned = {tuple(e) for e in unpruned.edges}
     tested = {tuple(e) for e in graph.edges}
     assert tested <= unpruned  # every recorded edge is a visible pair of the full graph
     if not full.found:
@@ -325,7 +331,10 @@ def test_lazy_guide_matches_the_full_graph_on_random_maps(seed):
         (sy, sx), (gy, gx) = free[rng.choice(len(free), size=2, replace=False)]
         h0 = float(rng.uniform(-math.pi, math.pi))
         for bucket_markers in (space.markers.points, space.markers.points[::3]):
-            assert_lazy_matches_full(c, robot, (sx, sy), (gx, gy), bucket_markers, h0)
+            for grid in (g, None):  # exact and conservative visibility
+                assert_lazy_matches_full(
+                    c, robot, (sx, sy), (gx, gy), bucket_markers, h0, grid=grid
+                )
 
 
 @st.composite
@@ -349,11 +358,11 @@ def test_lazy_guide_is_the_exhaustive_minimum_over_visible_pairs(case, half_widt
     edges = [
         (i, j)
         for i, j in itertools.combinations(range(len(pts)), 2)
-        if (pts[i] != pts[j]).any() and segment_clear(c, pts[i], pts[j], radius)
+        if (pts[i] != pts[j]).any() and naive.segment_clear(g, pts[i], pts[j], radius)
     ]
     r = robot.min_turning_radius
     best, best_path = naive.exhaustive_guide(pts, edges, 0, 1, h0, r)
-    graph, lazy, _ = lazy_guide(c, robot, pts, h0, bucket=bucket)
+    graph, lazy, _ = lazy_guide(c, robot, pts, h0, bucket=bucket, grid=g)
     assert {tuple(e) for e in graph.edges} <= set(edges)
     if (pts[0] == pts[1]).all():
         assert lazy.found and lazy.cost == 0.0
@@ -386,7 +395,7 @@ def test_lazy_guide_matches_the_full_graph_on_the_shipped_maps(name):
         assert len(lazy.graph.edges) < len(full.graph.edges) / 2
     for h0 in (0.0, 2.0):
         assert_lazy_matches_full(
-            lazy.clearance, scn.robot, scn.start, scn.goal, lazy.markers.points, h0
+            lazy.clearance, scn.robot, scn.start, scn.goal, lazy.markers.points, h0, grid=grid
         )
 
 
@@ -401,7 +410,9 @@ def test_lazy_guide_matches_the_full_graph_on_berlin_2x():
     assert point_clearance(c, [start, goal]).min() >= robot.half_diagonal
     space = build_search_space(grid, robot, start, goal, 0.0, clearance=c)
     for h0 in (0.0, math.atan2(goal[0] - start[0], goal[1] - start[1])):
-        full, lazy, _ = assert_lazy_matches_full(c, robot, start, goal, space.markers.points, h0)
+        full, lazy, _ = assert_lazy_matches_full(
+            c, robot, start, goal, space.markers.points, h0, grid=grid
+        )
         assert full.found
         assert lazy.node_indices.tolist() == full.node_indices.tolist()
 

@@ -8,12 +8,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzygk.clearance import clearance_map
+from fuzzygk import _grid_kernels as gk
+from fuzzygk.clearance import center_distance_map, clearance_map
 from fuzzygk.errors import InputError
 from fuzzygk.maps import load_map
 from fuzzygk.robot import Robot
 from fuzzygk.search_space import (
     boundary_points,
+    marker_fits,
     markers,
     point_clearance,
     raw_markers,
@@ -138,7 +140,7 @@ def test_markers_drop_where_the_footprint_does_not_fit_and_merge():
     np.testing.assert_allclose(
         point_clearance(c, raw), [4.5 - math.sqrt(0.5)] * 2 + [3 - math.sqrt(0.5)] * 2
     )
-    robot = Robot(length=4, width=4)  # half diagonal 2.83: up/down do not fit
+    robot = Robot(length=4, width=4)  # half diagonal 2.83: up/down (3 - 0.5 away) do not fit
     mk = markers(g, robot, clearance=c)
     np.testing.assert_array_equal(mk.points, [[4.5, 5], [15.5, 5]])
     np.testing.assert_array_equal(mk.source, [0, 1])
@@ -172,7 +174,7 @@ def test_markers_match_reference_on_random_grids(grid):
     robot = Robot(length=1.0, width=1.0)
     for radius in (0.0, 1.5, 4.0):
         mk = markers(grid, robot, clearance=c, merge_radius=radius)
-        kept, dropped = naive.merge(mk.raw, c, robot.half_diagonal, radius)
+        kept, dropped = naive.merge(mk.raw, grid, c, robot.half_diagonal, radius)
         np.testing.assert_array_equal(mk.source, kept)
         np.testing.assert_array_equal(mk.points, mk.raw[kept])
         assert mk.dropped_no_fit == dropped
@@ -188,10 +190,10 @@ def test_markers_match_reference_on_real_maps(name, upscale):
     c = clearance_map(grid)
     robot = Robot(length=2, width=2)
     mk = markers(grid, robot, clearance=c)
-    kept, dropped = naive.merge(mk.raw, c, robot.half_diagonal, mk.merge_radius)
+    kept, dropped = naive.merge(mk.raw, grid, c, robot.half_diagonal, mk.merge_radius)
     np.testing.assert_array_equal(mk.source, kept)
     assert mk.dropped_no_fit == dropped and len(kept) > 0
-    assert (point_clearance(c, mk.points) >= robot.half_diagonal).all()
+    assert all(naive.obstacle_distance(grid, x, y) > robot.half_diagonal for x, y in mk.points)
 
 
 # -- segment_clear ---------------------------------------------------------------------
@@ -219,7 +221,7 @@ def test_segment_clear_bad_input():
         segment_clear(np.zeros(5), (1, 1), (2, 2), 1.0)
 
 
-def test_segment_clear_against_brute_force():
+def test_segment_clear_conservative_without_grid_against_brute_force():
     rng = np.random.default_rng(7)
     agree = 0
     for trial in range(60):
@@ -239,3 +241,122 @@ def test_segment_clear_against_brute_force():
             elif true_min >= radius + 2.4:
                 pytest.fail(f"clear by {true_min - radius:.2f} cells but rejected")
     assert 40 < agree < 300  # the test saw clear segments and rejections
+
+
+# -- segment_clear with the grid: exact ------------------------------------------------
+# "clear" = farther than the radius from every obstacle square and the map's outside;
+# grazing at exactly the radius is not clear (tests/naive.py segment_clear).
+def test_clearance_bounds_hold():
+    """lower bound <= exact distance <= upper bound, and the bound the upper one rests on."""
+    rng = np.random.default_rng(3)
+    for k in range(12):
+        h, w = rng.integers(5, 25, size=2)
+        g = (rng.random((h, w)) < [0.05, 0.15, 0.4][k % 3]).astype(np.uint8)
+        c = clearance_map(g)
+        assert (center_distance_map(g) <= c + math.sqrt(0.5) + 1e-12).all()
+        pts = rng.uniform(-0.5, [w - 0.5, h - 0.5], size=(200, 2))
+        pts[:50] = np.round(pts[:50] * 2) / 2  # on cell centres, edges and corners
+        for x, y in pts:
+            d = naive.obstacle_distance(g, x, y)
+            assert gk.point_clearance_lb(c, x, y) <= d + 1e-12
+            assert d <= gk.point_distance_ub(g, c, x, y) + 1e-12
+
+
+def test_segment_clear_exact_hand_cases():
+    g = np.zeros((21, 21), dtype=np.uint8)
+    g[10, 10] = 1  # the square [9.5, 10.5] x [9.5, 10.5]
+    c = clearance_map(g)
+    eps = 1e-9
+    cases = [
+        ((3, 13), (17, 13), 2.5),  # along the square's top edge, 2.5 above it
+        ((8, 15.5), (16, 9.5), 2.5),  # oblique, 2.5 from the corner (10.5, 10.5) at t = 1/2
+        ((15, 16.5), (12, 12.5), 2.5),  # ends 2.5 from that corner (3-4-5), heading away
+        ((5, 2.5), (15, 2.5), 3.0),  # 3.0 from the map's outside (y = -0.5)
+        ((10, 13.5), (10, 13.5), 3.0),  # a point, 3.0 above the square
+    ]
+    for p, q, d in cases:
+        assert naive.segment_distance(g, p, q) == d
+        for a, b in ((p, q), (q, p)):
+            assert not segment_clear(c, a, b, d, grid=g)  # grazing: not clear
+            assert segment_clear(c, a, b, d - eps, grid=g)
+            assert not segment_clear(c, a, b, d + eps, grid=g)
+            if p != q:
+                assert not segment_clear(c, a, b, d - 0.3)  # the conservative test refuses
+    assert not segment_clear(c, (5, 10), (15, 10), 0.1, grid=g)  # straight through
+    assert not segment_clear(c, (5, 10), (25, 10), 0.1, grid=g)  # leaves the map
+    with pytest.raises(InputError, match="grid"):
+        segment_clear(c, (5, 10), (15, 10), 1.0, grid=np.zeros((3, 3)))
+
+
+def test_segment_clear_room_door_repro():
+    """The 8-cell doors of room-64-64-8 x8 for the 4 x 4 robot (docs/comparison.md)."""
+    g = real_grid("room-64-64-8", 8)
+    c = clearance_map(g)
+    p, q = (11.5, 52), (11.5, 76)
+    assert naive.segment_distance(g, p, q) == 4.0  # the door is 8 cells wide
+    assert not segment_clear(c, p, q, 2.83)  # conservative: refused
+    assert segment_clear(c, p, q, 2.83, grid=g) and segment_clear(c, q, p, 2.83, grid=g)
+    assert not segment_clear(c, p, q, 4.0, grid=g)
+    assert segment_clear(c, p, q, 4.0 - 1e-9, grid=g)
+
+
+def random_segments(rng, g, count):
+    h, w = g.shape
+    for k in range(count):
+        p = rng.uniform(-0.5, [w - 0.5, h - 0.5])
+        q = p + rng.uniform(-10, 10, size=2)
+        if k % 3 == 0:  # axis-aligned on the quarter-cell lattice: exact grazing possible
+            p = np.round(p * 4) / 4
+            q = p.copy()
+            q[k % 2] += np.round(rng.uniform(-10, 10) * 4) / 4
+        yield p, np.clip(q, -0.5, [w - 0.5, h - 0.5])
+
+
+def test_segment_clear_exact_matches_reference_on_random_and_grazing_segments():
+    rng = np.random.default_rng(2024)
+    counts = {"clear": 0, "blocked": 0, "near_miss_clear": 0, "grazing": 0}
+    for trial in range(40):
+        h, w = rng.integers(12, 30, size=2)
+        g = (rng.random((h, w)) < [0.01, 0.04, 0.1, 0.2][trial % 4]).astype(np.uint8)
+        c = clearance_map(g)
+        for p, q in random_segments(rng, g, 8):
+            d = naive.segment_distance(g, p, q)
+            radii = [float(rng.uniform(0.05, 3.0))]
+            radii += [d + s * delta for delta in (1e-7, 1e-4, 0.05, 0.3, 1.0, 2.0) for s in (-1, 1)]
+            if d > 0 and d * 4 == round(d * 4):  # exactly representable: graze it
+                radii.append(d)
+                counts["grazing"] += 1
+            for r in radii:
+                if r < 0:
+                    continue
+                ok = segment_clear(c, p, q, r, grid=g)
+                assert ok == (d > r), (trial, p.tolist(), q.tolist(), r, d)
+                assert segment_clear(c, q, p, r, grid=g) == ok
+                counts["clear" if ok else "blocked"] += 1
+                if ok and not segment_clear(c, p, q, r):
+                    counts["near_miss_clear"] += 1
+    # both outcomes, many near misses the conservative test refuses, exact grazes
+    assert min(counts.values()) > 30, counts
+
+
+def test_marker_fits_is_exact():
+    g = np.zeros((30, 30), dtype=np.uint8)
+    g[10, 15] = 1
+    c = clearance_map(g)
+    hd = Robot(length=4, width=4).half_diagonal  # 2.83
+    pts = np.array([[15, 13.4], [15, 13.3], [15, 13.0], [15, 20.0]])
+    # 2.9 from the square: fits although the lower bound (1.89) says no; 2.8: does not
+    assert point_clearance(c, pts[:1])[0] < hd
+    np.testing.assert_array_equal(marker_fits(g, pts, hd, clearance=c), [True, False, False, True])
+    assert not marker_fits(g, pts[2:3], 2.5)[0]  # exactly 2.5 away: touches
+    assert marker_fits(g, pts[2:3], 2.5 - 1e-9)[0]
+    rng = np.random.default_rng(8)
+    for grid in random_grids(10):
+        h, w = grid.shape
+        p = rng.uniform(-0.5, [w - 0.5, h - 0.5], size=(60, 2))
+        d = np.array([naive.obstacle_distance(grid, x, y) for x, y in p])
+        for r in (0.3, 1.0, 2.0):
+            np.testing.assert_array_equal(marker_fits(grid, p, r), d > r)
+            np.testing.assert_array_equal(marker_fits(grid, p, d[0]), d > d[0])
+    with pytest.raises(InputError, match="radius"):
+        marker_fits(g, pts, -1.0)

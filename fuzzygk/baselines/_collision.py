@@ -9,8 +9,10 @@ The check is exact, made fast by a certificate: samples at most ``SAMPLE_SPACING
 the segment whose clearance lower bound (``clearance_map`` at the nearest cell minus the
 distance to that cell's centre, minus half the sample spacing) exceeds ``r`` prove the
 segment free (the distance to obstacles is 1-Lipschitz). Only segments the certificate cannot
-prove are tested square by square. :func:`segment_free_reference` is the plain numpy check
-the tests compare against.
+prove are tested square by square. The exact disc-vs-squares kernels
+(:func:`segment_free_exact`, :func:`cells_free_exact`) live in :mod:`fuzzygk._disc_kernels`,
+shared with the search space; they are imported here. :func:`segment_free_reference` is the
+plain numpy check the tests compare against.
 """
 
 from __future__ import annotations
@@ -19,92 +21,18 @@ import math
 
 import numpy as np
 
+from .._disc_kernels import (  # noqa: F401  (re-exported: the baselines' collision API)
+    cells_free_exact,
+    point_box_dist,
+    point_seg_dist,
+    seg_box_dist,
+    seg_hits_box,
+    segment_free_exact,
+)
 from .._numba import njit
 
 #: Largest spacing of the certificate samples along a segment, in cells.
 SAMPLE_SPACING = 0.5
-
-
-@njit
-def _point_box_dist(px, py, cx, cy):
-    dx = max(abs(px - cx) - 0.5, 0.0)
-    dy = max(abs(py - cy) - 0.5, 0.0)
-    return math.sqrt(dx * dx + dy * dy)
-
-
-@njit
-def _point_seg_dist(px, py, ax, ay, bx, by):
-    vx = bx - ax
-    vy = by - ay
-    l2 = vx * vx + vy * vy
-    t = 0.0
-    if l2 > 0.0:
-        t = min(max(((px - ax) * vx + (py - ay) * vy) / l2, 0.0), 1.0)
-    qx = ax + t * vx - px
-    qy = ay + t * vy - py
-    return math.sqrt(qx * qx + qy * qy)
-
-
-@njit
-def _clip(p, q, t0, t1):
-    """One Liang-Barsky step; returns (t0, t1) (t0 > t1 means empty)."""
-    if p == 0.0:
-        if q < 0.0:
-            return 1.0, 0.0
-        return t0, t1
-    t = q / p
-    if p < 0.0:
-        t0 = max(t0, t)
-    else:
-        t1 = min(t1, t)
-    return t0, t1
-
-
-@njit
-def _seg_hits_box(ax, ay, bx, by, cx, cy):
-    dx = bx - ax
-    dy = by - ay
-    t0, t1 = _clip(-dx, ax - (cx - 0.5), 0.0, 1.0)
-    t0, t1 = _clip(dx, (cx + 0.5) - ax, t0, t1)
-    t0, t1 = _clip(-dy, ay - (cy - 0.5), t0, t1)
-    t0, t1 = _clip(dy, (cy + 0.5) - ay, t0, t1)
-    return t0 <= t1
-
-
-@njit
-def _seg_box_dist(ax, ay, bx, by, cx, cy):
-    """Distance between segment ab and the unit square centred on (cx, cy)."""
-    if _seg_hits_box(ax, ay, bx, by, cx, cy):
-        return 0.0
-    d = min(_point_box_dist(ax, ay, cx, cy), _point_box_dist(bx, by, cx, cy))
-    for sx in (-0.5, 0.5):
-        for sy in (-0.5, 0.5):
-            d = min(d, _point_seg_dist(cx + sx, cy + sy, ax, ay, bx, by))
-    return d
-
-
-@njit
-def segment_free_exact(grid, ax, ay, bx, by, r):
-    """True when segment ab (a point when a == b) is farther than ``r`` from every obstacle
-    square of ``grid`` (H, W) and from the map's outside."""
-    h, w = grid.shape
-    border = min(min(ax, bx) + 0.5, w - 0.5 - max(ax, bx), min(ay, by) + 0.5, h - 0.5 - max(ay, by))
-    if border <= r:
-        return False
-    x0 = max(int(math.floor(min(ax, bx) - r - 0.5)), 0)
-    x1 = min(int(math.ceil(max(ax, bx) + r + 0.5)), w - 1)
-    y0 = max(int(math.floor(min(ay, by) - r - 0.5)), 0)
-    y1 = min(int(math.ceil(max(ay, by) + r + 0.5)), h - 1)
-    reach = r + 0.7072  # a square farther than this from its centre cannot be within r
-    for y in range(y0, y1 + 1):
-        for x in range(x0, x1 + 1):
-            if grid[y, x] == 0:
-                continue
-            if _point_seg_dist(float(x), float(y), ax, ay, bx, by) > reach:
-                continue
-            if _seg_box_dist(ax, ay, bx, by, float(x), float(y)) <= r:
-                return False
-    return True
 
 
 @njit
@@ -197,15 +125,3 @@ def _ref_point_box(p, c):
     dx = np.maximum(np.abs(p[0] - c[:, 0]) - 0.5, 0.0)
     dy = np.maximum(np.abs(p[1] - c[:, 1]) - 0.5, 0.0)
     return np.hypot(dx, dy)
-
-
-@njit
-def cells_free_exact(grid, xs, ys, r):
-    """(M,) bool: is the disc of radius ``r`` about cell centre ``(xs[i], ys[i])`` free?"""
-    m = xs.shape[0]
-    out = np.empty(m, dtype=np.bool_)
-    for i in range(m):
-        x = float(xs[i])
-        y = float(ys[i])
-        out[i] = segment_free_exact(grid, x, y, x, y, r)
-    return out
