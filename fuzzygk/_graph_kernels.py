@@ -22,7 +22,7 @@ PRECHECK_LEVELS = 4
 PRECHECK_GAP = 4.0
 #: Near misses of :func:`segment_clear_kernel` are decided exactly over pieces of
 #: ``PIECE_RADII * radius + PIECE_MIN`` cells of the segment.
-PIECE_RADII = 2.0
+PIECE_RADII = 1.0
 PIECE_MIN = 2.0
 
 
