@@ -179,6 +179,15 @@ def test_segment_kernel_matches_reference():
         assert 0 < fast.sum() < len(a)  # both outcomes occur
 
 
+def test_exact_disc_kernels_exist_once():
+    """The baselines use the core's exact disc kernels (fuzzygk._disc_kernels), no copy."""
+    from fuzzygk import _disc_kernels
+    from fuzzygk.baselines import _collision
+
+    for name in ("segment_free_exact", "cells_free_exact", "seg_box_dist", "point_box_dist"):
+        assert getattr(_collision, name) is getattr(_disc_kernels, name)
+
+
 # -- PRM and RRT ---------------------------------------------------------------------------------
 @pytest.mark.parametrize("planner", [prm, rrt])
 def test_sampling_planners_reproducible_and_collision_free(planner):
