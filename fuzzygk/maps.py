@@ -420,6 +420,7 @@ def read_yaml_mapping(
 ) -> dict[str, Any]:
     import yaml
 
+    _check_file(path, source, error=error)
     text = _read_text(path, source, error=error)
     try:
         doc = yaml.safe_load(text)
