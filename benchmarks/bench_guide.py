@@ -11,7 +11,8 @@ points, raw markers, kept markers and edges. By default the guide search tests v
 lazily: ``graph`` is then only the node array, ``guide`` the whole search with its segment
 tests, and ``edges`` the visible pairs it found (``complete=False``), with the number of
 segment tests it made (``tests``). ``--full-graph`` times the complete visibility graph
-and the search over it instead.
+and the search over it instead. Visibility and the markers' fit are exact (the occupancy
+grid is passed: :func:`fuzzygk.search_space.segment_clear`).
 
 Berlin 512 x 512: the MovingAI map upscaled 2x (each cell a 2 x 2 block), robot 10 x 10.
 Start and goal: from the ``.scen`` entries, cell (x, y) becomes cell (2x, 2y); of the
