@@ -315,13 +315,14 @@ def segment_clear(clearance, p, q, radius: float, grid=None) -> bool:
     baselines' exact test). A segment that grazes an obstacle at exactly ``radius`` is not
     clear. A point (p == q) is clear when its disc is.
 
-    With ``grid`` the answer is **exact** (up to ~1e-13 cells of rounding on oblique
-    segments): samples at most :data:`SAMPLE_SPACING` apart prove the segment clear from
-    the clearance lower bound (sphere tracing: where the margin is large the sweep jumps
-    ahead by it); where a sample fails, an upper bound on the true distance
-    (``clearance + sqrt(1/2) - 1/2`` at the nearest cell plus the offset from its centre)
-    below ``radius`` proves it blocked; the remaining near misses are decided square by
-    square (see :func:`fuzzygk._graph_kernels.segment_clear_kernel`).
+    With ``grid`` the answer is **exact**, that of the square-by-square test of the whole
+    segment (:func:`fuzzygk._disc_kernels.segment_free_exact`): samples at most
+    :data:`SAMPLE_SPACING` apart prove the segment clear from the clearance lower bound
+    (sphere tracing: where the margin is large the sweep jumps ahead by it); where a sample
+    fails, an upper bound on the true distance (``clearance + sqrt(1/2) - 1/2`` at the
+    nearest cell plus the offset from its centre) below ``radius`` proves it blocked; the
+    remaining near misses are decided square by square (see
+    :func:`fuzzygk._graph_kernels.segment_clear_kernel`).
 
     Without ``grid`` only the certificate runs: conservative, False wherever the lower
     bound cannot prove the segment clear; True is then still always right, and any segment
