@@ -201,11 +201,12 @@ def _bearing(x, y, tx, ty) -> float:
 class _GuideFollower:
     """Chooses the temporary target from the guide sequence Goal[] (paper sec. 4)."""
 
-    def __init__(self, guide: np.ndarray, clearance, robot, p: dict, use_guide: bool):
+    def __init__(self, guide: np.ndarray, clearance, robot, p: dict, use_guide: bool, grid):
         self.g = guide
         self.n = len(guide)
         self.i = 1
         self.clearance = clearance
+        self.grid = grid  # line of sight is exact with the grid (search_space.segment_clear)
         self.half_width = 0.5 * robot.width
         self.p = p
         self.use_guide = use_guide
@@ -233,7 +234,9 @@ class _GuideFollower:
         goal = self.g[-1]
         if not self.use_guide:
             return goal[0], goal[1], "reactive", events
-        if not self.locked and segment_clear(self.clearance, (x, y), goal, self.half_width):
+        if not self.locked and segment_clear(
+            self.clearance, (x, y), goal, self.half_width, grid=self.grid
+        ):
             self.locked = True
             self.i = self.n - 1
             events.append("goal in line of sight: target locked on the goal")
@@ -247,7 +250,8 @@ class _GuideFollower:
             d1 = math.hypot(g1[0] - x, g1[1] - y)
             passed = (x - g1[0]) * (g2[0] - g1[0]) + (y - g1[1]) * (g2[1] - g1[1]) > 0
             if d1 < self.p["switch_radius"] or (
-                passed and segment_clear(self.clearance, (x, y), g2, self.half_width)
+                passed
+                and segment_clear(self.clearance, (x, y), g2, self.half_width, grid=self.grid)
             ):
                 self.i += 1
                 events.append(f"guide point {self.i - 1} reached; next is {self.i}")
@@ -556,7 +560,9 @@ def _follow(grid, clr, scn, fis, p, guide: GuideSequence, use_guide, emit):
     if math.hypot(goal[0] - x, goal[1] - y) <= goal_r:
         return finish(True, REACHED)
 
-    follower = _GuideFollower(np.asarray(guide.points, dtype=np.float64), clr, robot, p, use_guide)
+    follower = _GuideFollower(
+        np.asarray(guide.points, dtype=np.float64), clr, robot, p, use_guide, grid
+    )
     best_remaining, best_step = follower.remaining(x, y), 1
     for step in range(2, p["max_steps"] + 1):
         tx, ty, mode, events = follower.target(x, y)

@@ -191,7 +191,7 @@ def test_every_message_of_a_real_plan_validates_against_its_embedded_schema(reco
     _, _, d = recorded
     validators, counts = {}, {}
     with open(d / "run.mcap", "rb") as f:
-        for schema, channel, message in make_reader(f).iter_messages():
+        for schema, _channel, message in make_reader(f).iter_messages():
             if schema.id not in validators:
                 assert schema.encoding == "jsonschema"
                 validators[schema.id] = jsonschema.Draft202012Validator(json.loads(schema.data))
