@@ -404,22 +404,19 @@ def plan(
     timings: dict[str, float] = {}
 
     search = None
+    if emit:
+        # the step budget depends on the guide length, not known yet: the config keeps
+        # max_steps as given (None = derived) and an event states the budget once known
+        known = {**params.resolved(robot, 0.0, float(h + w)), "max_steps": params.max_steps}
+        emit(_run_config(scn, known, fis))
+        emit(MapRecord(grid=grid, resolution=scn.map.resolution, origin=scn.map.origin))
     if params.use_guide:
-        pre_params = params.resolved(robot, float("nan"), float(h + w))
-        if emit:
-            emit(_run_config(scn, pre_params, fis))
-            emit(MapRecord(grid=grid, resolution=scn.map.resolution, origin=scn.map.origin))
         search = build_search_space(grid, robot, scn.start, scn.goal, scn.start_heading, emit=emit)
         timings.update(search.timings)
         clr = search.clearance
         guide = search.guide
-        guide_pts = guide.points
         guide_len = guide.length if guide.found else float("nan")
     else:
-        pre_params = params.resolved(robot, float("nan"), float(h + w))
-        if emit:
-            emit(_run_config(scn, pre_params, fis))
-            emit(MapRecord(grid=grid, resolution=scn.map.resolution, origin=scn.map.origin))
         t0 = time.perf_counter()
         clr = clearance_map(grid)
         timings["clearance"] = time.perf_counter() - t0
@@ -436,6 +433,8 @@ def plan(
         )
         guide_len = 2.0 * (h + w)
     p = params.resolved(robot, guide_len, float(h + w))
+    if emit:
+        emit(Event(step=1, level="info", message=f"step budget: {p['max_steps']} steps"))
 
     t0 = time.perf_counter()
     out = _follow(grid, clr, scn, fis, p, guide, params.use_guide, emit)
