@@ -509,10 +509,12 @@ def _follow(grid, clr, scn, fis, p, guide: GuideSequence, use_guide, emit):
             ("fallback", fallback),
         ):
             rows[k].append(val)
-        tr["inputs"].append(inputs.copy())
-        tr["memberships"].append(mu.copy())
-        tr["strengths"].append(st.copy())
-        tr["aggregated"].append(agg.copy())
+        # one copy of each array serves the trace and the record (neither is written to)
+        ins, mus, sts, ags = inputs.copy(), mu.copy(), st.copy(), agg.copy()
+        tr["inputs"].append(ins)
+        tr["memberships"].append(mus)
+        tr["strengths"].append(sts)
+        tr["aggregated"].append(ags)
         tr["crisp"].append(crisp)
         tr["fired"].append(fired)
         if emit:
@@ -529,10 +531,10 @@ def _follow(grid, clr, scn, fis, p, guide: GuideSequence, use_guide, emit):
                     mode=mode,
                     guide_index=gi,
                     clearance=c,
-                    inputs=inputs.copy(),
-                    memberships=mu.copy(),
-                    strengths=st.copy(),
-                    aggregated=agg.copy(),
+                    inputs=ins,
+                    memberships=mus,
+                    strengths=sts,
+                    aggregated=ags,
                     crisp=crisp,
                     fired=fired,
                     fallback=fallback,
