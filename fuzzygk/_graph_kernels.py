@@ -288,6 +288,35 @@ def _sift_down(heap, pos, key, k, size):
 
 
 @njit
+def _walk_back(found, pred, dst, elen, ehead, bound, start, start_heading, r):
+    """The node sequence of the directed-edge state ``found`` (following ``pred`` back to
+    the start, at most ``bound`` edges), its length and its turning price (eq. 3)."""
+    nedges = 0
+    e = found
+    for _ in range(bound):
+        nedges += 1
+        e = pred[e]
+        if e < 0:
+            break
+    out = np.empty(nedges + 1, dtype=np.int64)
+    e = found
+    k = nedges
+    length = 0.0
+    turning = 0.0
+    for _ in range(bound):
+        out[k] = dst[e]
+        k -= 1
+        length += elen[e]
+        before = start_heading if pred[e] < 0 else ehead[pred[e]]
+        turning += 2.0 * r * abs(wrap_angle(ehead[e] - before))
+        if pred[e] < 0:
+            break
+        e = pred[e]
+    out[0] = start
+    return out, length, turning
+
+
+@njit
 def guide_kernel(nodes, ptr, nbr, start, goal, start_heading, r):
     """Minimum-cost guide sequence from ``start`` to ``goal`` under eqs. 1-4.
 
@@ -412,29 +441,7 @@ def guide_kernel(nodes, ptr, nbr, start, goal, start_heading, r):
                     _sift_up(heap, pos, key, pos[f])
     if found < 0:
         return np.empty(0, dtype=np.int64), inf, inf, inf, expanded
-    # walk back the directed edges
-    nedges = 0
-    e = found
-    for _ in range(m):
-        nedges += 1
-        e = pred[e]
-        if e < 0:
-            break
-    out = np.empty(nedges + 1, dtype=np.int64)
-    e = found
-    k = nedges
-    length = 0.0
-    turning = 0.0
-    for _ in range(m):
-        out[k] = nbr[e]
-        k -= 1
-        length += elen[e]
-        before = start_heading if pred[e] < 0 else ehead[pred[e]]
-        turning += 2.0 * r * abs(wrap_angle(ehead[e] - before))
-        if pred[e] < 0:
-            break
-        e = pred[e]
-    out[0] = start
+    out, length, turning = _walk_back(found, pred, nbr, elen, ehead, m, start, start_heading, r)
     return out, dist[found], length, turning, expanded
 
 
@@ -786,28 +793,7 @@ def lazy_guide_kernel(
             break
     if found < 0:
         return np.empty(0, dtype=np.int64), inf, inf, inf, vis, stats
-    nedges = 0
-    e = found
-    for _ in range(used):
-        nedges += 1
-        e = pred[e]
-        if e < 0:
-            break
-    out = np.empty(nedges + 1, dtype=np.int64)
-    e = found
-    k = nedges
-    length = 0.0
-    turning = 0.0
-    for _ in range(used):
-        out[k] = pdst[e]
-        k -= 1
-        length += plen[e]
-        before = start_heading if pred[e] < 0 else phead[pred[e]]
-        turning += 2.0 * r * abs(wrap_angle(phead[e] - before))
-        if pred[e] < 0:
-            break
-        e = pred[e]
-    out[0] = start
+    out, length, turning = _walk_back(found, pred, pdst, plen, phead, used, start, start_heading, r)
     return out, pdist[found], length, turning, vis, stats
 
 
