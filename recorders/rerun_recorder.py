@@ -97,6 +97,7 @@ class RerunRecorder:
         self._rules: list[str] = []
         self._universe: tuple[float, float] | None = None
         self._rows: list = []
+        self._path: list[tuple[float, float]] = []  # every step's (x, y), for map/path
         self._events: list[tuple[int, str, str]] = []
         self._last_step = 0
         self._closed = False
@@ -157,6 +158,12 @@ class RerunRecorder:
             if self._rec is not None or self._rows or self._events:
                 self._stream()
                 self.flush()
+            if self._path:
+                # the whole path, as in the paper's fig. 5 (the footprint moves along it)
+                self._static(
+                    "map/path",
+                    rr.LineStrips2D([np.asarray(self._path)], colors=[(214, 39, 40)], radii=0.4),
+                )
         finally:
             self._closed = True
             if self._rec is not None:
@@ -244,6 +251,7 @@ class RerunRecorder:
     # -- steps and events ------------------------------------------------------------
     def _step_rec(self, s) -> None:
         self._last_step = max(self._last_step, int(s.step))
+        self._path.append((float(s.x), float(s.y)))
         self._rows.append(
             (
                 int(s.step),

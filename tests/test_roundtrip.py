@@ -116,6 +116,8 @@ def test_rrd_carries_the_plan(recorded):
     assert np.allclose(speed, res.table.speed, atol=1e-6)
     rules = np.array(rrd["/plots/rules"]["Scalars:scalars"])
     assert np.allclose(rules, res.fuzzy.strengths, atol=1e-6)
+    path = np.array(rrd["/map/path"]["LineStrips2D:strips"][0][0])
+    assert np.allclose(path, res.path, atol=1e-3)  # the whole path, drawn under the robot
     kept = np.array(rrd["/map/markers/kept"]["Points2D:positions"][0])
     assert np.allclose(kept, res.search.markers.points, atol=1e-3)
     out = subprocess.run(
