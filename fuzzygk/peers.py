@@ -14,8 +14,9 @@ scipy's ``csgraph`` Dijkstra on the grid graph.
   checked states by a few hundredths of a cell; the returned path is re-checked with the
   exact swept-disc test and a path failing it is reported as a failure. OMPL plans within a
   fixed time budget; RRTConnect and PRM (no objective set: an infinite cost threshold)
-  stop at their first solution, RRT* keeps improving until the budget ends. ``simplify=True`` runs OMPL's path simplifier (shortcutting and
-  smoothing) on the solution, within a second budget of ``time_limit``.
+  stop at their first solution, RRT* keeps improving until the budget ends.
+  ``simplify=True`` runs OMPL's path simplifier (shortcutting and smoothing) on the
+  solution, within a second budget of ``time_limit``.
 
 OMPL runs are not reproducible under a seed: OMPL seeds its generators once per process
 (``ompl.util.RNG.setSeed`` only takes effect before the first sampler exists) and the time
