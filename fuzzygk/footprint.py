@@ -102,17 +102,6 @@ class ObstacleDistances:
         return min(self.FL, self.FR)
 
 
-def front_corners(x, y, heading, length, width):
-    """((xl, yl), (xr, yr)): the left-front and right-front corners."""
-    fx, fy = math.sin(heading), math.cos(heading)
-    lx, ly = fy, -fx
-    hl, hw = 0.5 * length, 0.5 * width
-    return (
-        (x + hl * fx + hw * lx, y + hl * fy + hw * ly),
-        (x + hl * fx - hw * lx, y + hl * fy - hw * ly),
-    )
-
-
 def obstacle_distances(grid, x, y, heading, speed, length, width, max_range):
     """F's parts and the diagonal distances (paper section 4).
 

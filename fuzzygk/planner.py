@@ -606,7 +606,7 @@ def _follow(grid, clr, scn, fis, p, guide: GuideSequence, use_guide, emit):
             fallback = (fallback + "; " if fallback else "") + "governor: " + why
             a1 = a + turn
             x1, y1 = x + v_next * math.sin(a1), y + v_next * math.cos(a1)
-        x, y, a, v = x1, y1, _wrap_heading(a1), v_next
+        x, y, a, v = x1, y1, _wrap(a1), v_next  # headings in (-pi, pi], as atan2 gives
         price += v_next
         prev_turn = turn
         push(
@@ -638,9 +638,3 @@ def _follow(grid, clr, scn, fis, p, guide: GuideSequence, use_guide, emit):
                 f"{p['stall_steps']} steps (guide point {follower.i})",
             )
     return finish(False, f"step budget of {p['max_steps']} steps exhausted")
-
-
-def _wrap_heading(a: float) -> float:
-    """Headings are kept in (-pi, pi] like atan2's, so Table 1's Angle column reads as the
-    paper's."""
-    return _wrap(a)
