@@ -66,7 +66,11 @@ def wrap_exact_twin(a):
 
 @njit
 def first_turning_price(a, start_heading, r):
-    """Eq. 3 for the first move, of heading ``a``, from any finite ``start_heading``."""
+    """Eq. 3 for the first move, of heading ``a``, from ``start_heading``; 0 when the start
+    heading is free (NaN: a robot at rest that turns on the spot first, see
+    :attr:`fuzzygk.robot.Robot.turn_in_place`)."""
+    if start_heading != start_heading:
+        return 0.0
     return 2.0 * r * abs(wrap_exact_twin(a - start_heading))
 
 
@@ -124,8 +128,10 @@ def walk_back(found, states, bound, start, start_heading, r):
         out[k] = dst[e]
         k -= 1
         length += elen[e]
-        before = start_heading if pred[e] < 0 else ehead[pred[e]]
-        turning += 2.0 * r * abs(wrap_exact_twin(ehead[e] - before))  # as recorded
+        if pred[e] < 0:
+            turning += first_turning_price(ehead[e], start_heading, r)
+        else:
+            turning += 2.0 * r * abs(wrap_exact_twin(ehead[e] - ehead[pred[e]]))  # as recorded
         if pred[e] < 0:
             break
         e = pred[e]

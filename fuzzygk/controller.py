@@ -26,6 +26,7 @@ import numpy as np
 from . import angles
 from .errors import InputError
 from .fuzzy import STATUS_NO_RULE_FIRED, STATUS_OK, FuzzySystem
+from .motion import DIAGONAL_WEIGHT
 
 # The angle functions are numba functions; run once per step from Python, their plain
 # Python form (the same code, py_func) saves the dispatch (about 0.3 us a call).
@@ -65,17 +66,24 @@ class Readings(NamedTuple):
     target_distance: float
     #: The previous step's turn.
     previous_turn: float
+    #: Distance to the goal along the guide sequence (straight, once it is in sight).
+    goal_distance: float
+    #: ``max(speed, cruise_floor)``: the obstacle distances are divided by it (steps to
+    #: reach the obstacle at the current pace).
+    pace: float
 
     @property
     def front(self) -> float:
-        """min(F, LFE, RFE): the free distance ahead that the speed law brakes for."""
-        return min(self.FL, self.FR, self.LFE, self.RFE)
+        """min(F, w LFE, w RFE): the free distance ahead that the speed law brakes for
+        (``w`` = :data:`fuzzygk.motion.DIAGONAL_WEIGHT`)."""
+        return min(self.FL, self.FR, DIAGONAL_WEIGHT * self.LFE, DIAGONAL_WEIGHT * self.RFE)
 
 
 @dataclass(frozen=True)
 class Measure:
     """How one controller input is measured: a :class:`Readings` field divided by a
-    :class:`~fuzzygk.robot.Robot` attribute (``per``; None: taken as it is)."""
+    :class:`~fuzzygk.robot.Robot` attribute (``per``), or by the current pace
+    (``per="pace"``: :attr:`Readings.pace`), or taken as it is (None)."""
 
     what: str
     reading: str
@@ -83,25 +91,29 @@ class Measure:
 
     def value(self, readings: Readings, robot) -> float:
         """The input's value at one step."""
+        if self.per == "pace":
+            return getattr(readings, self.reading) / readings.pace
         return getattr(readings, self.reading) / _divisor(self, robot)
 
 
 def _divisor(m: Measure, robot) -> float:
-    return 1.0 if m.per is None else getattr(robot, m.per)
+    return 1.0 if m.per is None or m.per == "pace" else getattr(robot, m.per)
 
 
-#: Rule-base input name -> how the planner measures it. Distances are in steps at full
-#: speed (cells / max_speed), the heading deviation in radians, the previous turn as a
+#: Rule-base input name -> how the planner measures it. The obstacle distances are in
+#: steps at the current pace (cells / max(speed, cruise floor)): an obstacle is near when
+#: the robot would reach it in a step or two, whatever its top speed; the distance to the
+#: goal in steps at full speed, the heading deviation in radians, the previous turn as a
 #: share of max_rotation (the universes of ``fuzzygk/fuzzy/rulebase.toml``). Read-only.
 CONTROLLER_INPUTS = MappingProxyType(
     {
-        "F": Measure("front distance min(FL, FR), steps at full speed", "F", "max_speed"),
-        "LFN": Measure("left-front 45 deg distance, steps at full speed", "LFN", "max_speed"),
-        "RFN": Measure("right-front 45 deg distance, steps at full speed", "RFN", "max_speed"),
-        "LFE": Measure("LFN one step ahead, steps at full speed", "LFE", "max_speed"),
-        "RFE": Measure("RFN one step ahead, steps at full speed", "RFE", "max_speed"),
+        "F": Measure("front distance min(FL, FR), steps at the current pace", "F", "pace"),
+        "LFN": Measure("left-front 45 deg distance, steps at the current pace", "LFN", "pace"),
+        "RFN": Measure("right-front 45 deg distance, steps at the current pace", "RFN", "pace"),
+        "LFE": Measure("LFN one step ahead, steps at the current pace", "LFE", "pace"),
+        "RFE": Measure("RFN one step ahead, steps at the current pace", "RFE", "pace"),
         "HE": Measure("heading deviation to the temporary target, radians", "heading_deviation"),
-        "DG": Measure("distance to the temporary target, steps", "target_distance", "max_speed"),
+        "DG": Measure("distance to the goal along the guide, steps", "goal_distance", "max_speed"),
         "PT": Measure("previous turn / max_rotation", "previous_turn", "max_rotation"),
     }
 )
@@ -131,20 +143,35 @@ def bind_inputs(fis: FuzzySystem) -> tuple[Measure, ...]:
     return tuple(CONTROLLER_INPUTS[n] for n in names)
 
 
-def measure(footprint, pose, target, previous_turn: float, max_range: float, out) -> Readings:
+def measure(footprint, pose, target, context, max_range: float, out) -> Readings:
     """One step's :class:`Readings` at ``pose`` = (x, y, heading, speed).
 
     ``footprint`` is a :class:`~fuzzygk.footprint.FootprintOnGrid`; ``target`` the
-    temporary target (x, y); obstacle distances are capped at ``max_range`` cells; ``out``
-    is a (6,) float64 array the sensors write.
+    temporary target (x, y); ``context`` = (previous turn, distance to the goal along the
+    guide, cruise floor speed); obstacle distances are capped at ``max_range`` cells;
+    ``out`` is a (6,) float64 array the sensors write.
     """
     x, y, a, v = pose
     tx, ty = target
+    previous_turn, goal_distance, floor = context
     footprint.sense(x, y, a, v, max_range, out)
     fl, fr, lfn, rfn, lfe, rfe = out.tolist()
     deviation = _difference(_bearing(x, y, tx, ty), a)
     distance = math.hypot(tx - x, ty - y)
-    return Readings(min(fl, fr), fl, fr, lfn, rfn, lfe, rfe, deviation, distance, previous_turn)
+    return Readings(
+        min(fl, fr),
+        fl,
+        fr,
+        lfn,
+        rfn,
+        lfe,
+        rfe,
+        deviation,
+        distance,
+        previous_turn,
+        goal_distance,
+        max(v, floor),
+    )
 
 
 class Proposal(NamedTuple):
@@ -182,9 +209,11 @@ class TurnController:
         self.robot = robot
         self.measures = bind_inputs(fis)
         self.buffers = fis.buffers()
-        # each input as (Readings field index, divisor): Measure.value without lookups
+        # each input as (Readings field index, divisor or None for the pace):
+        # Measure.value without lookups
         self._fill = tuple(
-            (Readings._fields.index(m.reading), _divisor(m, robot)) for m in self.measures
+            (Readings._fields.index(m.reading), None if m.per == "pace" else _divisor(m, robot))
+            for m in self.measures
         )
 
     def propose(self, readings: Readings) -> Proposal:
@@ -192,8 +221,9 @@ class TurnController:
         max_rotation, or, when no rule fired (or an input was NaN), straight at the
         temporary target within max_rotation."""
         inputs = self.buffers.inputs
+        pace = readings.pace
         for i, (field, divisor) in enumerate(self._fill):
-            inputs[i] = readings[field] / divisor
+            inputs[i] = readings[field] / (pace if divisor is None else divisor)
         crisp, status = self.fis.evaluate_buffers(self.buffers)  # Python float and int
         rot = self.robot.max_rotation
         if status == STATUS_OK:

@@ -190,8 +190,9 @@ def lazy_guide(
     robot : Robot
     nodes : (n, 2) array
         :func:`graph_nodes`: start (0), goal (1), markers.
-    start_heading : float
-        Radians, paper convention.
+    start_heading : float or None
+        Radians, paper convention; None: free (the first move pays no turning price, for a
+        robot at rest that turns on the spot first).
     bucket : float
         Width in cells of the first detour bucket (speed only, never the answer).
     grid : (H, W) array, optional
@@ -211,9 +212,7 @@ def lazy_guide(
     c = _clearance(clearance)
     g = _optional_grid(grid, c.shape)
     nd = _check_nodes(nodes)
-    h = float(start_heading)
-    if not math.isfinite(h):
-        raise InputError(f"start_heading = {start_heading!r} must be finite", field="start_heading")
+    h = _start_heading(start_heading)
     if not (math.isfinite(bucket) and bucket > 0):
         raise InputError(f"bucket = {bucket!r} must be > 0", field="bucket")
     r = float(robot.min_turning_radius)
@@ -294,8 +293,9 @@ def guide_sequence(graph: SearchGraph, start_heading: float) -> GuideSequence:
     Parameters
     ----------
     graph : SearchGraph
-    start_heading : float
-        The robot's heading at the start, radians, paper convention.
+    start_heading : float or None
+        The robot's heading at the start, radians, paper convention; None: free (the
+        first move pays no turning price).
 
     Returns
     -------
@@ -303,9 +303,7 @@ def guide_sequence(graph: SearchGraph, start_heading: float) -> GuideSequence:
         ``found=False`` with empty arrays and infinite costs when the goal cannot be
         reached in the graph.
     """
-    h = float(start_heading)
-    if not math.isfinite(h):
-        raise InputError(f"start_heading = {start_heading!r} must be finite", field="start_heading")
+    h = _start_heading(start_heading)
     nodes = np.ascontiguousarray(np.asarray(graph.nodes, dtype=np.float64).reshape(-1, 2))
     n = nodes.shape[0]
     edges = np.asarray(graph.edges, dtype=np.int64).reshape(-1, 2)
@@ -323,3 +321,15 @@ def guide_sequence(graph: SearchGraph, start_heading: float) -> GuideSequence:
         nodes, ptr, nbr, int(graph.start_index), int(graph.goal_index), h, graph.turning_radius
     )
     return _guide_record(nodes, path, length, turning)
+
+
+def _start_heading(start_heading) -> float:
+    """The start heading as the kernels take it: a finite float, or NaN for None (free)."""
+    if start_heading is None:
+        return math.nan
+    h = float(start_heading)
+    if not math.isfinite(h):
+        raise InputError(
+            f"start_heading = {start_heading!r} must be finite or None", field="start_heading"
+        )
+    return h

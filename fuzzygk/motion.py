@@ -8,9 +8,20 @@ the current speed together."
 The kinematic model (Table 1): the heading turns by ``turn``, then the robot drives
 ``speed`` cells along the new heading. A step is taken only when the robot's footprint,
 swept from the old pose to the new (turn in place, then straight), stays on the map and
-clear of obstacles (:meth:`fuzzygk.footprint.FootprintOnGrid.step_collides`). Every
-function here takes that footprint (a ``FootprintOnGrid``) and the
-:class:`~fuzzygk.robot.Robot` for its limits.
+clear of obstacles (:meth:`fuzzygk.footprint.FootprintOnGrid.step_collides`).
+
+**A way to stop stays clear.** A robot that can turn in place
+(:attr:`~fuzzygk.robot.Robot.turn_in_place`) takes a step only when, after it, braking at
+full deceleration (holding the turn, straightening, or turning at the limit) is clear all
+the way to a stop where the robot can get going again (:class:`StopCheck`): so it is never
+boxed in by a wall it saw too late, and it never parks nose-first in a corner it cannot
+turn in. A car-like robot keeps the one-step look-ahead of :func:`viable` instead. When the
+fuzzy step fails its check, the :func:`governor` picks the nearest step that passes.
+
+**Turning on the spot.** A robot at rest (speed 0) whose heading deviates from the
+temporary target by more than it could correct while driving off at the cruise floor
+turns on the spot toward it first (:func:`spot_turn`), at most ``spot_turn`` radians a
+step, slowing as it comes round.
 """
 
 from __future__ import annotations
@@ -20,42 +31,96 @@ from typing import NamedTuple
 
 import numpy as np
 
-__all__ = ["StepChoice", "choose_step", "governor", "speed_law", "step_clear", "viable"]
+from . import _motion_kernels as _mk
+from .footprint import SWEEP_MAX_MOVE, SWEEP_MAX_ROTATION
+
+__all__ = [
+    "SpeedLaw",
+    "StepChoice",
+    "StopCheck",
+    "choose_step",
+    "governor",
+    "speed_law",
+    "spot_turn",
+    "step_clear",
+    "viable",
+]
 
 #: Turns (as shares of the limit) tried by the one-step look-ahead of :func:`viable`.
 LOOKAHEAD_SHARES = (0.0, 0.5, -0.5, 1.0, -1.0, 0.25, -0.25, 0.75, -0.75)
+#: Weight of the diagonal ranges LFE, RFE in the speed law's free distance (see
+#: :func:`speed_law`).
+DIAGONAL_WEIGHT = math.sqrt(2.0)
 
 
-def speed_law(robot, v, turn_prop, front, goal_dist):
+class SpeedLaw(NamedTuple):
+    """The speed law's answer for one step."""
+
+    #: The next speed, within the acceleration limit and [floor, max_speed].
+    speed: float
+    #: The least ceiling, before the acceleration limit.
+    target: float
+    #: Which term set ``speed``: "turn", "brake", "goal", "corner", "max_speed" (a
+    #: ceiling), "acceleration" or "deceleration" (the limit from the current speed),
+    #: "floor" (the cruise floor), "stop" (braking to a stop).
+    bound: str
+
+
+def speed_law(robot, v, turn_prop, front, goal_dist, cap=math.inf) -> SpeedLaw:
     """The next speed, from the current speed, the size of the turn and the free distance
-    ahead (paper sec. 4: "calculated from the current speed, the size of the turn angle,
-    and the distance to the left and right front obstacles after traveling forward").
+    ahead (paper sec. 4).
 
-    Three ceilings, then the acceleration limit:
+    Ceilings, then the acceleration limit:
 
     * turn: the speed at which ``|turn_prop|`` is still within the turn limit
-      (inverting :meth:`Robot.turn_limit`), so large turns happen only at reduced speed;
-    * braking: ``sqrt(2 a d)`` with ``d`` = min(F, LFE, RFE) less one cell, the speed from
-      which the robot can still stop before the obstacle;
+      (inverting :meth:`Robot.turn_limit`), at least the cruise floor: large turns
+      happen only at reduced speed;
+    * brake: ``sqrt(2 a (d - 1))`` for the free distance ``d`` ahead, the speed from which
+      the robot can still stop one cell short of it;
     * goal: ``sqrt(v_floor^2 + 2 a d_goal)`` with ``d_goal`` the distance to the goal
-      region's edge, so it arrives there at the cruise floor speed.
+      region's edge, so it arrives there at the cruise floor speed;
+    * corner: ``cap``, the guide's coming corners (:meth:`GuideFollower.speed_cap`).
 
-    Returns
-    -------
-    v_next, v_target : float
-        ``v_target`` is the least ceiling; ``v_next`` is it clipped to
-        ``v +- max_acceleration`` and ``[cruise_floor, max_speed]``.
+    The result is clipped to ``v +- max_acceleration`` and to ``[cruise_floor,
+    max_speed]``; a robot that turns in place may go below the floor, down to a stop,
+    when the brake or corner ceiling is below the floor.
+
+    Parameters
+    ----------
+    front : float
+        ``min(F, w LFE, w RFE)`` with ``w`` = :data:`DIAGONAL_WEIGHT`: the diagonals one
+        step ahead (as the paper's law asks) weigh less than the range straight ahead,
+        since an obstacle 45 degrees off the heading is in the swept path only if the robot
+        turns toward it (the stop check keeps every step safe; this law is about pace).
     """
     a = robot.max_acceleration
+    floor = robot.cruise_floor
     k = 1.0 - robot.turn_at_max_speed
     share = abs(turn_prop) / robot.max_rotation
     v_turn = robot.max_speed * (1.0 - share) / k if k > 0 else robot.max_speed
-    v_brake = math.sqrt(2.0 * a * max(front - 1.0, 0.0))
-    floor = robot.cruise_floor
-    v_goal = math.sqrt(floor * floor + 2.0 * a * max(goal_dist, 0.0))
-    v_target = min(robot.max_speed, max(v_turn, 0.0), v_brake, v_goal)
-    v_next = min(max(v_target, v - a), v + a)
-    return min(max(v_next, floor), robot.max_speed), v_target
+    ceilings = (
+        (robot.max_speed, "max_speed"),
+        (max(v_turn, floor), "turn"),
+        (math.sqrt(2.0 * a * max(front - 1.0, 0.0)), "brake"),
+        (math.sqrt(floor * floor + 2.0 * a * max(goal_dist, 0.0)), "goal"),
+        (cap, "corner"),
+    )
+    v_target, bound = min(ceilings)
+    low = floor
+    if robot.turn_in_place and min(ceilings[2][0], cap) < floor:
+        low = 0.0  # brake to a stop
+    if v_target > v + a:
+        v_target_clipped, bound = v + a, "acceleration"
+    elif v_target < v - a:
+        v_target_clipped, bound = v - a, "deceleration"
+    else:
+        v_target_clipped = v_target
+    if v_target_clipped < low:
+        return SpeedLaw(min(low, robot.max_speed), v_target, "floor")
+    speed = min(v_target_clipped, robot.max_speed)
+    if speed <= 0.0:
+        return SpeedLaw(0.0, v_target, "stop")
+    return SpeedLaw(speed, v_target, bound)
 
 
 def advance(x, y, a, turn, speed):
@@ -75,37 +140,99 @@ def step_clear(footprint, x, y, a, turn, speed) -> bool:
 
 def viable(footprint, robot, x, y, a, v) -> bool:
     """One step of look-ahead: from pose (x, y, a) at speed ``v`` some next step at the
-    slowest reachable speed is clear, i.e. the pose is not a dead end."""
+    slowest reachable speed is clear, i.e. the pose is not a dead end (for a robot that
+    cannot turn in place; see :class:`StopCheck` for the others)."""
     s = max(v - robot.max_acceleration, robot.cruise_floor)
     lim = robot.turn_limit(s)
     return any(step_clear(footprint, x, y, a, k * lim, s) for k in LOOKAHEAD_SHARES)
 
 
-def governor(footprint, robot, x, y, a, v, v_next, turn_prop, n_turns):
-    """A collision-free (turn, speed) within the limits, nearest the fuzzy proposal, or None.
+class StopCheck:
+    """How safe a step leaves the robot: 2 it can stop and get going again, 1 it can only
+    stop, 0 not even that (:func:`fuzzygk._motion_kernels.brake_level`).
 
-    Tried in order: speeds v_next, then slower ones down to ``v - max_acceleration``; at
-    each, ``2 n_turns + 1`` turns over the allowed range, nearest the fuzzy turn first. A
-    step after which the robot still has a clear step (see :func:`viable`) is preferred;
-    only when there is none is a merely clear step taken.
+    For a robot that cannot turn in place the answer is :func:`viable` (2 or 0).
+
+    Parameters
+    ----------
+    footprint : FootprintOnGrid
+        With its clearance map.
+    robot : Robot
     """
-    floor = robot.cruise_floor
-    v_lo = max(v - robot.max_acceleration, floor)
-    speeds = [v_next] + [s for s in np.linspace(v_next, v_lo, 3)[1:] if s < v_next - 1e-9]
-    first_clear = None
+
+    def __init__(self, footprint, robot):
+        self.footprint = footprint
+        self.robot = robot
+        self.grid = footprint.grid
+        self.clearance = footprint.clearance_map
+        self.limits = (
+            float(robot.length),
+            float(robot.width),
+            float(robot.max_speed),
+            float(robot.max_acceleration),
+            float(robot.max_rotation),
+            float(robot.turn_at_max_speed),
+            float(robot.cruise_floor),
+            float(robot.half_diagonal),
+        )
+        self.sweep = (SWEEP_MAX_MOVE, SWEEP_MAX_ROTATION)
+
+    def level(self, x, y, a, v, turn) -> int:
+        """The level after a step that ends at pose (x, y, a) with speed ``v`` and turn
+        ``turn``."""
+        if not self.robot.turn_in_place:
+            return 2 if viable(self.footprint, self.robot, x, y, a, v) else 0
+        return _mk.brake_level(self.grid, self.clearance, x, y, a, v, turn, self.limits, self.sweep)
+
+
+def spot_turn(robot, deviation: float, rate: float) -> float | None:
+    """The turn on the spot toward a target ``deviation`` radians off the heading, for a
+    robot at rest: None when it needs none (it can turn that far while driving off at the
+    cruise floor, or cannot turn in place); else at most ``rate`` radians, and no more than
+    the deviation, so the heading comes round onto the target."""
+    if not robot.turn_in_place or abs(deviation) <= robot.turn_limit(robot.cruise_floor):
+        return None
+    return math.copysign(min(abs(deviation), rate), deviation)
+
+
+def governor(stop, robot, pose, v_next, turn_prop, n_turns, move=False):
+    """A (turn, speed) within the limits whose step is clear, nearest the fuzzy proposal,
+    or None.
+
+    Tried in order: speeds ``v_next``, then slower ones down to ``v - max_acceleration``
+    (to a stop for a robot that turns in place); at each, ``2 n_turns + 1`` turns over the
+    allowed range, nearest ``turn_prop`` first. The first step after which the robot can
+    stop and get going again (:class:`StopCheck` level 2) is taken; else the first after
+    which it can at least stop, then the first that is merely clear. ``move``: the robot is
+    at rest and its own step would leave it there (or turn it on the spot into a wall):
+    the speeds run from ``v + max_acceleration`` down, and standing still is the last
+    resort.
+    """
+    x, y, a, v = pose
+    low = 0.0 if robot.turn_in_place else robot.cruise_floor
+    v_lo = max(v - robot.max_acceleration, low)
+    if move:
+        speeds = np.linspace(min(v + robot.max_acceleration, robot.max_speed), v_lo, 4).tolist()
+    else:
+        speeds = [v_next] + [s for s in np.linspace(v_next, v_lo, 3)[1:] if s < v_next - 1e-9]
+    fallback = {}
     for s in speeds:
         lim = robot.turn_limit(s)
         t0 = min(max(turn_prop, -lim), lim)
-        turns = np.linspace(-lim, lim, 2 * n_turns + 1).tolist()
-        for t in sorted(turns, key=lambda t: (abs(t - t0), t)):
-            if not step_clear(footprint, x, y, a, t, s):
+        for t in sorted(
+            np.linspace(-lim, lim, 2 * n_turns + 1).tolist(), key=lambda t: (abs(t - t0), t)
+        ):
+            if not step_clear(stop.footprint, x, y, a, t, s):
                 continue
             x1, y1, a1 = advance(x, y, a, t, s)
-            if viable(footprint, robot, x1, y1, a1, s):
+            level = stop.level(x1, y1, a1, s, t)
+            if level == 2 and not (move and s <= 0.0 and t == 0.0):
                 return t, float(s)
-            if first_clear is None:
-                first_clear = (t, float(s))
-    return first_clear
+            fallback.setdefault(level if level < 2 else 1.5, (t, float(s)))
+    for level in (1.5, 1, 0):
+        if level in fallback:
+            return fallback[level]
+    return None
 
 
 class StepChoice(NamedTuple):
@@ -120,16 +247,21 @@ class StepChoice(NamedTuple):
     heading: float
     #: The speed law's target speed (before the acceleration limit).
     speed_target: float
-    #: "" for the fuzzy step, else "governor: fuzzy step collided" or "... led to a dead end".
+    #: "" for the fuzzy step, else "governor: ..." (why the fuzzy step was replaced) or
+    #: "turn on the spot".
     governor: str
+    #: Which term of the speed law set the speed (:class:`SpeedLaw`); "governor" or
+    #: "spot" when those chose it.
+    speed_bound: str = ""
 
 
-def choose_step(footprint, robot, pose, turn_prop, front, goal_dist, n_turns):
+def choose_step(stop, robot, pose, turn_prop, deviation, front, goal_dist, options):
     """The next step from ``pose`` = (x, y, heading, speed) for the fuzzy turn ``turn_prop``.
 
-    The speed law gives the speed, the turn is clipped to the turn limit at that speed;
-    when that step collides or leads to a dead end (:func:`viable`), the
-    :func:`governor` picks another.
+    ``options`` = (governor turns, spot-turn rate, corner speed cap). A robot at rest
+    facing away from its target turns on the spot (:func:`spot_turn`). Otherwise the speed
+    law gives the speed and the turn is clipped to the turn limit at that speed; when that
+    step collides or fails the :class:`StopCheck`, the :func:`governor` picks another.
 
     Returns
     -------
@@ -137,17 +269,32 @@ def choose_step(footprint, robot, pose, turn_prop, front, goal_dist, n_turns):
         None when no collision-free step within the limits exists (boxed in).
     """
     x, y, a, v = pose
-    v_next, v_target = speed_law(robot, v, turn_prop, front, goal_dist)
-    lim = robot.turn_limit(v_next)
-    turn = min(max(turn_prop, -lim), lim)
+    n_turns, spot_rate, cap = options
+    law = speed_law(robot, v, turn_prop, front, goal_dist, cap)
+    spot = spot_turn(robot, deviation, spot_rate) if v <= 0.0 else None
+    if spot is not None:
+        turn, v_next, how, bound = spot, 0.0, "turn on the spot", "spot"
+    else:
+        lim = robot.turn_limit(law.speed)
+        turn, v_next, how, bound = min(max(turn_prop, -lim), lim), law.speed, "", law.bound
     x1, y1, a1 = advance(x, y, a, turn, v_next)
-    ok = step_clear(footprint, x, y, a, turn, v_next)
-    if ok and viable(footprint, robot, x1, y1, a1, v_next):
-        return StepChoice(turn, v_next, x1, y1, a1, v_target, "")
-    alt = governor(footprint, robot, x, y, a, v, v_next, turn_prop, n_turns)
+    ok = step_clear(stop.footprint, x, y, a, turn, v_next)
+    standing = robot.turn_in_place and v <= 0.0 and v_next <= 0.0 and abs(turn) < 1e-2
+    if ok and not standing and stop.level(x1, y1, a1, v_next, turn) == 2:
+        return StepChoice(turn, v_next, x1, y1, a1, law.target, how, bound)
+    # at rest (standing, or a turn on the spot that collides) the governor may also drive
+    # off, toward the target
+    at_rest = robot.turn_in_place and v <= 0.0 and v_next <= 0.0
+    target_turn = deviation if at_rest else turn_prop
+    alt = governor(stop, robot, pose, v_next, target_turn, n_turns, move=at_rest)
     if alt is None:
         return None
-    why = "fuzzy step collided" if not ok else "fuzzy step led to a dead end"
+    if standing:
+        why = "standing: get going"
+    elif not ok:
+        why = ("turn on the spot" if spot is not None else "fuzzy step") + " collided"
+    else:
+        why = "fuzzy step left no way to stop and go on"
     turn, v_next = alt
     x1, y1, a1 = advance(x, y, a, turn, v_next)
-    return StepChoice(turn, v_next, x1, y1, a1, v_target, "governor: " + why)
+    return StepChoice(turn, v_next, x1, y1, a1, law.target, "governor: " + why, "governor")

@@ -40,11 +40,15 @@ class PlannerParams:
     sensor_range : float > 0
         Obstacle distances are capped at this many steps at full speed (the fuzzy
         universes end there).
-    blend_distance : float > 0, optional
-        Within this distance of the next guide point the temporary target starts to slide
-        toward the one after it. Default: 3 x max speed.
+    lookahead : float > 0, optional
+        The temporary target lies this far along the guide past the robot's nearest point
+        on it, or ``lookahead_steps`` steps at the current speed when that is farther
+        (:class:`fuzzygk.target.GuideFollower`). Default: 1.5 robot lengths.
+    lookahead_steps : float > 0
+        See ``lookahead``.
     switch_radius : float > 0, optional
-        A guide point counts as reached within this distance. Default:
+        A robot that cannot turn in place (and one at the cruise floor speed) lets go of a
+        held guide point (mode "fixed") within this distance of it. Default:
         ``max(max_speed, diagonal)``.
     fixed_corner_deg : float in [0, 180]
     narrow_clearance : float >= 0, optional
@@ -56,6 +60,15 @@ class PlannerParams:
     governor_turns : int >= 1
         When the fuzzy step would touch an obstacle, this many alternative turns per side
         are tried (nearest to the fuzzy turn first) at up to three speeds.
+    spot_turn_share : float in (0, 1]
+        A robot turning on the spot turns by at most this share of ``max_rotation`` a
+        step.
+    max_replans : int >= 0
+        The guide sequence is searched again from the robot's pose when the temporary
+        target has been out of sight for ``blind_steps`` steps, or when there has been no
+        progress for half of ``stall_steps``; at most this many times per plan.
+    blind_steps : int >= 1
+        See ``max_replans``.
 
     Raises
     ------
@@ -67,12 +80,16 @@ class PlannerParams:
     stall_steps: int = 80
     stall_progress: float = 1.0
     sensor_range: float = 6.0
-    blend_distance: float | None = None
+    lookahead: float | None = None
+    lookahead_steps: float = 4.0
     switch_radius: float | None = None
     fixed_corner_deg: float = 75.0
     narrow_clearance: float | None = None
     use_guide: bool = True
     governor_turns: int = 12
+    spot_turn_share: float = 0.5
+    max_replans: int = 8
+    blind_steps: int = 3
 
     def __post_init__(self):
         for name, check in _CHECKS:
@@ -104,12 +121,16 @@ class PlannerParams:
             stall_steps=self.stall_steps,
             stall_progress=self.stall_progress,
             sensor_range=self.sensor_range,
-            blend_distance=_default(self.blend_distance, 3.0 * robot.max_speed),
+            lookahead=_default(self.lookahead, 1.5 * robot.length),
+            lookahead_steps=self.lookahead_steps,
             switch_radius=_default(self.switch_radius, max(robot.max_speed, robot.diagonal)),
             fixed_corner_deg=self.fixed_corner_deg,
             narrow_clearance=_default(self.narrow_clearance, 2.0 * robot.diagonal),
             use_guide=self.use_guide,
             governor_turns=self.governor_turns,
+            spot_turn_share=self.spot_turn_share,
+            max_replans=self.max_replans,
+            blind_steps=self.blind_steps,
         )
 
 
@@ -125,12 +146,16 @@ class ResolvedParams:
     stall_steps: int
     stall_progress: float
     sensor_range: float
-    blend_distance: float
+    lookahead: float
+    lookahead_steps: float
     switch_radius: float
     fixed_corner_deg: float
     narrow_clearance: float
     use_guide: bool
     governor_turns: int
+    spot_turn_share: float
+    max_replans: int
+    blind_steps: int
 
     def as_dict(self) -> dict:
         """Field name -> value, in field order."""
@@ -160,6 +185,17 @@ def _check_corner(value, name):
         )
 
 
+def _check_count_or_zero(value, name):
+    check_count(value, name, minimum=0, source=_SOURCE)
+
+
+def _check_share(value, name):
+    if not 0.0 < check_number(value, name, source=_SOURCE) <= 1.0:
+        raise InputError(
+            f"{name} = {short_repr(value)} must be in (0, 1]", source=_SOURCE, field=name
+        )
+
+
 def _check_bool(value, name):
     if not isinstance(value, (bool, np.bool_)):
         raise InputError(
@@ -173,12 +209,16 @@ _CHECKS = (
     ("stall_steps", _check_count),
     ("stall_progress", _check_non_negative),
     ("sensor_range", _check_positive),
-    ("blend_distance", _check_positive),
+    ("lookahead", _check_positive),
+    ("lookahead_steps", _check_positive),
     ("switch_radius", _check_positive),
     ("fixed_corner_deg", _check_corner),
     ("narrow_clearance", _check_non_negative),
     ("use_guide", _check_bool),
     ("governor_turns", _check_count),
+    ("spot_turn_share", _check_share),
+    ("max_replans", _check_count_or_zero),
+    ("blind_steps", _check_count),
 )
 #: The fields that may be None (derived by PlannerParams.resolved).
-_OPTIONAL = ("max_steps", "blend_distance", "switch_radius", "narrow_clearance")
+_OPTIONAL = ("max_steps", "lookahead", "switch_radius", "narrow_clearance")

@@ -41,14 +41,14 @@ from .controller import TurnController, measure
 from .errors import InputError
 from .footprint import FootprintOnGrid
 from .fuzzy import FuzzySystem
-from .motion import choose_step
+from .motion import StopCheck, choose_step
 from .params import PlannerParams, ResolvedParams
 from .recorder import Recorder, emitter
 from .records import Event, GuideSequence, MapRecord, PlanSummary, RunConfig, StageTiming
 from .scenario import Scenario, load_scenario
-from .stages import SearchSpace, build_search_space
+from .stages import SearchSpace, build_search_space, replan_guide
 from .steplog import FuzzyTrace, StepLog, StepRow, StepTable
-from .target import GuideFollower
+from .target import GuideFollower, Target
 
 __all__ = [
     "MODES",
@@ -160,7 +160,7 @@ def plan(
         emit(Event(step=1, level="info", message=f"step budget: {p.max_steps} steps"))
     fp = FootprintOnGrid(grid, scn.robot.length, scn.robot.width, clearance=clr)
     t0 = time.perf_counter()
-    table, trace, success, reason = _follow(fp, scn, controller, p, guide, emit)
+    table, trace, success, reason = _follow(fp, scn, controller, p, guide, search, emit)
     _stage_done("follow", t0, timings, emit)
     summary = _summary(table, success, reason, timings, guide)
     if emit:
@@ -195,7 +195,7 @@ def _guide_stages(grid, scn: Scenario, use_guide: bool, emit, timings: dict):
     reactive planner) only the clearance is computed and the guide is start -> goal."""
     if use_guide:
         search = build_search_space(
-            grid, scn.robot, scn.start, scn.goal, scn.start_heading, emit=emit
+            grid, scn.robot, scn.start, scn.goal, _guide_start_heading(scn), emit=emit
         )
         timings.update(search.timings)
         return search, search.clearance, search.guide
@@ -214,6 +214,15 @@ def _guide_stages(grid, scn: Scenario, use_guide: bool, emit, timings: dict):
     return None, clr, guide
 
 
+def _guide_start_heading(scn: Scenario) -> float | None:
+    """The start heading of the guide search: None (free) for a robot at rest that turns
+    on the spot, which it does toward the guide's first point before driving off, so the
+    first move pays no turning price; else the scenario's heading (eq. 4)."""
+    if scn.robot.turn_in_place and scn.start_speed <= 0.0:
+        return None
+    return float(scn.start_heading)
+
+
 def _stage_done(stage: str, t0: float, timings: dict, emit) -> None:
     timings[stage] = time.perf_counter() - t0
     if emit:
@@ -228,7 +237,7 @@ def _budget_length(guide: GuideSequence, use_guide: bool, extent: float) -> floa
     return guide.length if guide.found else math.nan
 
 
-def _follow(fp: FootprintOnGrid, scn: Scenario, controller, p: ResolvedParams, guide, emit):
+def _follow(fp: FootprintOnGrid, scn: Scenario, controller, p: ResolvedParams, guide, search, emit):
     """The step loop (paper sec. 4). Returns (StepTable, FuzzyTrace, success, reason)."""
     robot = scn.robot
     sensor_cells = p.sensor_range * robot.max_speed
@@ -244,19 +253,25 @@ def _follow(fp: FootprintOnGrid, scn: Scenario, controller, p: ResolvedParams, g
         return log.finish(True, REACHED)
     points = np.asarray(guide.points, dtype=np.float64)
     follower = GuideFollower(points, fp.clearance_map, fp.grid, robot, p)
-    stall = _StallWatch(follower.remaining(x, y), p.stall_progress)
+    guard = _Progress(follower.remaining(x, y), p, search, fp)
+    stop = StopCheck(fp, robot)
+    spot_rate = p.spot_turn_share * robot.max_rotation
     price, prev_turn, distances = 0.0, 0.0, np.zeros(6)
     for step in range(2, p.max_steps + 1):
-        target = follower.target(x, y)
+        target = follower.target(x, y, v)
+        follower, target = guard.replanned(step, (x, y, a, v), follower, target, goal)
         for message in target.events if emit else ():
             emit(Event(step=step, level="info", message=message))
         pose = (x, y, a, v)
-        readings = measure(fp, pose, (target.x, target.y), prev_turn, sensor_cells, distances)
+        context = (prev_turn, follower.remaining(x, y), robot.cruise_floor)
+        readings = measure(fp, pose, (target.x, target.y), context, sensor_cells, distances)
         proposal = controller.propose(readings)
         goal_dist = math.hypot(goal[0] - x, goal[1] - y) - goal_r
+        options = (p.governor_turns, spot_rate, follower.speed_cap(x, y))
         choice = choose_step(
-            fp, robot, pose, proposal.turn, readings.front, goal_dist, p.governor_turns
-        )
+            stop, robot, pose, proposal.turn, readings.heading_deviation, readings.front,
+            goal_dist, options,
+        )  # fmt: skip
         if choice is None:
             return log.finish(False, _boxed_in(step))
         x, y, a, v = choice.x, choice.y, _wrap(choice.heading), choice.speed  # a in [-pi, pi)
@@ -265,9 +280,67 @@ def _follow(fp: FootprintOnGrid, scn: Scenario, controller, p: ResolvedParams, g
         log.add(_step_row(step, choice, a, price, target, proposal, follower.i))
         if _in_goal_region(goal, x, y, goal_r):
             return log.finish(True, REACHED)
-        if stall.stalled(step, follower.remaining(x, y), p.stall_steps):
+        if guard.stalled(step, follower.remaining(x, y)):
             return log.finish(False, _stalled(p.stall_steps, follower.i))
     return log.finish(False, f"step budget of {p.max_steps} steps exhausted")
+
+
+class _Progress:
+    """Progress along the guide, and the re-plan when it fails.
+
+    Stalled: the remaining guide distance has not shrunk by ``stall_progress`` cells for
+    ``stall_steps`` steps. Before that, the guide sequence is searched again from the
+    robot's pose (:func:`fuzzygk.stages.replan_guide`, at most ``max_replans`` times) when
+    the temporary target has been out of the robot's sight for ``blind_steps`` steps in a
+    row (the robot left the guide's corridor) or there has been no progress for half of
+    ``stall_steps``.
+    """
+
+    def __init__(self, remaining: float, p: ResolvedParams, search, fp: FootprintOnGrid):
+        self.best, self.best_step = remaining, 1
+        self.p, self.search, self.fp = p, search, fp
+        self.blind, self.replans = 0, 0
+
+    def stalled(self, step: int, remaining: float) -> bool:
+        if remaining < self.best - self.p.stall_progress:
+            self.best, self.best_step = remaining, step
+            return False
+        return step - self.best_step >= self.p.stall_steps
+
+    def replanned(self, step, pose, follower: GuideFollower, target, goal):
+        """(follower, target): a new follower and its target after a re-plan, else the
+        ones given."""
+        if self.search is None or follower.locked or self.replans >= self.p.max_replans:
+            return follower, target
+        x, y, a, v = pose
+        seen = follower.in_sight(x, y, (target.x, target.y))
+        self.blind = 0 if seen else self.blind + 1
+        slow = step - self.best_step >= self.p.stall_steps // 2
+        if self.blind < self.p.blind_steps and not slow:
+            return follower, target
+        self.replans += 1
+        self.blind = 0
+        robot = follower.robot
+        heading = None if robot.turn_in_place and v <= 0.0 else a
+        guide = replan_guide(
+            self.fp.grid, self.fp.clearance_map, robot, self.search.markers.points,
+            (x, y), goal, heading,
+        )  # fmt: skip
+        if not guide.found or len(guide.points) < 2:
+            return follower, target
+        follower = GuideFollower(
+            np.asarray(guide.points, dtype=np.float64), self.fp.clearance_map, self.fp.grid,
+            robot, self.p,
+        )  # fmt: skip
+        self.best, self.best_step = follower.remaining(x, y), step
+        new = follower.target(x, y, v)
+        why = "the target was out of sight" if not seen else "no progress"
+        events = [
+            *target.events,
+            f"guide sequence searched again ({why}): {len(guide.points)} points",
+            *new.events,
+        ]
+        return follower, Target(new.x, new.y, new.mode, events)
 
 
 def _in_goal_region(goal, x, y, radius: float) -> bool:
@@ -315,20 +388,6 @@ def _step_row(step, choice, heading, price, target, proposal, guide_index) -> St
         fired=proposal.fired,
         speed_target=choice.speed_target,
     )
-
-
-class _StallWatch:
-    """Progress along the guide sequence: stalled when the remaining guide distance has
-    not shrunk by ``progress`` cells for ``steps`` steps."""
-
-    def __init__(self, remaining: float, progress: float):
-        self.best, self.best_step, self.progress = remaining, 1, progress
-
-    def stalled(self, step: int, remaining: float, steps: int) -> bool:
-        if remaining < self.best - self.progress:
-            self.best, self.best_step = remaining, step
-            return False
-        return step - self.best_step >= steps
 
 
 def _boxed_in(step: int) -> str:

@@ -37,10 +37,19 @@ class Robot:
         take the turn limit linear in speed (:meth:`turn_limit`). 0.5 fits Table 1,
         whose largest turn at speed 10 is 25 degrees with a 60 degree maximum.
     min_speed : float, optional
-        The robot never slows below this while planning (it always makes progress, so
-        a plan is bounded). Default: ``min(max_acceleration, max_speed)``.
+        The cruise floor: the robot drives no slower than this except to brake to a stop
+        (``turn_in_place``); a robot that cannot turn in place never slows below it.
+        Default: ``min(max_acceleration, max_speed)``.
     goal_radius : float, optional
         Radius of the goal region. Default: the robot's diagonal (paper section 2).
+    turn_in_place : bool
+        True (default): the robot may brake to a stop and turn on the spot at speed 0, by
+        up to ``turn_limit(0) = max_rotation`` a step, as a differential-drive robot (the
+        paper's robot: its turn limit grows as the speed drops, "large corners only occur
+        when the speed is reduced"). The planner then starts a robot at rest by turning it
+        toward its route, stops before a narrow sharp corner and turns there, and keeps a
+        way to stop clear at every step. False: a car-like robot that never drives slower
+        than ``min_speed`` once moving and turns only on arcs.
     """
 
     length: float = 10.0
@@ -51,6 +60,7 @@ class Robot:
     turn_at_max_speed: float = 0.5
     min_speed: float | None = None
     goal_radius: float | None = None
+    turn_in_place: bool = True
 
     def __post_init__(self):
         for name in self.__dataclass_fields__:  # numpy scalars are stored as Python numbers
@@ -75,6 +85,12 @@ class Robot:
                 source=source,
                 field="min_speed",
             )
+        if not isinstance(self.turn_in_place, (bool, np.bool_)):
+            raise InputError(
+                f"robot turn_in_place = {short_repr(self.turn_in_place)} must be true or false",
+                source=source,
+                field="turn_in_place",
+            )
         if self.goal_radius is not None and not (
             _finite_number(self.goal_radius) and self.goal_radius > 0
         ):
@@ -96,7 +112,8 @@ class Robot:
 
     @property
     def cruise_floor(self) -> float:
-        """The lowest speed the planner uses (``min_speed`` or its default)."""
+        """The lowest speed the planner cruises at (``min_speed`` or its default); a robot
+        that turns in place goes slower only to stop."""
         if self.min_speed is not None:
             return float(self.min_speed)
         return float(min(self.max_acceleration, self.max_speed))

@@ -66,7 +66,10 @@ ROBOT_KEYS = {
     "turn_at_max_speed": "turn_at_max_speed",
     "min_speed": "min_speed",
     "goal_radius": "goal_radius",
+    "turn_in_place": "turn_in_place",
 }
+#: Robot keys whose values are true/false rather than numbers.
+_ROBOT_FLAGS = ("turn_in_place",)
 
 
 @dataclass(frozen=True)
@@ -419,8 +422,17 @@ def _robot(doc: Mapping[str, Any], overrides: Mapping[str, Any] | None, source: 
             kwargs.pop("max_rotation", None)
             kwargs.pop("max_rotation_deg", None)
         kwargs[key] = value
-    fields: dict[str, float] = {}
+    fields: dict[str, Any] = {}
     for key, value in kwargs.items():
+        if key in _ROBOT_FLAGS:
+            if not isinstance(value, bool):
+                raise InputError(
+                    f"robot.{key} = {short_repr(value)} must be true or false",
+                    source=source,
+                    field=f"robot.{key}",
+                )
+            fields[key] = value
+            continue
         number = check_number(value, f"robot.{key}", source)
         target = ROBOT_KEYS.get(key, key)
         fields[target] = math.radians(number) if key == "max_rotation_deg" else number

@@ -92,8 +92,9 @@ def build_search_space(
     robot : Robot
     start, goal : (2,) array of (x, y)
         On the map.
-    start_heading : float
-        Radians, paper convention.
+    start_heading : float or None
+        Radians, paper convention; None: free (a robot at rest that turns on the spot
+        first: the guide's first move pays no turning price).
     clearance : (H, W) float64, optional
         A precomputed :func:`fuzzygk.clearance.clearance_map` (its stage then takes ~0 s).
     emit : callable, optional
@@ -118,7 +119,7 @@ def build_search_space(
     q = check_point(goal, "goal", g.shape)
     if not isinstance(robot, Robot):
         raise InputError(f"robot must be a fuzzygk.robot.Robot, got {type(robot).__name__}")
-    h = check_number(start_heading, "start_heading")
+    h = None if start_heading is None else check_number(start_heading, "start_heading")
     clock = _StageClock(emit)
     c, boundary, mk = _grid_stages(g, robot, clearance, clock)
     run = _guide_on_full_graph if full_graph else _guide_lazily
@@ -181,3 +182,27 @@ def _guide_lazily(g, c, robot, s, q, marker_points, h, clock):
     clock.done("graph", t0, graph, seconds=t_nodes)
     clock.done("guide", t0, guide, seconds=t_search)
     return graph, guide
+
+
+def replan_guide(grid, clearance, robot: Robot, markers, start, goal, start_heading):
+    """The guide sequence searched again from ``start`` (the robot's pose) over the same
+    markers: the lazy search of the ``guide`` stage (:func:`fuzzygk.guide.lazy_guide`).
+
+    Parameters
+    ----------
+    grid, clearance : (H, W) arrays of the plan
+    robot : Robot
+    markers : (K, 2) float64
+        The plan's kept markers (:attr:`SearchSpace.markers` ``.points``).
+    start, goal : (x, y)
+    start_heading : float or None
+        None: free (a robot at rest that turns on the spot).
+
+    Returns
+    -------
+    GuideSequence
+        ``found`` False when the goal cannot be reached from ``start``.
+    """
+    nodes = graph_nodes(start, goal, markers)
+    _, guide, _ = lazy_guide(clearance, robot, nodes, start_heading, grid=grid)
+    return guide

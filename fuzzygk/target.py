@@ -8,8 +8,15 @@ section of the path will be guided by the next guide coordinates to make a fixed
 target point". "When no obstacle is detected between the current position and the
 endpoint, the target point of the robot will be locked at the endpoint."
 
-:class:`GuideFollower` walks the guide sequence Goal[] and names the mode of each step
-(:data:`fuzzygk.planner.MODES`).
+:class:`GuideFollower` makes the shift continuous: the temporary target lies on the guide
+polyline Goal[], a look-ahead distance past the robot's nearest point on it (mode
+``blend``). As the robot nears a guide point the target slides round it onto the next
+segment, toward the guide point after it, as the paper describes; the robot is drawn back
+onto the guide's corridor, whose edges the search checked clear. At a narrow, large-angle
+guide point the target is held on it (mode ``fixed``) until the robot is there; once the
+goal is in line of sight the target locks on it (mode ``goal``). The follower also gives
+the speed at which the robot can still slow for the coming corners
+(:meth:`GuideFollower.speed_cap`).
 """
 
 from __future__ import annotations
@@ -43,7 +50,7 @@ class Target(NamedTuple):
 
 
 class GuideFollower:
-    """Chooses the temporary target from the guide sequence Goal[] (paper sec. 4).
+    """Chooses the temporary target on the guide sequence Goal[] (paper sec. 4).
 
     Parameters
     ----------
@@ -55,8 +62,8 @@ class GuideFollower:
     grid : (H, W) uint8
     robot : Robot
     params : ResolvedParams
-        ``switch_radius``, ``blend_distance``, ``fixed_corner_deg``, ``narrow_clearance``,
-        ``use_guide``.
+        ``lookahead``, ``lookahead_steps``, ``switch_radius``, ``fixed_corner_deg``,
+        ``narrow_clearance``, ``use_guide``.
 
     Attributes
     ----------
@@ -73,60 +80,117 @@ class GuideFollower:
         self.i = 1
         self.clearance = clearance
         self.grid = grid
+        self.robot = robot
         self.half_width = 0.5 * robot.width
-        self.switch_radius = params.switch_radius
-        self.blend_distance = params.blend_distance
+        self.p = params
         self.use_guide = params.use_guide
         self.locked = False
         seg = np.hypot(*np.diff(guide, axis=0).T) if self.n > 1 else np.zeros(0)
-        # remaining guide length after point i (progress measure for the stall detector)
-        self.suffix = np.concatenate([np.cumsum(seg[::-1])[::-1], [0.0]]).tolist()
+        self.seg = seg.tolist()
+        self.cum = np.concatenate([[0.0], np.cumsum(seg)]).tolist()  # arc length at point i
+        self.total = self.cum[-1]
+        self.s = 0.0  # arc length of the robot's nearest point, never decreasing
+        self.off = 0.0  # the robot's distance from the guide
         self.fixed = _narrow_corners(guide, clearance, params).tolist()
+        self.corner_speed = _corner_speeds(guide, self.fixed, robot)
 
     def remaining(self, x, y) -> float:
-        """Distance to the next guide point plus the guide's length after it."""
-        gx, gy = self.g[self.i]
-        return math.hypot(gx - x, gy - y) + self.suffix[self.i]
+        """Distance to the goal along the guide, from the robot's nearest point, plus the
+        robot's distance from the guide (the progress measure of the stall detector; the
+        goal's straight distance once the target is locked on it)."""
+        if self.locked or not self.use_guide:
+            gx, gy = self.g[-1]
+            return math.hypot(gx - x, gy - y)
+        return self.total - self.s + self.off
 
-    def target(self, x, y) -> Target:
-        """The temporary target for the robot at (x, y)."""
+    def target(self, x, y, speed: float = 0.0) -> Target:
+        """The temporary target for the robot at (x, y) moving at ``speed``."""
         events: list[str] = []
         goal = self.g[-1]
         if not self.use_guide:
             return Target(goal[0], goal[1], "reactive", events)
-        if not self.locked and self._in_sight(x, y, goal):
+        if not self.locked and self.in_sight(x, y, goal):
             self.locked = True
             self.i = self.n - 1
             events.append("goal in line of sight: target locked on the goal")
         if self.locked:
             return Target(goal[0], goal[1], "goal", events)
-        self._advance(x, y, events)
-        g1 = self.g[self.i]
-        if self.i >= self.n - 1:
-            return Target(g1[0], g1[1], "blend", events)
-        if self.fixed[self.i]:
-            return Target(g1[0], g1[1], "fixed", events)
-        g2 = self.g[self.i + 1]
-        d1 = math.hypot(g1[0] - x, g1[1] - y)
-        w = min(max(1.0 - d1 / self.blend_distance, 0.0), 1.0)
-        return Target(g1[0] + w * (g2[0] - g1[0]), g1[1] + w * (g2[1] - g1[1]), "blend", events)
+        self._project(x, y, events)
+        ahead = self.s + max(self.p.lookahead, self.p.lookahead_steps * speed)
+        j = self._held_corner(x, y, speed, ahead)
+        if j is not None:
+            gx, gy = self.g[j]
+            return Target(gx, gy, "fixed", events)
+        tx, ty = self.point_at(ahead)
+        return Target(tx, ty, "blend", events)
 
-    def _in_sight(self, x, y, point) -> bool:
+    def in_sight(self, x, y, point) -> bool:
+        """Line of sight for the robot's width from (x, y) to ``point``."""
         return segment_clear(self.clearance, (x, y), point, self.half_width, grid=self.grid)
 
-    def _advance(self, x, y, events: list[str]) -> None:
-        """Move past guide points that are reached, or passed with the next one in sight."""
-        for _ in range(self.n):
-            if self.i >= self.n - 1:
+    def point_at(self, s: float) -> tuple[float, float]:
+        """The point of the guide polyline at arc length ``s`` (clipped to its ends)."""
+        s = min(max(s, 0.0), self.total)
+        k = min(max(int(np.searchsorted(self.cum, s, side="right")) - 1, 0), self.n - 2)
+        t = 0.0 if self.seg[k] == 0.0 else (s - self.cum[k]) / self.seg[k]
+        (ax, ay), (bx, by) = self.g[k], self.g[k + 1]
+        return ax + t * (bx - ax), ay + t * (by - ay)
+
+    def speed_cap(self, x, y) -> float:
+        """The highest speed from which the robot can still slow to each coming guide
+        corner's speed (:func:`_corner_speeds`): ``min sqrt(v_c^2 + 2 a d)`` over the
+        corners within braking reach, ``d`` the guide distance to the corner (the straight
+        one for a corner where it stops)."""
+        rb = self.robot
+        if self.locked or not self.use_guide:
+            return math.inf
+        reach = rb.max_speed**2 / (2.0 * rb.max_acceleration) + rb.max_speed
+        cap = math.inf
+        for j in range(self.i, self.n - 1):
+            d = self.cum[j] - self.s
+            if d > reach:
                 break
-            g1, g2 = self.g[self.i], self.g[self.i + 1]
-            d1 = math.hypot(g1[0] - x, g1[1] - y)
-            passed = (x - g1[0]) * (g2[0] - g1[0]) + (y - g1[1]) * (g2[1] - g1[1]) > 0
-            if d1 < self.switch_radius or (passed and self._in_sight(x, y, g2)):
-                self.i += 1
-                events.append(f"guide point {self.i - 1} reached; next is {self.i}")
-            else:
-                break
+            vc = self.corner_speed[j]
+            if vc <= 0.0:
+                d = min(d, math.hypot(self.g[j][0] - x, self.g[j][1] - y))
+            cap = min(cap, math.sqrt(vc * vc + 2.0 * rb.max_acceleration * max(d, 0.0)))
+        return cap
+
+    def _project(self, x, y, events: list[str]) -> None:
+        """Move the robot's nearest guide point forward (over at most the next three
+        segments) and note the guide points passed."""
+        best, bk, bs = math.inf, self.i - 1, self.s
+        for k in range(self.i - 1, min(self.i + 2, self.n - 1)):
+            (ax, ay), (bx, by) = self.g[k], self.g[k + 1]
+            dx, dy = bx - ax, by - ay
+            l2 = dx * dx + dy * dy
+            t = 0.0 if l2 == 0.0 else min(max(((x - ax) * dx + (y - ay) * dy) / l2, 0.0), 1.0)
+            d = math.hypot(ax + t * dx - x, ay + t * dy - y)
+            if d < best - 1e-9:
+                best, bk, bs = d, k, self.cum[k] + t * self.seg[k]
+        for k in range(self.i, bk + 1):
+            events.append(f"guide point {k} reached; next is {k + 1}")
+        self.i = max(self.i, bk + 1)
+        self.s = max(self.s, bs)
+        self.off = best
+
+    def _held_corner(self, x, y, speed, ahead) -> int | None:
+        """The narrow, large-angle guide point the target is held on, if one lies between
+        the robot and the look-ahead point and the robot is not yet there (for a robot
+        that turns in place: within half its length, or at the cruise floor within the
+        switch radius)."""
+        rb = self.robot
+        for j in range(self.i, self.n - 1):
+            if self.cum[j] > ahead:
+                return None
+            if not self.fixed[j]:
+                continue
+            release = self.p.switch_radius
+            if rb.turn_in_place and speed > rb.cruise_floor:
+                release = max(0.5 * rb.length, 1.0)
+            gx, gy = self.g[j]
+            return j if math.hypot(gx - x, gy - y) > release else None
+        return None
 
 
 def _narrow_corners(guide: np.ndarray, clearance, params) -> np.ndarray:
@@ -137,9 +201,30 @@ def _narrow_corners(guide: np.ndarray, clearance, params) -> np.ndarray:
     fixed = np.zeros(n, bool)
     lim = math.radians(params.fixed_corner_deg)
     for i in range(1, n - 1):
-        a0 = _bearing(*guide[i - 1], *guide[i])
-        a1 = _bearing(*guide[i], *guide[i + 1])
         cx, cy = nearest_cell(guide[i][0], guide[i][1], clearance.shape)
-        clr = clearance[cy, cx]
-        fixed[i] = abs(_difference(a1, a0)) > lim and clr < params.narrow_clearance
+        fixed[i] = (
+            abs(_corner_angle(guide, i)) > lim and clearance[cy, cx] < params.narrow_clearance
+        )
     return fixed
+
+
+def _corner_angle(guide, i) -> float:
+    """The guide's turn at point ``i``, radians in [-pi, pi)."""
+    a0 = _bearing(*guide[i - 1], *guide[i])
+    a1 = _bearing(*guide[i], *guide[i + 1])
+    return _difference(a1, a0)
+
+
+def _corner_speeds(guide: np.ndarray, fixed, robot) -> list[float]:
+    """Per guide point, the speed to pass it at: 0 at a narrow, large-angle point where a
+    robot that turns in place stops to turn; else ``max_speed cos^2(theta / 2)`` for a
+    turn of ``theta``, at least the cruise floor (full speed straight on, the cruise floor
+    for a right angle or more at ``max_speed`` = 2 floors); the goal and the start: inf."""
+    speeds = [math.inf] * len(guide)
+    for i in range(1, len(guide) - 1):
+        if fixed[i] and robot.turn_in_place:
+            speeds[i] = 0.0
+            continue
+        c = math.cos(0.5 * _corner_angle(guide, i))
+        speeds[i] = max(robot.cruise_floor, robot.max_speed * c * c)
+    return speeds
