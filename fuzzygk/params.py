@@ -65,7 +65,7 @@ class PlannerParams:
         step.
     max_replans : int >= 0
         The guide sequence is searched again from the robot's pose when the temporary
-        target has been out of sight for ``blind_steps`` steps, or when there has been no
+        guide point has been out of sight for ``blind_steps`` steps, or when there has been no
         progress for half of ``stall_steps``; at most this many times per plan.
     blind_steps : int >= 1
         See ``max_replans``.

@@ -291,7 +291,7 @@ class _Progress:
     Stalled: the remaining guide distance has not shrunk by ``stall_progress`` cells for
     ``stall_steps`` steps. Before that, the guide sequence is searched again from the
     robot's pose (:func:`fuzzygk.stages.replan_guide`, at most ``max_replans`` times) when
-    the temporary target has been out of the robot's sight for ``blind_steps`` steps in a
+    the next guide point has been out of the robot's sight for ``blind_steps`` steps in a
     row (the robot left the guide's corridor) or there has been no progress for half of
     ``stall_steps``.
     """
@@ -313,7 +313,7 @@ class _Progress:
         if self.search is None or follower.locked or self.replans >= self.p.max_replans:
             return follower, target
         x, y, a, v = pose
-        seen = follower.in_sight(x, y, (target.x, target.y))
+        seen = not follower.lost(x, y)
         self.blind = 0 if seen else self.blind + 1
         slow = step - self.best_step >= self.p.stall_steps // 2
         if self.blind < self.p.blind_steps and not slow:
@@ -334,7 +334,7 @@ class _Progress:
         )  # fmt: skip
         self.best, self.best_step = follower.remaining(x, y), step
         new = follower.target(x, y, v)
-        why = "the target was out of sight" if not seen else "no progress"
+        why = "the next guide point was out of sight" if not seen else "no progress"
         events = [
             *target.events,
             f"guide sequence searched again ({why}): {len(guide.points)} points",

@@ -124,6 +124,13 @@ class GuideFollower:
         tx, ty = self.point_at(ahead)
         return Target(tx, ty, "blend", events)
 
+    def lost(self, x, y) -> bool:
+        """True when the robot cannot see the next guide point: it has left the guide's
+        corridor (the re-plan's trigger)."""
+        if self.locked or not self.use_guide:
+            return False
+        return not self.in_sight(x, y, self.g[self.i])
+
     def in_sight(self, x, y, point) -> bool:
         """Line of sight for the robot's width from (x, y) to ``point``."""
         return segment_clear(self.clearance, (x, y), point, self.half_width, grid=self.grid)
