@@ -145,9 +145,10 @@ class GuideFollower:
 
     def speed_cap(self, x, y) -> float:
         """The highest speed from which the robot can still slow to each coming guide
-        corner's speed (:func:`_corner_speeds`): ``min sqrt(v_c^2 + 2 a d)`` over the
-        corners within braking reach, ``d`` the guide distance to the corner (the straight
-        one for a corner where it stops)."""
+        corner's speed ``v_c`` (:func:`_corner_speeds`), stepping: a step at ``v`` then
+        braking by ``a`` a step covers ``v + (v^2 - v_c^2) / (2 a)``, so ``v = sqrt(a^2 +
+        2 a d + v_c^2) - a`` for the guide distance ``d`` to the corner (the straight one
+        for a corner where it stops); the least over the corners within braking reach."""
         rb = self.robot
         if self.locked or not self.use_guide:
             return math.inf
@@ -160,7 +161,8 @@ class GuideFollower:
             vc = self.corner_speed[j]
             if vc <= 0.0:
                 d = min(d, math.hypot(self.g[j][0] - x, self.g[j][1] - y))
-            cap = min(cap, math.sqrt(vc * vc + 2.0 * rb.max_acceleration * max(d, 0.0)))
+            acc = rb.max_acceleration
+            cap = min(cap, math.sqrt(acc * acc + 2.0 * acc * max(d, 0.0) + vc * vc) - acc)
         return cap
 
     def _project(self, x, y, events: list[str]) -> None:
