@@ -60,6 +60,7 @@ __all__ = [
     "markers",
     "default_merge_radius",
     "segment_clear",
+    "LineOfSight",
     "SAMPLE_SPACING",
 ]
 
@@ -316,3 +317,34 @@ def segment_clear(clearance, p, q, radius: float, grid=None) -> bool:
     if not (math.isfinite(radius) and radius >= 0):
         raise InputError(f"radius = {radius!r} must be >= 0", field="radius")
     return bool(vk.segment_clear_kernel(g, c, px, py, qx, qy, radius, SAMPLE_SPACING))
+
+
+class LineOfSight:
+    """:func:`segment_clear` with the grid, for one disc radius on one map, checked once.
+
+    The planner asks it once or twice per step; :func:`segment_clear` checks its arrays on
+    every call (a grid check reads the whole grid), this does so when it is built.
+
+    Parameters
+    ----------
+    clearance : (H, W) float64
+    grid : (H, W) array
+        The occupancy grid of ``clearance``: the answers are exact.
+    radius : float >= 0
+    """
+
+    def __init__(self, clearance, grid, radius: float):
+        self.clearance = _clearance(clearance)
+        self.grid = _optional_grid(grid, self.clearance.shape)
+        if not self.grid.flags.writeable:  # numba takes a slow path for read-only arrays
+            self.grid = self.grid.copy()
+        self.radius = float(radius)
+        if not (math.isfinite(self.radius) and self.radius >= 0):
+            raise InputError(f"radius = {radius!r} must be >= 0", field="radius")
+
+    def clear(self, px: float, py: float, qx: float, qy: float) -> bool:
+        """:func:`segment_clear` from (px, py) to (qx, qy); the caller passes finite
+        Python floats."""
+        return vk.segment_clear_kernel(
+            self.grid, self.clearance, px, py, qx, qy, self.radius, SAMPLE_SPACING
+        )

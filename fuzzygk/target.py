@@ -28,7 +28,7 @@ import numpy as np
 
 from . import angles
 from .checks import nearest_cell
-from .search_space import segment_clear
+from .search_space import LineOfSight
 
 __all__ = ["GuideFollower", "Target"]
 
@@ -58,7 +58,7 @@ class GuideFollower:
         The guide sequence, start first, goal last (K >= 2).
     clearance : (H, W) float64
         The clearance map; with ``grid`` the line-of-sight test is exact
-        (:func:`fuzzygk.search_space.segment_clear`).
+        (:class:`fuzzygk.search_space.LineOfSight`).
     grid : (H, W) uint8
     robot : Robot
     params : ResolvedParams
@@ -81,7 +81,7 @@ class GuideFollower:
         self.clearance = clearance
         self.grid = grid
         self.robot = robot
-        self.half_width = 0.5 * robot.width
+        self.sight = LineOfSight(clearance, grid, 0.5 * robot.width)
         self.p = params
         self.use_guide = params.use_guide
         self.locked = False
@@ -133,7 +133,7 @@ class GuideFollower:
 
     def in_sight(self, x, y, point) -> bool:
         """Line of sight for the robot's width from (x, y) to ``point``."""
-        return segment_clear(self.clearance, (x, y), point, self.half_width, grid=self.grid)
+        return self.sight.clear(x, y, point[0], point[1])
 
     def point_at(self, s: float) -> tuple[float, float]:
         """The point of the guide polyline at arc length ``s`` (clipped to its ends)."""
