@@ -33,7 +33,7 @@ def test_seeded_baselines_repeat_and_seeds_differ(env2, env2_optimum, planner):
     assert a["path_length"] != c["path_length"]
 
 
-def test_fuzzygk_reaches_env2_goal_where_the_reactive_planner_is_boxed_in(env2, env2_optimum):
+def test_fuzzygk_reaches_env2_goal_where_the_reactive_planner_fails(env2, env2_optimum):
     # The paper (sec. 5): "Traditional fuzzy logic algorithms cannot plan in such loops."
     gk = H.run_planner(env2, "fuzzygk", optimum=env2_optimum)
     re = H.run_planner(env2, "reactive", optimum=env2_optimum)
@@ -45,7 +45,8 @@ def test_fuzzygk_reaches_env2_goal_where_the_reactive_planner_is_boxed_in(env2, 
     assert 0 < gk["end_gap"] <= env2.robot.goal_region_radius
     assert gk["ratio"] == pytest.approx((gk["path_length"] + gk["end_gap"]) / env2_optimum.length)
     assert not re["success"]
-    assert re["reason"].startswith("boxed in")
+    # the reactive robot stops short of the ring it faces and can go no nearer the goal
+    assert re["reason"].startswith("stalled: no progress")
     assert re["ratio"] is None and re["path_length"] is None
     assert gk["seed"] is None and re["seed"] is None
 

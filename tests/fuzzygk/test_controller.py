@@ -26,6 +26,8 @@ def readings(**changes) -> Readings:
         heading_deviation=-0.4,
         target_distance=44.0,
         previous_turn=0.2,
+        goal_distance=300.0,
+        pace=5.0,
     )
     values.update(changes)
     return Readings(**values)
@@ -42,14 +44,15 @@ def test_inputs_are_filled_by_name_in_the_rule_bases_order():
     r = readings()
     controller.propose(r)
     got = dict(zip(controller.fis.input_names, controller.buffers.inputs.tolist()))
+    # obstacle distances in steps at the current pace (5), the goal in steps at full speed
     assert got == {
-        "F": 12.0 / 8,
-        "LFN": 30.0 / 8,
-        "RFN": 9.0 / 8,
-        "LFE": 25.0 / 8,
-        "RFE": 7.0 / 8,
+        "F": 12.0 / 5,
+        "LFN": 30.0 / 5,
+        "RFN": 9.0 / 5,
+        "LFE": 25.0 / 5,
+        "RFE": 7.0 / 5,
         "HE": -0.4,
-        "DG": 44.0 / 8,
+        "DG": 300.0 / 8,
         "PT": 0.2 / ROBOT.max_rotation,
     }
     for name, value in got.items():
@@ -70,13 +73,20 @@ def test_the_proposal_is_the_fuzzy_turn_or_a_fallback_that_says_why():
     assert a is not b and np.isnan(a[0])
 
 
-def test_the_front_is_the_least_distance_ahead():
-    assert readings().front == 7.0
+def test_the_front_is_the_least_distance_ahead_the_diagonals_weighed_sqrt2():
+    # min(FL 12, FR 20, sqrt2 * LFE 25, sqrt2 * RFE 7 = 9.899)
+    assert readings().front == pytest.approx(7.0 * math.sqrt(2.0))
     assert readings(RFE=40.0, LFE=40.0).front == 12.0
+    assert readings(FL=30.0, RFE=8.0).front == pytest.approx(8.0 * math.sqrt(2.0))
 
 
 @pytest.mark.parametrize("name", sorted(CONTROLLER_INPUTS))
 def test_every_measure_names_a_reading(name):
     m = CONTROLLER_INPUTS[name]
     assert m.reading in Readings._fields and m.what
-    assert m.per is None or getattr(ROBOT, m.per) > 0
+    assert m.per is None or m.per == "pace" or getattr(ROBOT, m.per) > 0
+    assert m.value(readings(), ROBOT) == pytest.approx(
+        getattr(readings(), m.reading) / (readings().pace if m.per == "pace" else 1.0)
+        if m.per in (None, "pace")
+        else getattr(readings(), m.reading) / getattr(ROBOT, m.per)
+    )

@@ -19,12 +19,16 @@ EXPECTED_KEYS = [
     "stall_steps",
     "stall_progress",
     "sensor_range",
-    "blend_distance",
+    "lookahead",
+    "lookahead_steps",
     "switch_radius",
     "fixed_corner_deg",
     "narrow_clearance",
     "use_guide",
     "governor_turns",
+    "spot_turn_share",
+    "max_replans",
+    "blind_steps",
 ]
 
 
@@ -39,20 +43,24 @@ def test_resolved_fills_the_defaults_from_the_robot_and_the_guide():
         "stall_steps": 80,
         "stall_progress": 1.0,
         "sensor_range": 6.0,
-        "blend_distance": 30.0,
+        "lookahead": 15.0,  # 1.5 robot lengths
+        "lookahead_steps": 4.0,
         "switch_radius": math.hypot(10, 10),
         "fixed_corner_deg": 75.0,
         "narrow_clearance": 2 * math.hypot(10, 10),
         "use_guide": True,
         "governor_turns": 12,
+        "spot_turn_share": 0.5,
+        "max_replans": 8,
+        "blind_steps": 3,
     }
     # no guide: the budget assumes twice the map's extent
     assert PlannerParams().resolved(robot, math.nan, 1000.0).max_steps == 100 + math.ceil(
         4 * 2000 / 3
     )
-    given = PlannerParams(max_steps=50, blend_distance=7, switch_radius=4.5, narrow_clearance=0)
+    given = PlannerParams(max_steps=50, lookahead=7, switch_radius=4.5, narrow_clearance=0)
     r = given.resolved(robot, 700.0, 1000.0)
-    assert (r.max_steps, r.blend_distance, r.switch_radius, r.narrow_clearance) == (50, 7, 4.5, 0)
+    assert (r.max_steps, r.lookahead, r.switch_radius, r.narrow_clearance) == (50, 7, 4.5, 0)
     with pytest.raises(dataclasses.FrozenInstanceError):
         r.max_steps = 3
 
@@ -82,7 +90,12 @@ def test_numpy_scalars_are_taken_and_stored_as_python_numbers():
         ("sensor_range", math.inf, "must be a finite number > 0"),
         ("sensor_range", math.nan, "must be a finite number > 0"),
         ("sensor_range", "6", "must be a finite number > 0"),
-        ("blend_distance", -1, "must be a finite number > 0"),
+        ("lookahead", -1, "must be a finite number > 0"),
+        ("lookahead_steps", 0.0, "must be a finite number > 0"),
+        ("spot_turn_share", 0.0, r"must be in \(0, 1\]"),
+        ("spot_turn_share", 1.5, r"must be in \(0, 1\]"),
+        ("max_replans", -1, "must be an integer >= 0"),
+        ("blind_steps", 0, "must be an integer >= 1"),
         ("switch_radius", 0, "must be a finite number > 0"),
         ("fixed_corner_deg", 190.0, r"must be in \[0, 180\] degrees"),
         ("fixed_corner_deg", None, "must be a number"),

@@ -36,7 +36,9 @@ def assert_every_step_within_limits(res):
     assert set(t.mode.tolist()) <= set(MODES)
     for k in range(1, len(t)):
         v, v0 = t.speed[k], t.speed[k - 1]
-        assert 0 < v <= robot.max_speed + 1e-12
+        # a robot that turns in place may brake below the cruise floor, to a stop
+        low = 0.0 if robot.turn_in_place else robot.cruise_floor - 1e-12
+        assert low <= v <= robot.max_speed + 1e-12
         assert abs(v - v0) <= robot.max_acceleration + 1e-9
         assert abs(t.turn[k]) <= robot.turn_limit(v) + 1e-9
         # the kinematic model: heading += turn; position += speed * (sin, cos)(heading)

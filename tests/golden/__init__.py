@@ -48,6 +48,15 @@ MOVINGAI_ROBOT = {
     "max_acceleration": 2.0,
     "max_rotation": math.radians(60.0),
 }
+#: Starts at rest, not facing the route (the robustness benchmark's robot: acceleration 1.5):
+#: (map, scale, .scen entry, start heading).
+AT_REST_CASES = (
+    ("room-32-32-4", 8, 303, -2.014),
+    ("room-64-64-8", 8, 712, -0.867),
+    ("maze-128-128-2", 8, 631, 2.5),
+    ("random-32-32-10", 8, 210, 3.0),
+)
+AT_REST_ROBOT = {**MOVINGAI_ROBOT, "max_acceleration": 1.5}
 
 #: Step-table columns, then the fuzzy trace columns kept per step.
 COLUMNS = (
@@ -80,12 +89,16 @@ def case_specs() -> list[dict]:
         {"name": f"{m}-reactive", "scenario": f"maps/{m}.yaml", "use_guide": False}
         for m in REACTIVE
     ]
-    for name, scale, entry, heading in MOVINGAI_CASES:
+    cases = [(*c, None, MOVINGAI_ROBOT) for c in MOVINGAI_CASES]
+    cases += [(n, k, i, h, 0.0, AT_REST_ROBOT) for n, k, i, h in AT_REST_CASES]
+    for name, scale, entry, heading, start_speed, robot in cases:
         e = load_movingai_scen(MOVINGAI / f"{name}.scen")[entry]
         off = (scale - 1) / 2.0
         start = [e.start[0] * scale + off, e.start[1] * scale + off]
         goal = [e.goal[0] * scale + off, e.goal[1] * scale + off]
         label = f"{name}-x{scale}-{entry}" + ("" if heading is None else "-h0")
+        if start_speed is not None:
+            label = f"{name}-x{scale}-{entry}-at-rest"
         if heading is None:
             heading = math.atan2(goal[0] - start[0], goal[1] - start[1])
         specs.append(
@@ -96,10 +109,12 @@ def case_specs() -> list[dict]:
                 "start": start,
                 "goal": goal,
                 "start_heading": heading,
-                "robot": dict(MOVINGAI_ROBOT),
+                "robot": dict(robot),
                 "use_guide": True,
             }
         )
+        if start_speed is not None:
+            specs[-1]["start_speed"] = start_speed
     return specs
 
 
@@ -118,6 +133,7 @@ def scenario_of(spec: dict):
         spec["goal"],
         Robot(**spec["robot"]),
         start_heading=spec["start_heading"],
+        start_speed=spec.get("start_speed"),
         name=spec["name"],
     )
 
