@@ -1,0 +1,188 @@
+"""Starts that do not face the route, corridors, re-plans: the mechanisms of the step loop
+that keep real maps from boxing the robot in, making it circle, or zigzag."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from fuzzygk.clearance import clearance_map
+from fuzzygk.footprint import FootprintOnGrid
+from fuzzygk.guide import graph_nodes, lazy_guide
+from fuzzygk.params import PlannerParams
+from fuzzygk.planner import REACHED, _Progress, plan
+from fuzzygk.robot import Robot
+from fuzzygk.scenario import make_scenario
+from fuzzygk.stages import build_search_space
+from fuzzygk.target import GuideFollower
+from tests.fuzzygk.test_planner import assert_every_step_within_limits
+
+ROBOT = Robot(length=4, width=4, max_speed=4, max_acceleration=1.5, max_rotation=math.radians(60))
+
+
+def corridor_dead_end():
+    """A corridor 10 cells wide along x, closed at x = 80: the 4 x 4 robot can turn on the
+    spot (disc radius 2.83) but not drive a U-turn arc at speed (radius 1.82 at the floor
+    needs its swept footprint too)."""
+    g = np.ones((30, 90), np.uint8)
+    g[10:20, 5:80] = 0
+    return g
+
+
+def test_a_start_at_rest_facing_the_dead_end_turns_on_the_spot_then_drives_straight():
+    g = corridor_dead_end()
+    scn = make_scenario(
+        g, (74.5, 14.5), (12.5, 14.5), ROBOT, start_heading=math.pi / 2, start_speed=0.0
+    )
+    res = plan(scn)
+    assert res.success, res.reason
+    t = res.table
+    spot = [k for k in range(len(t)) if "turn on the spot" in t.fallback[k]]
+    # it turns on the spot first, at half of max_rotation (30 deg) a step, until the target
+    # is within what it can correct driving off (48.75 deg): 180 - 48.75 -> 5 turns
+    n = len(spot)
+    assert spot == list(range(1, n + 1)) and n == 5
+    assert np.all(t.speed[1 : n + 1] == 0.0)
+    assert np.all((t.x[1 : n + 1] == 74.5) & (t.y[1 : n + 1] == 14.5))
+    assert np.all(np.abs(t.turn[1 : n + 1]) <= math.radians(30.0) + 1e-12)
+    assert math.degrees(abs(t.turn[1 : n + 1].sum())) >= 180.0 - 48.75
+    assert t.speed[n + 1] == ROBOT.max_acceleration  # then it drives off
+    # and goes straight down the corridor: no detour
+    straight = 74.5 - 12.5
+    assert res.path_length + math.hypot(t.x[-1] - 12.5, t.y[-1] - 14.5) == pytest.approx(
+        straight, rel=0.01
+    )
+    assert_every_step_within_limits(res)
+
+
+def test_a_car_like_robot_cannot_turn_round_in_the_dead_end():
+    g = corridor_dead_end()
+    car = Robot(**{**ROBOT.__dict__, "turn_in_place": False})
+    scn = make_scenario(
+        g, (74.5, 14.5), (12.5, 14.5), car, start_heading=math.pi / 2, start_speed=0.0
+    )
+    res = plan(scn)
+    assert not res.success
+    assert res.reason.startswith(("boxed in", "stalled"))
+    assert_every_step_within_limits(res)
+
+
+def test_the_guide_search_from_rest_pays_no_turning_price_for_its_first_move():
+    g = corridor_dead_end()
+    c = clearance_map(g)
+    free = build_search_space(g, ROBOT, (74.5, 14.5), (12.5, 14.5), None, clearance=c)
+    facing = build_search_space(g, ROBOT, (74.5, 14.5), (12.5, 14.5), math.pi / 2, clearance=c)
+    assert free.guide.found and facing.guide.found
+    # a straight corridor: the guide runs straight to the goal, and the first move's
+    # U-turn (pi) costs 2 pi r / pi * pi = 2 pi r only when the heading is given
+    assert free.guide.turning_cost == pytest.approx(0.0, abs=1e-9)
+    r = ROBOT.min_turning_radius
+    assert facing.guide.turning_cost == pytest.approx(2.0 * math.pi * r, rel=1e-9)
+
+
+def test_a_start_at_rest_plans_its_guide_with_a_free_heading():
+    g = corridor_dead_end()
+    scn = make_scenario(
+        g, (74.5, 14.5), (12.5, 14.5), ROBOT, start_heading=math.pi / 2, start_speed=0.0
+    )
+    assert plan(scn).search.guide.turning_cost == pytest.approx(0.0, abs=1e-9)
+    moving = make_scenario(g, (74.5, 14.5), (12.5, 14.5), ROBOT, start_heading=-math.pi / 2)
+    assert plan(moving).search.guide.turning_cost == pytest.approx(0.0, abs=1e-9)  # facing it
+
+
+def two_rooms():
+    """Two rooms joined by a door in a wall at x = 40..44, the door at y = 10..20."""
+    g = np.zeros((60, 90), np.uint8)
+    g[0, :] = g[-1, :] = g[:, 0] = g[:, -1] = 1
+    g[:, 40:45] = 1
+    g[10:20, 40:45] = 0
+    return g
+
+
+def test_the_guide_is_searched_again_when_the_robot_loses_sight_of_its_next_point():
+    g = two_rooms()
+    c = clearance_map(g)
+    space = build_search_space(g, ROBOT, (20.5, 15.5), (70.5, 45.5), 0.0, clearance=c)
+    p = PlannerParams(blind_steps=2).resolved(ROBOT, space.guide.length, 150.0)
+    fp = FootprintOnGrid(g, 4, 4, clearance=c)
+    follower = GuideFollower(np.asarray(space.guide.points), c, g, ROBOT, p)
+    progress = _Progress(follower.remaining(20.5, 15.5), p, space, fp)
+    # a pose deep in the left room, behind the wall from the door's guide point
+    pose = (20.5, 50.5, 0.0, 2.0)
+    t = follower.target(pose[0], pose[1], 2.0)
+    assert follower.lost(pose[0], pose[1])
+    same, _ = progress.replanned(2, pose, follower, t, (70.5, 45.5))
+    assert same is follower  # one step blind: not yet
+    new, t2 = progress.replanned(3, pose, follower, t, (70.5, 45.5))
+    assert new is not follower and progress.replans == 1
+    assert new.g[0] == (20.5, 50.5)  # the new guide starts at the robot
+    assert any("guide sequence searched again" in e for e in t2.events)
+    assert not new.lost(pose[0], pose[1])
+    # the search again is the lazy guide from that pose with the heading given
+    nodes = graph_nodes((20.5, 50.5), (70.5, 45.5), space.markers.points)
+    _, again, _ = lazy_guide(c, ROBOT, nodes, 0.0, grid=g)
+    assert [tuple(q) for q in again.points.tolist()] == new.g
+    # and no more than max_replans times
+    capped = _Progress(1e9, PlannerParams(max_replans=0).resolved(ROBOT, 100.0, 150.0), space, fp)
+    for step in range(2, 10):
+        assert capped.replanned(step, pose, follower, t, (70.5, 45.5))[0] is follower
+
+
+def corridor(w, a, b, c):
+    """A corridor ``w`` wide with two right-angle bends: legs ``a`` along x, ``b`` along y,
+    ``c`` along x again; (grid, start at one end, goal at the other)."""
+    h, wd = b + 2 * w + 10, a + c + w + 10
+    g = np.ones((h, wd), np.uint8)
+    y0 = 5
+    g[y0 : y0 + w, 5 : 5 + a + w] = 0
+    g[y0 : y0 + b + 2 * w, 5 + a : 5 + a + w] = 0
+    g[y0 + b + w : y0 + b + 2 * w, 5 + a : 5 + a + w + c] = 0
+    return g, (5 + w / 2, y0 + w / 2), (5 + a + w + c - w / 2, y0 + b + 1.5 * w)
+
+
+def turn_chatter(res) -> float:
+    """Mean |change of turn| per step, degrees (the robustness benchmark's measure)."""
+    return math.degrees(np.abs(np.diff(res.table.turn[1:])).mean())
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.integers(10, 20),
+    st.integers(40, 100),
+    st.integers(30, 80),
+    st.integers(40, 100),
+    st.floats(-math.pi, math.pi),
+)
+def test_random_corridors_from_rest_succeed_within_every_limit_without_zigzag(w, a, b, c, heading):
+    """Every plan in a random bent corridor, from rest with any heading, succeeds within
+    every limit, and its mean |change of turn| stays under the benchmark's p95 target."""
+    g, start, goal = corridor(w, a, b, c)
+    res = plan(make_scenario(g, start, goal, ROBOT, start_heading=heading, start_speed=0.0))
+    assert res.success and res.reason == REACHED
+    assert_every_step_within_limits(res)
+    assert turn_chatter(res) <= 10.0
+
+
+def test_the_median_corridor_run_changes_its_turn_by_at_most_5_deg_a_step():
+    """The benchmark's median target on 21 seeded random corridors."""
+    rng = np.random.default_rng(2026)
+    chatter = []
+    for _ in range(21):
+        w, a, b, c = (
+            rng.integers(10, 21),
+            rng.integers(40, 101),
+            rng.integers(30, 81),
+            rng.integers(40, 101),
+        )
+        g, start, goal = corridor(int(w), int(a), int(b), int(c))
+        scn = make_scenario(
+            g, start, goal, ROBOT, start_heading=rng.uniform(-math.pi, math.pi), start_speed=0.0
+        )
+        res = plan(scn)
+        assert res.success
+        chatter.append(turn_chatter(res))
+    assert float(np.median(chatter)) <= 5.0, sorted(chatter)
