@@ -60,9 +60,9 @@ class SpeedLaw(NamedTuple):
     speed: float
     #: The least ceiling, before the acceleration limit.
     target: float
-    #: Which term set ``speed``: "turn", "brake", "goal", "corner", "max_speed" (a
+    #: Which term set ``speed``: "turn", "braking", "goal", "corner", "max_speed" (a
     #: ceiling), "acceleration" or "deceleration" (the limit from the current speed),
-    #: "floor" (the cruise floor), "stop" (braking to a stop).
+    #: "cruise_floor", "stop" (braking to a stop).
     bound: str
 
 
@@ -101,7 +101,7 @@ def speed_law(robot, v, turn_prop, front, goal_dist, cap=math.inf) -> SpeedLaw:
     ceilings = (
         (robot.max_speed, "max_speed"),
         (max(v_turn, floor), "turn"),
-        (math.sqrt(2.0 * a * max(front - 1.0, 0.0)), "brake"),
+        (math.sqrt(2.0 * a * max(front - 1.0, 0.0)), "braking"),
         (math.sqrt(floor * floor + 2.0 * a * max(goal_dist, 0.0)), "goal"),
         (cap, "corner"),
     )
@@ -116,7 +116,7 @@ def speed_law(robot, v, turn_prop, front, goal_dist, cap=math.inf) -> SpeedLaw:
     else:
         v_target_clipped = v_target
     if v_target_clipped < low:
-        return SpeedLaw(min(low, robot.max_speed), v_target, "floor")
+        return SpeedLaw(min(low, robot.max_speed), v_target, "cruise_floor")
     speed = min(v_target_clipped, robot.max_speed)
     if speed <= 0.0:
         return SpeedLaw(0.0, v_target, "stop")

@@ -43,11 +43,11 @@ def test_speed_law_brakes_to_a_stop_only_for_a_robot_that_turns_in_place():
     # from speed 1.5 the deceleration allows 0
     law = speed_law(ROBOT, 1.5, 0.0, 1.5, 100.0)
     assert law.speed == pytest.approx(math.sqrt(1.5))
-    assert law.bound == "brake"
+    assert law.bound == "braking"
     assert speed_law(ROBOT, 1.5, 0.0, 1.0, 100.0) == (0.0, 0.0, "stop")
     # the car-like robot keeps the cruise floor
     car = speed_law(CAR, 1.5, 0.0, 1.0, 100.0)
-    assert (car.speed, car.target, car.bound) == (1.5, 0.0, "floor")
+    assert (car.speed, car.target, car.bound) == (1.5, 0.0, "cruise_floor")
 
 
 def test_speed_law_terms_and_the_acceleration_limit_name_the_bound():
