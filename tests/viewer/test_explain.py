@@ -111,7 +111,7 @@ def test_plot_writes_a_rule_viewer_figure(env2, tmp_path, capsys):
 def test_a_step_not_recorded_is_a_clear_error(env2, capsys):
     assert main(["explain", str(env2), "--step", "9999"]) == 2
     err = capsys.readouterr().err
-    assert "no step 9999" in err and "steps 1 to 124" in err
+    assert "no step 9999" in err and "steps 1 to 134" in err
 
 
 def test_speed_bound_says_what_set_each_speed(env2_plan):
@@ -125,7 +125,7 @@ def test_speed_bound_says_what_set_each_speed(env2_plan):
         seen.add(s.speed_bound)
         if s.speed_bound == "max_speed":
             assert s.speed == robot["max_speed"]
-        elif s.speed_bound in ("turn", "braking", "goal"):
+        elif s.speed_bound in ("turn", "braking", "goal", "corner"):
             assert s.speed == s.speed_target < robot["max_speed"]
         elif s.speed_bound == "acceleration":
             assert s.speed == pytest.approx(prev.speed + robot["max_acceleration"])
@@ -135,6 +135,10 @@ def test_speed_bound_says_what_set_each_speed(env2_plan):
             assert s.speed > s.speed_target
         elif s.speed_bound == "cruise_floor":
             assert s.speed == robot["cruise_floor"]
+        elif s.speed_bound == "stop":
+            assert s.speed == 0.0
+        elif s.speed_bound == "spot":
+            assert s.speed == 0.0 and s.fallback.count("turn on the spot")
         else:
             assert s.speed_bound == "governor" and s.fallback.count("governor")
     assert {"max_speed", "braking"} <= seen
