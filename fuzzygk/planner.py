@@ -289,11 +289,12 @@ class _Progress:
     """Progress along the guide, and the re-plan when it fails.
 
     Stalled: the remaining guide distance has not shrunk by ``stall_progress`` cells for
-    ``stall_steps`` steps. Before that, the guide sequence is searched again from the
-    robot's pose (:func:`fuzzygk.stages.replan_guide`, at most ``max_replans`` times) when
-    the next guide point has been out of the robot's sight for ``blind_steps`` steps in a
-    row (the robot left the guide's corridor) or there has been no progress for half of
-    ``stall_steps``.
+    ``stall_steps`` steps. Before that, when the next guide point has been out of the
+    robot's sight for ``blind_steps`` steps in a row, the follower skips to a later guide
+    point in sight (:meth:`GuideFollower.rejoin`: the robot passed the next one round a
+    corner); when there is none (it left the guide's corridor), or when there has been no
+    progress for half of ``stall_steps``, the guide sequence is searched again from the
+    robot's pose (:func:`fuzzygk.stages.replan_guide`, at most ``max_replans`` times).
     """
 
     def __init__(self, remaining: float, p: ResolvedParams, search, fp: FootprintOnGrid):
@@ -310,13 +311,20 @@ class _Progress:
     def replanned(self, step, pose, follower: GuideFollower, target, goal):
         """(follower, target): a new follower and its target after a re-plan, else the
         ones given."""
-        if self.search is None or follower.locked or self.replans >= self.p.max_replans:
+        if self.search is None or follower.locked:
             return follower, target
         x, y, a, v = pose
         seen = not follower.lost(x, y)
         self.blind = 0 if seen else self.blind + 1
         slow = step - self.best_step >= self.p.stall_steps // 2
         if self.blind < self.p.blind_steps and not slow:
+            return follower, target
+        if not slow and follower.rejoin(x, y):  # a later guide point is in sight: go on
+            self.blind = 0
+            new = follower.target(x, y, v)
+            again = f"guide point {follower.i} in sight: the next ones skipped"
+            return follower, Target(new.x, new.y, new.mode, [*target.events, again, *new.events])
+        if self.replans >= self.p.max_replans:
             return follower, target
         self.replans += 1
         self.blind = 0

@@ -82,6 +82,7 @@ class GuideFollower:
         self.grid = grid
         self.robot = robot
         self.sight = LineOfSight(clearance, grid, 0.5 * robot.width)
+        self.ray = LineOfSight(clearance, grid, 0.0)  # seeing, not driving: a thin line
         self.p = params
         self.use_guide = params.use_guide
         self.locked = False
@@ -125,11 +126,23 @@ class GuideFollower:
         return Target(tx, ty, "blend", events)
 
     def lost(self, x, y) -> bool:
-        """True when the robot cannot see the next guide point: it has left the guide's
-        corridor (the re-plan's trigger)."""
+        """True when the robot cannot see the next guide point (a straight line to it
+        crosses an obstacle): it has left the guide's corridor (the re-plan's trigger)."""
         if self.locked or not self.use_guide:
             return False
-        return not self.in_sight(x, y, self.g[self.i])
+        gx, gy = self.g[self.i]
+        return not self.ray.clear(x, y, gx, gy)
+
+    def rejoin(self, x, y, ahead: int = 5) -> bool:
+        """Skip to the first of the next ``ahead`` guide points after the next one that the
+        robot at (x, y) can see (it passed the next one out of sight, e.g. round a
+        corner); True when there is one. The cheap remedy tried before a re-plan."""
+        for j in range(self.i + 1, min(self.i + 1 + ahead, self.n)):
+            if self.ray.clear(x, y, self.g[j][0], self.g[j][1]):
+                self.i = j
+                self.s = max(self.s, self.cum[j - 1])
+                return True
+        return False
 
     def in_sight(self, x, y, point) -> bool:
         """Line of sight for the robot's width from (x, y) to ``point``."""
