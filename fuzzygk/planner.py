@@ -258,7 +258,7 @@ def _follow(fp: FootprintOnGrid, scn: Scenario, controller, p: ResolvedParams, g
     spot_rate = p.spot_turn_share * robot.max_rotation
     price, prev_turn, distances = 0.0, 0.0, np.zeros(6)
     for step in range(2, p.max_steps + 1):
-        target = follower.target(x, y, v)
+        target = follower.target(x, y, v, a)
         follower, target = guard.replanned(step, (x, y, a, v), follower, target, goal)
         for message in target.events if emit else ():
             emit(Event(step=step, level="info", message=message))
@@ -321,7 +321,7 @@ class _Progress:
             return follower, target
         if not slow and follower.rejoin(x, y):  # a later guide point is in sight: go on
             self.blind = 0
-            new = follower.target(x, y, v)
+            new = follower.target(x, y, v, a)
             again = f"guide point {follower.i} in sight: the next ones skipped"
             return follower, Target(new.x, new.y, new.mode, [*target.events, again, *new.events])
         if self.replans >= self.p.max_replans:
@@ -341,7 +341,7 @@ class _Progress:
             robot, self.p,
         )  # fmt: skip
         self.best, self.best_step = follower.remaining(x, y), step
-        new = follower.target(x, y, v)
+        new = follower.target(x, y, v, a)
         why = "the next guide point was out of sight" if not seen else "no progress"
         events = [
             *target.events,

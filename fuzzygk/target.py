@@ -93,6 +93,9 @@ class GuideFollower:
         self.s = 0.0  # arc length of the robot's nearest point, never decreasing
         self.off = 0.0  # the robot's distance from the guide
         self.fixed = _narrow_corners(guide, clearance, params).tolist()
+        self.hold: int | None = None  # the fixed guide point the target is held on
+        self.heading = 0.0  # the robot's, at the last target()
+        self.released = 0  # the last fixed guide point let go of
         self.corner_speed = _corner_speeds(guide, self.fixed, robot)
 
     def remaining(self, x, y) -> float:
@@ -104,9 +107,11 @@ class GuideFollower:
             return math.hypot(gx - x, gy - y)
         return self.total - self.s + self.off
 
-    def target(self, x, y, speed: float = 0.0) -> Target:
-        """The temporary target for the robot at (x, y) moving at ``speed``."""
+    def target(self, x, y, speed: float = 0.0, heading: float = 0.0) -> Target:
+        """The temporary target for the robot at (x, y) moving at ``speed`` with
+        ``heading``."""
         events: list[str] = []
+        self.heading = heading
         goal = self.g[-1]
         if not self.use_guide:
             return Target(goal[0], goal[1], "reactive", events)
@@ -167,16 +172,27 @@ class GuideFollower:
             return math.inf
         reach = rb.max_speed**2 / (2.0 * rb.max_acceleration) + rb.max_speed
         cap = math.inf
-        for j in range(self.i, self.n - 1):
+        first = self.i if self.hold is None else min(self.i, self.hold)
+        for j in range(first, self.n - 1):
             d = self.cum[j] - self.s
             if d > reach:
                 break
             vc = self.corner_speed[j]
             if vc <= 0.0:
-                d = min(d, math.hypot(self.g[j][0] - x, self.g[j][1] - y))
+                if j <= self.released:
+                    continue  # let go of: the robot stopped there
+                if j == self.hold:  # held: stop at it (its marker has room to turn)
+                    d = math.hypot(self.g[j][0] - x, self.g[j][1] - y)
+                    if d <= self.p.switch_radius and self._behind(x, y, j):
+                        d = 0.0  # passing it: stop here rather than circle back
             acc = rb.max_acceleration
             cap = min(cap, math.sqrt(acc * acc + 2.0 * acc * max(d, 0.0) + vc * vc) - acc)
         return cap
+
+    def _behind(self, x, y, j) -> bool:
+        """True when guide point ``j`` lies more than 90 degrees off the robot's heading
+        (the robot is passing it)."""
+        return abs(_difference(_bearing(x, y, *self.g[j]), self.heading)) > 0.5 * math.pi
 
     def _project(self, x, y, events: list[str]) -> None:
         """Move the robot's nearest guide point forward (over at most the next three
@@ -197,22 +213,33 @@ class GuideFollower:
         self.off = best
 
     def _held_corner(self, x, y, speed, ahead) -> int | None:
-        """The narrow, large-angle guide point the target is held on, if one lies between
-        the robot and the look-ahead point and the robot is not yet there (for a robot
-        that turns in place: within half its length, or at the cruise floor within the
-        switch radius)."""
+        """The narrow, large-angle guide point the target is held on (mode "fixed").
+
+        A fixed guide point between the robot and the look-ahead point is held until the
+        robot is there: for a robot that turns in place, at rest within the switch radius
+        (it stops there, the corner speed is 0, and turns on the spot onto the next leg);
+        for a car-like robot, within the switch radius. A released point is not held
+        again.
+        """
         rb = self.robot
-        for j in range(self.i, self.n - 1):
-            if self.cum[j] > ahead:
+        if self.hold is None:
+            for j in range(self.i, self.n - 1):
+                if self.cum[j] > ahead:
+                    return None
+                if self.fixed[j] and j > self.released:
+                    self.hold = j
+                    break
+            else:
                 return None
-            if not self.fixed[j]:
-                continue
-            release = self.p.switch_radius
-            if rb.turn_in_place and speed > rb.cruise_floor:
-                release = max(0.5 * rb.length, 1.0)
-            gx, gy = self.g[j]
-            return j if math.hypot(gx - x, gy - y) > release else None
-        return None
+        j = self.hold
+        gx, gy = self.g[j]
+        near = math.hypot(gx - x, gy - y) <= self.p.switch_radius
+        if near and (speed <= 0.0 or not rb.turn_in_place):
+            self.hold, self.released = None, j
+            self.i = max(self.i, j + 1)
+            self.s = max(self.s, self.cum[j])
+            return None
+        return j
 
 
 def _narrow_corners(guide: np.ndarray, clearance, params) -> np.ndarray:
