@@ -149,8 +149,9 @@ class StepRecord:
     fallback: str = ""  #: "" or why the planner did not use the fuzzy output as is
     speed_target: float = 0.0  #: speed asked for before the limits were applied
     #: what set the speed: a ceiling of the speed law ("max_speed", "turn", "braking",
-    #: "goal"), a clip ("acceleration", "deceleration", "cruise_floor"), "governor"; ""
-    #: for the start pose and files written before the field existed
+    #: "goal", "corner"), a clip ("acceleration", "deceleration", "cruise_floor"), "stop"
+    #: (braking to a stop), "spot" (turning on the spot), "governor"; "" for the start pose
+    #: and files written before the field existed
     speed_bound: str = ""
 
 

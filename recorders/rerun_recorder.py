@@ -498,7 +498,10 @@ class RerunRecorder(Sink):
         if self._config is None:
             return
         rb, robot = self._config.rule_base or {}, self._config.robot or {}
-        texts = [markdown(explain_step(s, rb, robot)) for s in steps]
+        before = [None, *(float(s.speed) for s in steps[:-1])]
+        texts = [
+            markdown(explain_step(s, rb, robot, previous_speed=v)) for s, v in zip(steps, before)
+        ]
         cols = rr.TextDocument.columns(text=texts, media_type=["text/markdown"] * len(texts))
         rec.send_columns("why", indexes=idx, columns=cols)
 

@@ -44,7 +44,10 @@ SPEED_REASONS = {
     "acceleration": "the acceleration limit (the speed law asked for more)",
     "deceleration": "the deceleration limit (the speed law asked for less)",
     "cruise_floor": "the cruise floor (the speed law asked for less)",
-    "governor": "the governor, which chose a slower collision-free step",
+    "corner": "the corner ceiling: it can still slow for the guide's coming corner",
+    "stop": "braking to a stop (an obstacle or a held corner ahead)",
+    "spot": "standing: it turns on the spot toward the target",
+    "governor": "the governor, which chose another collision-free step",
 }
 
 
@@ -149,11 +152,14 @@ def speed_reason(bound: str) -> str:
     return SPEED_REASONS.get(bound, bound)
 
 
-def _unit(name: str, robot: dict) -> tuple[str, str, str, float]:
-    """(unit, meaning, physical unit, factor to it) of input ``name``."""
+def _unit(name: str, robot: dict, pace: float) -> tuple[str, str, str, float]:
+    """(unit, meaning, physical unit, factor to it) of input ``name``; ``pace`` is
+    max(speed before the step, cruise floor), NaN when unknown."""
     m = CONTROLLER_INPUTS.get(name)
     if m is None:
         return "", "", "", math.nan
+    if m.per == "pace":
+        return "steps at the current pace", m.what, "cells", pace
     if m.per == "max_speed":
         return "steps at full speed", m.what, "cells", _robot(robot, "max_speed")
     if m.per == "max_rotation":
@@ -161,12 +167,18 @@ def _unit(name: str, robot: dict) -> tuple[str, str, str, float]:
     return "rad", m.what, "deg", math.degrees(1.0)
 
 
+def _pace(previous_speed, robot: dict) -> float:
+    if previous_speed is None:
+        return math.nan
+    return max(float(previous_speed), _robot(robot, "cruise_floor"))
+
+
 def _robot(robot: dict, key: str) -> float:
     v = (robot or {}).get(key)
     return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else math.nan
 
 
-def _inputs(step, rule_base: dict, robot: dict) -> tuple[InputReading, ...]:
+def _inputs(step, rule_base: dict, robot: dict, pace: float) -> tuple[InputReading, ...]:
     out, k = [], 0
     mus = np.asarray(step.memberships, dtype=np.float64)
     values = np.asarray(step.inputs, dtype=np.float64)
@@ -175,7 +187,7 @@ def _inputs(step, rule_base: dict, robot: dict) -> tuple[InputReading, ...]:
         terms = tuple((t, float(mus[k + j])) for j, t in enumerate(names) if k + j < len(mus))
         k += len(names)
         name = str(spec.get("name", f"in_{i}"))
-        unit, meaning, punit, factor = _unit(name, robot)
+        unit, meaning, punit, factor = _unit(name, robot, pace)
         value = float(values[i]) if i < len(values) else math.nan
         meaning = meaning or str(spec.get("purpose", ""))
         out.append(InputReading(name, value, unit, meaning, value * factor, punit, terms))
@@ -196,7 +208,9 @@ def _fired(step, rule_base: dict, threshold: float) -> tuple[FiredRule, ...]:
     return tuple(out)
 
 
-def explain_step(step, rule_base: dict, robot: dict, threshold: float = 0.0) -> StepWhy:
+def explain_step(
+    step, rule_base: dict, robot: dict, threshold: float = 0.0, previous_speed=None
+) -> StepWhy:
     """The explanation of ``step`` (a :class:`fuzzygk.records.StepRecord`).
 
     Parameters
@@ -210,6 +224,9 @@ def explain_step(step, rule_base: dict, robot: dict, threshold: float = 0.0) -> 
         turn the inputs into cells and degrees.
     threshold : float
         A rule fired when its strength is above this.
+    previous_speed : float, optional
+        The speed before the step: the obstacle distances are measured in steps at
+        ``max(previous speed, cruise floor)`` (their cells are NaN without it).
     """
     rb = rule_base or {}
     out = rb.get("output") or {}
@@ -222,7 +239,7 @@ def explain_step(step, rule_base: dict, robot: dict, threshold: float = 0.0) -> 
         mode=str(step.mode),
         guide_index=int(step.guide_index),
         target=(float(step.target[0]), float(step.target[1])),
-        inputs=_inputs(step, rb, robot),
+        inputs=_inputs(step, rb, robot, _pace(previous_speed, robot)),
         rules=_fired(step, rb, threshold),
         n_rules=len(step.strengths),
         output=str(out.get("name", "output")),

@@ -73,7 +73,10 @@ def explain(path, step: int, threshold: float = 0.0, on_damage: str = "warn"):
 
     rec, s = load_step(path, step, on_damage)
     rb = rec.config.get("rule_base") or {}
-    return rec, explain_step(s, rb, rec.robot, threshold)
+    st = rec.steps
+    before = st.filter(st["step"] == step - 1)["speed"].to_list() if st.height else []
+    previous = float(before[0]) if before else None
+    return rec, explain_step(s, rb, rec.robot, threshold, previous_speed=previous)
 
 
 def text_plot(w, width: int = 61, height: int = 8) -> list[str]:
