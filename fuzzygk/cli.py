@@ -17,10 +17,15 @@ import sys
 from pathlib import Path
 from types import MappingProxyType
 
-from .errors import FuzzyGKError
+from .errors import FuzzyGKError, InputError
 
 
 def _scenario(args):
+    return _scenario_and_map(args)[0]
+
+
+def _scenario_and_map(args):
+    """(scenario, the OccupancyMap it came from, or None when not from a rosbag2 bag)."""
     from .scenario import load_scenario
 
     overrides = {}
@@ -37,9 +42,42 @@ def _scenario(args):
         val = getattr(args, key, None)
         if val is not None:
             overrides[key] = val
-    return load_scenario(
+    if _is_rosbag(args.scenario):
+        from recorders.ros2_map import bag_scenario
+
+        return bag_scenario(
+            args.scenario,
+            args.start,
+            args.goal,
+            topic=args.map_topic or "/map",
+            time=args.map_time,
+            units=args.units or "m",
+            start_heading_deg=args.start_heading,
+            start_speed=args.start_speed,
+            robot_overrides=overrides or None,
+        )
+    _refuse_ros2_flags(args)
+    scn = load_scenario(
         args.scenario, start=args.start, goal=args.goal, robot_overrides=overrides or None
     )
+    return scn, None
+
+
+def _refuse_ros2_flags(args) -> None:
+    """The ROS 2 map flags name nothing on a map that is not a bag: say so."""
+    given = [
+        f
+        for f in ("map_topic", "map_time", "start_heading", "start_speed")
+        if getattr(args, f, None) is not None
+    ]
+    if getattr(args, "units", None) == "m":
+        given.append("units m")
+    if given:
+        raise InputError(
+            f"--{given[0].replace('_', '-')} applies to a rosbag2 map only (a folder with "
+            "metadata.yaml, or an .mcap file)",
+            source=args.scenario,
+        )
 
 
 def _add_scenario_args(p):
@@ -68,6 +106,41 @@ def _add_robot_args(p):
     g.add_argument("--turn-at-max-speed", dest="turn_at_max_speed", type=float)
     g.add_argument("--min-speed", dest="min_speed", type=float)
     g.add_argument("--goal-radius", dest="goal_radius", type=float)
+
+
+def _is_rosbag(path: str) -> bool:
+    """A rosbag2 recording as the scenario: a folder, or an .mcap file."""
+    return Path(path).is_dir() or Path(path).suffix.lower() == ".mcap"
+
+
+def _add_ros2_args(p, output: bool = False):
+    g = p.add_argument_group("ROS 2 (when the scenario is a rosbag2 folder or an .mcap file)")
+    g.add_argument(
+        "--map-topic", metavar="TOPIC", help="its nav_msgs/msg/OccupancyGrid topic (default /map)"
+    )
+    g.add_argument(
+        "--map-time",
+        type=float,
+        metavar="SECONDS",
+        help="the last map at or before this time from the bag's start (default: the last)",
+    )
+    g.add_argument(
+        "--units",
+        choices=("m", "cells"),
+        help="of --start, --goal, --start-heading: metres and map-frame yaw (default), or "
+        "cells and the paper's heading; robot limits are always cells and steps",
+    )
+    g.add_argument("--start-heading", type=float, metavar="DEG", help="default: at the goal")
+    g.add_argument(
+        "--start-speed", type=float, metavar="CELLS", help="cells per step (default: cruise floor)"
+    )
+    if output:
+        g.add_argument(
+            "--ros2-bag",
+            type=Path,
+            metavar="DIR",
+            help="write the plan as a new rosbag2 folder (MCAP) for ros2 bag play, RViz, Foxglove",
+        )
 
 
 def _fmt_pt(p):
@@ -216,7 +289,11 @@ def cmd_plan(args) -> int:
     from .planner import PlannerParams, plan
     from .recorder import TeeRecorder
 
-    scn = _scenario(args)
+    scn, occupancy = _scenario_and_map(args)
+    if args.ros2_bag:
+        from recorders.ros2_bag import check_new_bag
+
+        check_new_bag(args.ros2_bag)  # before planning: a bag is never overwritten
     params = PlannerParams(use_guide=not args.reactive, max_steps=args.max_steps)
     with ExitStack() as stack:
         recs = []
@@ -234,6 +311,10 @@ def cmd_plan(args) -> int:
             recorder=TeeRecorder(*recs) if recs else None,
             fuzzy=_rule_base(args.rule_base),
         )
+    if args.ros2_bag:
+        from recorders.ros2_bag import write_plan_bag
+
+        write_plan_bag(args.ros2_bag, res, occupancy=occupancy)
     if args.table:
         df = res.table.to_polars()  # polars only when a file is asked for (0.4 s import)
         args.table.parent.mkdir(parents=True, exist_ok=True)
@@ -288,6 +369,8 @@ INSTALL_HINTS = MappingProxyType(
         "skfuzzy": "python -m pip install scikit-fuzzy",
         "pyarrow": 'python -m pip install -e ".[test]"',
         "optuna": 'python -m pip install -e ".[tune]"',
+        "rosbags": 'python -m pip install -e ".[ros2]"',
+        "mcap_ros2": 'python -m pip install -e ".[ros2]"',
     }
 )
 
@@ -323,6 +406,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--plot implies it)",
     )
     _add_robot_args(p)
+    _add_ros2_args(p)
     p.set_defaults(func=cmd_guide)
 
     p = sub.add_parser("plan", help="the full Fuzzy-GK plan: the paper's Table 1")
@@ -347,6 +431,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="rule base TOML (default: the packaged fuzzygk/fuzzy/rulebase.toml)",
     )
     p.add_argument("--rows", type=int, default=30, help="table rows to print")
+    _add_ros2_args(p, output=True)
     p.set_defaults(func=cmd_plan)
 
     for name, (module, helptext) in SUBCOMMANDS.items():

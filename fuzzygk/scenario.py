@@ -371,21 +371,61 @@ def _plain_map_scenario(path, start, goal, robot_overrides) -> Scenario:
                 source=source,
                 field=key,
             )
-    gmap = load_map(path)
+    return map_scenario(
+        load_map(path),
+        start,
+        goal,
+        robot_overrides=robot_overrides,
+        source=source,
+        description=f"{path.name} with start and goal from the command line",
+    )
+
+
+def map_scenario(
+    gmap: GridMap,
+    start: Sequence[float],
+    goal: Sequence[float],
+    *,
+    robot_overrides: Mapping[str, Any] | None = None,
+    start_heading: float | None = None,
+    start_speed: float | None = None,
+    source: str | None = None,
+    description: str = "",
+) -> Scenario:
+    """A validated scenario on a map read elsewhere (a plain map file, a rosbag2 map).
+
+    Parameters
+    ----------
+    gmap : GridMap
+    start, goal : (x, y)
+        Cells.
+    robot_overrides : mapping, optional
+        As for :func:`load_scenario`, over the default :class:`~fuzzygk.robot.Robot`.
+    start_heading : float, optional
+        Radians, paper convention; default: straight at the goal.
+    start_speed : float, optional
+        Cells per step; default: ``robot.cruise_floor``.
+    source : str, optional
+        The file the map came from (named in errors).
+    """
     robot = _robot({}, robot_overrides, source)
     p_start = _point(start, "start", source)
     p_goal = _point(goal, "goal", source)
+    if start_heading is None:
+        start_heading = bearing(p_start[0], p_start[1], p_goal[0], p_goal[1])
     s = Scenario(
-        name=path.stem,
+        name=gmap.name,
         map=gmap,
         start=p_start,
         goal=p_goal,
-        start_heading=bearing(p_start[0], p_start[1], p_goal[0], p_goal[1]),
-        start_speed=robot.cruise_floor,
+        start_heading=check_number(start_heading, "start_heading", source),
+        start_speed=robot.cruise_floor
+        if start_speed is None
+        else check_number(start_speed, "start_speed", source),
         robot=robot,
         source=source,
         text=None,
-        description=f"{path.name} with start and goal from the command line",
+        description=description,
     )
     validate_scenario(s)
     return s

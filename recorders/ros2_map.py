@@ -1,0 +1,304 @@
+"""Maps from ROS 2 recordings: one ``nav_msgs/msg/OccupancyGrid`` out of a rosbag2 bag.
+
+A bag is a rosbag2 folder (``metadata.yaml`` beside its storage files, MCAP or sqlite3, read
+with ``rosbags``) or a single ``.mcap`` file (read with ``mcap``); either way the messages
+are CDR and ``rosbags`` deserialises them (no CDR code here). :func:`read_occupancy_grid`
+takes the last map on a topic (or the last one at or before a time), :func:`bag_scenario`
+turns it into a :class:`~fuzzygk.scenario.Scenario` with the start and goal given in metres
+in the map frame (or in cells). The conversions are :mod:`fuzzygk.frames`'.
+
+The robot's limits (size, speeds, accelerations, goal radius) stay in cells and steps, as
+everywhere in fuzzygk: one cell is ``resolution`` metres, one step 100 ms in recordings.
+
+Needs ``rosbags`` (``pip install -e ".[ros2]"``), imported only when a bag is read.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fuzzygk.errors import InputError
+from fuzzygk.frames import (
+    MapFrame,
+    metres_to_cells,
+    occupancy_to_grid,
+    quaternion_to_yaw,
+    yaw_to_heading,
+)
+from fuzzygk.maps import GridMap, make_gridmap
+from fuzzygk.scenario import Scenario, map_scenario
+
+__all__ = [
+    "OCCUPANCY_GRID",
+    "OccupancyMap",
+    "is_rosbag",
+    "read_occupancy_grid",
+    "bag_scenario",
+]
+
+OCCUPANCY_GRID = "nav_msgs/msg/OccupancyGrid"
+UNITS = ("m", "cells")
+
+
+@dataclass(frozen=True, eq=False)
+class OccupancyMap:
+    """One OccupancyGrid message as read.
+
+    Attributes
+    ----------
+    data : (H * W,) ndarray of int8
+        As in the message: row-major, row 0 at the origin; -1 unknown, 0..100.
+    width, height : int
+    resolution : float
+        Metres per cell (the message's float32).
+    origin : (float, float, float)
+        ``(x, y, yaw)`` of ``info.origin``.
+    frame_id : str
+    stamp_ns : int
+        ``header.stamp`` in nanoseconds.
+    log_time_ns : int
+        When the bag recorded it.
+    source, topic : str
+    """
+
+    data: np.ndarray
+    width: int
+    height: int
+    resolution: float
+    origin: tuple[float, float, float]
+    frame_id: str
+    stamp_ns: int
+    log_time_ns: int
+    source: str
+    topic: str
+
+    @property
+    def frame(self) -> MapFrame:
+        return MapFrame(self.resolution, self.origin, self.height)
+
+    def grid_map(self) -> GridMap:
+        """The map the planner uses (unknown cells are obstacles, :mod:`fuzzygk.frames`)."""
+        grid = occupancy_to_grid(self.data, self.width, self.height, source=self.source)
+        return make_gridmap(
+            grid,
+            source=f"{self.source}:{self.topic}",
+            resolution=self.resolution,
+            origin=self.origin[:2],
+            name=Path(self.source).stem,
+        )
+
+
+def is_rosbag(path: str | os.PathLike) -> bool:
+    """Whether ``path`` names a bag: a folder (rosbag2, with ``metadata.yaml``) or an
+    ``.mcap`` file. Checks names only; reading tells what is wrong."""
+    p = Path(path)
+    return p.is_dir() or p.suffix.lower() == ".mcap"
+
+
+def read_occupancy_grid(
+    path: str | os.PathLike, topic: str = "/map", time: float | None = None
+) -> OccupancyMap:
+    """The last ``nav_msgs/msg/OccupancyGrid`` on ``topic`` in a bag.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A rosbag2 folder or an ``.mcap`` file.
+    topic : str
+    time : float, optional
+        Seconds from the start of the recording: take the last map recorded at or before
+        it (default: the last map).
+
+    Raises
+    ------
+    InputError
+        Naming the file and the topic: no such file, not a bag, no such topic (the message
+        lists the topics there are), a topic of another type, no map (at or before
+        ``time``), or a map that makes no sense.
+    """
+    p = Path(path)
+    source = str(p)
+    if not p.exists():
+        raise InputError("no such file or folder", source=source)
+    if p.is_dir():
+        raw, start_ns = _folder_messages(p, topic, source)
+    else:
+        raw, start_ns = _mcap_messages(p, topic, source)
+    if not raw:
+        raise InputError(f"topic '{topic}' holds no messages", source=source, field=topic)
+    chosen = raw[-1]
+    if time is not None:
+        limit = start_ns + round(time * 1e9)
+        before = [m for m in raw if m[0] <= limit]
+        if not before:
+            first = (raw[0][0] - start_ns) / 1e9
+            raise InputError(
+                f"no map at or before t = {time:g} s (the first is at t = {first:g} s)",
+                source=source,
+                field=topic,
+            )
+        chosen = before[-1]
+    return _decode(chosen[1], chosen[0], source, topic)
+
+
+def _no_topic(topic: str, topics: Mapping[str, str], source: str) -> InputError:
+    listed = ", ".join(f"{t} ({k})" for t, k in sorted(topics.items())) or "none"
+    return InputError(
+        f"no topic '{topic}' in the bag; topics: {listed}", source=source, field=topic
+    )
+
+
+def _check_type(topic: str, msgtype: str, source: str) -> None:
+    if msgtype != OCCUPANCY_GRID:
+        raise InputError(
+            f"topic '{topic}' has type {msgtype}, expected {OCCUPANCY_GRID}",
+            source=source,
+            field=topic,
+        )
+
+
+def _folder_messages(path: Path, topic: str, source: str):
+    """([(log time ns, CDR bytes)], start ns) of a rosbag2 folder, through rosbags."""
+    from rosbags.rosbag2 import Reader, ReaderError
+
+    if not (path / "metadata.yaml").is_file():
+        raise InputError("a folder, but not a rosbag2 bag (no metadata.yaml)", source=source)
+    try:
+        with Reader(path) as reader:
+            conns = [c for c in reader.connections if c.topic == topic]
+            if not conns:
+                raise _no_topic(topic, {c.topic: c.msgtype for c in reader.connections}, source)
+            for c in conns:
+                _check_type(topic, c.msgtype, source)
+            raw = [(t, bytes(d)) for _, t, d in reader.messages(connections=conns)]
+            return sorted(raw, key=lambda m: m[0]), reader.start_time
+    except ReaderError as exc:
+        raise InputError(f"cannot read the bag: {exc}", source=source) from exc
+
+
+def _mcap_messages(path: Path, topic: str, source: str):
+    """([(log time ns, CDR bytes)], start ns) of one MCAP file, through mcap."""
+    from mcap.exceptions import McapError
+    from mcap.reader import make_reader
+
+    try:
+        with open(path, "rb") as f:
+            reader = make_reader(f)
+            summary = reader.get_summary()
+            if summary is None:
+                raise InputError("MCAP file has no summary (cut short?)", source=source)
+            schemas = summary.schemas
+            topics = {c.topic: schemas[c.schema_id].name for c in summary.channels.values()}
+            if topic not in topics:
+                raise _no_topic(topic, topics, source)
+            for c in summary.channels.values():
+                if c.topic == topic:
+                    _check_type(topic, schemas[c.schema_id].name, source)
+                    if c.message_encoding != "cdr":
+                        raise InputError(
+                            f"topic '{topic}' is encoded as {c.message_encoding}, not cdr",
+                            source=source,
+                            field=topic,
+                        )
+            raw = [(m.log_time, m.data) for _, _, m in reader.iter_messages(topics=[topic])]
+            start = summary.statistics.message_start_time if summary.statistics else 0
+            return sorted(raw, key=lambda m: m[0]), start
+    except InputError:
+        raise
+    except (McapError, OSError, ValueError) as exc:
+        raise InputError(f"cannot read as MCAP: {exc}", source=source) from exc
+
+
+def _decode(data: bytes, log_time: int, source: str, topic: str) -> OccupancyMap:
+    from rosbags.typesys import Stores, get_typestore
+
+    try:
+        msg = get_typestore(Stores.ROS2_HUMBLE).deserialize_cdr(data, OCCUPANCY_GRID)
+    except Exception as exc:  # noqa: BLE001 - any decoding failure is a bad message
+        raise InputError(f"cannot decode the map message: {exc}", source=source) from exc
+    info = msg.info
+    o = info.origin
+    q = o.orientation
+    yaw = quaternion_to_yaw(q.x, q.y, q.z, q.w, source=source)
+    if not (math.isfinite(info.resolution) and info.resolution > 0):
+        raise InputError(
+            f"resolution = {info.resolution} must be > 0", source=source, field="info.resolution"
+        )
+    data8 = np.asarray(msg.data, dtype=np.int8)
+    occupancy_to_grid(data8, info.width, info.height, source=source)  # checks size and values
+    return OccupancyMap(
+        data=data8,
+        width=int(info.width),
+        height=int(info.height),
+        resolution=float(info.resolution),
+        origin=(float(o.position.x), float(o.position.y), yaw),
+        frame_id=str(msg.header.frame_id),
+        stamp_ns=int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec),
+        log_time_ns=int(log_time),
+        source=source,
+        topic=topic,
+    )
+
+
+def bag_scenario(
+    path: str | os.PathLike,
+    start: Sequence[float],
+    goal: Sequence[float],
+    *,
+    topic: str = "/map",
+    time: float | None = None,
+    units: str = "m",
+    start_heading_deg: float | None = None,
+    start_speed: float | None = None,
+    robot_overrides: Mapping[str, Any] | None = None,
+) -> tuple[Scenario, OccupancyMap]:
+    """A scenario on the map of a bag, and the map message it came from.
+
+    Parameters
+    ----------
+    path, topic, time
+        As for :func:`read_occupancy_grid`.
+    start, goal : (x, y)
+        Metres in the map frame (``units="m"``) or cells (``units="cells"``: x = column,
+        y = row from the top, as everywhere in fuzzygk).
+    start_heading_deg : float, optional
+        Degrees: the map-frame yaw (counter-clockwise from x) in metres, the paper's heading
+        in cells. Default: straight at the goal.
+    start_speed : float, optional
+        Cells per step (default: the robot's cruise floor).
+    robot_overrides : mapping, optional
+        As for :func:`fuzzygk.scenario.load_scenario`; cells and steps.
+    """
+    if units not in UNITS:
+        raise InputError(f"units must be one of {', '.join(UNITS)}, got {units!r}", field="units")
+    for key, value in (("start", start), ("goal", goal)):
+        if value is None:
+            raise InputError(
+                f"a rosbag2 map needs --{key} (in the map frame, or cells with --units cells)",
+                source=str(path),
+                field=key,
+            )
+    occ = read_occupancy_grid(path, topic, time)
+    heading = None if start_heading_deg is None else math.radians(start_heading_deg)
+    if units == "m":
+        start, goal = metres_to_cells(occ.frame, [start, goal]).tolist()
+        if heading is not None:
+            heading = yaw_to_heading(occ.frame, heading)
+    scn = map_scenario(
+        occ.grid_map(),
+        start,
+        goal,
+        robot_overrides=robot_overrides,
+        start_heading=heading,
+        start_speed=start_speed,
+        source=f"{occ.source}:{topic}",
+        description=f"the {occ.width} x {occ.height} map on {topic} of {Path(occ.source).name}",
+    )
+    return scn, occ
