@@ -42,6 +42,7 @@ __all__ = [
     "metres_to_cells",
     "heading_to_yaw",
     "yaw_to_heading",
+    "yaw_to_heading_deg",
     "yaw_to_quaternion",
     "quaternion_to_yaw",
     "occupancy_to_grid",
@@ -130,6 +131,17 @@ def yaw_to_heading(frame: MapFrame, yaw):
     if np.ndim(yaw) == 0:
         return float(wrap(float(yaw) + 0.5 * math.pi - frame.yaw))
     return wrap_array(np.asarray(yaw, dtype=np.float64) + 0.5 * math.pi - frame.yaw)
+
+
+def yaw_to_heading_deg(frame: MapFrame, yaw_deg: float) -> float:
+    """Paper heading in degrees (in ``[-180, 180)``) of a map-frame yaw in degrees.
+
+    :func:`yaw_to_heading` in degrees: a heading typed in whole degrees on an unrotated map
+    converts exactly (``-30`` is ``60``), so it plans as the same heading in a scenario file
+    (whose ``start_heading_deg`` goes through one ``math.radians``).
+    """
+    h = float(yaw_deg) + 90.0 - math.degrees(frame.yaw)
+    return (h + 180.0) % 360.0 - 180.0
 
 
 def yaw_to_quaternion(yaw) -> np.ndarray:

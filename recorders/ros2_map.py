@@ -30,7 +30,7 @@ from fuzzygk.frames import (
     metres_to_cells,
     occupancy_to_grid,
     quaternion_to_yaw,
-    yaw_to_heading,
+    yaw_to_heading_deg,
 )
 from fuzzygk.maps import GridMap, make_gridmap
 from fuzzygk.scenario import Scenario, map_scenario
@@ -286,11 +286,13 @@ def bag_scenario(
                 field=key,
             )
     occ = read_occupancy_grid(path, topic, time)
-    heading = None if start_heading_deg is None else math.radians(start_heading_deg)
+    heading = start_heading_deg
     if units == "m":
         start, goal = metres_to_cells(occ.frame, [start, goal]).tolist()
         if heading is not None:
-            heading = yaw_to_heading(occ.frame, heading)
+            heading = yaw_to_heading_deg(occ.frame, heading)
+    if heading is not None:
+        heading = math.radians(heading)
     scn = map_scenario(
         occ.grid_map(),
         start,

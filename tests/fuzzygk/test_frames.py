@@ -19,6 +19,7 @@ from fuzzygk.frames import (
     occupancy_to_grid,
     quaternion_to_yaw,
     yaw_to_heading,
+    yaw_to_heading_deg,
     yaw_to_quaternion,
 )
 
@@ -57,6 +58,14 @@ def test_headings_by_hand():
     # env1's start heading 60 deg is -30 deg in the map
     assert math.degrees(heading_to_yaw(f, math.radians(60))) == pytest.approx(-30.0)
     assert yaw_to_heading(f, math.radians(-30)) == pytest.approx(math.radians(60))
+    # in degrees, whole degrees convert exactly
+    assert yaw_to_heading_deg(f, -30) == 60.0
+    assert yaw_to_heading_deg(f, 100) == -170.0
+    turned = MapFrame(1.0, (0.0, 0.0, math.radians(45)), 10)
+    assert yaw_to_heading_deg(turned, 0.0) == pytest.approx(45.0)
+    for yaw in (-179.0, -30.0, 0.0, 33.3, 180.0):
+        want = math.degrees(yaw_to_heading(turned, math.radians(yaw)))
+        assert abs(math.remainder(yaw_to_heading_deg(turned, yaw) - want, 360)) < 1e-9
 
 
 def test_heading_agrees_with_the_points():
