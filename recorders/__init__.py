@@ -6,6 +6,10 @@
 * :class:`RerunRecorder` writes a Rerun .rrd with a default blueprint; ``read_rrd`` reads
   it back.
 
+* :mod:`recorders.ros2_map` reads a map (``nav_msgs/msg/OccupancyGrid``) out of a rosbag2
+  bag, :mod:`recorders.ros2_bag` writes a plan as one (``ros2 bag play`` into RViz) and
+  :mod:`recorders.ros2_info` lists a bag's topics with a second library (``.[ros2]``).
+
 * :mod:`recorders.codec` holds, for each record kind, its JSON Schema, its MCAP messages and
   its decoding back into the record; both recorders and the viewer go through it.
 

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from fuzzygk.errors import InputError
+from fuzzygk.errors import InputError, ScenarioError
 from fuzzygk.frames import (
     MapFrame,
     metres_to_cells,
@@ -286,21 +286,29 @@ def bag_scenario(
                 field=key,
             )
     occ = read_occupancy_grid(path, topic, time)
-    heading = start_heading_deg
+    heading, given = start_heading_deg, {"start": start, "goal": goal}
     if units == "m":
         start, goal = metres_to_cells(occ.frame, [start, goal]).tolist()
         if heading is not None:
             heading = yaw_to_heading_deg(occ.frame, heading)
-    if heading is not None:
-        heading = math.radians(heading)
-    scn = map_scenario(
-        occ.grid_map(),
-        start,
-        goal,
-        robot_overrides=robot_overrides,
-        start_heading=heading,
-        start_speed=start_speed,
-        source=f"{occ.source}:{topic}",
-        description=f"the {occ.width} x {occ.height} map on {topic} of {Path(occ.source).name}",
-    )
+    try:
+        scn = map_scenario(
+            occ.grid_map(),
+            start,
+            goal,
+            robot_overrides=robot_overrides,
+            start_heading=None if heading is None else math.radians(heading),
+            start_speed=start_speed,
+            source=f"{occ.source}:{topic}",
+            description=f"the {occ.width} x {occ.height} map on {topic} of {Path(occ.source).name}",
+        )
+    except ScenarioError as exc:
+        if units != "m" or exc.field not in given:
+            raise
+        x, y = given[exc.field]
+        raise ScenarioError(
+            f"{exc.problem}; in cells, given as ({x:g}, {y:g}) m in the map frame",
+            source=exc.source,
+            field=exc.field,
+        ) from None
     return scn, occ

@@ -207,8 +207,10 @@ def test_plan_command_writes_a_bag_and_never_overwrites(tmp_path, capsys):
     from fuzzygk.maps import load_map
 
     np.testing.assert_array_equal(data, np.flipud(load_map(MAPS / "env1.yaml").grid) * 100)
-    before = sorted(p.name for p in out.iterdir())
+    # and our own bag folder, read back through rosbags, plans env1.yaml's steps
     capsys.readouterr()
+    assert _cli_table(capsys, out, *ENV1_M, *ENV1_REST) == _cli_table(capsys, MAPS / "env1.yaml")
+    before = sorted(p.name for p in out.iterdir())
     assert cli.main(["plan", str(MAPS / "env1.yaml"), "--ros2-bag", str(out)]) == 2
     err = capsys.readouterr()
     assert "already exists" in err.err and err.out == ""  # refused before planning
@@ -229,3 +231,25 @@ def test_guide_on_a_bag(env1_map_bag, capsys):
     on_png = json.loads(capsys.readouterr().out)
     assert on_bag["guide_sequence"] == on_png["guide_sequence"]
     assert on_bag["cost"] == on_png["cost"]
+
+
+def test_the_rviz_config_shows_the_topics_in_the_map_frame():
+    import yaml
+
+    from tests.conftest import REPO
+
+    doc = yaml.safe_load((REPO / "docs" / "fuzzygk.rviz").read_text(encoding="utf-8"))
+    manager = doc["Visualization Manager"]
+    assert manager["Global Options"]["Fixed Frame"] == "map"
+    shown = {d["Topic"]["Value"]: d["Class"] for d in manager["Displays"] if "Topic" in d}
+    assert shown == {
+        "/map": "rviz_default_plugins/Map",
+        "/markers": "rviz_default_plugins/MarkerArray",
+        "/guide": "rviz_default_plugins/Path",
+        "/plan": "rviz_default_plugins/Path",
+        "/robot_pose": "rviz_default_plugins/Pose",
+    }
+    assert set(shown) <= set(TOPICS)
+    (map_display,) = [d for d in manager["Displays"] if d["Class"].endswith("/Map")]
+    assert map_display["Topic"]["Durability Policy"] == "Transient Local"
+    assert any(d["Class"] == "rviz_default_plugins/TF" for d in manager["Displays"])

@@ -10,7 +10,7 @@ import pytest
 pytest.importorskip("rosbags")
 pytest.importorskip("mcap_ros2")
 
-from fuzzygk.errors import InputError  # noqa: E402
+from fuzzygk.errors import InputError, ScenarioError  # noqa: E402
 from fuzzygk.frames import MapFrame, cells_to_metres, heading_to_yaw  # noqa: E402
 from recorders.ros2_map import bag_scenario, read_occupancy_grid  # noqa: E402
 from tests.recorders.ros2_maps import occupancy_message, write_map_mcap  # noqa: E402
@@ -140,3 +140,8 @@ def test_errors_name_the_file_topic_and_problem(tmp_path):
         read_occupancy_grid(write_map_mcap(tmp_path / "short.mcap", [(0, bad)]))
     with pytest.raises(InputError, match="needs --start"):
         bag_scenario(path, None, (1, 1))
+    # a start in the unknown border: the error says where, in cells and in metres
+    with pytest.raises(
+        ScenarioError, match=r"start \(0\.5, 19\.5\) is inside an obstacle.*\(1, 0\) m in the map"
+    ):
+        bag_scenario(path, (1, 0), (10, 10))
