@@ -278,13 +278,7 @@ def bag_scenario(
     """
     if units not in UNITS:
         raise InputError(f"units must be one of {', '.join(UNITS)}, got {units!r}", field="units")
-    for key, value in (("start", start), ("goal", goal)):
-        if value is None:
-            raise InputError(
-                f"a rosbag2 map needs --{key} (in the map frame, or cells with --units cells)",
-                source=str(path),
-                field=key,
-            )
+    _need_start_and_goal(start, goal, str(path))
     occ = read_occupancy_grid(path, topic, time)
     heading, given = start_heading_deg, {"start": start, "goal": goal}
     if units == "m":
@@ -312,3 +306,13 @@ def bag_scenario(
             field=exc.field,
         ) from None
     return scn, occ
+
+
+def _need_start_and_goal(start, goal, source: str) -> None:
+    for key, value in (("start", start), ("goal", goal)):
+        if value is None:
+            raise InputError(
+                f"a rosbag2 map needs --{key} (in the map frame, or cells with --units cells)",
+                source=source,
+                field=key,
+            )

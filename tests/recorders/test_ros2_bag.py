@@ -253,3 +253,11 @@ def test_the_rviz_config_shows_the_topics_in_the_map_frame():
     (map_display,) = [d for d in manager["Displays"] if d["Class"].endswith("/Map")]
     assert map_display["Topic"]["Durability Policy"] == "Transient Local"
     assert any(d["Class"] == "rviz_default_plugins/TF" for d in manager["Displays"])
+
+
+def test_the_same_plan_gives_the_same_bytes(env1_written, env1_map_bag, tmp_path):
+    res, out = env1_written
+    _, occ = bag_scenario(env1_map_bag, (10.5, 489.5), (490.5, 9.5))
+    again = write_plan_bag(tmp_path / out.name, res, occupancy=occ)
+    for name in (f"{out.name}.mcap", "metadata.yaml"):
+        assert (again / name).read_bytes() == (out / name).read_bytes()
