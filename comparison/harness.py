@@ -1,43 +1,41 @@
-"""The comparison of the paper's section 5 (Table 2): Fuzzy-GK against the reactive fuzzy
-planner, A*, PRM and RRT (and the optional peers, :mod:`comparison.peers`) on the same
-scenarios.
+"""The comparison of the paper's section 5 (Table 2): Fuzzy-GK against planners that drive
+the same robot (Hybrid A*, OMPL's Dubins and control planners, Montana and Keshari's fuzzy
+PRM) and planners that ignore its kinematics (A*, PRM, RRT, csgraph, OMPL's geometric
+planners), on the same scenarios.
 
 One row per scenario, planner and seed (:func:`compare`), aggregated per scenario and
 planner like Table 2 (:func:`comparison.tables.aggregate`). The planners are those of
-:data:`comparison.registry.PLANNERS`, and every one plans for the same robot:
-
-* ``fuzzygk``: :func:`fuzzygk.planner.plan`; ``reactive``: the same fuzzy controller
-  steering at the goal alone (``PlannerParams(use_guide=False)``). Both plan for the
-  rectangular footprint and stop on entering the goal region;
-* ``astar``, ``prm``, ``rrt`` (:mod:`fuzzygk.baselines`), ``csgraph`` and the OMPL planners
-  (:mod:`comparison.peers`) plan for the disc of radius ``robot.half_diagonal``, which holds
-  the footprint in every orientation; PRM, RRT and OMPL are run once per seed.
+:data:`comparison.registry.PLANNERS`, and every one plans for the same robot: the
+fuzzy planners, Hybrid A* and OMPL's control planners for its rectangle, the others for
+the disc of radius ``robot.half_diagonal``, which holds the rectangle in every orientation.
 
 The reference ``optimum_length`` of each scenario is the footprint-aware optimum
 (:func:`comparison.optimum.footprint_optimum`: A* for the disc, string-pulled with the exact
 swept-disc test).
 
-**Path measures** (:func:`kinematic_quality`), computed the same way for every planner on a
-sequence of steps: a planner's waypoints are first resampled into steps of the robot's
-maximum speed (:func:`fuzzygk.baselines.resample`), as the robot would drive them; a fuzzy
-plan's steps are its own (speed-dependent) steps. Over the steps: ``max`` and ``mean``
-|change of heading| between consecutive steps (degrees), and the share of those turns that
-exceed ``robot.turn_limit(v)`` with ``v`` the length of the step after the turn (the speed
-the robot turns into, as the fuzzy planner limits it). These are
-:func:`fuzzygk.baselines.path_quality`'s measures, with a tolerance of :data:`TURN_TOLERANCE`
-radians on the limit (the fuzzy planner's turns sit exactly on the limit when clamped, and
-re-deriving them from positions is off by rounding). ``min_clearance`` is the least
-distance from the path (the polyline resampled every :data:`CLEARANCE_SPACING` cells) to an
-obstacle square (:func:`fuzzygk.baselines.path_clearance`, a lower bound): the robot's
-centre's clearance, the same for every planner.
+**One step table for every planner** (:func:`step_measures`): a planner that plans the
+robot's steps (``Outcome.steps``) is measured on them; a planner's waypoints are first
+driven at the robot's speeds (:func:`fuzzygk.baselines.drive.drive_path`: along the
+polyline from the scenario's start pose, within the speed and acceleration limits, slowing
+for folds, never re-planning). Over the steps (the first turn, from the start heading,
+included): ``n_steps``; ``path_length``, the length driven; ``max`` and ``mean``
+|turn| (degrees); ``share_over_turn_limit``, the share of steps whose turn exceeds
+``robot.turn_limit(speed)`` (:data:`fuzzygk.baselines.drive.TURN_TOLERANCE` radians of
+tolerance); ``min_clearance``, the least distance from the centre's polyline (sampled every
+:data:`CLEARANCE_SPACING` cells) to an obstacle square (a lower bound,
+:func:`fuzzygk.baselines.path_clearance`). ``drivable``: every step keeps every limit and
+the swept footprint (:func:`fuzzygk.baselines.drive.check_steps`); ``drive_problem``: the
+first break. A kinodynamic planner (one whose registry entry honours the turn limit) whose
+steps break any check has failed the run, with that reason.
 
-``path_length`` is the length driven (a planner's waypoints: their polyline, true start and
-goal attached); a fuzzy plan ends on entering the goal region, so the straight distance
-left to the goal (``end_gap``) is added before dividing by the optimum:
-``ratio = (path_length + end_gap) / optimum_length``.
+``planned_length`` is the planner's own path (waypoints: their polyline, the true start in
+front and the goal behind unless it ends in the goal region); every plan may end on entering
+the goal region, so the straight distance left to the goal (``end_gap``) is added before
+dividing by the optimum: ``ratio = (path_length + end_gap) / optimum_length``.
 
 Times (``seconds``) are wall times of one call of each planner with no recording, after one
-untimed warm-up call of each planner (numba's compiled kernels load on first use).
+untimed warm-up call of each planner (numba's compiled kernels load on first use); the
+driving and the checks are not timed.
 """
 
 from __future__ import annotations
@@ -48,15 +46,17 @@ from dataclasses import replace
 
 import numpy as np
 
-from fuzzygk.baselines import path_quality, polyline_length, resample
+from fuzzygk.baselines import path_clearance, path_quality, polyline_length, resample
+from fuzzygk.baselines.drive import Steps, check_steps, drive_path
 from fuzzygk.checks import check_count
+from fuzzygk.footprint import FootprintOnGrid
 from fuzzygk.robot import Robot
 from fuzzygk.scenario import Scenario, make_scenario
 
-from .optimum import Optimum, attach_ends, footprint_optimum
+from .optimum import Optimum, footprint_optimum
 from .registry import Outcome, Planner, RunOptions, check_planners, default_names, get, runs_of
 
-#: Tolerance on the turn limit, radians.
+#: Tolerance on the turn limit, radians (the step checks').
 TURN_TOLERANCE = 1e-9
 #: Spacing of the points at which a path's clearance is measured, cells.
 CLEARANCE_SPACING = 0.5
@@ -65,11 +65,13 @@ CLEARANCE_SPACING = 0.5
 ROW_COLUMNS = (
     "scenario",
     "planner",
+    "kind",
     "seed",
     "success",
     "reason",
     "seconds",
     "path_length",
+    "planned_length",
     "end_gap",
     "astar_length",
     "optimum_length",
@@ -79,11 +81,17 @@ ROW_COLUMNS = (
     "mean_abs_dtheta_deg",
     "share_over_turn_limit",
     "min_clearance",
+    "drivable",
+    "drive_problem",
+    "turns_over_limit",
+    "footprint_collisions",
 )
 
 
 def kinematic_quality(steps, grid, robot: Robot) -> dict:
-    """The path measures of the comparison over a sequence of step points.
+    """The earlier path measures over a sequence of step points (the turns between steps,
+    not the first from the start heading; no checks); :func:`step_measures` replaced them in
+    the rows.
 
     Parameters
     ----------
@@ -114,13 +122,54 @@ def kinematic_quality(steps, grid, robot: Robot) -> dict:
     }
 
 
-def measure(scn: Scenario, planner: Planner, seed, out: Outcome, optimum: Optimum) -> dict:
-    """The comparison row of one run: the outcome, and the path measures when it succeeded
-    (None otherwise). Keys :data:`ROW_COLUMNS`."""
+def step_measures(steps: Steps, grid, robot: Robot, footprint: FootprintOnGrid) -> dict:
+    """The row's measures of one sequence of steps (see the module notes).
+
+    Returns
+    -------
+    dict
+        ``n_steps, path_length, max_abs_dtheta_deg, mean_abs_dtheta_deg,
+        share_over_turn_limit, min_clearance, drivable, drive_problem, turns_over_limit,
+        footprint_collisions``.
+    """
+    check = check_steps(steps, robot, footprint)
+    turns = np.abs(steps.turn[1:])
+    pts = steps.points
+    at = resample(pts, CLEARANCE_SPACING) if len(pts) > 1 else pts
+    n = check.n_steps
+    return {
+        "n_steps": n,
+        "path_length": steps.length,
+        "max_abs_dtheta_deg": math.degrees(float(turns.max())) if n else 0.0,
+        "mean_abs_dtheta_deg": math.degrees(float(turns.mean())) if n else 0.0,
+        "share_over_turn_limit": check.turn / n if n else 0.0,
+        "min_clearance": float(path_clearance(at, grid).min()),
+        "drivable": check.ok,
+        "drive_problem": check.first or None,
+        "turns_over_limit": check.turn,
+        "footprint_collisions": check.footprint,
+    }
+
+
+def waypoints(path, scn: Scenario) -> np.ndarray:
+    """(K, 2) a planner's waypoints with the true start in front and the goal behind,
+    unless the path already starts there or ends in the goal region."""
+    p = np.asarray(path, dtype=np.float64).reshape(-1, 2)
+    s, g = np.asarray(scn.start, dtype=np.float64), np.asarray(scn.goal, dtype=np.float64)
+    parts = [] if np.allclose(p[0], s) else [s[None, :]]
+    parts.append(p)
+    if math.hypot(*(p[-1] - g)) > scn.robot.goal_region_radius:
+        parts.append(g[None, :])
+    return np.concatenate(parts)
+
+
+def _head(scn: Scenario, planner: Planner, seed, out: Outcome, optimum: Optimum) -> dict:
+    """A row with the outcome filled in and no measures."""
     row = dict.fromkeys(ROW_COLUMNS)
     row.update(
         scenario=scn.name,
         planner=planner.name,
+        kind=planner.kind,
         seed=seed,
         success=bool(out.success),
         reason=out.reason,
@@ -128,21 +177,38 @@ def measure(scn: Scenario, planner: Planner, seed, out: Outcome, optimum: Optimu
         astar_length=optimum.astar_length if optimum.found else None,
         optimum_length=optimum.length if optimum.found else None,
     )
+    return row
+
+
+def measure(scn: Scenario, planner: Planner, seed, out: Outcome, optimum: Optimum) -> dict:
+    """The comparison row of one run: the outcome, and the measures of its steps when it
+    succeeded (None otherwise; a kinodynamic planner's steps that break a check make the
+    run a failure, with the checks' counts kept). Keys :data:`ROW_COLUMNS`."""
+    row = _head(scn, planner, seed, out, optimum)
     if not out.success:
         return row
-    if planner.own_steps:
-        steps, length = out.path, None
-        gap = float(np.hypot(*(np.asarray(scn.goal) - out.path[-1])))
+    robot, grid = scn.robot, scn.map.grid
+    if out.steps is not None:
+        steps, planned = out.steps, out.steps.length
     else:
-        full = attach_ends(out.path, scn.start, scn.goal)
-        steps, length, gap = resample(full, scn.robot.max_speed), polyline_length(full), 0.0
-    row.update(kinematic_quality(steps, scn.map.grid, scn.robot))
-    if length is not None:  # waypoints: their own polyline, not the resampled one
-        row["path_length"] = float(length)
-    row["end_gap"] = gap
+        full = waypoints(out.path, scn)
+        steps = drive_path(full, robot, scn.start_heading, scn.start_speed)
+        planned = polyline_length(full)
+    m = step_measures(steps, grid, robot, FootprintOnGrid(grid, robot.length, robot.width))
+    if planner.kinodynamic and not m["drivable"]:
+        row.update({k: m[k] for k in _CHECK_COLUMNS}, success=False)
+        row["reason"] = f"its steps break the exact checks: {m['drive_problem']}"
+        return row
+    row.update(m)
+    row["planned_length"] = float(planned)
+    row["end_gap"] = float(np.hypot(*(np.asarray(scn.goal) - steps.points[-1])))
     if optimum.found and optimum.length > 0:
-        row["ratio"] = (row["path_length"] + gap) / optimum.length
+        row["ratio"] = (row["path_length"] + row["end_gap"]) / optimum.length
     return row
+
+
+#: The checks' columns, kept in a kinodynamic planner's failed row.
+_CHECK_COLUMNS = ("drivable", "drive_problem", "turns_over_limit", "footprint_collisions")
 
 
 def run_planner(
@@ -193,7 +259,7 @@ def _warm_up(planners: Sequence[str], options: RunOptions) -> None:
     robot = Robot(length=4, width=4, max_speed=3, max_acceleration=1.5)
     scn = make_scenario(g, (5, 20), (34, 20), robot, start_heading=math.pi / 2, name="warm-up")
     opt = footprint_optimum(scn)
-    quick = replace(options, ompl_time=0.05, ompl_simplify=False)
+    quick = replace(options, ompl_time=0.05, ompl_simplify=False)  # failures warm up too
     for p in planners:
         run_planner(scn, p, 0, optimum=opt, options=quick)
 
@@ -232,6 +298,7 @@ def compare(
     """
     import polars as pl
 
+    from fuzzygk.baselines.mk_fuzzy_prm import smoother
     from fuzzygk.fuzzy import FuzzySystem
 
     planners = check_planners(default_names() if planners is None else planners)
@@ -242,6 +309,8 @@ def compare(
     options = options or RunOptions()
     if options.fuzzy is None:
         options = replace(options, fuzzy=FuzzySystem.from_toml())
+    if options.mk_fuzzy is None:
+        options = replace(options, mk_fuzzy=smoother())
     if warm_up:
         _warm_up(planners, options)
     rows = []
@@ -261,9 +330,14 @@ def row_schema() -> dict:
     types = {
         "scenario": pl.String,
         "planner": pl.String,
+        "kind": pl.String,
         "seed": pl.Int64,
         "success": pl.Boolean,
         "reason": pl.String,
         "n_steps": pl.Int64,
+        "drivable": pl.Boolean,
+        "drive_problem": pl.String,
+        "turns_over_limit": pl.Int64,
+        "footprint_collisions": pl.Int64,
     }
     return {c: types.get(c, pl.Float64) for c in ROW_COLUMNS}

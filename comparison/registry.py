@@ -12,10 +12,12 @@ Adding a planner is one entry: a function ``run(scenario, seed, options) -> Outc
     Planner("hybrid-astar", run_hybrid_astar, "Hybrid A* (Dolgov et al. 2008)",
             honours=Honours.FOOTPRINT | Honours.TURN_LIMIT, shape="rectangle")
 
-A planner that returns waypoints is measured on them resampled at the robot's maximum
-speed; one that returns the robot's own steps (``own_steps=True``, the fuzzy planners) is
-measured on those, and the distance it stops short of the goal is added to its length
-(:mod:`comparison.harness`).
+A planner that returns the robot's own steps (``Outcome.steps``: the fuzzy planners, Hybrid
+A*, OMPL's control planners) is measured on them; one that returns waypoints is first driven
+along them at the robot's speeds (:func:`fuzzygk.baselines.drive.drive_path`). Every row of
+Table 2 then measures the same steps the same way (:mod:`comparison.harness`). A planner
+whose ``honours`` include the turn limit (a *kinodynamic* planner) fails a run whose steps
+break any of the exact checks.
 """
 
 from __future__ import annotations
@@ -31,12 +33,15 @@ from types import MappingProxyType
 import numpy as np
 
 from fuzzygk.baselines import astar, prm, rrt
+from fuzzygk.baselines.drive import Steps
+from fuzzygk.baselines.hybrid_astar import HybridParams, hybrid_astar
+from fuzzygk.baselines.mk_fuzzy_prm import mk_fuzzy_prm
 from fuzzygk.errors import InputError
 from fuzzygk.fuzzy import FuzzySystem
 from fuzzygk.planner import PlannerParams, plan
 from fuzzygk.scenario import Scenario
 
-from . import peers
+from . import kinodynamic, peers
 from .peers import PeerUnavailable
 
 
@@ -58,6 +63,11 @@ class Honours(enum.Flag):
         """The flags set, lower case, in declaration order."""
         return [m.name.lower() for m in type(self) if m.value and m in self]
 
+    def letters(self) -> str:
+        """The flags set as letters F, S, A, T (footprint, speed, acceleration, turn), or
+        "-" when none."""
+        return "".join(n[0].upper() for n in self.names()) or "-"
+
 
 #: What the fuzzy planners keep: footprint, speed, acceleration and turn, at every step.
 KINEMATIC = (
@@ -77,11 +87,17 @@ class RunOptions:
         OMPL's planning budget, seconds.
     ompl_simplify : bool
         Run OMPL's path simplifier.
+    hybrid : HybridParams, optional
+        Hybrid A*'s settings (default: ``HybridParams()``).
+    mk_fuzzy : FuzzySystem, optional
+        mk-fuzzy-prm's smoother (default: built from its rule base each plan).
     """
 
     fuzzy: FuzzySystem | None = None
     ompl_time: float = peers.OMPL_TIME_LIMIT
     ompl_simplify: bool = False
+    hybrid: HybridParams | None = None
+    mk_fuzzy: FuzzySystem | None = None
 
 
 @dataclass(frozen=True)
@@ -96,18 +112,24 @@ class Outcome:
     seconds : float
         Wall time of the plan alone.
     path : (K, 2) ndarray of float64
-        Waypoints, or the robot's own steps (:attr:`Planner.own_steps`), start first.
+        Waypoints, or the positions of the robot's own steps, start first.
+    steps : Steps, optional
+        The robot's own steps, when the planner plans them (then ``path`` is their
+        positions).
     """
 
     success: bool
     reason: str
     seconds: float
     path: np.ndarray = field(repr=False)
+    steps: Steps | None = field(default=None, repr=False)
 
     @classmethod
     def of(cls, result) -> Outcome:
-        """From a :class:`fuzzygk.baselines.BaselineResult`."""
-        return cls(result.success, result.reason, result.seconds, result.path)
+        """From a :class:`fuzzygk.baselines.BaselineResult` or a
+        :class:`fuzzygk.baselines.drive.StepsResult`."""
+        steps = getattr(result, "steps", None) if result.success else None
+        return cls(result.success, result.reason, result.seconds, result.path, steps)
 
 
 #: A planner's run function: (scenario, seed or None, options) -> Outcome.
@@ -140,7 +162,7 @@ class Planner:
     default : bool
         In ``fuzzygk bench``'s default ``--planners``.
     own_steps : bool
-        Its path is the robot's own steps (measured as it is) rather than waypoints.
+        It plans the robot's own steps (measured as they are) rather than waypoints.
     """
 
     name: str
@@ -162,6 +184,16 @@ class Planner:
             except ImportError:
                 return False
         return True
+
+    @property
+    def kinodynamic(self) -> bool:
+        """It keeps the turn limit by construction (a failed exact check fails the run)."""
+        return Honours.TURN_LIMIT in self.honours
+
+    @property
+    def kind(self) -> str:
+        """``"kinodynamic"`` or ``"geometric"``."""
+        return "kinodynamic" if self.kinodynamic else "geometric"
 
     @property
     def packages(self) -> list[str]:
@@ -189,7 +221,42 @@ def run_fuzzy(scn: Scenario, seed, options: RunOptions, *, use_guide: bool = Tru
     params = PlannerParams(use_guide=use_guide)
     t0 = time.perf_counter()
     res = plan(scn, params=params, fuzzy=options.fuzzy)
-    return Outcome(res.success, res.reason, time.perf_counter() - t0, res.path)
+    seconds = time.perf_counter() - t0
+    t = res.table
+    steps = Steps(t.x, t.y, t.angle, t.speed) if res.success else None
+    return Outcome(res.success, res.reason, seconds, res.path, steps)
+
+
+def run_hybrid(scn: Scenario, seed, options: RunOptions) -> Outcome:
+    """Hybrid A* (:func:`fuzzygk.baselines.hybrid_astar`) from the scenario's start pose."""
+    res = hybrid_astar(
+        scn.map.grid,
+        scn.start,
+        scn.goal,
+        scn.robot,
+        scn.start_heading,
+        scn.start_speed,
+        options.hybrid,
+    )
+    return Outcome.of(res)
+
+
+def run_mk(scn: Scenario, seed, options: RunOptions) -> Outcome:
+    """Montana and Keshari's fuzzy PRM, reconstructed (:mod:`fuzzygk.baselines.mk_fuzzy_prm`)."""
+    r = scn.robot
+    res = mk_fuzzy_prm(
+        scn.map.grid, scn.start, scn.goal, r.half_diagonal, r.width, seed=seed, fis=options.mk_fuzzy
+    )
+    return Outcome.of(res)
+
+
+def run_ompl_kinodynamic(scn: Scenario, seed, options: RunOptions, *, planner: str) -> Outcome:
+    """One of OMPL's Dubins or control planners (:mod:`comparison.kinodynamic`)."""
+    if planner in kinodynamic.DUBINS_PLANNERS:
+        res = kinodynamic.ompl_dubins_plan(scn, planner, seed, options.ompl_time)
+    else:
+        res = kinodynamic.ompl_control_plan(scn, planner, seed, options.ompl_time)
+    return Outcome.of(res)
 
 
 def run_disc(scn: Scenario, seed, options: RunOptions, *, planner) -> Outcome:
@@ -225,6 +292,20 @@ def _ompl(name: str, summary: str) -> Planner:
     )
 
 
+def _ompl_kino(name: str, summary: str, honours: Honours, module: str) -> Planner:
+    return Planner(
+        name,
+        functools.partial(run_ompl_kinodynamic, planner=name),
+        summary,
+        seeded=True,
+        honours=honours,
+        shape="rectangle" if module == "control" else "disc",
+        requires=("ompl.base", f"ompl.{module}"),
+        extra="peers",
+        own_steps=module == "control",
+    )
+
+
 _ENTRIES = (
     Planner(
         "fuzzygk",
@@ -243,6 +324,54 @@ _ENTRIES = (
         shape="rectangle",
         default=True,
         own_steps=True,
+    ),
+    Planner(
+        "hybrid-astar",
+        run_hybrid,
+        "Hybrid A* on the robot's steps (speed levels, turns within the limit, swept "
+        "footprint), 2-D + Dubins heuristic, analytic shot",
+        honours=KINEMATIC,
+        shape="rectangle",
+        default=True,
+        own_steps=True,
+    ),
+    _ompl_kino(
+        "ompl-dubins-rrtstar",
+        "OMPL RRT* in DubinsStateSpace (minimum turning radius), whole budget",
+        Honours.FOOTPRINT | Honours.TURN_LIMIT,
+        "geometric",
+    ),
+    _ompl_kino(
+        "ompl-dubins-bitstar",
+        "OMPL BIT* in DubinsStateSpace (minimum turning radius), whole budget",
+        Honours.FOOTPRINT | Honours.TURN_LIMIT,
+        "geometric",
+    ),
+    _ompl_kino(
+        "ompl-control-rrt",
+        "OMPL control RRT, the robot's step model as propagator (first solution)",
+        KINEMATIC,
+        "control",
+    ),
+    _ompl_kino(
+        "ompl-control-kpiece",
+        "OMPL control KPIECE1, the robot's step model as propagator (first solution)",
+        KINEMATIC,
+        "control",
+    ),
+    _ompl_kino(
+        "ompl-control-est",
+        "OMPL control EST, the robot's step model as propagator (first solution)",
+        KINEMATIC,
+        "control",
+    ),
+    Planner(
+        "mk-fuzzy-prm",
+        run_mk,
+        "Montana and Keshari's fuzzy PRM, reconstructed: PRM path, folds smoothed by a "
+        "Mamdani system",
+        seeded=True,
+        default=True,
     ),
     Planner(
         "astar",

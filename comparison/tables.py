@@ -18,9 +18,12 @@ from .harness import ROW_COLUMNS
 AGG_COLUMNS = (
     "scenario",
     "planner",
+    "honours",
     "runs",
     "success_rate",
+    "drivable_rate",
     "time_median_s",
+    "steps_median",
     "length_median",
     "ratio_median",
     "max_dtheta_median_deg",
@@ -54,8 +57,11 @@ def aggregate(rows):
     Returns
     -------
     polars.DataFrame
-        Columns :data:`AGG_COLUMNS`: ``runs``; ``success_rate``; ``time_median_s`` (all
-        runs); over the successful runs: ``length_median`` (path length driven),
+        Columns :data:`AGG_COLUMNS`: ``honours`` (the registry's letters F, S, A, T: footprint,
+        speed, acceleration, turn limit kept by construction); ``runs``; ``success_rate``;
+        ``drivable_rate`` (the share of the successful runs whose steps keep every limit and
+        the swept footprint); ``time_median_s`` (all runs); over the successful runs:
+        ``steps_median`` (steps driven), ``length_median`` (path length driven),
         ``ratio_median``, ``max_dtheta_median_deg`` (median of each run's max |dtheta|),
         ``mean_dtheta_deg`` (mean of the runs' means), ``share_over_limit`` (mean share of
         turns over the limit), ``min_clearance`` (least over the runs); and the scenario's
@@ -74,7 +80,9 @@ def aggregate(rows):
         .agg(
             pl.len().alias("runs"),
             ok.cast(pl.Float64).mean().alias("success_rate"),
+            pl.col("drivable").filter(ok).cast(pl.Float64).mean().alias("drivable_rate"),
             pl.col("seconds").median().alias("time_median_s"),
+            pl.col("n_steps").filter(ok).median().alias("steps_median"),
             pl.col("path_length").filter(ok).median().alias("length_median"),
             pl.col("ratio").filter(ok).median().alias("ratio_median"),
             pl.col("max_abs_dtheta_deg").filter(ok).median().alias("max_dtheta_median_deg"),
@@ -86,11 +94,24 @@ def aggregate(rows):
         .with_columns(
             pl.col("scenario").replace_strict(order_s, return_dtype=pl.Int64).alias("_s"),
             _planner_order(),
+            _honours(),
         )
         .sort(["_s", "_p"])
         .drop(["_s", "_p"])
     )
     return out.select(AGG_COLUMNS)
+
+
+def _honours():
+    """A column expression: each row's planner's honours letters (registry)."""
+    import polars as pl
+
+    letters = {name: p.honours.letters() for name, p in registry.PLANNERS.items()}
+    return (
+        pl.col("planner")
+        .replace_strict(letters, default="?", return_dtype=pl.String)
+        .alias("honours")
+    )
 
 
 def summary_by_planner(rows):
@@ -99,8 +120,8 @@ def summary_by_planner(rows):
     Returns
     -------
     polars.DataFrame
-        ``planner, runs, success_rate, time_median_s, ratio_median, max_dtheta_median_deg,
-        share_over_limit``.
+        ``planner, honours, runs, success_rate, drivable_rate, time_median_s, ratio_median,
+        max_dtheta_median_deg, share_over_limit``.
     """
     import polars as pl
 
@@ -110,26 +131,39 @@ def summary_by_planner(rows):
         .agg(
             pl.len().alias("runs"),
             ok.cast(pl.Float64).mean().alias("success_rate"),
+            pl.col("drivable").filter(ok).cast(pl.Float64).mean().alias("drivable_rate"),
             pl.col("seconds").median().alias("time_median_s"),
             pl.col("ratio").filter(ok).median().alias("ratio_median"),
             pl.col("max_abs_dtheta_deg").filter(ok).median().alias("max_dtheta_median_deg"),
             pl.col("share_over_turn_limit").filter(ok).mean().alias("share_over_limit"),
         )
-        .with_columns(_planner_order())
+        .with_columns(_planner_order(), _honours())
         .sort("_p")
         .drop("_p")
+        .select(
+            "planner",
+            "honours",
+            "runs",
+            "success_rate",
+            "drivable_rate",
+            "time_median_s",
+            "ratio_median",
+            "max_dtheta_median_deg",
+            "share_over_limit",
+        )
     )
 
 
 def planners_table(names: Sequence[str] | None = None):
-    """The registry's entries as a table: ``planner, plans_for, seeded, honours, extra,
-    available, what`` (default: every planner)."""
+    """The registry's entries as a table: ``planner, kind, plans_for, seeded, honours,
+    extra, available, what`` (default: every planner)."""
     import polars as pl
 
     specs = [registry.get(n) for n in (registry.PLANNERS if names is None else names)]
     return pl.DataFrame(
         {
             "planner": [p.name for p in specs],
+            "kind": [p.kind for p in specs],
             "plans_for": [p.shape for p in specs],
             "seeded": ["yes" if p.seeded else "no" for p in specs],
             "honours": [", ".join(p.honours.names()) or "-" for p in specs],
