@@ -60,6 +60,8 @@ from .registry import Outcome, Planner, RunOptions, check_planners, default_name
 TURN_TOLERANCE = 1e-9
 #: Spacing of the points at which a path's clearance is measured, cells.
 CLEARANCE_SPACING = 0.5
+#: A path ending this close to the goal (a grid planner's goal cell) gets the goal attached.
+SNAP = 1.0
 
 #: Columns of :func:`compare`'s rows, in order.
 ROW_COLUMNS = (
@@ -153,12 +155,15 @@ def step_measures(steps: Steps, grid, robot: Robot, footprint: FootprintOnGrid) 
 
 def waypoints(path, scn: Scenario) -> np.ndarray:
     """(K, 2) a planner's waypoints with the true start in front and the goal behind,
-    unless the path already starts there or ends in the goal region."""
+    unless the path already starts there, or ends there or, by more than
+    :data:`SNAP` cells from the goal, in the goal region (a planner that stops on entering
+    it, like the Dubins planners)."""
     p = np.asarray(path, dtype=np.float64).reshape(-1, 2)
     s, g = np.asarray(scn.start, dtype=np.float64), np.asarray(scn.goal, dtype=np.float64)
     parts = [] if np.allclose(p[0], s) else [s[None, :]]
     parts.append(p)
-    if math.hypot(*(p[-1] - g)) > scn.robot.goal_region_radius:
+    gap = math.hypot(*(p[-1] - g))
+    if gap > 1e-12 and (gap <= SNAP or gap > scn.robot.goal_region_radius):
         parts.append(g[None, :])
     return np.concatenate(parts)
 

@@ -328,8 +328,7 @@ _ENTRIES = (
     Planner(
         "hybrid-astar",
         run_hybrid,
-        "Hybrid A* on the robot's steps (speed levels, turns within the limit, swept "
-        "footprint), 2-D + Dubins heuristic, analytic shot",
+        "Hybrid A* over the robot's steps, 2-D + Dubins heuristic, analytic shot",
         honours=KINEMATIC,
         shape="rectangle",
         default=True,
@@ -337,39 +336,38 @@ _ENTRIES = (
     ),
     _ompl_kino(
         "ompl-dubins-rrtstar",
-        "OMPL RRT* in DubinsStateSpace (minimum turning radius), whole budget",
+        "OMPL RRT* in DubinsStateSpace (min. turning radius), whole budget",
         Honours.FOOTPRINT | Honours.TURN_LIMIT,
         "geometric",
     ),
     _ompl_kino(
         "ompl-dubins-bitstar",
-        "OMPL BIT* in DubinsStateSpace (minimum turning radius), whole budget",
+        "OMPL BIT* in DubinsStateSpace (min. turning radius), whole budget",
         Honours.FOOTPRINT | Honours.TURN_LIMIT,
         "geometric",
     ),
     _ompl_kino(
         "ompl-control-rrt",
-        "OMPL control RRT, the robot's step model as propagator (first solution)",
+        "OMPL control RRT, the step model as propagator (first solution)",
         KINEMATIC,
         "control",
     ),
     _ompl_kino(
         "ompl-control-kpiece",
-        "OMPL control KPIECE1, the robot's step model as propagator (first solution)",
+        "OMPL control KPIECE1, the step model as propagator (first solution)",
         KINEMATIC,
         "control",
     ),
     _ompl_kino(
         "ompl-control-est",
-        "OMPL control EST, the robot's step model as propagator (first solution)",
+        "OMPL control EST, the step model as propagator (first solution)",
         KINEMATIC,
         "control",
     ),
     Planner(
         "mk-fuzzy-prm",
         run_mk,
-        "Montana and Keshari's fuzzy PRM, reconstructed: PRM path, folds smoothed by a "
-        "Mamdani system",
+        "Montana and Keshari's fuzzy PRM (reconstructed): PRM, folds smoothed by fuzzy rules",
         seeded=True,
         default=True,
     ),

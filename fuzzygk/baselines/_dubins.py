@@ -24,9 +24,15 @@ _TWO_PI = 2.0 * math.pi
 _INF = math.inf
 
 
+#: Angles this close below a full turn count as no turn (rounding of exact cases).
+_ANGLE_EPS = 1e-10
+
+
 @njit
 def _mod2pi(a):
-    return a - _TWO_PI * math.floor(a / _TWO_PI)
+    """``a`` in [0, 2 pi), a hair below 2 pi taken as 0."""
+    v = a - _TWO_PI * math.floor(a / _TWO_PI)
+    return 0.0 if v > _TWO_PI - _ANGLE_EPS else v
 
 
 @njit
@@ -37,21 +43,21 @@ def _words(d, al, be):
     cab = math.cos(al - be)
     best = _INF
     p2 = 2.0 + d * d - 2.0 * cab + 2.0 * d * (sa - sb)  # LSL
-    if p2 >= 0.0:
+    if p2 >= -_ANGLE_EPS:
         tmp = math.atan2(cb - ca, d + sa - sb)
-        best = min(best, _mod2pi(-al + tmp) + math.sqrt(p2) + _mod2pi(be - tmp))
+        best = min(best, _mod2pi(-al + tmp) + math.sqrt(max(p2, 0.0)) + _mod2pi(be - tmp))
     p2 = 2.0 + d * d - 2.0 * cab + 2.0 * d * (sb - sa)  # RSR
-    if p2 >= 0.0:
+    if p2 >= -_ANGLE_EPS:
         tmp = math.atan2(ca - cb, d - sa + sb)
-        best = min(best, _mod2pi(al - tmp) + math.sqrt(p2) + _mod2pi(-be + tmp))
+        best = min(best, _mod2pi(al - tmp) + math.sqrt(max(p2, 0.0)) + _mod2pi(-be + tmp))
     p2 = -2.0 + d * d + 2.0 * cab + 2.0 * d * (sa + sb)  # LSR
-    if p2 >= 0.0:
-        p = math.sqrt(p2)
+    if p2 >= -_ANGLE_EPS:
+        p = math.sqrt(max(p2, 0.0))
         tmp = math.atan2(-ca - cb, d + sa + sb) - math.atan2(-2.0, p)
         best = min(best, _mod2pi(-al + tmp) + p + _mod2pi(-_mod2pi(be) + tmp))
     p2 = d * d - 2.0 + 2.0 * cab - 2.0 * d * (sa + sb)  # RSL
-    if p2 >= 0.0:
-        p = math.sqrt(p2)
+    if p2 >= -_ANGLE_EPS:
+        p = math.sqrt(max(p2, 0.0))
         tmp = math.atan2(ca + cb, d - sa - sb) - math.atan2(2.0, p)
         best = min(best, _mod2pi(al - tmp) + p + _mod2pi(be - tmp))
     c = (6.0 - d * d + 2.0 * cab + 2.0 * d * (sa - sb)) / 8.0  # RLR

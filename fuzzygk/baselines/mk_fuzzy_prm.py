@@ -171,6 +171,8 @@ def smooth_path(path, grid, radius: float, width: float, fis: FuzzySystem | None
     notes): (M, 2), the same first and last points, collision-free for the disc when the
     input is. ``fis``: the system of :func:`smoother` (built when not given)."""
     p = np.asarray(path, dtype=np.float64).reshape(-1, 2)
+    if len(p) > 1:  # repeated points make no corner
+        p = p[np.concatenate([[True], np.hypot(*np.diff(p, axis=0).T) > 1e-12])]
     if len(p) < 3:
         return p.copy()
     disc = DiscChecker(grid, radius)

@@ -9,6 +9,7 @@ import pytest
 
 from comparison.harness import ROW_COLUMNS
 from fuzzygk.cli import main
+from tests.comparison.test_registry import ALL_PLANNERS
 from tests.conftest import MAPS
 
 
@@ -26,9 +27,13 @@ def test_cli_bench_on_a_shipped_map_writes_parquet_and_markdown(tmp_path, capsys
     table = md.read_text()
     # Table 2 (registry order: fuzzygk first), the summary, then the planners' legend
     assert table.index("| env1     | fuzzygk") < table.index("| env1     | astar")
-    legend = table[table.index("| planner | plans_for") :]
+    legend = table[table.index("| planner | kind        | plans_for") :]
     assert legend.count("\n") == 2 + 2  # header, rule, the two planners that ran
-    assert "| rectangle | no     | footprint, speed_limit, acceleration_limit, turn_limit" in legend
+    kinematic = "footprint, speed_limit, acceleration_limit, turn_limit"
+    assert f"| fuzzygk | kinodynamic | rectangle | no     | {kinematic}" in legend
+    assert "| astar   | geometric   | disc      | no     | footprint " in legend
+    # every row of Table 2 measures the same steps: both planners' rows are drivable
+    assert df["drivable"].all() and (df["turns_over_limit"] == 0).all()
 
 
 def test_cli_bench_movingai_count_2(tmp_path, movingai, capsys):
@@ -69,12 +74,12 @@ def test_bench_help_and_planner_list_come_from_the_registry(monkeypatch, capsys)
         main(["bench", "--help"])
     assert exc.value.code == 0
     text = " ".join(capsys.readouterr().out.split())
-    names = "fuzzygk,reactive,astar,prm,rrt,ompl-rrtconnect,ompl-prm,ompl-rrtstar,csgraph"
+    names = ",".join(ALL_PLANNERS)
     assert f"from {names};" in text
-    assert "(default: fuzzygk,reactive,astar,prm,rrt)" in text
+    assert "(default: fuzzygk,reactive,hybrid-astar,mk-fuzzy-prm,astar,prm,rrt)" in text
     assert main(["bench", "--list-planners"]) == 0
     listing = capsys.readouterr().out
-    assert listing.count("\n") == 2 + 9  # header, rule, one line per planner
+    assert listing.count("\n") == 2 + len(ALL_PLANNERS)  # header, rule, one line each
     assert "| ompl-prm " in listing and "| peers " in listing
 
 
@@ -88,3 +93,22 @@ def test_bench_skips_a_planner_whose_package_is_missing(monkeypatch, tmp_path, c
     assert pl.read_parquet(out)["planner"].to_list() == ["astar"]
     assert main(["bench", "--planners", "ompl-prm", "--no-progress"]) == 2
     assert "no planner left to run" in capsys.readouterr().err
+
+
+def test_the_kinodynamic_rows_without_the_extra(monkeypatch, tmp_path, capsys):
+    """Issue 12's "done when": the command runs without OMPL and no Hybrid A* step turns
+    over the limit."""
+    monkeypatch.setitem(sys.modules, "ompl.base", None)  # as if OMPL were not installed
+    out = tmp_path / "k.parquet"
+    maps = [str(MAPS / f"{m}.yaml") for m in ("env1", "env3", "mk")]
+    planners = "fuzzygk,hybrid-astar,mk-fuzzy-prm,ompl-control-rrt"
+    args = ["bench", *maps, "--planners", planners, "--seeds", "2"]
+    assert main(args + ["--out", str(out), "--no-progress"]) == 0
+    assert "skipping ompl-control-rrt: ompl not installed" in capsys.readouterr().err
+    df = pl.read_parquet(out)
+    assert df["planner"].unique(maintain_order=True).to_list() == planners.split(",")[:3]
+    hybrid = df.filter(pl.col("planner") == "hybrid-astar")
+    assert hybrid.height == 3 and hybrid["success"].all()
+    assert (hybrid["turns_over_limit"] == 0).all() and hybrid["drivable"].all()
+    assert (hybrid["kind"] == "kinodynamic").all()
+    assert df.filter(pl.col("planner") == "mk-fuzzy-prm").height == 6  # seeded: 3 maps x 2

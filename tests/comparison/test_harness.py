@@ -9,11 +9,16 @@ import numpy as np
 import polars as pl
 import pytest
 
+from types import MappingProxyType
+
 from comparison import harness as H
+from comparison import registry as R
 from comparison import tables as T
 from comparison.optimum import footprint_optimum
 from fuzzygk.baselines import astar, path_clearance, path_quality, resample
+from fuzzygk.baselines.drive import Steps
 from fuzzygk.errors import InputError
+from fuzzygk.footprint import FootprintOnGrid
 from fuzzygk.robot import Robot
 from fuzzygk.scenario import make_scenario
 
@@ -52,9 +57,19 @@ def test_fuzzygk_reaches_env2_goal_where_the_reactive_planner_is_boxed_in(env2, 
 
 def test_a_baseline_row_measures_its_polyline_with_the_true_ends(env2, env2_optimum):
     row = H.run_planner(env2, "astar", optimum=env2_optimum)
-    assert row["success"] and row["end_gap"] == 0.0
-    assert row["path_length"] == pytest.approx(env2_optimum.astar_length, rel=1e-12)
-    assert row["ratio"] == pytest.approx(row["path_length"] / env2_optimum.length)
+    assert row["success"] and row["kind"] == "geometric"
+    assert row["planned_length"] == pytest.approx(env2_optimum.astar_length, rel=1e-12)
+    # driven: the chords cut A*'s corners, and driving stops less than a step short
+    assert row["path_length"] < row["planned_length"]
+    assert 0 < row["end_gap"] < env2.robot.cruise_floor
+    assert row["ratio"] == pytest.approx(
+        (row["path_length"] + row["end_gap"]) / env2_optimum.length
+    )
+    # env2's start faces away from A*'s first cell: the first turn is over the limit
+    assert not row["drivable"] and row["turns_over_limit"] == 1
+    assert (
+        row["drive_problem"].startswith("step 1 at ") and "over the limit" in row["drive_problem"]
+    )
     assert list(row) == list(H.ROW_COLUMNS)
 
 
@@ -160,3 +175,48 @@ def test_compare_checks_its_arguments(small):
 def test_optimum_is_computed_when_not_given(small):
     row = H.run_planner(small, "astar")
     assert row["optimum_length"] == pytest.approx(footprint_optimum(small).length)
+
+
+def _sloppy(scn, seed, options):
+    """Claims every limit but turns 90 degrees at once in its first step."""
+    x, y = scn.start
+    a = scn.start_heading + math.pi / 2
+    v = scn.robot.cruise_floor
+    rows = [
+        (x, y, scn.start_heading, scn.start_speed),
+        (x + v * math.sin(a), y + v * math.cos(a), a, v),
+    ]
+    steps = Steps.from_array(rows)
+    return R.Outcome(True, "found", 0.0, steps.points, steps)
+
+
+def test_a_kinodynamic_planner_whose_steps_break_a_check_fails_the_run(monkeypatch, small):
+    entry = R.Planner("sloppy", _sloppy, "breaks its turn limit", honours=R.KINEMATIC)
+    monkeypatch.setattr(R, "PLANNERS", MappingProxyType({**R.PLANNERS, "sloppy": entry}))
+    row = H.compare([small], ["sloppy"], seeds=1, warm_up=False).row(0, named=True)
+    assert not row["success"] and row["kind"] == "kinodynamic"
+    assert row["reason"].startswith("its steps break the exact checks: step 1 at ")
+    assert "turn 90.0 deg over the limit" in row["reason"]
+    assert row["drivable"] is False and row["turns_over_limit"] == 1
+    assert row["ratio"] is None and row["path_length"] is None
+    # a geometric planner with the same steps succeeds, its breaks measured
+    entry = R.Planner("sloppy", _sloppy, "the same, claiming nothing", honours=R.Honours.NONE)
+    monkeypatch.setattr(R, "PLANNERS", MappingProxyType({**R.PLANNERS, "sloppy": entry}))
+    row = H.compare([small], ["sloppy"], seeds=1, warm_up=False).row(0, named=True)
+    assert row["success"] and not row["drivable"] and row["share_over_turn_limit"] == 1.0
+
+
+def test_step_measures_of_hand_made_steps():
+    robot = Robot(length=2, width=2, max_speed=2, max_acceleration=1)
+    g = np.zeros((20, 20), np.uint8)
+    # +y at speeds 1, 2, 2, then 30 degrees left at speed 2 (the limit there is 30)
+    a = math.radians(30)
+    rows = [(5, 5, 0, 1), (5, 6, 0, 1), (5, 8, 0, 2), (5, 10, 0, 2)]
+    rows.append((5 + 2 * math.sin(a), 10 + 2 * math.cos(a), a, 2))
+    fp = FootprintOnGrid(g, robot.length, robot.width)
+    m = H.step_measures(Steps.from_array(rows), g, robot, fp)
+    assert m["n_steps"] == 4 and m["path_length"] == pytest.approx(7.0)
+    assert m["max_abs_dtheta_deg"] == pytest.approx(30.0)
+    assert m["mean_abs_dtheta_deg"] == pytest.approx(7.5)
+    assert m["share_over_turn_limit"] == 0.0 and m["drivable"] and m["drive_problem"] is None
+    assert 0 < m["min_clearance"] <= 5.0

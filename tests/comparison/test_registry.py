@@ -16,21 +16,41 @@ from comparison.peers import PeerUnavailable
 from fuzzygk.errors import InputError
 
 
+#: Every planner, in table order: the kinodynamic ones first.
+ALL_PLANNERS = [
+    "fuzzygk",
+    "reactive",
+    "hybrid-astar",
+    "ompl-dubins-rrtstar",
+    "ompl-dubins-bitstar",
+    "ompl-control-rrt",
+    "ompl-control-kpiece",
+    "ompl-control-est",
+    "mk-fuzzy-prm",
+    "astar",
+    "prm",
+    "rrt",
+    "ompl-rrtconnect",
+    "ompl-prm",
+    "ompl-rrtstar",
+    "csgraph",
+]
+OMPL = [name for name in ALL_PLANNERS if name.startswith("ompl-")]
+
+
 def test_the_planners_in_table_order():
-    assert list(R.PLANNERS) == [
+    assert list(R.PLANNERS) == ALL_PLANNERS
+    assert R.default_names() == [
         "fuzzygk",
         "reactive",
+        "hybrid-astar",
+        "mk-fuzzy-prm",
         "astar",
         "prm",
         "rrt",
-        "ompl-rrtconnect",
-        "ompl-prm",
-        "ompl-rrtstar",
-        "csgraph",
     ]
-    assert R.default_names() == ["fuzzygk", "reactive", "astar", "prm", "rrt"]
     seeded = [p.name for p in R.PLANNERS.values() if p.seeded]
-    assert seeded == ["prm", "rrt", "ompl-rrtconnect", "ompl-prm", "ompl-rrtstar"]
+    assert seeded == [*OMPL[:5], "mk-fuzzy-prm", "prm", "rrt", *OMPL[5:]]
     with pytest.raises(TypeError):
         R.PLANNERS["mine"] = R.PLANNERS["astar"]  # read-only
 
@@ -44,16 +64,25 @@ def test_what_each_planner_honours_by_construction():
         "turn_limit",
     ]
     assert fuzzy.shape == "rectangle" and fuzzy.own_steps
-    for name in ("astar", "prm", "rrt", "csgraph", "ompl-rrtstar"):
+    assert fuzzy.honours.letters() == "FSAT" and fuzzy.kind == "kinodynamic"
+    for name in ("astar", "prm", "rrt", "csgraph", "ompl-rrtstar", "mk-fuzzy-prm"):
         p = R.PLANNERS[name]
         assert p.honours == R.Honours.FOOTPRINT and p.shape == "disc" and not p.own_steps
-    assert R.Honours.NONE.names() == []
+        assert p.kind == "geometric" and not p.kinodynamic
+    for name in ("hybrid-astar", "ompl-control-rrt", "ompl-control-kpiece", "ompl-control-est"):
+        p = R.PLANNERS[name]
+        assert p.honours == R.KINEMATIC and p.shape == "rectangle" and p.own_steps
+    for name in ("ompl-dubins-rrtstar", "ompl-dubins-bitstar"):
+        p = R.PLANNERS[name]
+        assert p.honours.letters() == "FT" and p.shape == "disc" and p.kinodynamic
+    assert R.Honours.NONE.names() == [] and R.Honours.NONE.letters() == "-"
 
 
 def test_optional_extras():
     ompl = [p for p in R.PLANNERS.values() if p.extra]
-    assert [p.name for p in ompl] == ["ompl-rrtconnect", "ompl-prm", "ompl-rrtstar"]
+    assert [p.name for p in ompl] == OMPL
     assert all(p.extra == "peers" and p.packages == ["ompl"] for p in ompl)
+    assert R.PLANNERS["ompl-control-est"].requires == ("ompl.base", "ompl.control")
     assert ompl[0].install_hint() == 'python -m pip install -e ".[peers]"'
     assert all(p.available() for p in R.PLANNERS.values() if not p.requires)
 
@@ -74,7 +103,8 @@ def test_check_planners_and_runs_of():
     with pytest.raises(InputError, match="unknown planner 'dstar'; choose from fuzzygk, "):
         R.check_planners(["astar", "dstar"])
     assert R.runs_of(["astar", "prm"], 2) == [("astar", None), ("prm", 0), ("prm", 1)]
-    assert R.order("csgraph") == 8 and R.order("not-a-planner") == 9
+    last = len(ALL_PLANNERS) - 1
+    assert R.order("csgraph") == last and R.order("not-a-planner") == last + 1
 
 
 def _straight_line(scn, seed, options):
@@ -89,8 +119,9 @@ def test_adding_a_planner_is_one_entry(monkeypatch, small):
     assert rows["planner"].to_list() == ["straight", "astar"]
     line = rows.row(0, named=True)
     assert line["success"] and line["seed"] is None
-    assert line["path_length"] == pytest.approx(np.hypot(30, 21))  # |(35, 4) - (5, 25)|
+    assert line["planned_length"] == pytest.approx(np.hypot(30, 21))  # |(35, 4) - (5, 25)|
     assert line["ratio"] < 1  # shorter than any collision-free path
+    assert not line["drivable"] and line["footprint_collisions"] > 0  # it is driven, and hits
     assert T.aggregate(rows)["planner"].to_list() == ["astar", "straight"]  # registry order
     legend = T.planners_table(["straight"])
     assert legend.row(0, named=True)["honours"] == "-"

@@ -1,0 +1,53 @@
+"""OMPL's kinodynamic peers (comparison.kinodynamic): Dubins RRT*/BIT* and the control
+planners on the robot's step model; their steps pass the exact checks."""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import pytest
+
+from comparison import harness as H
+from comparison import kinodynamic as KD
+from comparison.peers import PeerUnavailable
+from fuzzygk.baselines.drive import check_steps
+from fuzzygk.errors import InputError
+from fuzzygk.footprint import FootprintOnGrid
+
+
+@pytest.mark.parametrize("planner", list(KD.DUBINS_PLANNERS))
+def test_dubins_planners_give_paths_the_robot_drives_within_its_limits(small, planner):
+    pytest.importorskip("ompl.geometric")
+    res = KD.ompl_dubins_plan(small, planner, seed=0, time_limit=0.3)
+    assert res.success, res.reason
+    dense = np.hypot(*np.diff(res.path, axis=0).T)
+    assert dense.max() <= 1.5 * KD.DUBINS_SAMPLE_SPACING  # OMPL spreads them per segment
+    end = np.hypot(*(res.path[-1] - small.goal))
+    assert end <= small.robot.goal_region_radius + 1e-6
+    row = H.run_planner(small, planner, 0)
+    assert row["success"] and row["drivable"], row["reason"]  # the driven steps keep every limit
+
+
+@pytest.mark.parametrize("planner", list(KD.CONTROL_PLANNERS))
+def test_control_planners_steps_pass_the_checks(small, planner):
+    pytest.importorskip("ompl.control")
+    res = KD.ompl_control_plan(small, planner, seed=0, time_limit=0.5)
+    assert res.success, res.reason
+    robot = small.robot
+    check = check_steps(
+        res.steps, robot, FootprintOnGrid(small.map.grid, robot.length, robot.width)
+    )
+    assert check.ok, check.first
+    assert res.steps.speed[0] == small.start_speed
+    assert np.hypot(*(res.path[-1] - small.goal)) <= robot.goal_region_radius + 1e-9
+
+
+def test_unknown_names_and_missing_ompl(small, monkeypatch):
+    with pytest.raises(InputError, match="unknown OMPL Dubins planner"):
+        KD.ompl_dubins_plan(small, "ompl-dubins-prm")
+    with pytest.raises(InputError, match="unknown OMPL control planner"):
+        KD.ompl_control_plan(small, "ompl-control-sst")
+    monkeypatch.setitem(sys.modules, "ompl.control", None)
+    with pytest.raises(PeerUnavailable, match="OMPL's Python bindings"):
+        KD.ompl_control_plan(small, "ompl-control-rrt")
