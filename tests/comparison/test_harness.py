@@ -4,12 +4,11 @@ measures, and the tables."""
 from __future__ import annotations
 
 import math
+from types import MappingProxyType
 
 import numpy as np
 import polars as pl
 import pytest
-
-from types import MappingProxyType
 
 from comparison import harness as H
 from comparison import registry as R

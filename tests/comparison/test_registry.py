@@ -15,7 +15,6 @@ from comparison import tables as T
 from comparison.peers import PeerUnavailable
 from fuzzygk.errors import InputError
 
-
 #: Every planner, in table order: the kinodynamic ones first.
 ALL_PLANNERS = [
     "fuzzygk",
