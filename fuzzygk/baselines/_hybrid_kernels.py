@@ -136,6 +136,7 @@ def bin_of(x, y, a, level, res, n_headings):
 #: The 16 moves of the distance field (dx, dy): 8 neighbours and 8 knight moves.
 MOVES_DX = np.array([1, -1, 0, 0, 1, 1, -1, -1, 1, 1, -1, -1, 2, 2, -2, -2], dtype=np.int64)
 MOVES_DY = np.array([0, 0, 1, -1, 1, -1, 1, -1, 2, -2, 2, -2, 1, -1, 1, -1], dtype=np.int64)
+MOVE_COST = np.sqrt(MOVES_DX.astype(np.float64) ** 2 + MOVES_DY.astype(np.float64) ** 2)
 #: The worst ratio of a 16-connected distance to the Euclidean one (between the moves
 #: (1, 0) and (2, 1)): 1 / this scales the field into a lower bound (``admissible``).
 GRID_OVERESTIMATE = 1.0274862967459106
@@ -161,69 +162,144 @@ def _move_open(usable, r, c, dx, dy):
 
 
 @njit
-def distance_field(usable, seeds):
-    """16-connected Dijkstra distances (moves 1, sqrt 2 and sqrt 5; see :func:`_move_open`)
-    over the cells with ``usable != 0`` from every usable cell with ``seeds != 0``; inf
-    where not reached."""
-    hgt, wid = usable.shape
-    dist = np.full((hgt, wid), np.inf)
-    cost = np.sqrt(MOVES_DX.astype(np.float64) ** 2 + MOVES_DY.astype(np.float64) ** 2)
-    heap = np.empty(16 * hgt * wid + 16, dtype=np.int64)
-    prio = np.empty(16 * hgt * wid + 16)
-    size = 0
-    for r in range(hgt):
-        for c in range(wid):
-            if seeds[r, c] != 0 and usable[r, c] != 0:
-                dist[r, c] = 0.0
-                size = _dpush(heap, prio, size, r * wid + c, 0.0)
-    while size > 0:
-        u, du, size = _dpop(heap, prio, size)
-        ur, uc = u // wid, u % wid
-        if du > dist[ur, uc]:
-            continue
-        for k in range(16):
-            if not _move_open(usable, ur, uc, MOVES_DX[k], MOVES_DY[k]):
-                continue
-            vr, vc = ur + MOVES_DY[k], uc + MOVES_DX[k]
-            nd = du + cost[k]
-            if nd < dist[vr, vc]:
-                dist[vr, vc] = nd
-                size = _dpush(heap, prio, size, vr * wid + vc, nd)
-    return dist
+def _fbefore(i, j, key, dist):
+    """Field heap order: smaller key (g + distance to the start cell), then larger g, then
+    the smaller cell number."""
+    if key[i] != key[j]:
+        return key[i] < key[j]
+    if dist[i] != dist[j]:
+        return dist[i] > dist[j]
+    return i < j
 
 
 @njit
-def _dpush(heap, prio, size, item, p):
-    i = size
+def _fup(heap, pos, key, dist, i):
+    node = heap[i]
     while i > 0:
         up = (i - 1) // 2
-        if prio[up] <= p:
+        if not _fbefore(node, heap[up], key, dist):
             break
-        heap[i], prio[i] = heap[up], prio[up]
+        heap[i] = heap[up]
+        pos[heap[i]] = i
         i = up
-    heap[i], prio[i] = item, p
-    return size + 1
+    heap[i] = node
+    pos[node] = i
 
 
 @njit
-def _dpop(heap, prio, size):
-    top, tp = heap[0], prio[0]
-    size -= 1
-    last, lp = heap[size], prio[size]
-    i = 0
+def _fdown(heap, pos, key, dist, size, i):
+    node = heap[i]
     while True:
         c = 2 * i + 1
         if c >= size:
             break
-        if c + 1 < size and prio[c + 1] < prio[c]:
+        if c + 1 < size and _fbefore(heap[c + 1], heap[c], key, dist):
             c += 1
-        if prio[c] >= lp:
+        if not _fbefore(heap[c], node, key, dist):
             break
-        heap[i], prio[i] = heap[c], prio[c]
+        heap[i] = heap[c]
+        pos[heap[i]] = i
         i = c
-    if size > 0:
-        heap[i], prio[i] = last, lp
-    return top, tp, size
+    heap[i] = node
+    pos[node] = i
+
+
+@njit
+def field_start(usable, seeds, sx, sy):
+    """The state of the lazy 2-D field: a reverse A* from the seed cells toward cell
+    (sx, sy) over the usable cells, 16-connected (moves 1, sqrt 2, sqrt 5; see
+    :func:`_move_open`), resumed by :func:`field_value` only as far as the cells asked for
+    (Silver's "reverse resumable A*", 2005). The distances it settles are exact shortest
+    distances: the heuristic (the straight distance to (sx, sy)) is consistent.
+
+    Returns
+    -------
+    tuple
+        (usable, dist, key, closed, heap, pos, meta): per cell (flattened, ``y * W + x``)
+        the distance, its heap key and whether it is settled; the indexed heap and each
+        cell's place in it; ``meta`` = [heap size, sx, sy].
+    """
+    hgt, wid = usable.shape
+    n = hgt * wid
+    dist = np.full(n, np.inf)
+    key = np.full(n, np.inf)
+    closed = np.zeros(n, dtype=np.bool_)
+    heap = np.empty(n, dtype=np.int64)
+    pos = np.full(n, -1, dtype=np.int64)
+    meta = np.array([0, sx, sy], dtype=np.int64)
+    for r in range(hgt):
+        for c in range(wid):
+            if seeds[r, c] != 0 and usable[r, c] != 0:
+                i = r * wid + c
+                dist[i] = 0.0
+                key[i] = math.hypot(c - sx, r - sy)
+                heap[meta[0]] = i
+                _fup(heap, pos, key, dist, meta[0])
+                meta[0] += 1
+    return usable, dist, key, closed, heap, pos, meta
+
+
+@njit
+def _settle_next(fs):
+    """Settle the first open cell of the field's heap and relax its moves."""
+    usable, dist, key, closed, heap, pos, meta = fs
+    hgt, wid = usable.shape
+    u = heap[0]
+    meta[0] -= 1
+    pos[u] = -1
+    if meta[0] > 0:
+        heap[0] = heap[meta[0]]
+        pos[heap[0]] = 0
+        _fdown(heap, pos, key, dist, meta[0], 0)
+    closed[u] = True
+    ur, uc = u // wid, u % wid
+    for k in range(16):
+        if not _move_open(usable, ur, uc, MOVES_DX[k], MOVES_DY[k]):
+            continue
+        v = (ur + MOVES_DY[k]) * wid + uc + MOVES_DX[k]
+        nd = dist[u] + MOVE_COST[k]
+        if closed[v] or nd >= dist[v]:
+            continue
+        dist[v] = nd
+        vr, vc = v // wid, v % wid
+        key[v] = nd + math.hypot(vc - meta[1], vr - meta[2])
+        if pos[v] < 0:
+            heap[meta[0]] = v
+            pos[v] = meta[0]
+            meta[0] += 1
+        _fup(heap, pos, key, dist, pos[v])
+
+
+@njit
+def field_value(fs, c, r):
+    """The field at cell (c, r): its distance to the seeds, inf when it cannot reach them;
+    the reverse search is resumed until the cell is settled."""
+    wid = fs[0].shape[1]
+    i = r * wid + c
+    closed, meta = fs[3], fs[6]
+    while not closed[i] and meta[0] > 0:
+        _settle_next(fs)
+    return fs[1][i] if closed[i] else np.inf
+
+
+@njit
+def field_all(fs):
+    """The whole field, (H, W): the reverse search run to its end."""
+    while fs[6][0] > 0:
+        _settle_next(fs)
+    hgt, wid = fs[0].shape
+    out = fs[1].copy()
+    out[~fs[3]] = np.inf
+    return out.reshape(hgt, wid)
+
+
+@njit
+def _cell(fs, x, y):
+    """The nearest cell (fuzzygk.checks.nearest_cell's rule), clipped onto the map."""
+    hgt, wid = fs[0].shape
+    c = min(max(int(math.floor(x + 0.5)), 0), wid - 1)
+    r = min(max(int(math.floor(y + 0.5)), 0), hgt - 1)
+    return c, r
 
 
 # -- the search ---------------------------------------------------------------------------
@@ -262,14 +338,12 @@ def turn_limit(cfg, u):
 
 
 @njit
-def heuristic(field, cfg, x, y, a):
+def heuristic(fs, cfg, x, y, a):
     """max(2-D distance, Dubins bound) * weight; inf where the 2-D field does not reach.
-    The 2-D distance is the field less :data:`GRID_SLACK`, first divided by
-    :data:`GRID_OVERESTIMATE` when ``cfg.admissible``."""
-    hgt, wid = field.shape
-    c = min(max(int(math.floor(x + 0.5)), 0), wid - 1)
-    r = min(max(int(math.floor(y + 0.5)), 0), hgt - 1)
-    d = field[r, c]
+    The 2-D distance is the field (``fs``, :func:`field_start`) at the nearest cell less
+    :data:`GRID_SLACK`, first divided by :data:`GRID_OVERESTIMATE` when ``cfg.admissible``."""
+    c, r = _cell(fs, x, y)
+    d = field_value(fs, c, r)
     if d == np.inf:
         return np.inf
     h = (d / GRID_OVERESTIMATE if cfg.admissible else d) - GRID_SLACK
@@ -362,12 +436,10 @@ def shot(grid, clear, cfg, x, y, a, v):
 
 
 @njit
-def _near_goal(field, cfg, x, y):
+def _near_goal(fs, cfg, x, y):
     """The 2-D distance is about the straight one: the goal is probably in sight."""
-    hgt, wid = field.shape
-    c = min(max(int(math.floor(x + 0.5)), 0), wid - 1)
-    r = min(max(int(math.floor(y + 0.5)), 0), hgt - 1)
-    return field[r, c] <= 1.05 * math.hypot(cfg.gx - x, cfg.gy - y) + 2.0 * cfg.max_speed
+    c, r = _cell(fs, x, y)
+    return field_value(fs, c, r) <= 1.05 * math.hypot(cfg.gx - x, cfg.gy - y) + 2.0 * cfg.max_speed
 
 
 @njit
@@ -394,7 +466,7 @@ def _claim(keys, vals, closed, used, k):
 
 
 @njit
-def _expand(st, n, grid, clear, field, levels, lims, shares, cfg):
+def _expand(st, n, grid, clear, fs, levels, lims, shares, cfg):
     """Push the clear successors of node ``n`` that improve their bins; returns the new
     state and a successor in the goal region (goal test at generation, unless
     ``cfg.admissible``), or -1."""
@@ -416,7 +488,7 @@ def _expand(st, n, grid, clear, field, levels, lims, shares, cfg):
             if not step_clear(grid, clear, cfg, x, y, a, x1, y1, a1):
                 continue
             goal = in_goal(cfg, x1, y1)
-            h1 = 0.0 if goal else heuristic(field, cfg, x1, y1, a1)
+            h1 = 0.0 if goal else heuristic(fs, cfg, x1, y1, a1)
             if h1 == np.inf:
                 continue
             keys, vals, closed, used, s = _claim(keys, vals, closed, used, k)
@@ -432,7 +504,7 @@ def _expand(st, n, grid, clear, field, levels, lims, shares, cfg):
 
 
 @njit
-def _start(field, cfg, nl, x0, y0, a0, v0):
+def _start(fs, cfg, nl, x0, y0, a0, v0):
     """The search state holding the start node alone."""
     nd = np.empty((1 << 14, 6))
     parent = np.empty(1 << 14, dtype=np.int64)
@@ -442,7 +514,7 @@ def _start(field, cfg, nl, x0, y0, a0, v0):
     closed = np.zeros(1 << 15, dtype=np.bool_)
     heap = np.empty(1 << 12, dtype=np.int64)
     a0 = _wrap(a0)
-    f0 = heuristic(field, cfg, x0, y0, a0)
+    f0 = heuristic(fs, cfg, x0, y0, a0)
     nd, parent, level, m = _new_node(nd, parent, level, 0, x0, y0, a0, v0, 0.0, f0, -1, nl)
     keys, vals, closed, used, s = _claim(
         keys, vals, closed, 0, bin_of(x0, y0, a0, nl, cfg.res, cfg.n_headings)
@@ -453,7 +525,7 @@ def _start(field, cfg, nl, x0, y0, a0, v0):
 
 
 @njit
-def search(grid, clear, field, levels, lims, shares, cfg, x0, y0, a0, v0):
+def search(grid, clear, fs, levels, lims, shares, cfg, x0, y0, a0, v0):
     """Hybrid A* from pose (x0, y0, a0) at speed v0 into the goal region.
 
     The state is the node table ``nd`` (N, 6: columns X, Y, A, V, G, F) with ``parent`` and
@@ -469,7 +541,7 @@ def search(grid, clear, field, levels, lims, shares, cfg, x0, y0, a0, v0):
     expanded, nodes, shots : int
         Nodes expanded, nodes created, analytic shots tried.
     """
-    st = _start(field, cfg, levels.size, x0, y0, a0, v0)
+    st = _start(fs, cfg, levels.size, x0, y0, a0, v0)
     expanded, shots, last_shot = 0, 0, -cfg.shot_every
     while st[9] > 0:
         nd, parent, level, keys, vals, closed, heap, used, n_nodes, size = st
@@ -487,20 +559,21 @@ def search(grid, clear, field, levels, lims, shares, cfg, x0, y0, a0, v0):
             return BUDGET, nd[:0, :4], expanded, n_nodes, shots
         expanded += 1
         if cfg.shot_every > 0 and expanded - last_shot >= cfg.shot_every:
-            if _near_goal(field, cfg, x, y):
+            if _near_goal(fs, cfg, x, y):
                 last_shot, shots = expanded, shots + 1
                 tail = shot(grid, clear, cfg, x, y, a, v)
                 if tail.shape[0] > 0:
                     steps = np.vstack((_path(nd, parent, n), tail))
                     return FOUND, steps, expanded, n_nodes, shots
-        st, m = _expand(st, n, grid, clear, field, levels, lims, shares, cfg)
+        st, m = _expand(st, n, grid, clear, fs, levels, lims, shares, cfg)
         if m >= 0:
             return FOUND, _path(st[0], st[1], m), expanded, st[8], shots
     return NO_PATH, st[0][:0, :4], expanded, st[8], shots
 
 
-def search_reference(grid, clear, field, levels, lims, shares, cfg, x0, y0, a0, v0):
-    """:func:`search` in plain Python (heapq, a dict of bins), without analytic shots.
+def search_reference(grid, clear, fs, levels, lims, shares, cfg, x0, y0, a0, v0):
+    """:func:`search` in plain Python (heapq, a dict of bins), without analytic shots; the
+    2-D field ``fs`` is the kernel's (:func:`field_start`), shared, not under test here.
 
     Returns ``(status, steps, expanded)`` as :func:`search` does.
     """
@@ -508,7 +581,7 @@ def search_reference(grid, clear, field, levels, lims, shares, cfg, x0, y0, a0, 
     a0 = _wrap.py_func(a0) if hasattr(_wrap, "py_func") else _wrap(a0)
     nodes = [(x0, y0, a0, v0, 0.0, len(levels), -1)]  # x, y, a, v, g, level, parent
     bins = {bin_of(x0, y0, a0, len(levels), cfg.res, cfg.n_headings): [0, False]}
-    heap = [(h_of(field, cfg, x0, y0, a0), -0.0, 0)]
+    heap = [(h_of(fs, cfg, x0, y0, a0), -0.0, 0)]
     expanded = 0
     while heap:
         _, _, n = heapq.heappop(heap)
@@ -536,7 +609,7 @@ def search_reference(grid, clear, field, levels, lims, shares, cfg, x0, y0, a0, 
                     continue
                 if not step_clear(grid, clear, cfg, x, y, a, x1, y1, a1):
                     continue
-                h1 = 0.0 if in_goal(cfg, x1, y1) else h_of(field, cfg, x1, y1, a1)
+                h1 = 0.0 if in_goal(cfg, x1, y1) else h_of(fs, cfg, x1, y1, a1)
                 if h1 == math.inf:
                     continue
                 nodes.append((x1, y1, a1, float(u), g1, j, n))

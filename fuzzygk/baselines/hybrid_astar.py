@@ -25,8 +25,8 @@ Heuristic: the larger of
   :func:`~fuzzygk.baselines._dubins.dubins_disc_lower_bound` from the pose moved back by
   ``t`` minus ``t``.
 
-The Dubins part is a proved lower bound; the 2-D part is one up to the grid's
-discretisation (not proved). Analytic expansion: every ``shot_every`` expansions, from a
+The Dubins part is a proved lower bound; the 2-D part overestimates by up to 2.7 % (1.0275)
+and, divided by that, is a lower bound up to the grid's discretisation (not proved). Analytic expansion: every ``shot_every`` expansions, from a
 node whose 2-D distance is about the straight one, the discrete CS Dubins path into the
 goal region (turn at the limit until the goal is ahead, then straight, speeding up where
 the limit allows) is tried and, when all its steps are clear, ends the search. A plan ends
@@ -42,12 +42,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..checks import check_count, check_grid, check_number, check_point, check_positive
-from ..clearance import clearance_map
+from ..checks import (
+    check_count,
+    check_grid,
+    check_number,
+    check_point,
+    check_positive,
+    nearest_cell,
+)
+from ..clearance import HALF_CELL_DIAGONAL, center_distance_map
 from ..errors import InputError
 from ..footprint import SWEEP_MAX_MOVE, SWEEP_MAX_ROTATION, footprint_collides
 from . import _hybrid_kernels as _k
-from .astar import inflate
 from .drive import Steps, StepsResult
 
 PLANNER = "hybrid-astar"
@@ -152,14 +158,31 @@ def search_config(grid_shape, robot, goal, params: HybridParams, levels) -> _k.S
     )  # fmt: skip
 
 
-def goal_field(grid, robot, goal) -> np.ndarray:
-    """(H, W) the 2-D distance field of the heuristic (see the module notes): inf where
-    the robot's inscribed disc cannot reach the goal region."""
-    relax = max(0.5 * min(robot.length, robot.width) - math.sqrt(0.5), 0.0)
-    usable = (inflate(grid, relax) == 0).astype(np.uint8)
+def goal_field_state(grid, robot, goal, start, centre_distance=None):
+    """The lazy 2-D field of the heuristic (see the module notes and
+    :func:`~fuzzygk.baselines._hybrid_kernels.field_start`): distances to the goal region
+    over the cells where the robot's inscribed disc may stand, settled from the goal toward
+    the start cell as the search asks for them.
+
+    A cell is usable when the upper bound ``centre_distance - 0.5`` of its centre's distance
+    to the obstacle squares reaches half the robot's smaller side less half a cell diagonal:
+    every position the rectangle can take then has a usable nearest cell.
+    ``centre_distance``: :func:`fuzzygk.clearance.center_distance_map` of the grid.
+    """
+    if centre_distance is None:
+        centre_distance = center_distance_map(grid)
+    relax = 0.5 * min(robot.length, robot.width) - HALF_CELL_DIAGONAL
+    usable = (centre_distance - 0.5 >= relax).astype(np.uint8)
     ys, xs = np.mgrid[0 : grid.shape[0], 0 : grid.shape[1]]
     near = np.hypot(xs - goal[0], ys - goal[1]) <= robot.goal_region_radius + math.sqrt(0.5)
-    return _k.distance_field(usable, near.astype(np.uint8))
+    c, r = nearest_cell(start[0], start[1], grid.shape)
+    return _k.field_start(usable, near.astype(np.uint8), int(c), int(r))
+
+
+def goal_field(grid, robot, goal) -> np.ndarray:
+    """(H, W) the whole 2-D field of :func:`goal_field_state`: inf where the robot's
+    inscribed disc cannot reach the goal region."""
+    return _k.field_all(goal_field_state(grid, robot, goal, goal))
 
 
 def hybrid_astar(
@@ -204,11 +227,13 @@ def hybrid_astar(
         return _failure(f"start pose ({sx:g}, {sy:g}) collides", start_row, t0)
     levels = speed_levels(robot, params)
     cfg = search_config(grid.shape, robot, (gx, gy), params, levels)
-    field = goal_field(grid, robot, (gx, gy))
+    centre = center_distance_map(grid)
+    clear = np.maximum(centre - HALF_CELL_DIAGONAL, 0.0)  # fuzzygk.clearance.clearance_map
+    field = goal_field_state(grid, robot, (gx, gy), (sx, sy), centre)
     lims = np.array([robot.turn_limit(float(u)) for u in levels])
     shares = np.array(params.turn_shares)
     status, rows, expanded, _nodes, _shots = _k.search(
-        grid, clearance_map(grid), field, levels, lims, shares, cfg, sx, sy, a0, v0
+        grid, clear, field, levels, lims, shares, cfg, sx, sy, a0, v0
     )
     if status == _k.FOUND:
         rows[0, 3] = v0

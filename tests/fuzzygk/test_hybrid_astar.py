@@ -16,6 +16,7 @@ from fuzzygk.baselines.hybrid_astar import (
     HybridParams,
     dubins_radius,
     goal_field,
+    goal_field_state,
     hybrid_astar,
     search_config,
     speed_levels,
@@ -132,13 +133,14 @@ def test_the_kernel_equals_its_plain_python_twin():
     params = HybridParams(shot_every=0)
     levels = speed_levels(robot, params)
     cfg = search_config(grid.shape, robot, scn.goal, params, levels)
-    field = goal_field(grid, robot, scn.goal)
     lims = np.array([robot.turn_limit(float(u)) for u in levels])
     shares = np.array(params.turn_shares)
-    args = (grid, clearance_map(grid), field, levels, lims, shares, cfg)
+    args = (levels, lims, shares, cfg)
     pose = (float(scn.start[0]), float(scn.start[1]), scn.start_heading, scn.start_speed)
-    status, steps, expanded, _, _ = K.search(*args, *pose)
-    ref_status, ref_steps, ref_expanded = K.search_reference(*args, *pose)
+    clear = clearance_map(grid)
+    fields = [goal_field_state(grid, robot, scn.goal, scn.start) for _ in range(2)]
+    status, steps, expanded, _, _ = K.search(grid, clear, fields[0], *args, *pose)
+    ref_status, ref_steps, ref_expanded = K.search_reference(grid, clear, fields[1], *args, *pose)
     assert status == ref_status == K.FOUND
     assert expanded == ref_expanded
     assert np.array_equal(steps, ref_steps)
@@ -209,3 +211,39 @@ def test_the_dubins_radius_fits_a_fillet_in_every_step():
             assert tangent <= 0.5 * min(u0, u1) + 1e-12
     assert rho < robot.min_turning_radius  # the fillets are tighter than the polygon's circle
     assert shift == pytest.approx(rho * math.tan(0.5 * robot.turn_limit(3.0)))
+
+
+def _dijkstra_reference(usable, seeds):
+    """Plain heapq Dijkstra over the same 16 moves (the field's reference)."""
+    hgt, wid = usable.shape
+    dist = np.full((hgt, wid), np.inf)
+    heap = [(0.0, r, c) for r, c in zip(*np.nonzero(seeds & usable))]
+    for _, r, c in heap:
+        dist[r, c] = 0.0
+    heapq.heapify(heap)
+    while heap:
+        d, r, c = heapq.heappop(heap)
+        if d > dist[r, c]:
+            continue
+        for dx, dy, cost in zip(K.MOVES_DX, K.MOVES_DY, K.MOVE_COST):
+            if K._move_open.py_func(usable, r, c, dx, dy) and d + cost < dist[r + dy, c + dx]:
+                dist[r + dy, c + dx] = d + cost
+                heapq.heappush(heap, (d + cost, r + dy, c + dx))
+    return dist
+
+
+def test_the_lazy_field_equals_dijkstra_wherever_it_is_asked():
+    rng = np.random.default_rng(5)
+    usable = (rng.random((30, 40)) > 0.25).astype(np.uint8)
+    seeds = np.zeros_like(usable)
+    seeds[25:28, 33:37] = 1
+    ref = _dijkstra_reference(usable, seeds)
+    fs = K.field_start(usable, seeds, 2, 3)
+    assert K.field_value(fs, 2, 3) == pytest.approx(ref[3, 2], abs=1e-9)
+    assert fs[3].sum() < 0.8 * usable.sum()  # settled only as far as needed for the start
+    for c, r in [(20, 10), (39, 0), (0, 29), (17, 17)]:  # the rest on demand
+        assert K.field_value(fs, c, r) == pytest.approx(ref[r, c], abs=1e-9)
+    whole = K.field_all(fs)
+    finite = np.isfinite(ref)
+    assert np.array_equal(np.isfinite(whole), finite)
+    assert np.allclose(whole[finite], ref[finite], atol=1e-9)
