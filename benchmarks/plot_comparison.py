@@ -41,9 +41,15 @@ def points(rows: pl.DataFrame) -> pl.DataFrame:
         .drop_nulls(["time_ms", "ratio"])
     )
     order = {name: i for i, name in enumerate(registry.PLANNERS)}
-    return out.with_columns(
-        pl.col("planner").replace_strict(order, default=len(order), return_dtype=pl.Int64).alias("_o")
-    ).sort("_o").drop("_o")
+    return (
+        out.with_columns(
+            pl.col("planner")
+            .replace_strict(order, default=len(order), return_dtype=pl.Int64)
+            .alias("_o")
+        )
+        .sort("_o")
+        .drop("_o")
+    )
 
 
 def draw(panels: list[tuple[str, pl.DataFrame]], out: Path) -> None:

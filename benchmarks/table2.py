@@ -24,9 +24,9 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(REPO / "benchmarks"))
 
+import plot_comparison  # noqa: E402
 import polars as pl  # noqa: E402
 
-import plot_comparison  # noqa: E402
 from comparison import registry, tables  # noqa: E402
 from fuzzygk.cli import main as fuzzygk_main  # noqa: E402
 
@@ -55,11 +55,15 @@ def run_all(args) -> tuple[pl.DataFrame, pl.DataFrame, dict]:
     args.out.mkdir(parents=True, exist_ok=True)
     seconds = {}
     shipped = args.out / "shipped.parquet"
-    seconds["shipped"] = run_bench(args, shipped, [str(REPO / "maps" / f"{m}.yaml") for m in SHIPPED])
+    seconds["shipped"] = run_bench(
+        args, shipped, [str(REPO / "maps" / f"{m}.yaml") for m in SHIPPED]
+    )
     parts = []
     for scale in sorted(set(MOVINGAI.values())):
         maps = [m for m, s in MOVINGAI.items() if s == scale]
-        extra = [a for m in maps for a in ("--movingai", str(REPO / "data" / "movingai" / f"{m}.map"))]
+        extra = [
+            a for m in maps for a in ("--movingai", str(REPO / "data" / "movingai" / f"{m}.map"))
+        ]
         out = args.out / f"movingai-x{scale}.parquet"
         seconds[f"MovingAI x{scale}"] = run_bench(
             args, out, [*extra, "--scale", str(scale), "--count", str(args.count)]
@@ -73,7 +77,9 @@ def run_all(args) -> tuple[pl.DataFrame, pl.DataFrame, dict]:
 def map_of(rows: pl.DataFrame) -> pl.DataFrame:
     """The rows with a ``map`` column: the scenario's MovingAI map (its name's prefix)."""
     pattern = "^(" + "|".join(re.escape(m) for m in MOVINGAI) + ")"
-    return rows.with_columns(pl.col("scenario").str.extract(pattern).fill_null(pl.col("scenario")).alias("map"))
+    return rows.with_columns(
+        pl.col("scenario").str.extract(pattern).fill_null(pl.col("scenario")).alias("map")
+    )
 
 
 def _fmt(v, spec, none="–"):
@@ -97,9 +103,11 @@ def shipped_table(rows: pl.DataFrame) -> str:
         pl.col("max_abs_dtheta_deg").filter(ok).max().alias("dmax"),
         pl.col("min_clearance").filter(ok).min().alias("clear"),
     )
-    head = "| planner | honours | success | drivable | time median (ms) | " + " | ".join(
-        f"ratio {m}" for m in SHIPPED
-    ) + " | max \\|dtheta\\| (deg) | turns over the limit | min clearance |"
+    head = (
+        "| planner | honours | success | drivable | time median (ms) | "
+        + " | ".join(f"ratio {m}" for m in SHIPPED)
+        + " | max \\|dtheta\\| (deg) | turns over the limit | min clearance |"
+    )
     lines = [head, "|" + "---|" * (8 + len(SHIPPED))]
     for a in agg.iter_rows(named=True):
         e = extra.filter(pl.col("planner") == a["planner"]).row(0, named=True)
@@ -110,7 +118,9 @@ def shipped_table(rows: pl.DataFrame) -> str:
         lines.append(
             f"| {a['planner']} | {a['honours']} | {e['ok']}/{e['n']} | "
             f"{_pct(a['drivable_rate'], '.0f')} % | "
-            f"{1000 * a['time_median_s']:.0f} | " + " | ".join(ratios) + f" | {_fmt(e['dmax'], '.0f')} | "
+            f"{1000 * a['time_median_s']:.0f} | "
+            + " | ".join(ratios)
+            + f" | {_fmt(e['dmax'], '.0f')} | "
             f"{_pct(a['share_over_limit'], '.1f')} % | {_fmt(e['clear'], '.1f')} |"
         )
     return "\n".join(lines)
@@ -126,7 +136,9 @@ def movingai_table(rows: pl.DataFrame) -> str:
     rows = solvable(rows)
     maps = [m for m in MOVINGAI if m in rows["map"].unique().to_list()]
     n = {m: rows.filter(pl.col("map") == m)["scenario"].n_unique() for m in maps}
-    head = "| planner | honours | " + " | ".join(f"{m} x{MOVINGAI[m]} ({n[m]})" for m in maps) + " |"
+    head = (
+        "| planner | honours | " + " | ".join(f"{m} x{MOVINGAI[m]} ({n[m]})" for m in maps) + " |"
+    )
     lines = [head, "|" + "---|" * (len(maps) + 2)]
     ok = pl.col("success")
     agg = rows.group_by(["planner", "map"]).agg(
@@ -139,7 +151,9 @@ def movingai_table(rows: pl.DataFrame) -> str:
         for m in maps:
             a = agg.filter((pl.col("planner") == name) & (pl.col("map") == m)).row(0, named=True)
             cells.append(f"{100 * a['s']:.0f} % / {_fmt(a['r'], '.3f')} / {1000 * a['t']:.0f} ms")
-        lines.append(f"| {name} | {registry.get(name).honours.letters()} | " + " | ".join(cells) + " |")
+        lines.append(
+            f"| {name} | {registry.get(name).honours.letters()} | " + " | ".join(cells) + " |"
+        )
     return "\n".join(lines)
 
 
@@ -257,13 +271,19 @@ def write_docs(shipped: pl.DataFrame, movingai: pl.DataFrame, seconds: dict, arg
     )
     replace_block(REPO / "README.md", "readme", section)
     readme_copy = REPO / "docs" / "readme_comparison.md"
-    readme_copy.write_text(section.replace("(docs/comparison.png)", "(comparison.png)") + "\n", encoding="utf-8")
+    readme_copy.write_text(
+        section.replace("(docs/comparison.png)", "(comparison.png)") + "\n", encoding="utf-8"
+    )
     doc = REPO / "docs" / "comparison.md"
     full = tables.format_table(tables.aggregate(shipped))
     mai = map_of(movingai)
     replace_block(doc, "shipped", full)
     replace_block(doc, "movingai", tables.format_table(movingai_aggregate(mai)))
-    replace_block(doc, "planners", tables.format_table(tables.planners_table().drop("available"), str_lengths=200))
+    replace_block(
+        doc,
+        "planners",
+        tables.format_table(tables.planners_table().drop("available"), str_lengths=200),
+    )
     replace_block(doc, "failures", failures_table(pl.concat([shipped, movingai])))
     timing = ", ".join(f"{k} {v:.0f} s" for k, v in seconds.items())
     replace_block(doc, "timing", f"{run}: {timing}.")
@@ -272,7 +292,9 @@ def write_docs(shipped: pl.DataFrame, movingai: pl.DataFrame, seconds: dict, arg
 def movingai_aggregate(rows: pl.DataFrame) -> pl.DataFrame:
     """Table 2 per MovingAI map (over the scenarios A* solves)."""
     rows = rows.filter(pl.col("optimum_length").is_not_null())
-    return tables.aggregate(rows.with_columns(pl.col("map").alias("scenario"))).drop("optimum_length")
+    return tables.aggregate(rows.with_columns(pl.col("map").alias("scenario"))).drop(
+        "optimum_length"
+    )
 
 
 def main(argv=None) -> int:
@@ -291,7 +313,10 @@ def main(argv=None) -> int:
     else:
         shipped, movingai, seconds = run_all(args)
     plot_comparison.draw(
-        [("shipped maps (maps/*.yaml)", shipped), ("MovingAI maps, scenarios A* solves", solvable(movingai))],
+        [
+            ("shipped maps (maps/*.yaml)", shipped),
+            ("MovingAI maps, scenarios A* solves", solvable(movingai)),
+        ],
         REPO / "docs" / "comparison.png",
     )
     write_docs(shipped, movingai, seconds, args)

@@ -26,10 +26,13 @@ Heuristic: the larger of
   ``t`` minus ``t``.
 
 The Dubins part is a proved lower bound; the 2-D part overestimates by up to 2.7 % (1.0275)
-and, divided by that, is a lower bound up to the grid's discretisation (not proved). Analytic expansion: every ``shot_every`` expansions, from a
-node whose 2-D distance is about the straight one, the discrete CS Dubins path into the
-goal region (turn at the limit until the goal is ahead, then straight, speeding up where
-the limit allows) is tried and, when all its steps are clear, ends the search. A plan ends
+and, divided by that, is a lower bound up to the grid's discretisation (not proved). The
+search is weighted A* (``heuristic_weight``, default 1.1).
+
+Analytic expansion: every ``shot_every`` expansions, from a node whose 2-D distance is
+about the straight one, the discrete CS Dubins path into the goal region (turn at the limit
+until the goal is ahead, then straight, speeding up where the limit allows) is tried and,
+when all its steps are clear, ends the search. A plan ends
 on entering the goal region (radius ``robot.goal_region_radius``), as Fuzzy-GK's does, or
 fails after ``max_expansions`` expansions.
 """

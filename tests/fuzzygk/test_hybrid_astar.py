@@ -15,7 +15,6 @@ from fuzzygk.baselines.drive import check_steps
 from fuzzygk.baselines.hybrid_astar import (
     HybridParams,
     dubins_radius,
-    goal_field,
     goal_field_state,
     hybrid_astar,
     search_config,
