@@ -1,10 +1,11 @@
-"""Median wall times of the baseline planners (A*, PRM + Dijkstra, RRT).
+"""Median wall times of the baseline planners (A*, PRM + Dijkstra, RRT; Hybrid A*, the mk
+fuzzy PRM and the path driver on the scenario files).
 
 On the four MovingAI maps (point robot, a few of the longest scenarios of each) and, when
 they exist, on the repo's scenario files ``maps/*.yaml`` (the paper's robot: footprint disc
 of radius ``robot.half_diagonal``), with the path-quality measures of the comparison table.
 
-    python benchmarks/bench_baselines.py [--scenarios 4] [--repeats 5]
+    python benchmarks/bench_baselines.py [--scenarios 4] [--repeats 5] [--kinodynamic-only]
 
 A* is timed over ``repeats`` warm runs of each scenario; PRM and RRT over seeds
 ``0 .. repeats - 1`` (each a different plan), after one warm-up run that compiles the kernels.
@@ -15,6 +16,7 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -105,13 +107,62 @@ def bench_scenarios(repeats: int) -> None:
             )
 
 
+def _median_ms(fn, repeats: int):
+    """(median milliseconds over ``repeats`` calls after one warm-up, the last result)."""
+    fn()
+    times, res = [], None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        res = fn()
+        times.append(time.perf_counter() - t0)
+    return 1e3 * statistics.median(times), res
+
+
+def _kinodynamic_rows(sc, repeats: int, fis) -> None:
+    from fuzzygk.baselines.drive import drive_path
+    from fuzzygk.baselines.hybrid_astar import hybrid_astar
+    from fuzzygk.baselines.mk_fuzzy_prm import mk_fuzzy_prm
+
+    g, rb = sc.map.grid, sc.robot
+    t, h = _median_ms(
+        lambda: hybrid_astar(g, sc.start, sc.goal, rb, sc.start_heading, sc.start_speed),
+        repeats,
+    )
+    print(f"{sc.name:10} | {'hybrid-astar':14} {t:10.2f} {h.length:8.1f} {len(h.steps):6} ", end="")
+    print(f"{h.expanded:6}")
+    t, m = _median_ms(
+        lambda: mk_fuzzy_prm(g, sc.start, sc.goal, rb.half_diagonal, rb.width, fis=fis), repeats
+    )
+    print(f"{sc.name:10} | {'mk-fuzzy-prm':14} {t:10.2f} {m.length:8.1f}")
+    a = astar(g, sc.start, sc.goal, rb.half_diagonal)
+    t, d = _median_ms(lambda: drive_path(a.path, rb, sc.start_heading, sc.start_speed), repeats)
+    print(f"{sc.name:10} | {'drive A* path':14} {t:10.2f} {d.length:8.1f} {len(d):6}")
+
+
+def bench_kinodynamic(repeats: int) -> None:
+    """Hybrid A*, mk-fuzzy-prm (seed 0) and the driver of A*'s path, on maps/*.yaml."""
+    from fuzzygk.baselines.mk_fuzzy_prm import smoother
+    from fuzzygk.scenario import load_scenario
+
+    print("\n## maps/*.yaml: Hybrid A* (the robot's steps), mk-fuzzy-prm, drive_path of A*")
+    print(
+        f"{'scenario':10} | {'what':14} {'median ms':>10} {'length':>8} {'steps':>6} {'nodes':>6}"
+    )
+    fis = smoother()
+    for f in sorted((REPO / "maps").glob("*.yaml")):
+        _kinodynamic_rows(load_scenario(f), repeats, fis)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenarios", type=int, default=4, help="MovingAI scenarios per map")
     ap.add_argument("--repeats", type=int, default=5, help="timed runs (seeds) per planner")
+    ap.add_argument("--kinodynamic-only", action="store_true", help="only bench_kinodynamic")
     args = ap.parse_args(argv)
-    bench_movingai(args.scenarios, args.repeats)
-    bench_scenarios(args.repeats)
+    if not args.kinodynamic_only:
+        bench_movingai(args.scenarios, args.repeats)
+        bench_scenarios(args.repeats)
+    bench_kinodynamic(args.repeats)
     return 0
 
 

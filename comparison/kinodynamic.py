@@ -87,8 +87,9 @@ def _bounds(ob, dims, lows, highs):
 
 
 def _yaw(a: float) -> float:
-    """OMPL's yaw (direction (cos, sin)) of the paper's heading (direction (sin, cos))."""
-    return 0.5 * math.pi - a
+    """OMPL's yaw (direction (cos, sin), in [-pi, pi): OMPL rejects a start outside) of the
+    paper's heading (direction (sin, cos))."""
+    return wrap(0.5 * math.pi - a)
 
 
 def ompl_dubins_plan(

@@ -69,7 +69,8 @@ class HybridParams:
     Attributes
     ----------
     resolution : float, optional
-        Bin size in cells (default: half the cruise floor speed, at least 0.5).
+        Bin size in cells (default: the cruise floor speed, at least 0.5; half of it used
+        up the budget on two of the Berlin_1_256 x2 scenarios).
     heading_bins : int
         Heading bins over the full turn (72: 5 degrees).
     turn_shares : tuple of float
@@ -148,7 +149,7 @@ def dubins_radius(robot, levels, shares) -> tuple[float, float]:
 def search_config(grid_shape, robot, goal, params: HybridParams, levels) -> _k.SearchConfig:
     """The kernel's scalars for one plan."""
     rho, shift = dubins_radius(robot, levels, params.turn_shares)
-    res = params.resolution or max(0.5, 0.5 * robot.cruise_floor)
+    res = params.resolution or max(0.5, robot.cruise_floor)
     return _k.SearchConfig(
         float(robot.length), float(robot.width), float(robot.half_diagonal),
         SWEEP_MAX_MOVE, SWEEP_MAX_ROTATION,
@@ -233,6 +234,10 @@ def hybrid_astar(
     centre = center_distance_map(grid)
     clear = np.maximum(centre - HALF_CELL_DIAGONAL, 0.0)  # fuzzygk.clearance.clearance_map
     field = goal_field_state(grid, robot, (gx, gy), (sx, sy), centre)
+    c, r = nearest_cell(sx, sy, grid.shape)
+    if not math.isfinite(_k.field_value(field, int(c), int(r))):
+        why = "goal region unreachable: no way there for the robot's inscribed disc"
+        return _failure(why, start_row, t0)
     lims = np.array([robot.turn_limit(float(u)) for u in levels])
     shares = np.array(params.turn_shares)
     status, rows, expanded, _nodes, _shots = _k.search(

@@ -179,8 +179,14 @@ def test_failures_say_why():
     g = _walled(20, 20)
     g[10, :] = 1  # the goal's half is closed off
     res = hybrid_astar(g, (5, 5), (15, 15), robot, 0.0, 1.0)
+    assert not res.success and res.reason.startswith("goal region unreachable: no way there")
+    assert len(res.steps) == 1 and math.isnan(res.length) and res.expanded == 0
+    # a corridor 3 cells wide, the goal behind: the disc could turn round, the robot cannot
+    corridor = np.ones((20, 40), np.uint8)
+    corridor[9:12, 1:39] = 0
+    res = hybrid_astar(corridor, (30, 10), (5, 10), robot, math.pi / 2, 1.0)
     assert not res.success and res.reason.startswith("no path: every reachable bin expanded")
-    assert len(res.steps) == 1 and math.isnan(res.length)
+    assert res.expanded > 1
     res = hybrid_astar(g, (0, 5), (15, 5), robot)
     assert not res.success and res.reason == "start pose (0, 5) collides"
     open_map = _walled(40, 40)
