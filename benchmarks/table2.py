@@ -1,6 +1,7 @@
 """Regenerate Table 2 everywhere it appears, in one command:
 
-    python benchmarks/table2.py [--seeds 5] [--ompl-time 0.5] [--count 10] [--out build/table2]
+    python benchmarks/table2.py [--seeds 5] [--ompl-time 0.5] [--count 10] [--time-repeats 3]
+        [--out build/table2] [--from-parquet]
 
 Runs ``fuzzygk bench`` (in this process, as the command line does) with every available
 planner on the shipped maps ``maps/*.yaml`` and on the repository's MovingAI maps
@@ -42,7 +43,8 @@ def run_bench(args, out: Path, extra: list[str]) -> float:
     """One ``fuzzygk bench`` run writing ``out``; returns its wall time."""
     names = ",".join(registry.PLANNERS)
     argv = ["bench", *extra, "--planners", names, "--seeds", str(args.seeds)]
-    argv += ["--ompl-time", str(args.ompl_time), "--out", str(out), "--no-progress"]
+    argv += ["--ompl-time", str(args.ompl_time), "--time-repeats", str(args.time_repeats)]
+    argv += ["--out", str(out), "--no-progress"]
     t0 = time.perf_counter()
     code = fuzzygk_main(argv)
     if code != 0:
@@ -247,7 +249,8 @@ def write_docs(shipped: pl.DataFrame, movingai: pl.DataFrame, seconds: dict, arg
     """The generated parts of README.md, docs/readme_comparison.md and docs/comparison.md."""
     run = (
         f"`python benchmarks/table2.py --seeds {args.seeds} --ompl-time {args.ompl_time:g} "
-        f"--count {args.count}` ({sum(seconds.values()) / 60:.0f} min)"
+        f"--count {args.count} --time-repeats {args.time_repeats}` "
+        f"({sum(seconds.values()) / 60:.0f} min)"
     )
     section = "\n\n".join(
         [
@@ -302,6 +305,9 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--ompl-time", type=float, default=0.5)
     ap.add_argument("--count", type=int, default=10, help="scenarios per MovingAI map")
+    ap.add_argument(
+        "--time-repeats", type=int, default=3, help="timed plans of each deterministic planner"
+    )
     ap.add_argument("--out", type=Path, default=REPO / "build" / "table2")
     ap.add_argument("--from-parquet", action="store_true", help="reuse --out's Parquet files")
     args = ap.parse_args(argv)

@@ -77,6 +77,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--planners", default=",".join(default_names()), help=_planners_help())
     p.add_argument("--list-planners", action="store_true", help="print the planners and exit")
     p.add_argument("--seeds", type=int, default=5, help="runs of each seeded planner")
+    p.add_argument(
+        "--time-repeats",
+        type=int,
+        default=1,
+        metavar="N",
+        help="plans of each deterministic planner; the row keeps the least time (default 1)",
+    )
     p.add_argument("--out", type=Path, metavar="RESULTS.parquet", help="write the per-run rows")
     p.add_argument("--markdown", type=Path, metavar="TABLE.md", help="write the tables as markdown")
     p.add_argument("--ompl-time", type=float, default=OMPL_TIME_LIMIT, help="OMPL budget (s)")
@@ -177,6 +184,8 @@ def run(args) -> int:
     planners = _available_planners(args.planners)
     if args.seeds < 1:
         raise InputError(f"--seeds {args.seeds} must be >= 1", field="--seeds")
+    if args.time_repeats < 1:
+        raise InputError(f"--time-repeats {args.time_repeats} must be >= 1", field="--time-repeats")
     scenarios, notes = _collect(args)
     for n in notes:
         print(n)
@@ -184,7 +193,14 @@ def run(args) -> int:
     progress, close = _progress_bar(total, not args.no_progress)
     options = RunOptions(ompl_time=args.ompl_time, ompl_simplify=args.ompl_simplify)
     try:
-        rows = compare(scenarios, planners, args.seeds, options=options, progress=progress)
+        rows = compare(
+            scenarios,
+            planners,
+            args.seeds,
+            options=options,
+            progress=progress,
+            time_repeats=args.time_repeats,
+        )
     finally:
         close()
     print(tables.format_table(tables.aggregate(rows)))

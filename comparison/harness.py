@@ -223,6 +223,7 @@ def run_planner(
     *,
     optimum: Optimum | None = None,
     options: RunOptions | None = None,
+    time_repeats: int = 1,
 ) -> dict:
     """One comparison row: plan ``scn`` with ``planner`` and measure the path.
 
@@ -237,6 +238,10 @@ def run_planner(
         Default: computed with :func:`comparison.optimum.footprint_optimum`.
     options : RunOptions, optional
         The fuzzy rule base, OMPL's budget and simplification.
+    time_repeats : int
+        A planner that is not seeded (deterministic) plans this many times and the row
+        keeps the least time (one run is at the mercy of the machine's other jobs; a
+        seeded planner's rows already repeat over seeds).
 
     Returns
     -------
@@ -254,6 +259,9 @@ def run_planner(
     optimum = optimum or footprint_optimum(scn)
     seed = (0 if seed is None else int(seed)) if spec.seeded else None
     out = spec.run(scn, seed, options or RunOptions())
+    for _ in range(time_repeats - 1 if not spec.seeded else 0):  # the same plan, timed again
+        again = spec.run(scn, seed, options or RunOptions())
+        out = replace(out, seconds=min(out.seconds, again.seconds))
     return measure(scn, spec, seed, out, optimum)
 
 
@@ -277,6 +285,7 @@ def compare(
     options: RunOptions | None = None,
     warm_up: bool = True,
     progress: Callable[[str, str], None] | None = None,
+    time_repeats: int = 1,
 ):
     """Run every planner on every scenario.
 
@@ -295,6 +304,8 @@ def compare(
         Call each planner once, untimed, before the runs.
     progress : callable(scenario_name, planner), optional
         Called after each run.
+    time_repeats : int
+        Timed plans of each deterministic planner (:func:`run_planner`).
 
     Returns
     -------
@@ -308,6 +319,7 @@ def compare(
 
     planners = check_planners(default_names() if planners is None else planners)
     seeds = check_count(seeds, "seeds")
+    time_repeats = check_count(time_repeats, "time_repeats")
     for p in planners:
         if not get(p).available():
             raise get(p).unavailable()
@@ -322,7 +334,9 @@ def compare(
     for scn in scenarios:
         opt = footprint_optimum(scn)
         for p, seed in runs_of(planners, seeds):
-            rows.append(run_planner(scn, p, seed, optimum=opt, options=options))
+            rows.append(
+                run_planner(scn, p, seed, optimum=opt, options=options, time_repeats=time_repeats)
+            )
             if progress is not None:
                 progress(scn.name, p)
     return pl.DataFrame(rows, schema=row_schema(), orient="row")

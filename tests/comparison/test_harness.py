@@ -219,3 +219,12 @@ def test_step_measures_of_hand_made_steps():
     assert m["mean_abs_dtheta_deg"] == pytest.approx(7.5)
     assert m["share_over_turn_limit"] == 0.0 and m["drivable"] and m["drive_problem"] is None
     assert 0 < m["min_clearance"] <= 5.0
+
+
+def test_time_repeats_time_a_deterministic_planner_again_and_change_nothing_else(small):
+    once = H.compare([small], ["astar", "prm"], seeds=1, warm_up=False)
+    thrice = H.compare([small], ["astar", "prm"], seeds=1, warm_up=False, time_repeats=3)
+    for a, b in zip(once.iter_rows(named=True), thrice.iter_rows(named=True)):
+        assert _without_time(a) == _without_time(b)
+    with pytest.raises(InputError, match="time_repeats"):
+        H.compare([small], ["astar"], warm_up=False, time_repeats=0)
