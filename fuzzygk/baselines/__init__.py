@@ -1,8 +1,12 @@
 """Baseline planners of the paper's section 5 comparison (Table 2): A*, PRM with Dijkstra,
 and RRT, for a point or a disc-shaped footprint, plus the kinematic-quality measures that
 compare any planner's path and the exact collision test for the disc (:class:`DiscChecker`).
+Planners that drive the robot's own steps, and the steps' checks, live in their modules:
+:mod:`.hybrid_astar` (Hybrid A*), :mod:`.mk_fuzzy_prm` (Montana and Keshari's fuzzy PRM,
+reconstructed) and :mod:`.drive` (the step table of any path and its exact checks).
 
-Every planner returns a :class:`BaselineResult`. Running them on scenarios side by side is
+Every planner returns a :class:`BaselineResult` (those that plan steps a
+:class:`.drive.StepsResult`). Running them on scenarios side by side is
 the comparison harness's job (the top-level package ``comparison``, whose registry names
 every planner).
 """
