@@ -29,6 +29,7 @@ import numpy as np
 from .._footprint_kernels import step_collides
 from .._numba import njit
 from ._dubins import dubins_disc_lower_bound
+from ._field_kernels import GRID_OVERESTIMATE, GRID_SLACK, cell_of, field_value
 
 _TWO_PI = 2.0 * math.pi
 #: Node columns of the kernel's node table.
@@ -132,176 +133,6 @@ def bin_of(x, y, a, level, res, n_headings):
     return int(math.floor(x / res)), int(math.floor(y / res)), ih, level
 
 
-# -- the 2-D distance field ---------------------------------------------------------------
-#: The 16 moves of the distance field (dx, dy): 8 neighbours and 8 knight moves.
-MOVES_DX = np.array([1, -1, 0, 0, 1, 1, -1, -1, 1, 1, -1, -1, 2, 2, -2, -2], dtype=np.int64)
-MOVES_DY = np.array([0, 0, 1, -1, 1, -1, 1, -1, 2, -2, 2, -2, 1, -1, 1, -1], dtype=np.int64)
-MOVE_COST = np.sqrt(MOVES_DX.astype(np.float64) ** 2 + MOVES_DY.astype(np.float64) ** 2)
-#: The worst ratio of a 16-connected distance to the Euclidean one (between the moves
-#: (1, 0) and (2, 1)): 1 / this scales the field into a lower bound (``admissible``).
-GRID_OVERESTIMATE = 1.0274862967459106
-#: Subtracted from the field: the snapping of positions to cell centres.
-GRID_SLACK = 1.5
-
-
-@njit
-def _move_open(usable, r, c, dx, dy):
-    """The move from cell (c, r) by (dx, dy) ends on a usable cell and passes only usable
-    cells: a diagonal both cells beside it, a knight move the two cells it crosses."""
-    hgt, wid = usable.shape
-    vr, vc = r + dy, c + dx
-    if vr < 0 or vc < 0 or vr >= hgt or vc >= wid or usable[vr, vc] == 0:
-        return False
-    if abs(dx) == 2:
-        sx = dx // 2
-        return usable[r, c + sx] != 0 and usable[vr, c + sx] != 0
-    if abs(dy) == 2:
-        sy = dy // 2
-        return usable[r + sy, c] != 0 and usable[r + sy, vc] != 0
-    return True
-
-
-@njit
-def _fbefore(i, j, key, dist):
-    """Field heap order: smaller key (g + distance to the start cell), then larger g, then
-    the smaller cell number."""
-    if key[i] != key[j]:
-        return key[i] < key[j]
-    if dist[i] != dist[j]:
-        return dist[i] > dist[j]
-    return i < j
-
-
-@njit
-def _fup(heap, pos, key, dist, i):
-    node = heap[i]
-    while i > 0:
-        up = (i - 1) // 2
-        if not _fbefore(node, heap[up], key, dist):
-            break
-        heap[i] = heap[up]
-        pos[heap[i]] = i
-        i = up
-    heap[i] = node
-    pos[node] = i
-
-
-@njit
-def _fdown(heap, pos, key, dist, size, i):
-    node = heap[i]
-    while True:
-        c = 2 * i + 1
-        if c >= size:
-            break
-        if c + 1 < size and _fbefore(heap[c + 1], heap[c], key, dist):
-            c += 1
-        if not _fbefore(heap[c], node, key, dist):
-            break
-        heap[i] = heap[c]
-        pos[heap[i]] = i
-        i = c
-    heap[i] = node
-    pos[node] = i
-
-
-@njit
-def field_start(usable, seeds, sx, sy):
-    """The state of the lazy 2-D field: a reverse A* from the seed cells toward cell
-    (sx, sy) over the usable cells, 16-connected (moves 1, sqrt 2, sqrt 5; see
-    :func:`_move_open`), resumed by :func:`field_value` only as far as the cells asked for
-    (Silver's "reverse resumable A*", 2005). The distances it settles are exact shortest
-    distances: the heuristic (the straight distance to (sx, sy)) is consistent.
-
-    Returns
-    -------
-    tuple
-        (usable, dist, key, closed, heap, pos, meta): per cell (flattened, ``y * W + x``)
-        the distance, its heap key and whether it is settled; the indexed heap and each
-        cell's place in it; ``meta`` = [heap size, sx, sy].
-    """
-    hgt, wid = usable.shape
-    n = hgt * wid
-    dist = np.full(n, np.inf)
-    key = np.full(n, np.inf)
-    closed = np.zeros(n, dtype=np.bool_)
-    heap = np.empty(n, dtype=np.int64)
-    pos = np.full(n, -1, dtype=np.int64)
-    meta = np.array([0, sx, sy], dtype=np.int64)
-    for r in range(hgt):
-        for c in range(wid):
-            if seeds[r, c] != 0 and usable[r, c] != 0:
-                i = r * wid + c
-                dist[i] = 0.0
-                key[i] = math.hypot(c - sx, r - sy)
-                heap[meta[0]] = i
-                _fup(heap, pos, key, dist, meta[0])
-                meta[0] += 1
-    return usable, dist, key, closed, heap, pos, meta
-
-
-@njit
-def _settle_next(fs):
-    """Settle the first open cell of the field's heap and relax its moves."""
-    usable, dist, key, closed, heap, pos, meta = fs
-    hgt, wid = usable.shape
-    u = heap[0]
-    meta[0] -= 1
-    pos[u] = -1
-    if meta[0] > 0:
-        heap[0] = heap[meta[0]]
-        pos[heap[0]] = 0
-        _fdown(heap, pos, key, dist, meta[0], 0)
-    closed[u] = True
-    ur, uc = u // wid, u % wid
-    for k in range(16):
-        if not _move_open(usable, ur, uc, MOVES_DX[k], MOVES_DY[k]):
-            continue
-        v = (ur + MOVES_DY[k]) * wid + uc + MOVES_DX[k]
-        nd = dist[u] + MOVE_COST[k]
-        if closed[v] or nd >= dist[v]:
-            continue
-        dist[v] = nd
-        vr, vc = v // wid, v % wid
-        key[v] = nd + math.hypot(vc - meta[1], vr - meta[2])
-        if pos[v] < 0:
-            heap[meta[0]] = v
-            pos[v] = meta[0]
-            meta[0] += 1
-        _fup(heap, pos, key, dist, pos[v])
-
-
-@njit
-def field_value(fs, c, r):
-    """The field at cell (c, r): its distance to the seeds, inf when it cannot reach them;
-    the reverse search is resumed until the cell is settled."""
-    wid = fs[0].shape[1]
-    i = r * wid + c
-    closed, meta = fs[3], fs[6]
-    while not closed[i] and meta[0] > 0:
-        _settle_next(fs)
-    return fs[1][i] if closed[i] else np.inf
-
-
-@njit
-def field_all(fs):
-    """The whole field, (H, W): the reverse search run to its end."""
-    while fs[6][0] > 0:
-        _settle_next(fs)
-    hgt, wid = fs[0].shape
-    out = fs[1].copy()
-    out[~fs[3]] = np.inf
-    return out.reshape(hgt, wid)
-
-
-@njit
-def _cell(fs, x, y):
-    """The nearest cell (fuzzygk.checks.nearest_cell's rule), clipped onto the map."""
-    hgt, wid = fs[0].shape
-    c = min(max(int(math.floor(x + 0.5)), 0), wid - 1)
-    r = min(max(int(math.floor(y + 0.5)), 0), hgt - 1)
-    return c, r
-
-
 # -- the search ---------------------------------------------------------------------------
 class SearchConfig(NamedTuple):
     """The scalars of one search (numba takes it as one argument)."""
@@ -340,9 +171,10 @@ def turn_limit(cfg, u):
 @njit
 def heuristic(fs, cfg, x, y, a):
     """max(2-D distance, Dubins bound) * weight; inf where the 2-D field does not reach.
-    The 2-D distance is the field (``fs``, :func:`field_start`) at the nearest cell less
-    :data:`GRID_SLACK`, first divided by :data:`GRID_OVERESTIMATE` when ``cfg.admissible``."""
-    c, r = _cell(fs, x, y)
+    The 2-D distance is the field (``fs``, :func:`._field_kernels.field_start`) at the
+    nearest cell less ``GRID_SLACK``, first divided by ``GRID_OVERESTIMATE`` when
+    ``cfg.admissible``."""
+    c, r = cell_of(fs, x, y)
     d = field_value(fs, c, r)
     if d == np.inf:
         return np.inf
@@ -438,7 +270,7 @@ def shot(grid, clear, cfg, x, y, a, v):
 @njit
 def _near_goal(fs, cfg, x, y):
     """The 2-D distance is about the straight one: the goal is probably in sight."""
-    c, r = _cell(fs, x, y)
+    c, r = cell_of(fs, x, y)
     return field_value(fs, c, r) <= 1.05 * math.hypot(cfg.gx - x, cfg.gy - y) + 2.0 * cfg.max_speed
 
 
@@ -573,7 +405,7 @@ def search(grid, clear, fs, levels, lims, shares, cfg, x0, y0, a0, v0):
 
 def search_reference(grid, clear, fs, levels, lims, shares, cfg, x0, y0, a0, v0):
     """:func:`search` in plain Python (heapq, a dict of bins), without analytic shots; the
-    2-D field ``fs`` is the kernel's (:func:`field_start`), shared, not under test here.
+    2-D field ``fs`` is the kernel's (:func:`._field_kernels.field_start`), shared, not under test.
 
     Returns ``(status, steps, expanded)`` as :func:`search` does.
     """

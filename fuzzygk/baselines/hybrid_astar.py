@@ -56,6 +56,7 @@ from ..checks import (
 from ..clearance import HALF_CELL_DIAGONAL, center_distance_map
 from ..errors import InputError
 from ..footprint import SWEEP_MAX_MOVE, SWEEP_MAX_ROTATION, footprint_collides
+from . import _field_kernels as _f
 from . import _hybrid_kernels as _k
 from .drive import Steps, StepsResult
 
@@ -164,7 +165,7 @@ def search_config(grid_shape, robot, goal, params: HybridParams, levels) -> _k.S
 
 def goal_field_state(grid, robot, goal, start, centre_distance=None):
     """The lazy 2-D field of the heuristic (see the module notes and
-    :func:`~fuzzygk.baselines._hybrid_kernels.field_start`): distances to the goal region
+    :func:`~fuzzygk.baselines._field_kernels.field_start`): distances to the goal region
     over the cells where the robot's inscribed disc may stand, settled from the goal toward
     the start cell as the search asks for them.
 
@@ -180,13 +181,13 @@ def goal_field_state(grid, robot, goal, start, centre_distance=None):
     ys, xs = np.mgrid[0 : grid.shape[0], 0 : grid.shape[1]]
     near = np.hypot(xs - goal[0], ys - goal[1]) <= robot.goal_region_radius + math.sqrt(0.5)
     c, r = nearest_cell(start[0], start[1], grid.shape)
-    return _k.field_start(usable, near.astype(np.uint8), int(c), int(r))
+    return _f.field_start(usable, near.astype(np.uint8), int(c), int(r))
 
 
 def goal_field(grid, robot, goal) -> np.ndarray:
     """(H, W) the whole 2-D field of :func:`goal_field_state`: inf where the robot's
     inscribed disc cannot reach the goal region."""
-    return _k.field_all(goal_field_state(grid, robot, goal, goal))
+    return _f.field_all(goal_field_state(grid, robot, goal, goal))
 
 
 def hybrid_astar(
@@ -235,7 +236,7 @@ def hybrid_astar(
     clear = np.maximum(centre - HALF_CELL_DIAGONAL, 0.0)  # fuzzygk.clearance.clearance_map
     field = goal_field_state(grid, robot, (gx, gy), (sx, sy), centre)
     c, r = nearest_cell(sx, sy, grid.shape)
-    if not math.isfinite(_k.field_value(field, int(c), int(r))):
+    if not math.isfinite(_f.field_value(field, int(c), int(r))):
         why = "goal region unreachable: no way there for the robot's inscribed disc"
         return _failure(why, start_row, t0)
     lims = np.array([robot.turn_limit(float(u)) for u in levels])

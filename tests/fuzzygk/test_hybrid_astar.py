@@ -10,6 +10,7 @@ import math
 import numpy as np
 import pytest
 
+from fuzzygk.baselines import _field_kernels as F
 from fuzzygk.baselines import _hybrid_kernels as K
 from fuzzygk.baselines.drive import check_steps
 from fuzzygk.baselines.hybrid_astar import (
@@ -230,8 +231,8 @@ def _dijkstra_reference(usable, seeds):
         d, r, c = heapq.heappop(heap)
         if d > dist[r, c]:
             continue
-        for dx, dy, cost in zip(K.MOVES_DX, K.MOVES_DY, K.MOVE_COST):
-            if K._move_open.py_func(usable, r, c, dx, dy) and d + cost < dist[r + dy, c + dx]:
+        for dx, dy, cost in zip(F.MOVES_DX, F.MOVES_DY, F.MOVE_COST):
+            if F._move_open.py_func(usable, r, c, dx, dy) and d + cost < dist[r + dy, c + dx]:
                 dist[r + dy, c + dx] = d + cost
                 heapq.heappush(heap, (d + cost, r + dy, c + dx))
     return dist
@@ -243,12 +244,12 @@ def test_the_lazy_field_equals_dijkstra_wherever_it_is_asked():
     seeds = np.zeros_like(usable)
     seeds[25:28, 33:37] = 1
     ref = _dijkstra_reference(usable, seeds)
-    fs = K.field_start(usable, seeds, 2, 3)
-    assert K.field_value(fs, 2, 3) == pytest.approx(ref[3, 2], abs=1e-9)
+    fs = F.field_start(usable, seeds, 2, 3)
+    assert F.field_value(fs, 2, 3) == pytest.approx(ref[3, 2], abs=1e-9)
     assert fs[3].sum() < 0.8 * usable.sum()  # settled only as far as needed for the start
     for c, r in [(20, 10), (39, 0), (0, 29), (17, 17)]:  # the rest on demand
-        assert K.field_value(fs, c, r) == pytest.approx(ref[r, c], abs=1e-9)
-    whole = K.field_all(fs)
+        assert F.field_value(fs, c, r) == pytest.approx(ref[r, c], abs=1e-9)
+    whole = F.field_all(fs)
     finite = np.isfinite(ref)
     assert np.array_equal(np.isfinite(whole), finite)
     assert np.allclose(whole[finite], ref[finite], atol=1e-9)
