@@ -1,4 +1,4 @@
-"""The ``fuzzygk`` command: guide, plan, bench, replay, analyze, report.
+"""The ``fuzzygk`` command: guide, plan, bench, tune, replay, analyze, report, explain.
 
 The core (``fuzzygk``) computes; this module is where files get written. The recorders,
 the viewer and the comparison (``bench``) are imported only by the subcommands that need
@@ -49,7 +49,13 @@ def _add_scenario_args(p):
     p.add_argument("--start", nargs=2, type=float, metavar=("X", "Y"))
     p.add_argument("--goal", nargs=2, type=float, metavar=("X", "Y"))
     p.add_argument("--json", action="store_true", help="print JSON instead of text")
-    p.add_argument("--plot", type=Path, metavar="PNG", help="write a figure")
+    p.add_argument(
+        "--plot",
+        type=Path,
+        metavar="FILE",
+        help="write a figure: .png (150 dpi), .pdf or .svg, by the file's suffix",
+    )
+    p.add_argument("--zoom", action="store_true", help="zoom the --plot map to the path")
 
 
 def _add_robot_args(p):
@@ -70,7 +76,7 @@ def _fmt_pt(p):
 
 def _save(fig, path: Path):
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=150, bbox_inches="tight")
 
 
 def cmd_guide(args) -> int:
@@ -132,7 +138,7 @@ def cmd_guide(args) -> int:
     if args.plot:
         from .plotting import guide_figure
 
-        _save(guide_figure(scn, s), args.plot)
+        _save(guide_figure(scn, s, zoom=args.zoom), args.plot)
     return 0 if g.found else 1
 
 
@@ -191,6 +197,19 @@ def _print_table(table, rows: int) -> None:
         )
 
 
+def _rule_base(path: Path | None):
+    """The FuzzySystem of ``--rule-base FILE`` (None: the packaged one), checked against the
+    planner's inputs; errors are InputErrors naming the file."""
+    if path is None:
+        return None
+    from .controller import bind_inputs
+    from .fuzzy import FuzzySystem
+
+    fis = FuzzySystem.from_toml(path)
+    bind_inputs(fis)
+    return fis
+
+
 def cmd_plan(args) -> int:
     from contextlib import ExitStack
 
@@ -209,7 +228,12 @@ def cmd_plan(args) -> int:
             from recorders.rerun_recorder import RerunRecorder
 
             recs.append(stack.enter_context(RerunRecorder(args.rrd)))
-        res = plan(scn, params=params, recorder=TeeRecorder(*recs) if recs else None)
+        res = plan(
+            scn,
+            params=params,
+            recorder=TeeRecorder(*recs) if recs else None,
+            fuzzy=_rule_base(args.rule_base),
+        )
     if args.table:
         df = res.table.to_polars()  # polars only when a file is asked for (0.4 s import)
         args.table.parent.mkdir(parents=True, exist_ok=True)
@@ -234,7 +258,7 @@ def cmd_plan(args) -> int:
     if args.plot:
         from .plotting import plan_figure
 
-        _save(plan_figure(res), args.plot)
+        _save(plan_figure(res, zoom=args.zoom), args.plot)
     return 0 if res.success else 1
 
 
@@ -243,9 +267,11 @@ def cmd_plan(args) -> int:
 SUBCOMMANDS = MappingProxyType(
     {
         "bench": ("comparison.cli", "compare Fuzzy-GK with A*, PRM, RRT and reactive fuzzy"),
+        "tune": ("comparison.tune_cli", "tune the rule base's memberships with Optuna"),
         "replay": ("viewer.replay", "replay an MCAP recording into Rerun"),
         "analyze": ("viewer.analysis", "rule-firing statistics over recordings (Polars)"),
-        "report": ("viewer.report", "figures and an HTML page from a recording"),
+        "report": ("viewer.report", "figures and an HTML page from recordings"),
+        "explain": ("viewer.explain", "why one step did what it did (a rule viewer)"),
     }
 )
 #: This project's top-level packages: an ImportError inside them is a bug, not a missing
@@ -261,6 +287,7 @@ INSTALL_HINTS = MappingProxyType(
         "yaml": "python -m pip install pyyaml",
         "skfuzzy": "python -m pip install scikit-fuzzy",
         "pyarrow": 'python -m pip install -e ".[test]"',
+        "optuna": 'python -m pip install -e ".[tune]"',
     }
 )
 
@@ -313,6 +340,12 @@ def build_parser() -> argparse.ArgumentParser:
         "--reactive", action="store_true", help="the traditional fuzzy planner: no guide sequence"
     )
     p.add_argument("--max-steps", type=int, help="step budget")
+    p.add_argument(
+        "--rule-base",
+        type=Path,
+        metavar="FILE",
+        help="rule base TOML (default: the packaged fuzzygk/fuzzy/rulebase.toml)",
+    )
     p.add_argument("--rows", type=int, default=30, help="table rows to print")
     p.set_defaults(func=cmd_plan)
 
