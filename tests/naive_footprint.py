@@ -82,3 +82,66 @@ def footprint_distance(grid, x, y, a, length, width, n=200):
     ddx = np.maximum(np.abs(px - cols[None, :]) - 0.5, 0.0)
     ddy = np.maximum(np.abs(py - rows[None, :]) - 0.5, 0.0)
     return float(min(edge, np.hypot(ddx, ddy).min()))
+
+
+# -- the sensor rays (fuzzygk._footprint_kernels.sensors), exactly -----------------------
+def _axis_times(p, d, lo, hi, closed):
+    """The (first, last) t >= 0 with ``lo <= p + t d <= hi`` (``<`` when not ``closed``),
+    or None."""
+    if abs(d) < 1e-200:  # parallel (within any range a map has)
+        inside = lo <= p <= hi if closed else lo < p < hi
+        return (0.0, math.inf) if inside else None
+    a, b = (lo - p) / d, (hi - p) / d
+    return max(min(a, b), 0.0), max(a, b)
+
+
+def ray_entry(x, y, dx, dy, box, closed):
+    """The first t >= 0 at which the ray (x, y) + t (dx, dy) is in ``box`` = (x0, x1, y0,
+    y1) (bounds may be infinite; the closed box, or only its interior), or inf."""
+    x0, x1, y0, y1 = box
+    tx = _axis_times(x, dx, x0, x1, closed)
+    ty = _axis_times(y, dy, y0, y1, closed)
+    if tx is None or ty is None:
+        return math.inf
+    lo, hi = max(tx[0], ty[0]), min(tx[1], ty[1])
+    return lo if (lo <= hi if closed else lo < hi) else math.inf
+
+
+def ray_distance_bounds(grid, x, y, a, max_range):
+    """(touching, entering): the distance along heading ``a`` from (x, y) to the first
+    obstacle square or the outside of the map (the four half-planes beyond its outer cell
+    edges), at most ``max_range``, when touching a square counts and when only entering its
+    interior does. The two differ only for rays that graze a square's edge or corner; an
+    exact grid traversal answers within them. Every obstacle square is tried."""
+    h, w = grid.shape
+    dx, dy = math.sin(a), math.cos(a)
+    inf = math.inf
+    outside = [
+        (-inf, -0.5, -inf, inf),
+        (w - 0.5, inf, -inf, inf),
+        (-inf, inf, -inf, -0.5),
+        (-inf, inf, h - 0.5, inf),
+    ]
+    squares = [(c - 0.5, c + 0.5, r - 0.5, r + 0.5) for r, c in np.argwhere(grid).tolist()]
+    return tuple(
+        min([max_range] + [ray_entry(x, y, dx, dy, b, closed) for b in outside + squares])
+        for closed in (True, False)
+    )
+
+
+def sensors(grid, x, y, a, v, length, width, max_range):
+    """FL, FR, LFN, RFN, LFE, RFE (paper section 4) as ``ray_distance_bounds`` pairs: from
+    the front-left and front-right corners straight ahead, along heading + 45 deg (left)
+    and - 45 deg (right), and the diagonal ones again after moving ``v`` cells ahead."""
+    (flx, fly), (frx, fry) = corners(x, y, a, length, width)[:2]
+    sx, sy = v * math.sin(a), v * math.cos(a)
+    left, right = a + math.pi / 4, a - math.pi / 4
+    rays = [
+        (flx, fly, a),
+        (frx, fry, a),
+        (flx, fly, left),
+        (frx, fry, right),
+        (flx + sx, fly + sy, left),
+        (frx + sx, fry + sy, right),
+    ]
+    return [ray_distance_bounds(grid, px, py, h, max_range) for px, py, h in rays]
