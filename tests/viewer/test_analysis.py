@@ -161,6 +161,21 @@ def test_quiet_steps(tables):
     assert q.filter(step=5)["fallback"].to_list() == ["turn clipped"]
 
 
+def test_a_step_whose_strongest_rule_is_at_the_threshold_is_quiet(tiny):
+    """A rule fires when its strength is > threshold, so a step whose strongest rule is
+    exactly at the threshold has none firing: quiet. Step 4's strongest is R3 at 0.03."""
+    lf = analysis.steps_frame(tiny).lazy()
+    at = analysis.quiet_steps(lf, threshold=0.03)
+    assert at.select("step", "why").rows() == [(4, "no rule fired"), (5, "fallback")]
+    assert at.filter(step=4)["max_strength"].to_list() == [0.03]
+    below = analysis.quiet_steps(lf, threshold=0.029)
+    assert below.select("step", "why").rows() == [(5, "fallback")]
+    assert analysis.rule_stats(lf, threshold=0.03).filter(rule="R3")["fires"].item() == 2
+    # the per-run count agrees: one quiet inference step at 0.03, none at 0.029
+    assert analysis.run_summary(lf, threshold=0.03)["no_rule_fired"].to_list() == [1]
+    assert analysis.run_summary(lf, threshold=0.029)["no_rule_fired"].to_list() == [0]
+
+
 def test_kinematic_margins(tables):
     m = tables["margins"]
     assert m["step"].to_list() == [1, 2, 3, 4, 5]
