@@ -67,9 +67,11 @@ def point_square_distance(px, py, c, r):
     return math.hypot(ddx, ddy)
 
 
-def footprint_distance(grid, x, y, a, length, width, n=200):
+def footprint_distance(grid, x, y, a, length, width, n=200, reach=None):
     """Distance from the rectangle's perimeter (sampled densely) to obstacle squares and
-    to the map's outside (numpy broadcasting over every obstacle cell)."""
+    to the map's outside (numpy broadcasting over every obstacle cell, or over those within
+    ``reach`` of (x, y) along each axis: then the answer is exact up to about ``reach``
+    less the half diagonal, and larger beyond)."""
     h, w = grid.shape
     cs = np.array(corners(x, y, a, length, width) + [corners(x, y, a, length, width)[0]])
     t = np.arange(n) / n
@@ -77,11 +79,33 @@ def footprint_distance(grid, x, y, a, length, width, n=200):
     px, py = pts[:, 0:1], pts[:, 1:2]
     edge = np.minimum.reduce([px + 0.5, py + 0.5, w - 0.5 - px, h - 0.5 - py]).min()
     rows, cols = np.nonzero(grid)
+    if reach is not None:
+        near = (np.abs(cols - x) <= reach) & (np.abs(rows - y) <= reach)
+        rows, cols = rows[near], cols[near]
     if len(rows) == 0:
         return float(edge)
     ddx = np.maximum(np.abs(px - cols[None, :]) - 0.5, 0.0)
     ddy = np.maximum(np.abs(py - rows[None, :]) - 0.5, 0.0)
     return float(min(edge, np.hypot(ddx, ddy).min()))
+
+
+def footprint_clearance(clearance, x, y, a, length, width, spacing, cap=1e9):
+    """fuzzygk.footprint.footprint_clearance's estimate, plainly: perimeter samples
+    ``spacing`` apart at most (each side from its first corner), each the clearance of its
+    nearest cell less its offset from that cell's centre less ``spacing / 2``; the least,
+    at most ``cap`` and at least 0; 0 when a sample is off the map."""
+    h, w = clearance.shape
+    cs = corners(x, y, a, length, width)
+    best = cap
+    for (x0, y0), (x1, y1) in zip(cs, cs[1:] + cs[:1]):
+        n = max(math.ceil(math.hypot(x1 - x0, y1 - y0) / spacing), 1)
+        for k in range(n):
+            px, py = x0 + k / n * (x1 - x0), y0 + k / n * (y1 - y0)
+            c, r = math.floor(px + 0.5), math.floor(py + 0.5)
+            if not (0 <= c < w and 0 <= r < h):
+                return 0.0
+            best = min(best, clearance[r, c] - math.hypot(px - c, py - r) - 0.5 * spacing)
+    return max(float(best), 0.0)
 
 
 # -- the sensor rays (fuzzygk._footprint_kernels.sensors), exactly -----------------------

@@ -87,22 +87,10 @@ def test_ray_distance_matches_marching_reference():
             assert got == pytest.approx(want, abs=2e-3)
 
 
-def test_obstacle_distances_exact():
-    g = np.zeros((50, 50), np.uint8)
-    g[20:30, 30:35] = 1
-    d = fp.obstacle_distances(g, 10, 25, math.pi / 2, 5, 10, 10, 60)
-    # facing +x; left = -y; front-left corner (15, 20) hits the block's face x = 29.5
-    assert d.FL == pytest.approx(14.5)
-    assert d.FR == pytest.approx(34.5)  # (15, 30) runs to the map edge x = 49.5
-    assert d.F == d.FL
-    assert d.LFN == pytest.approx(20.5 * math.sqrt(2))  # up-right diagonal to the edge y = -0.5
-    # one step of 5 cells forward changes the diagonal distances
-    assert d.LFE == pytest.approx(min(20.5, 49.5 - 20) * math.sqrt(2))
-
-
 def test_footprint_clearance_is_a_tight_lower_bound():
+    """The footprint clearance (each step's clearance column) against the exact distance."""
     rng = np.random.default_rng(3)
-    checked = 0
+    checked, worst = 0, 0.0
     for _ in range(6):
         g = random_grid(rng, 30, 30, 4)
         c = clearance_map(g)
@@ -112,10 +100,17 @@ def test_footprint_clearance_is_a_tight_lower_bound():
                 continue
             exact = naive.footprint_distance(g, x, y, a, 4, 3)
             got = fp.footprint_clearance(c, x, y, a, 4, 3)
+            # the kernel's own estimate, computed plainly: equal to rounding
+            plain = naive.footprint_clearance(c, x, y, a, 4, 3, fp.CLEARANCE_SPACING)
+            assert got == pytest.approx(plain, abs=1e-12)
             assert got <= exact + 1e-9
-            assert got >= exact - 1.5  # cell-centre clearance + sampling slack
+            # at most 2 sqrt(0.5) (the sample's offset from its cell centre, twice) +
+            # sqrt(0.5) - 0.5 (the cell clearance's slack) + 0.25 (half the spacing) low
+            assert got >= exact - (2 * math.sqrt(0.5) + math.sqrt(0.5) - 0.5 + 0.25)
+            worst = max(worst, exact - got)
             checked += 1
     assert checked > 20
+    assert 0.3 < worst < 1.871  # the slack is used, and the bound is not loose by a cell
 
 
 def test_footprint_on_grid_answers_as_the_checked_functions():

@@ -11,12 +11,14 @@ import numpy as np
 import pytest
 
 from fuzzygk import footprint as fp
+from fuzzygk.clearance import clearance_map
 from fuzzygk.errors import InputError, ScenarioError
 from fuzzygk.fuzzy import FuzzySystem
 from fuzzygk.planner import MODES, REACHED, PlannerParams, plan
 from fuzzygk.recorder import MemoryRecorder
 from fuzzygk.robot import Robot
 from fuzzygk.scenario import load_scenario, make_scenario
+from tests import naive_footprint as naive
 from tests.conftest import MAPS
 
 SHIPPED = ["env1", "env2", "env3", "mk"]
@@ -27,8 +29,9 @@ def results():
     return {name: plan(MAPS / f"{name}.yaml") for name in SHIPPED}
 
 
-def assert_every_step_within_limits(res):
-    """Speed, acceleration, turn limit at that speed, and the swept footprint: every step."""
+def assert_every_step_within_limits(res, exact_every=7):
+    """Speed, acceleration, turn limit at that speed, and the swept footprint: every step;
+    the clearance column (:func:`assert_clearance_column`)."""
     t, robot, grid = res.table, res.scenario.robot, res.scenario.map.grid
     assert t.step.tolist() == list(range(1, len(t) + 1))
     assert (t.x[0], t.y[0]) == tuple(res.scenario.start)
@@ -48,8 +51,31 @@ def assert_every_step_within_limits(res):
         pose0 = (t.x[k - 1], t.y[k - 1], t.angle[k - 1])
         pose1 = (t.x[k], t.y[k], t.angle[k])
         assert not fp.step_collides(grid, pose0, pose1, robot.length, robot.width), k
-    assert np.all(t.clearance >= 0)
+    assert_clearance_column(res, exact_every)
     assert np.all(np.isfinite(res.fuzzy.crisp))
+
+
+def assert_clearance_column(res, every=7):
+    """Each row's clearance is its footprint's (fuzzygk.footprint.footprint_clearance at the
+    row's pose on the plan's clearance map, capped at the sensor range), and on every
+    ``every``-th row a lower bound on the exact distance from the footprint to the nearest
+    obstacle square (tests/naive_footprint.py), at most 2 sqrt(0.5) + (sqrt(0.5) - 0.5) +
+    0.25 = 1.871 cells below it: twice the sample's offset from its cell's centre, the
+    cell clearance's own slack and half the sample spacing."""
+    t, scn, p = res.table, res.scenario, res.params
+    robot, grid = scn.robot, scn.map.grid
+    cap = p.sensor_range * robot.max_speed
+    clr = clearance_map(grid)
+    for k in range(len(t)):
+        pose = (t.x[k], t.y[k], t.angle[k])
+        assert t.clearance[k] == fp.footprint_clearance(clr, *pose, robot.length, robot.width, cap)
+    slack = 2 * math.sqrt(0.5) + (math.sqrt(0.5) - 0.5) + 0.25
+    for k in range(0, len(t), every):
+        reach = cap + robot.half_diagonal + 1.0
+        exact = naive.footprint_distance(
+            grid, t.x[k], t.y[k], t.angle[k], robot.length, robot.width, reach=reach
+        )
+        assert min(exact, cap) - slack - 1e-9 <= t.clearance[k] <= min(exact, cap) + 1e-9, k
 
 
 @pytest.mark.parametrize("name", SHIPPED)
@@ -65,11 +91,18 @@ def test_shipped_maps_succeed_within_every_limit(results, name):
 
 
 def test_env1_runs_like_table_1(results):
-    """Table 1: speed 4, 7, 10 over the first steps in the open, then Price = sum of speeds."""
+    """Table 1: speed 4, 7, 10 over the first steps in the open, then Price = sum of speeds;
+    from the start heading (60 deg) the robot turns right toward the guide, each turn
+    smaller, and holds a constant heading (0.654) until the first obstacle."""
     t = results["env1"].table
     assert t.speed[:3].tolist() == [4.0, 7.0, 10.0]
     assert t.price[0] == 0.0 and t.price[1] == 7.0 and t.price[2] == 17.0
-    assert t.angle[0] == pytest.approx(1.047198, abs=1e-6)
+    assert t.angle[0] == pytest.approx(math.radians(60.0), abs=1e-15)  # the scenario's start
+    turns = t.turn[1:6]
+    assert np.all(turns < 0) and np.all(np.diff(np.abs(turns)) < 0)  # right, ever less
+    assert t.angle[1] == pytest.approx(0.858722, abs=1e-6)
+    np.testing.assert_allclose(t.angle[8:23], 0.653939, rtol=0, atol=1e-5)  # steps 9-23
+    assert abs(t.angle[23] - 0.653939) > 0.03  # step 24: the first obstacle
 
 
 def test_env1_path_is_close_to_the_footprint_optimum(results):
@@ -129,9 +162,16 @@ def test_unreachable_goal_in_a_closed_room_fails_with_a_reason():
     res = plan(scn)
     assert not res.success
     assert "guide" in res.reason
+    assert res.reason == "no footprint-feasible guide sequence from start to goal"
+    assert res.steps == 1  # no step is taken without a guide
     reactive = plan(scn, params=PlannerParams(use_guide=False, max_steps=400))
     assert not reactive.success
-    assert reactive.reason  # stalled, boxed in or out of budget: said, not hung
+    # steering at the goal it circles outside the room: no progress for 80 steps
+    assert (
+        reactive.reason
+        == "stalled: no progress along the guide sequence for 80 steps (guide point 1)"
+    )
+    assert 81 <= reactive.steps < 400
 
 
 def test_start_or_goal_in_an_obstacle_is_a_clear_error():
@@ -159,12 +199,16 @@ def test_robot_takes_numpy_numbers_and_refuses_other_types():
 
 
 def test_reactive_planner_steers_at_the_goal_only(results):
+    """The traditional fuzzy planner, no guide: every step's target is the goal. On env1 it
+    reaches the goal region (80 steps, 691.2; README's Table 2), within every limit."""
     res = plan(MAPS / "env1.yaml", params=PlannerParams(use_guide=False))
     assert set(res.table.mode[1:].tolist()) == {"reactive"}
-    if res.success:
-        assert_every_step_within_limits(res)
-    else:
-        assert res.reason
+    goal = res.scenario.goal
+    assert np.all(res.table.target_x[1:] == goal[0]) and np.all(res.table.target_y[1:] == goal[1])
+    assert res.search is None
+    assert (res.success, res.reason, res.steps) == (True, REACHED, 80)
+    assert res.path_length == pytest.approx(691.2022, abs=1e-4)
+    assert_every_step_within_limits(res)
 
 
 def test_step_budget_ends_a_plan_with_a_reason():
