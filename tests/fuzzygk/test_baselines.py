@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from fuzzygk.baselines import BaselineResult, astar, inflate, path_quality, prm, resample, rrt
-from fuzzygk.baselines._astar_kernel import astar_reference
+from fuzzygk.baselines._astar_kernel import MOVES_DX, MOVES_DY, astar_kernel, astar_reference
 from fuzzygk.baselines._collision import (
     point_clearance_reference,
     segment_free_exact,
@@ -19,6 +19,7 @@ from fuzzygk.baselines._collision import (
 )
 from fuzzygk.baselines._rrt_kernel import rrt_kernel, rrt_reference
 from fuzzygk.baselines.astar import inflate_reference
+from fuzzygk.baselines.prm import MAX_DRAWS_PER_SAMPLE
 from fuzzygk.baselines.quality import path_clearance
 from fuzzygk.clearance import clearance_map
 from fuzzygk.errors import InputError
@@ -100,11 +101,18 @@ def test_astar_matches_reference_on_random_grids(radius):
         (sy, sx), (gy, gx) = free[rng.choice(len(free), 2, replace=False)]
         ref_cost, ref_path = astar_reference(usable, (sx, sy), (gx, gy))
         res = astar(grid, (sx, sy), (gx, gy), radius)
+        # the kernel's own cost, not only the length of the path it returns
+        found, cost, _, expanded = astar_kernel(
+            usable.astype(np.uint8), int(sx), int(sy), int(gx), int(gy), MOVES_DX, MOVES_DY
+        )
+        assert expanded == res.expanded
         if math.isinf(ref_cost):
+            assert not found and math.isinf(cost)
             assert not res.success and "unreachable" in res.reason
             assert res.path.shape == (0, 2) and math.isnan(res.length)
             continue
-        assert res.success
+        assert found and res.success
+        assert cost == pytest.approx(ref_cost, abs=1e-9)
         assert res.length == pytest.approx(ref_cost, abs=1e-9)
         assert_legal_grid_path(usable, res.path)
         assert_legal_grid_path(usable, np.array(ref_path, dtype=float))
@@ -126,7 +134,10 @@ def test_astar_failures_carry_reasons():
     grid[30:34, 0:20] = 1  # close the middle bar: bottom half unreachable
     res = astar(grid, (2, 2), (70, 55))
     assert isinstance(res, BaselineResult)
-    assert not res.success and "unreachable" in res.reason and res.expanded > 0
+    # with the goal unreachable A* expands every cell it can reach: rows 0-29 of 80 columns
+    # less the bar of rows 15-18, columns 0-59: 30 * 80 - 4 * 60 = 2160
+    assert not res.success and res.expanded == 2160
+    assert res.reason == "goal unreachable from start (radius 0; 2160 cells expanded)"
     res = astar(grid, (2, 16), (70, 55))
     assert not res.success and "start" in res.reason and "obstacle" in res.reason
     res = astar(walled_grid(), (5, 5), (50, 13), radius=2.5)  # goal 1.5 cells from a bar
@@ -186,6 +197,13 @@ def test_exact_disc_kernels_exist_once():
 
     for name in ("segment_free_exact", "cells_free_exact", "seg_box_dist", "point_box_dist"):
         assert getattr(_collision, name) is getattr(_disc_kernels, name)
+    # and they answer: the segment y = 5 passes 1.5 from the square of cell (5, 7)
+    grid = np.zeros((12, 12), dtype=np.uint8)
+    grid[7, 5] = 1
+    assert _collision.segment_free_exact(grid, 1.0, 5.0, 9.0, 5.0, 1.49)
+    assert not _collision.segment_free_exact(grid, 1.0, 5.0, 9.0, 5.0, 1.51)
+    assert _disc_kernels.seg_box_dist(1.0, 5.0, 9.0, 5.0, 5.0, 7.0) == pytest.approx(1.5)
+    assert _disc_kernels.point_box_dist(8.0, 11.0, 5.0, 7.0) == pytest.approx(math.hypot(2.5, 3.5))
 
 
 # -- PRM and RRT ---------------------------------------------------------------------------------
@@ -196,7 +214,21 @@ def test_sampling_planners_reproducible_and_collision_free(planner):
     kwargs = {"samples": 300} if planner is prm else {"step": 8.0}
     res = planner(grid, (5, 5), (75, 55), r, seed=4, **kwargs)
     assert res.success, res.reason
-    assert res.seed == 4 and res.expanded > 0
+    assert res.seed == 4
+    if planner is prm:
+        # expanded = configurations drawn, uniformly over the map: the 300 kept are about
+        # the share of the map where the disc fits (at the cell centres: inflate)
+        assert 300 <= res.expanded <= MAX_DRAWS_PER_SAMPLE * 300
+        share = (inflate(grid, r) == 0).mean()
+        assert 300 / res.expanded == pytest.approx(share, rel=0.1), share
+    else:
+        # expanded = iterations run: one fewer and the goal is not reached, the same path
+        assert res.path.shape[0] - 1 <= res.expanded
+        short = rrt(grid, (5, 5), (75, 55), r, seed=4, max_iters=res.expanded - 1, **kwargs)
+        assert not short.success and short.expanded == res.expanded - 1
+        assert short.reason.startswith(f"goal not reached in {res.expanded - 1} iterations")
+        exact = rrt(grid, (5, 5), (75, 55), r, seed=4, max_iters=res.expanded, **kwargs)
+        assert exact.success and np.array_equal(exact.path, res.path)
     assert np.array_equal(res.path[0], [5, 5]) and np.array_equal(res.path[-1], [75, 55])
     assert res.length == pytest.approx(np.hypot(*np.diff(res.path, axis=0).T).sum())
     assert_collision_free(grid, res.path, r)
@@ -212,8 +244,11 @@ def test_sampling_planners_on_movingai_map(movingai, planner):
     start, goal = (7, 75), (60, 38)  # a den312d.scen pair, 8-connected optimum 78.5
     res = planner(grid, start, goal, 0.5, seed=0)
     assert res.success, res.reason
-    # any-angle edges may beat the 8-connected optimum; never the straight line
-    assert res.length >= math.dist(start, goal)
+    assert np.array_equal(res.path[0], start) and np.array_equal(res.path[-1], goal)
+    assert res.length == pytest.approx(np.hypot(*np.diff(res.path, axis=0).T).sum(), abs=1e-9)
+    # any-angle edges may beat the 8-connected optimum (78.5); a path 30 % over it is a
+    # detour (measured: PRM 79.0, RRT 96.7)
+    assert math.dist(start, goal) < res.length < 1.3 * 78.5
     assert res.path.shape[0] >= 3  # the straight line is blocked
     assert_collision_free(grid, res.path, 0.5)
 
