@@ -12,7 +12,7 @@ import pytest
 from comparison import harness as H
 from comparison import tables as T
 from comparison.optimum import footprint_optimum
-from fuzzygk.baselines import astar, path_clearance, path_quality, resample
+from fuzzygk.baselines import astar, path_clearance, path_quality, prm, resample, rrt
 from fuzzygk.errors import InputError
 from fuzzygk.robot import Robot
 from fuzzygk.scenario import make_scenario
@@ -28,7 +28,11 @@ def test_seeded_baselines_repeat_and_seeds_differ(env2, env2_optimum, planner):
     b = H.run_planner(env2, planner, 3, optimum=env2_optimum)
     c = H.run_planner(env2, planner, 4, optimum=env2_optimum)
     assert a["success"] and c["success"]
-    assert a["seed"] == 3
+    # the row is the planner's run with that seed, for the robot's disc
+    direct = {"prm": prm, "rrt": rrt}[planner](
+        env2.map.grid, env2.start, env2.goal, env2.robot.half_diagonal, seed=3
+    )
+    assert a["seed"] == 3 and a["path_length"] == direct.length
     assert _without_time(a) == _without_time(b)
     assert a["path_length"] != c["path_length"]
 
@@ -129,8 +133,10 @@ def test_compare_rows_and_tables(small):
     assert agg.columns == list(T.AGG_COLUMNS)
     assert agg["planner"].to_list() == ["fuzzygk", "astar", "rrt"]
     assert agg["runs"].to_list() == [1, 1, 3]
-    assert agg.filter(pl.col("planner") == "astar")["success_rate"].item() == 1.0
-    assert ((agg["success_rate"] >= 0) & (agg["success_rate"] <= 1)).all()
+    # the success rate of each planner is its share of successful rows
+    want = [rows.filter(planner=p)["success"].mean() for p in ["fuzzygk", "astar", "rrt"]]
+    assert agg["success_rate"].to_list() == want
+    assert want[:2] == [1.0, 1.0]
     rrt = rows.filter(pl.col("planner") == "rrt")
     assert agg.filter(pl.col("planner") == "rrt")["length_median"].item() == pytest.approx(
         float(np.median(rrt.filter(pl.col("success"))["path_length"].to_numpy()))

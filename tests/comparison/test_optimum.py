@@ -23,7 +23,21 @@ def test_string_pulled_optimum_between_straight_line_and_astar(env2, env2_optimu
     assert o.length < o.astar_length - 10  # the 8-connected detours are shortened
     assert np.allclose(o.path[0], env2.start) and np.allclose(o.path[-1], env2.goal)
     a = astar(env2.map.grid, env2.start, env2.goal, o.radius)
-    assert o.astar_length == pytest.approx(a.length, abs=1.0)  # plus the snapped ends
+    # env2's start (250, 250) and goal (490, 490) are cell centres: nothing to attach
+    assert o.astar_length == pytest.approx(a.length, rel=1e-12)
+    assert o.astar_length == pytest.approx(1119.1442277, abs=1e-6)  # docs/comparison.md
+
+
+def test_astar_length_counts_the_snapped_ends(small):
+    """A start and goal off the cell centres: A* runs between the nearest cells, the
+    optimum's A* length adds the two short legs to the true ends."""
+    scn = make_scenario(small.map, (5.3, 24.6), (34.8, 4.45), small.robot)
+    o = footprint_optimum(scn)
+    a = astar(scn.map.grid, scn.start, scn.goal, o.radius)
+    assert a.path[0].tolist() == [5.0, 25.0] and a.path[-1].tolist() == [35.0, 4.0]
+    legs = math.hypot(0.3, 0.4) + math.hypot(0.2, 0.45)  # 0.5 + 0.4924
+    assert o.astar_length == pytest.approx(a.length + legs, rel=1e-12)
+    assert o.path[0].tolist() == [5.3, 24.6] and o.path[-1].tolist() == [34.8, 4.45]
 
 
 def test_env2_optimum_value(env2_optimum):

@@ -319,13 +319,18 @@ def test_description_of_the_packaged_rule_base(system):
     assert system.input_names == ["F", "LFN", "RFN", "LFE", "RFE", "HE", "DG", "PT"]
     assert len(system.term_names) == system.n_terms == system.compiled.n_terms
     assert system.term_names[:3] == ["F.near", "F.medium", "F.far"]
-    assert 20 <= system.n_rules <= 40
+    assert (system.n_terms, system.n_rules) == (25, 31)  # README: 25 terms, 31 rules
     assert system.rule_names[0] == "R01"
     k = system.rule_names.index("R13")
     assert (
         system.rule_texts[k] == "IF F is near AND LFN is far AND RFN is near THEN TURN is left_big"
     )
     assert system.toml_text == default_rulebase_path().read_text()
+    # the text it keeps (recorded as an attachment) is the system: read back, it evaluates
+    # the same, bit for bit
+    again = FuzzySystem.from_text(system.toml_text)
+    assert again.evaluate(CLEAR).crisp == system.evaluate(CLEAR).crisp
+    assert np.array_equal(again.evaluate(CLEAR).strengths, system.evaluate(CLEAR).strengths)
     d = json.loads(json.dumps(system.as_dict()))
     assert [v["name"] for v in d["inputs"]] == system.input_names
     assert d["output"]["universe"] == [-1.0, 1.0]

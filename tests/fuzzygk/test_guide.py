@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import time
 
 import numpy as np
 import pytest
@@ -173,6 +174,7 @@ def test_graph_edges_are_exactly_the_clear_pairs_and_pruning_keeps_the_optimum()
         full.weights, np.hypot(*(nodes[full.edges[:, 1]] - nodes[full.edges[:, 0]]).T)
     )
     pruned = search_graph(c, robot, start, goal, markers, grid=g)
+    a_radius = 3.0 / (2.0 * math.sin(math.radians(25.5)))
     # (20, 33.5) lies between (15, 33.5) and (30, 33.5), which lie on (15..45, 33.5)
     assert pruned.pruned_edges > 0
     assert len(pruned.edges) + pruned.pruned_edges == len(full.edges)
@@ -182,7 +184,15 @@ def test_graph_edges_are_exactly_the_clear_pairs_and_pruning_keeps_the_optimum()
         b = guide_sequence(pruned, h0)
         assert a.found and b.found
         assert b.cost == pytest.approx(a.cost, rel=1e-12)
-    assert pruned.turning_radius == robot.min_turning_radius
+        # eq. 1-3: the cost is the length plus 2 pi r |dtheta| / pi at every turn, the first
+        # from the start heading
+        heads = np.arctan2(*np.diff(a.points, axis=0).T)
+        turns = np.diff(np.concatenate([[h0], heads]))
+        turning = 2.0 * a_radius * np.abs(np.arctan2(np.sin(turns), np.cos(turns))).sum()
+        assert a.turning_cost == pytest.approx(turning, rel=1e-12)
+        assert a.cost == pytest.approx(a.length + turning, rel=1e-12)
+    # r = v_min / (2 sin(turn_limit(v_min) / 2)) with v_min = 3 and the limit 51 deg
+    assert pruned.turning_radius == pytest.approx(3.484230746, abs=1e-9)
 
 
 def test_graph_and_guide_on_a_real_map_match_exhaustive_edges():
@@ -204,7 +214,9 @@ def test_build_search_space_emits_every_record_and_timing():
     g = corridor_map()
     robot = Robot(length=4, width=4)
     seen = []
+    t0 = time.perf_counter()
     space = build_search_space(g, robot, (8, 5), (52, 5), 0.0, emit=seen.append)
+    wall = time.perf_counter() - t0
     kinds = [type(r) for r in seen]
     assert kinds == [
         StageTiming,
@@ -218,7 +230,10 @@ def test_build_search_space_emits_every_record_and_timing():
         StageTiming,
     ]
     assert [r.stage for r in seen if isinstance(r, StageTiming)] == list(STAGES)
-    assert tuple(space.timings) == STAGES and all(t >= 0 for t in space.timings.values())
+    # each stage timed on the wall clock, within the call, the same figures emitted
+    assert tuple(space.timings) == STAGES and all(t > 0 for t in space.timings.values())
+    assert sum(space.timings.values()) <= wall
+    assert [r.seconds for r in seen if isinstance(r, StageTiming)] == list(space.timings.values())
     assert space.guide.found and space.guide.node_indices[0] == 0
     np.testing.assert_array_equal(space.boundary.points[0], [28, 27])
     hd = robot.half_diagonal
@@ -319,8 +334,7 @@ def test_lazy_guide_matches_the_full_graph_on_random_maps(seed):
     c = clearance_map(g)
     space = build_search_space(g, robot, (0, 0), (0, 0), 0.0, clearance=c)
     free = np.argwhere(c >= robot.half_diagonal + 0.5)
-    if len(free) < 2:
-        pytest.skip("no room for the robot")
+    assert len(free) >= 2, "every seed's map has room for the robot"
     for _ in range(4):
         (sy, sx), (gy, gx) = free[rng.choice(len(free), size=2, replace=False)]
         h0 = float(rng.uniform(-math.pi, math.pi))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -10,6 +11,7 @@ import pytest
 import yaml
 from PIL import Image
 
+from fuzzygk.clearance import clearance_map
 from fuzzygk.errors import InputError, MapError, ScenarioError
 from fuzzygk.robot import Robot
 from fuzzygk.scenario import (
@@ -162,7 +164,9 @@ def test_clearance_uses_point_offset_from_cell_centre():
     robot = Robot(6, 6, 6, 2, math.radians(60))  # half diagonal 4.243
     g = open_grid()
     # cell (20, 30): 5 cells to the block's centre column 25 -> clearance 5 - 0.707 = 4.29
-    make_scenario(g, (20, 30), (50, 50), robot)
+    s = make_scenario(g, (20, 30), (50, 50), robot)
+    assert s.start == (20.0, 30.0)
+    assert clearance_map(g)[30, 20] == pytest.approx(5 - math.sqrt(0.5), abs=1e-12)
     # 0.1 towards the block from the same nearest cell: 4.19 < 4.24
     with pytest.raises(ScenarioError, match="start .* is 4.2 cells"):
         make_scenario(g, (20.1, 30), (50, 50), robot)
@@ -172,7 +176,14 @@ def test_make_scenario_defaults_and_validate():
     s = make_scenario(open_grid(), (8, 8), (50, 50), Robot(6, 6, 6, 2, 1.0))
     assert s.name == "custom" and s.source is None and s.text is None
     assert s.start_speed == 2.0 and s.start_heading == 0.0
-    validate_scenario(s)  # idempotent on a good scenario
+    assert validate_scenario(s) is None  # a good scenario passes, unchanged
+    assert s.start == (8.0, 8.0) and s.goal == (50.0, 50.0)
+    # and it checks what make_scenario checked: a scenario edited afterwards is refused
+    with pytest.raises(ScenarioError, match="start") as e:
+        validate_scenario(dataclasses.replace(s, start=(30.0, 30.0)))  # inside the block
+    assert e.value.field == "start"
+    with pytest.raises(ScenarioError, match="start_speed"):
+        validate_scenario(dataclasses.replace(s, start_speed=6.5))  # over max_speed 6
     with pytest.raises(ScenarioError, match="field 'start_speed'"):
         make_scenario(open_grid(), (8, 8), (50, 50), Robot(6, 6, 6, 2, 1.0), start_speed=7)
 
@@ -230,8 +241,6 @@ def test_env1_first_run_is_open():
     s = load_scenario(MAPS / "env1.yaml")
     clear = s.robot.half_diagonal
     # Table 1: straight on at heading 60 degrees for ~150 cells, footprint clear all along
-    from fuzzygk.clearance import clearance_map
-
     c = clearance_map(s.map.grid)
     for d in np.arange(0.0, 150.0, 1.0):
         x = 10 + d * math.sin(s.start_heading)
