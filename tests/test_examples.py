@@ -4,6 +4,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import polars as pl
+
+from fuzzygk.planner import plan
+from recorders.mcap_reader import read_topic
+from recorders.rerun_recorder import read_rrd
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -16,8 +22,14 @@ def test_plan_record_analyze_example(tmp_path):
         cwd=ROOT,
     )
     assert out.returncode == 0, out.stderr
-    assert "env1: reached goal region" in out.stdout
+    assert "env1: reached goal region, 70 steps, length 682.4" in out.stdout
     assert "R01" in out.stdout
-    assert (tmp_path / "env1.mcap").stat().st_size > 0
-    assert (tmp_path / "env1.rrd").stat().st_size > 0
-    assert list((tmp_path / "parquet").glob("*.parquet"))
+    # what it wrote is the plan: 70 steps in the MCAP file, the Rerun file and the export
+    want = plan(ROOT / "maps" / "env1.yaml").table
+    steps = read_topic(tmp_path / "env1.mcap", "/planner/steps")
+    assert steps["x"].to_list() == want.x.tolist()
+    assert read_rrd(tmp_path / "env1.rrd")["/map/robot/position"]["step"] == list(range(1, 71))
+    (export,) = (tmp_path / "parquet").glob("*.parquet")
+    frame = pl.read_parquet(export)
+    assert export.name == "env1.parquet" and frame["run"].unique().to_list() == ["env1"]
+    assert frame["speed"].to_list() == want.speed.tolist()

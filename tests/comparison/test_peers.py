@@ -10,6 +10,9 @@ from fuzzygk.baselines import astar
 from fuzzygk.baselines._collision import segment_free_reference
 from fuzzygk.errors import InputError
 
+#: The only skip in the suite: OMPL is an optional extra.
+OMPL_EXTRA = 'OMPL is the optional extra "peers": python -m pip install -e ".[peers]"'
+
 
 def test_csgraph_matches_astar_length(small):
     r = small.robot.half_diagonal
@@ -39,7 +42,7 @@ def test_csgraph_failures_carry_reasons():
 
 
 def test_ompl_peer_plans_a_collision_free_path(small):
-    pytest.importorskip("ompl")
+    pytest.importorskip("ompl", reason=OMPL_EXTRA)
     r = small.robot.half_diagonal
     b = peers.ompl_plan(small.map.grid, small.start, small.goal, r, planner="ompl-rrtconnect")
     assert b.success, b.reason
@@ -48,7 +51,7 @@ def test_ompl_peer_plans_a_collision_free_path(small):
 
 
 def test_ompl_rejects_a_blocked_start_and_an_unknown_planner(small):
-    pytest.importorskip("ompl")
+    pytest.importorskip("ompl", reason=OMPL_EXTRA)
     b = peers.ompl_plan(small.map.grid, (15, 10), small.goal, 1.0)  # inside the first bar
     assert not b.success and b.reason.startswith("start (15, 10) is within 1 of an obstacle")
     with pytest.raises(InputError, match="unknown OMPL planner"):

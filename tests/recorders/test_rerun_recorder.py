@@ -109,10 +109,14 @@ def test_rrd_verify_and_compare(rrd_pair, tiny_yaml, tmp_path):
     assert res.returncode == 0, res.stderr
     res = rrd("compare", a, b)
     assert res.returncode == 0, res.stderr
-    # and compare does tell different plans apart
+    # and compare does tell different plans apart: a good file (it verifies) that differs,
+    # reported as a difference, not an error opening or reading it
     other = dataclasses.replace(load_scenario(tiny_yaml), start_heading=0.0)
     c = write(tmp_path / "c.rrd", records_of(other), flush_every=10)
-    assert rrd("compare", a, c).returncode != 0
+    assert rrd("verify", c).returncode == 0
+    res = rrd("compare", a, c)
+    assert res.returncode == 1
+    assert "Condition failed" in res.stderr and "couldn't open" not in res.stderr
 
 
 def test_interrupted_recording_keeps_what_it_had(plan, tmp_path):

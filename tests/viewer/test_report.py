@@ -20,21 +20,77 @@ def written(env1_mcap, tmp_path_factory):
     return report(env1_mcap, tmp_path_factory.mktemp("report"), dpi=60)
 
 
+#: Figure sizes in inches (viewer.figures), so a PNG written at 60 dpi has these pixels.
+SIZES_AT_60_DPI = {
+    "path": (480, 480),
+    "speed": (480, 192),
+    "angle": (480, 192),
+    "rules": (600, 60 * (0.18 * 31 + 1.2)),
+    "memberships": (660, 60 * (2.1 * 4 + 0.6)),
+}
+
+
 def test_report_writes_every_figure_as_a_png(written):
-    assert set(written) == {*FIGURES, "html"}
+    assert set(written) == {*FIGURES, "html"} and set(SIZES_AT_60_DPI) == set(FIGURES)
     for name in FIGURES:
         with Image.open(written[name]) as im:
             assert im.format == "PNG"
-            assert im.width > 200 and im.height > 100
-            # not a blank canvas: a figure with data has many colours
-            assert len(im.convert("RGB").getcolors(maxcolors=1 << 20) or []) > 20
+            w, h = SIZES_AT_60_DPI[name]
+            assert (im.width, im.height) == (w, int(h)), name  # matplotlib truncates
 
 
-def test_path_figure_shows_the_map(written):
-    with Image.open(written["path"]) as im:
-        rgb = np.asarray(im.convert("RGB"))
-    dark = (rgb.max(axis=2) < 120).mean()
-    assert dark > 0.02  # env1's obstacles are drawn
+@pytest.fixture(scope="module")
+def loaded(env1_mcap):
+    from viewer._recording import open_recording
+
+    return open_recording(env1_mcap)
+
+
+def _line(ax, label):
+    (line,) = [ln for ln in ax.get_lines() if ln.get_label() == label]
+    return line
+
+
+def test_the_path_figure_draws_the_map_the_path_and_the_goal_region(loaded):
+    from viewer._recording import grid_of
+
+    fig = FIGURES["path"][0](loaded)
+    ax = fig.axes[0]
+    np.testing.assert_array_equal(ax.images[0].get_array(), grid_of(loaded))  # env1's obstacles
+    st = loaded.steps
+    path = _line(ax, "Fuzzy-GK path")
+    np.testing.assert_array_equal(path.get_xdata(), st["x"].to_numpy())
+    np.testing.assert_array_equal(path.get_ydata(), st["y"].to_numpy())
+    assert st.height == 70
+    goal = _line(ax, "goal")
+    assert (goal.get_xdata()[0], goal.get_ydata()[0]) == (490.0, 490.0)
+    (region,) = [p for p in ax.patches if hasattr(p, "get_radius")]
+    assert region.get_radius() == 20.0  # env1.yaml's goal_radius
+    # a footprint every 5 steps: steps 1, 6, ..., 66
+    assert len(ax.collections[-1].get_segments()) == 14
+
+
+def test_the_step_figures_draw_the_recorded_columns(loaded):
+    st = loaded.steps
+    ax = FIGURES["speed"][0](loaded).axes[0]
+    np.testing.assert_array_equal(_line(ax, "speed").get_ydata(), st["speed"].to_numpy())
+    asked = _line(ax, "speed asked for").get_ydata()
+    np.testing.assert_array_equal(asked, st["speed_target"].to_numpy())
+    assert _line(ax, "max speed").get_ydata()[0] == 10.0
+    angle_ax, turn_ax = FIGURES["angle"][0](loaded).axes
+    np.testing.assert_allclose(
+        angle_ax.get_lines()[0].get_ydata(), np.degrees(np.unwrap(st["angle"].to_numpy()))
+    )
+    bars = [b.get_height() for b in turn_ax.patches]
+    np.testing.assert_allclose(bars, np.degrees(st["turn"].to_numpy()))
+    heat = FIGURES["rules"][0](loaded).axes[0].images[0].get_array()
+    _, _, rules = loaded.step_columns()
+    assert heat.shape == (31, 70)
+    np.testing.assert_array_equal(heat, st.select(rules).to_numpy().T)
+    panels = [a for a in FIGURES["memberships"][0](loaded).axes if a.get_visible()]
+    assert [a.get_ylabel() for a in panels] == ["F", "LFN", "RFN", "LFE", "RFE", "HE", "DG", "PT"]
+    near = _line(panels[0], "near").get_ydata()
+    np.testing.assert_array_equal(near, st["mu_F_near"].to_numpy())
 
 
 def test_html_is_self_contained(written):
