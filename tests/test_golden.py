@@ -46,8 +46,12 @@ def test_plan_reproduces_its_golden_trace(spec):
             rtol=0,
             atol=golden.TOLERANCE,
         )
-        if want["guide"]["cost"] is not None:
-            assert got["guide"]["cost"] == pytest.approx(want["guide"]["cost"], abs=1e-9)
+        assert got["guide"]["node_indices"] == want["guide"]["node_indices"]
+        for k in ("cost", "length", "turning_cost"):
+            if want["guide"][k] is None:
+                assert got["guide"][k] is None, k
+            else:
+                assert got["guide"][k] == pytest.approx(want["guide"][k], abs=1e-9), k
 
 
 def test_a_changed_column_is_reported(tmp_path, monkeypatch):
@@ -59,3 +63,34 @@ def test_a_changed_column_is_reported(tmp_path, monkeypatch):
     cols["speed"][5] += 2e-9
     problems = golden.differences(spec, res, cols)
     assert len(problems) == 1 and "column speed differs in 1 rows, first at step 6" in problems[0]
+
+
+def test_every_column_is_in_the_golden_traces():
+    """The step table's columns, the speed target and every fuzzy input: none left out."""
+    from fuzzygk.planner import StepTable, default_fuzzy_system
+
+    inputs = [f"in_{n}" for n in default_fuzzy_system().input_names]
+    want = [*StepTable.__dataclass_fields__, "crisp", "fired", "speed_target", *inputs]
+    assert sorted(golden.COLUMNS) == sorted(want)
+    for spec in SPECS:
+        with (golden.HERE / f"{spec['name']}.csv").open() as f:
+            assert f.readline().strip().split(",") == list(golden.COLUMNS)
+
+
+def test_the_env1_recording_decodes_to_its_golden_topics(tmp_path):
+    """Every MCAP topic of the env1 plan (stages, steps with memberships and rule strengths,
+    the aggregated output sets, events, summary) equals the golden recording's."""
+    fresh = golden.record_mcap(tmp_path / "env1.mcap")
+    assert golden.mcap_differences(fresh) == []
+
+
+def test_a_changed_recording_is_reported(tmp_path):
+    from fuzzygk.planner import PlannerParams, plan
+    from recorders.mcap_recorder import McapRecorder
+
+    short = tmp_path / "short.mcap"
+    with McapRecorder(short, timings=False) as rec:
+        plan(golden.REPO / golden.MCAP_SCENARIO, params=PlannerParams(max_steps=10), recorder=rec)
+    problems = golden.mcap_differences(short)
+    assert any("topic /planner/steps differs" in p for p in problems)
+    assert any("topic /planner/config differs" in p for p in problems)  # path, max_steps

@@ -3,8 +3,14 @@
 Each case is a plan on a real map (the shipped scenarios, the reactive planner on two of them,
 and MovingAI scenarios with starts facing and not facing the route). ``cases.json`` states
 every case exactly (map, scale, start, goal, heading, speed, robot, planner options) with its
-guide sequence and outcome; ``<case>.csv`` holds every column of its step table and the fuzzy
-output of each step, floats written as the shortest string that reads back to the same double.
+guide sequence (points, node indices, cost, length, turning price) and outcome;
+``<case>.csv`` holds every column of its step table, the speed the speed law asked for, the
+eight fuzzy inputs (``in_F`` ... ``in_PT``, the obstacle distances as the controller read
+them) and the fuzzy output of each step, floats written as the shortest string that reads
+back to the same double. ``env1.mcap`` is the MCAP recording of the env1 plan
+(``fuzzygk plan maps/env1.yaml --mcap env1.mcap --no-timings`` from the repository root):
+every topic decoded (boundary points, markers, graph, guide, every step's inputs,
+memberships and rule strengths, the aggregated output sets, events, the summary) is compared.
 
 ``tests/test_golden.py`` plans each case again and compares every column to 1e-9. A change
 that alters behaviour on purpose regenerates them, in the same commit, with the reason in
@@ -66,9 +72,23 @@ COLUMNS = (
     "fallback",
     "crisp",
     "fired",
+    "speed_target",
+    "in_F",
+    "in_LFN",
+    "in_RFN",
+    "in_LFE",
+    "in_RFE",
+    "in_HE",
+    "in_DG",
+    "in_PT",
 )
 STRING_COLUMNS = ("mode", "fallback")
 TOLERANCE = 1e-9
+#: The case recorded to MCAP (tests/golden/env1.mcap), its scenario relative to the root.
+MCAP_CASE = "env1"
+MCAP_SCENARIO = "maps/env1.yaml"
+#: Left out of the MCAP comparison: the version string changes with every release.
+MCAP_IGNORED = {"/planner/config": ("software_version",)}
 
 
 def case_specs() -> list[dict]:
@@ -122,14 +142,31 @@ def scenario_of(spec: dict):
     )
 
 
+class _SpeedTargets:
+    """A recorder keeping each step's speed target (the speed law's, before the limits)."""
+
+    def __init__(self):
+        self.values: list[float] = []
+
+    def record(self, rec) -> None:
+        if rec.kind == "step":
+            self.values.append(rec.speed_target)
+
+
 def run(spec: dict):
     """Plan one case: (PlanResult, columns dict)."""
-    from fuzzygk.planner import PlannerParams, plan
+    from fuzzygk.planner import PlannerParams, default_fuzzy_system, plan
 
-    res = plan(scenario_of(spec), params=PlannerParams(use_guide=spec["use_guide"]))
+    targets = _SpeedTargets()
+    res = plan(
+        scenario_of(spec), params=PlannerParams(use_guide=spec["use_guide"]), recorder=targets
+    )
     cols = {k: np.asarray(v) for k, v in res.table.columns().items()}
     cols["crisp"] = np.asarray(res.fuzzy.crisp, dtype=np.float64)
     cols["fired"] = np.asarray(res.fuzzy.fired, dtype=bool)
+    cols["speed_target"] = np.asarray(targets.values, dtype=np.float64)
+    for j, name in enumerate(default_fuzzy_system().input_names):
+        cols[f"in_{name}"] = np.asarray(res.fuzzy.inputs[:, j], dtype=np.float64)
     return res, cols
 
 
@@ -145,8 +182,10 @@ def outcome(res) -> dict:
         else {
             "found": bool(g.found),
             "points": np.asarray(g.points, dtype=np.float64).tolist(),
+            "node_indices": np.asarray(g.node_indices).tolist(),
             "cost": float(g.cost) if math.isfinite(g.cost) else None,
             "length": float(g.length) if math.isfinite(g.length) else None,
+            "turning_cost": float(g.turning_cost) if math.isfinite(g.turning_cost) else None,
         },
     }
 
@@ -202,6 +241,47 @@ def differences(spec: dict, res, cols: dict) -> list[str]:
     return problems
 
 
+def record_mcap(path: Path) -> Path:
+    """The MCAP recording of the env1 plan, as ``fuzzygk plan maps/env1.yaml --mcap path
+    --no-timings`` writes it from the repository root (the scenario path as given)."""
+    import contextlib
+
+    from fuzzygk.planner import plan
+    from recorders.mcap_recorder import McapRecorder
+
+    path = Path(path).resolve()
+    with contextlib.chdir(REPO), McapRecorder(path, timings=False) as rec:
+        plan(MCAP_SCENARIO, recorder=rec)
+    return path
+
+
+def mcap_differences(fresh: Path, golden: Path | None = None) -> list[str]:
+    """Topics of the recording ``fresh`` that differ from the golden one, decoded (numbers
+    to 1e-9; the ``MCAP_IGNORED`` columns left out)."""
+    from polars.testing import assert_frame_equal
+
+    from recorders.mcap_reader import read_topics
+
+    got = read_topics(fresh)
+    want = read_topics(golden or HERE / f"{MCAP_CASE}.mcap")
+    if list(got) != list(want):
+        return [f"{MCAP_CASE}.mcap: topics {list(got)}, golden {list(want)}"]
+    problems = []
+    for topic, frame in want.items():
+        drop = MCAP_IGNORED.get(topic, ())
+        try:
+            assert_frame_equal(
+                got[topic].drop(drop),
+                frame.drop(drop),
+                check_exact=False,
+                rel_tol=0,
+                abs_tol=TOLERANCE,
+            )
+        except AssertionError as exc:
+            problems.append(f"{MCAP_CASE}.mcap: topic {topic} differs: {str(exc)[:300]}")
+    return problems
+
+
 def main(argv=None) -> int:
     import argparse
 
@@ -219,8 +299,13 @@ def main(argv=None) -> int:
         manifest.append({**spec, "outcome": outcome(res)})
         print(f"{spec['name']:32s} {res.steps:4d} steps  {res.reason}")
     if args.check:
+        import tempfile
+
+        with tempfile.TemporaryDirectory() as tmp:
+            problems += mcap_differences(record_mcap(Path(tmp) / f"{MCAP_CASE}.mcap"))
         for p in problems:
             print(p)
         return 1 if problems else 0
     (HERE / "cases.json").write_text(json.dumps(manifest, indent=1) + "\n")
+    record_mcap(HERE / f"{MCAP_CASE}.mcap")
     return 0
