@@ -1,0 +1,74 @@
+"""The tests and benchmarks run from any checkout: no absolute path in them, and no skip
+but for an optional extra, with its reason."""
+
+from __future__ import annotations
+
+import ast
+import re
+
+from tests.conftest import REPO
+
+FILES = sorted(
+    p
+    for folder in ("tests", "benchmarks", "examples")
+    for p in (REPO / folder).rglob("*.py")
+    if "__pycache__" not in p.parts
+)
+#: The start of an absolute path on the machines this runs on (POSIX roots, a drive letter).
+ABSOLUTE = re.compile(r"^(/(work|home|root|tmp|mnt|opt|srv|Users|var|usr)(/|$)|[A-Za-z]:[\\/])")
+
+
+def _strings(path):
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Constant) and isinstance(node.value, str):
+            yield node.lineno, node.value
+
+
+def _calls(path):
+    tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call):
+            yield node, ast.unparse(node.func)
+        elif isinstance(node, ast.Attribute) and ast.unparse(node).endswith(
+            ("mark.skip", "mark.skipif")
+        ):
+            yield node, ast.unparse(node)
+
+
+def test_the_files_are_found():
+    names = {p.relative_to(REPO).as_posix() for p in FILES}
+    assert {
+        "tests/conftest.py",
+        "benchmarks/mutation.py",
+        "examples/plan_record_analyze.py",
+    } <= names
+
+
+def test_no_absolute_path():
+    found = [
+        f"{p.relative_to(REPO)}:{line}: {s!r}"
+        for p in FILES
+        for line, s in _strings(p)
+        if ABSOLUTE.match(s)
+    ]
+    assert found == []
+
+
+def test_the_pattern_finds_absolute_paths():
+    root = "/"  # split, so that this file holds no absolute path itself
+    assert ABSOLUTE.match(root + "work/shared/data") and ABSOLUTE.match("C:" + "\\data")
+    assert not ABSOLUTE.match("/planner/steps") and not ABSOLUTE.match("maps/env1.yaml")
+
+
+def test_skips_only_for_optional_extras_with_their_reason():
+    skips = []
+    for path in FILES:
+        for node, name in _calls(path):
+            if name.endswith(("mark.skip", "mark.skipif")) or name in ("pytest.skip", "skip"):
+                skips.append(f"{path.name}: {name}")
+            elif name == "pytest.importorskip":
+                reason = {k.arg: k.value for k in node.keywords}.get("reason")
+                assert reason is not None, f"{path.name}: importorskip without a reason"
+                skips.append(f"importorskip {ast.unparse(node.args[0])}")
+    assert skips and set(skips) == {"importorskip 'ompl'"}, skips
