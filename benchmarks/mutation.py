@@ -218,7 +218,7 @@ def apply_and_run(copy: Path, m, timeout: float, full: bool) -> Outcome:
     if code == 0:
         return Outcome(m, "survived", "", seconds)
     fails = failed_tests(output)
-    if code == 5 or (code not in (1, 2) and not fails):
+    if code == 5 or (code not in (1, 2) and not (code == 3 and fails)):
         raise RuntimeError(f"{m.name}: pytest exited {code}:\n{output[-3000:]}")
     return Outcome(m, "killed", fails[0] if fails else "collection", seconds, tuple(fails))
 

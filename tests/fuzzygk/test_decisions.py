@@ -20,7 +20,7 @@ from fuzzygk.checks import nearest_cell
 from fuzzygk.clearance import clearance_map
 from fuzzygk.fuzzy import FuzzySystem
 from fuzzygk.guide import search_graph, turning_price
-from fuzzygk.motion import choose_step, governor, speed_law
+from fuzzygk.motion import choose_step, governor, speed_law, viable
 from fuzzygk.params import PlannerParams
 from fuzzygk.planner import REACHED, _StallWatch, plan
 from fuzzygk.robot import Robot
@@ -216,28 +216,40 @@ def test_the_governor_takes_the_nearest_clear_turn_at_the_highest_speed():
 
 
 def test_the_governor_prefers_a_step_that_is_not_a_dead_end():
-    # the straight step at 10 ends at (50, 60), from where every step collides; of the other
-    # turns the nearest to 0 are -2.5 and +2.5 deg: the tie goes to the smaller, -2.5
-    def dead(x, y):
-        return abs(x - 50.0) < 1e-6 and abs(y - 60.0) < 1e-6
+    """A robot whose turns are exact binary fractions: max rotation 1.5 rad, so at full speed
+    the limit is 1.5 (1 - 0.5) = 0.75 and the 25 candidate turns are 0.0625 apart, exactly.
+    The straight step ends at (50, 60), from where every step collides; of the other turns
+    -0.0625 and +0.0625 are equally near 0: the tie goes to the smaller, the right turn."""
+    robot = Robot(max_rotation=1.5)
 
-    step = choose_step(
-        Footprint(START, dead=dead), PAPER, (*START, 0.0, 10.0), 0.0, 100.0, 1000.0, TURNS
-    )
-    assert step.turn == pytest.approx(DEG(-2.5), abs=1e-12) and step.speed == 10.0
+    def dead(x, y):
+        return (x, y) == (50.0, 60.0)
+
+    pose = (*START, 0.0, 10.0)
+    step = choose_step(Footprint(START, dead=dead), robot, pose, 0.0, 100.0, 1000.0, TURNS)
+    assert (step.turn, step.speed) == (-0.0625, 10.0)
     assert step.governor == "governor: fuzzy step led to a dead end"
     # when every step is a dead end the nearest merely clear one is taken: straight on
-    step = choose_step(
-        Footprint(START, dead=lambda x, y: True),
-        PAPER,
-        (*START, 0.0, 10.0),
-        0.0,
-        100.0,
-        1000.0,
-        TURNS,
-    )
-    assert step.turn == pytest.approx(0.0, abs=1e-12) and step.speed == 10.0
+    everywhere = Footprint(START, dead=lambda x, y: True)
+    step = choose_step(everywhere, robot, pose, 0.0, 100.0, 1000.0, TURNS)
+    assert (step.turn, step.speed) == (0.0, 10.0)
     assert step.governor == "governor: fuzzy step led to a dead end"
+
+
+def test_a_pose_is_viable_when_a_step_at_the_slowest_reachable_speed_is_clear():
+    """From v = 10 the slowest next speed is 10 - 3 = 7, where the limit is 60 (1 - 0.35) =
+    39 deg; the look-ahead tries 0, +-1/4, +-1/2, +-3/4 and +-1 of it."""
+    assert viable(Footprint(START, blocked=lambda t, s: s > 7.5), PAPER, *START, 0.0, 10.0)
+    assert not viable(Footprint(START, blocked=lambda t, s: s < 7.5), PAPER, *START, 0.0, 10.0)
+    for share, tried in [(1.0, True), (-0.75, True), (0.25, True), (0.6, False)]:
+
+        def only(t, s, share=share):
+            return abs(t - share * DEG(39.0)) > 1e-9
+
+        assert viable(Footprint(START, blocked=only), PAPER, *START, 0.0, 10.0) == tried, share
+    # from v = 4 the slowest is the cruise floor 3 (not 4 - 3 = 1): limit 51 deg
+    at_floor = Footprint(START, blocked=lambda t, s: abs(s - 3.0) > 1e-9)
+    assert viable(at_floor, PAPER, *START, 0.0, 4.0)
 
 
 # -- guide following ------------------------------------------------------------------------

@@ -10,14 +10,16 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 import pytest
 
+from fuzzygk import angles
 from fuzzygk import footprint as fp
 from fuzzygk.clearance import clearance_map
 from fuzzygk.errors import InputError, ScenarioError
 from fuzzygk.fuzzy import FuzzySystem
-from fuzzygk.planner import MODES, REACHED, PlannerParams, plan
+from fuzzygk.planner import MODES, REACHED, PlannerParams, default_fuzzy_system, plan
 from fuzzygk.recorder import MemoryRecorder
 from fuzzygk.robot import Robot
 from fuzzygk.scenario import load_scenario, make_scenario
+from tests import golden
 from tests import naive_footprint as naive
 from tests.conftest import MAPS
 
@@ -118,6 +120,43 @@ def test_env1_path_is_close_to_the_footprint_optimum(results):
     left = math.hypot(res.table.x[-1] - scn.goal[0], res.table.y[-1] - scn.goal[1])
     ratio = (res.path_length + left) / best.length
     assert 1.0 <= ratio < 1.05, ratio  # measured: 1.013
+
+
+def assert_inputs_are_the_measurements(res):
+    """Each step's eight fuzzy inputs are what the robot measured at the pose it set out
+    from (the row before): the six obstacle distances there at its speed, capped at the
+    sensor range, the heading deviation to and the distance from the row's temporary
+    target, and the turn the row before took; distances in steps at full speed."""
+    t, robot = res.table, res.scenario.robot
+    names = default_fuzzy_system().input_names
+    got = {n: res.fuzzy.inputs[:, j] for j, n in enumerate(names)}
+    sensors = fp.FootprintOnGrid(res.scenario.map.grid, robot.length, robot.width)
+    cap, vmax = res.params.sensor_range * robot.max_speed, robot.max_speed
+    out = np.empty(6)
+    for k in range(1, len(t)):
+        x, y, a, v = t.x[k - 1], t.y[k - 1], t.angle[k - 1], t.speed[k - 1]
+        sensors.sense(x, y, a, v, cap, out)
+        fl, fr, lfn, rfn, lfe, rfe = out.tolist()
+        want = {"F": min(fl, fr), "LFN": lfn, "RFN": rfn, "LFE": lfe, "RFE": rfe}
+        for name, value in want.items():
+            assert got[name][k] == value / vmax, (k, name)
+        tx, ty = t.target_x[k], t.target_y[k]
+        assert got["HE"][k] == angles.difference(angles.bearing(x, y, tx, ty), a), k
+        assert got["DG"][k] == math.hypot(tx - x, ty - y) / vmax, k
+        assert got["PT"][k] == t.turn[k - 1] / robot.max_rotation, k
+
+
+@pytest.mark.parametrize("name", ["env1", "Berlin_1_256-x2-602-h0"])
+def test_the_fuzzy_inputs_are_the_steps_measurements(results, name):
+    """env1, and a MovingAI case whose governor overrides the fuzzy turn (PT must be the
+    turn taken, not the one proposed)."""
+    if name in results:
+        res = results[name]
+    else:
+        (spec,) = [s for s in golden.case_specs() if s["name"] == name]
+        res = plan(golden.scenario_of(spec))
+        assert any(res.table.fallback), "the governor steps in here"
+    assert_inputs_are_the_measurements(res)
 
 
 def test_same_input_same_table_bit_for_bit():
