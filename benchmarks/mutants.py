@@ -31,7 +31,7 @@ _SENSORS = (_F + "test_sensors.py", _F + "test_footprint.py")
 _GUIDE = (_DECISIONS, _F + "test_guide.py")
 _SEARCH = (_F + "test_search_space.py", _DECISIONS)
 _FUZZY = (_F + "test_fuzzy.py",)
-_CODEC = ("tests/recorders/test_codec.py", "tests/test_roundtrip.py")
+_CODEC = ("tests/recorders/test_mcap_recorder.py", "tests/recorders/test_codec.py")
 _VIEWER = ("tests/viewer/test_analysis.py",)
 _BASELINES = (_F + "test_baselines.py",)
 

@@ -59,6 +59,18 @@ def test_step_sweep_catches_a_thin_wall_between_poses():
     assert not fp.step_collides(g, (12, 20, a), (16, 20, a), 4, 4)
 
 
+def test_step_sweep_checks_the_end_pose():
+    g = np.zeros((40, 40), np.uint8)
+    g[20, 17] = 1  # the square x in [16.5, 17.5]
+    a = math.pi / 2  # facing +x; a 4 x 4 robot's front edge is 2 cells ahead of its centre
+    # from (10, 20) to (14.5, 20): only the end pose touches (its edge at x = 16.5); the
+    # sub-poses before it, 0.5 cells apart, end at x = 14 + 2 = 16.0
+    assert fp.footprint_collides(g, 14.5, 20, a, 4, 4)
+    assert not fp.footprint_collides(g, 14.0, 20, a, 4, 4)
+    assert fp.step_collides(g, (10, 20, a), (14.5, 20, a), 4, 4)
+    assert not fp.step_collides(g, (10, 20, a), (14.4, 20, a), 4, 4)
+
+
 def test_step_sweep_checks_the_turn_in_place():
     g = np.zeros((40, 40), np.uint8)
     g[10, 15] = 1

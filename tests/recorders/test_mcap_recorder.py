@@ -5,6 +5,7 @@ a test needs many chunks."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -196,6 +197,20 @@ def test_step_schema_declares_every_key(plan, mcap_file):
     assert schema["title"] == "planner.Step" and schema["additionalProperties"] is False
     df = read_topic(mcap_file, "/planner/steps")
     assert set(schema["properties"]) == set(df.columns) - {"log_time"}
+
+
+def test_a_step_is_100_ms_and_the_clock_never_goes_back(plan, tmp_path):
+    """README: log time = step x 100 ms. An event is logged at its own step's time, even one
+    of step 2 after step 5; a record without a step of its own (the summary) at the latest
+    step's so far: step 5's, not step 2's."""
+    assert STEP_NS == 100_000_000
+    steps, events = of(plan, "step"), of(plan, "event")
+    late = dataclasses.replace(events[0], step=2)
+    records = [*plan[:2], steps[2], steps[4], late, of(plan, "summary")[0]]
+    path = write(tmp_path / "late.mcap", records, timings=False)
+    assert read_topic(path, "/planner/steps")["log_time"].to_list() == [3 * 10**8, 5 * 10**8]
+    assert read_topic(path, "/events")["log_time"].to_list()[0] == 2 * 10**8
+    assert read_topic(path, "/planner/summary")["log_time"].to_list() == [5 * 10**8]
 
 
 def test_robot_pose_follows_the_heading(plan, mcap_file):

@@ -151,3 +151,15 @@ def test_both_recorders_together_never_change_records(plan, tmp_path):
     xs = read_topic(tmp_path / "p.mcap", "/planner/steps")["x"].to_list()
     pos = read_rrd(tmp_path / "p.rrd")["/map/robot/position"]["Points2D:positions"]
     np.testing.assert_allclose(np.array(pos).reshape(-1, 2)[:, 0], xs, rtol=1e-6)
+
+
+def test_footprint_corners_by_hand():
+    """Heading 0 points along +y, the robot's left is +x: a 4 x 2 robot at (10, 20) has its
+    front-left corner at (10 + 1, 20 + 2), then front-right, rear-right, rear-left, closed."""
+    got = footprint_corners([[10.0, 20.0]], [0.0], 4.0, 2.0)
+    want = [[11, 22], [9, 22], [9, 18], [11, 18], [11, 22]]
+    np.testing.assert_allclose(got, [want], atol=1e-12)
+    # facing +x (pi/2) the left is -y: front-left (10 + 2, 20 - 1)
+    np.testing.assert_allclose(
+        footprint_corners([[10.0, 20.0]], [math.pi / 2], 4.0, 2.0)[0, 0], [12, 19], atol=1e-12
+    )

@@ -194,6 +194,18 @@ def test_kinematic_margins(tables):
     assert s["speed"]["violations"] == 0 and s["speed"]["steps"] == 5
 
 
+def test_turn_margins_use_the_robots_own_turn_at_max_speed(tiny):
+    """The turn limit falls linearly from max_rotation at speed 0 to turn_at_max_speed x
+    max_rotation at max_speed: with 0.25 (not the 0.5 where k and 1 - k agree) at speed 6.0
+    of 10, the limit is 1.0 (1 - 0.75 * 0.6) = 0.55 rad."""
+    frame = analysis.steps_frame(tiny).with_columns(robot_turn_at_max_speed=pl.lit(0.25))
+    m = analysis.margins(frame.lazy())
+    assert m.filter(step=4)["turn_limit"].item() == pytest.approx(0.55, abs=1e-15)
+    robot = Robot(**{**ROBOT, "turn_at_max_speed": 0.25})
+    limits = [robot.turn_limit(s[3]) for s in STEPS]
+    assert m["turn_limit"].to_list() == pytest.approx(limits, abs=1e-15)
+
+
 def test_no_acceleration_margin_across_a_lost_step(tiny):
     frame = analysis.steps_frame(tiny).filter(pl.col("step") != 3)
     m = analysis.margins(frame.lazy())
