@@ -409,6 +409,33 @@ SENSORS = (
     ),
 )
 
+SENSORS += (
+    Mutant(
+        "sweep-coarse-moves",
+        "fuzzygk/footprint.py",
+        "SWEEP_MAX_MOVE = 0.5",
+        "SWEEP_MAX_MOVE = 2.0",
+        "swept check sampling translations 2 cells apart",
+        (_DECISIONS, *_SENSORS),
+    ),
+    Mutant(
+        "sweep-coarse-turns",
+        "fuzzygk/footprint.py",
+        "SWEEP_MAX_ROTATION = math.radians(2.0)",
+        "SWEEP_MAX_ROTATION = math.radians(20.0)",
+        "swept check sampling turns 20 deg apart",
+        (_DECISIONS, *_SENSORS),
+    ),
+    Mutant(
+        "no-rule-steers-straight",
+        "fuzzygk/controller.py",
+        "if status == STATUS_OK:",
+        "if status in (STATUS_OK, STATUS_NO_RULE_FIRED):",
+        "no rule fired taken as a fuzzy turn of 0",
+        _PLANNER,
+    ),
+)
+
 #: The search space and the guide search (paper section 3).
 GUIDE = (
     Mutant(

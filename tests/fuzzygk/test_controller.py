@@ -80,3 +80,24 @@ def test_every_measure_names_a_reading(name):
     m = CONTROLLER_INPUTS[name]
     assert m.reading in Readings._fields and m.what
     assert m.per is None or getattr(ROBOT, m.per) > 0
+
+
+def test_when_no_rule_fires_the_robot_steers_at_the_target():
+    """A rule base whose one rule (R13: blocked ahead) does not fire on an open road: the
+    turn is the heading deviation, within max_rotation, and says why."""
+    text = FuzzySystem.from_toml().toml_text
+    head, _, rules = text.partition("\n[[rules]]")
+    r13 = [r for r in rules.split("\n[[rules]]") if 'name = "R13"' in r]
+    only = FuzzySystem.from_text(head + "\n[[rules]]" + r13[0])
+    assert only.n_rules == 1
+    controller = TurnController(only, ROBOT)
+    p = controller.propose(readings(F=40.0, FL=40.0, heading_deviation=-0.4))
+    assert (p.fired, p.fallback, p.crisp, p.turn) == (
+        False,
+        "no rule fired: steer at target",
+        0.0,
+        -0.4,
+    )
+    far = controller.propose(readings(F=40.0, FL=40.0, heading_deviation=2.0))
+    assert far.turn == ROBOT.max_rotation  # 2 rad clipped to 60 deg
+    assert not controller.snapshot()[2].any()  # no strength

@@ -252,6 +252,26 @@ def test_a_pose_is_viable_when_a_step_at_the_slowest_reachable_speed_is_clear():
     assert viable(at_floor, PAPER, *START, 0.0, 4.0)
 
 
+# -- safety: the swept footprint ---------------------------------------------------------------
+def test_the_sweep_samples_every_half_cell_and_every_two_degrees():
+    assert fp.SWEEP_MAX_MOVE == 0.5 and fp.SWEEP_MAX_ROTATION == pytest.approx(DEG(2.0), abs=0)
+    # a 0.5 x 0.5 robot from x = 10 to 14 along +x past the square of cell (11, 20): the
+    # samples 0.5 apart cover it (x = 11 is one); samples 2 apart (10, 12, 14) would not
+    g = np.zeros((40, 40), np.uint8)
+    g[20, 11] = 1
+    a = math.pi / 2
+    assert not any(fp.footprint_collides(g, x, 20, a, 0.5, 0.5) for x in (10, 12, 14))
+    assert fp.step_collides(g, (10, 20, a), (14, 20, a), 0.5, 0.5)
+    # a 20 x 0.2 robot at (20, 20) turning in place from heading 0 to 40 deg: its tip, 10
+    # from the centre, is at (21.74, 29.85) at 10 deg, in the square of cell (22, 30); at
+    # 0, 20 and 40 deg it is clear (samples 20 deg apart would miss it), at 2 deg steps not
+    g = np.zeros((40, 40), np.uint8)
+    g[30, 22] = 1
+    assert fp.footprint_collides(g, 20, 20, DEG(10.0), 20, 0.2)
+    assert not any(fp.footprint_collides(g, 20, 20, DEG(d), 20, 0.2) for d in (0, 20, 40))
+    assert fp.step_collides(g, (20, 20, 0.0), (20, 20, DEG(40.0)), 20, 0.2)
+
+
 # -- guide following ------------------------------------------------------------------------
 #: An 8 x 6 robot with max speed 5: diagonal 10, so the switch radius is max(5, 10) = 10,
 #: the blend distance 3 * 5 = 15 and the narrow clearance 2 * 10 = 20.
