@@ -70,6 +70,7 @@ def assert_outcome_says_why(res, use_guide: bool) -> None:
     robot at full speed could get there. Failure: never in the goal region, and the reason
     with the number of steps it implies."""
     t, scn, p = res.table, res.scenario, res.params
+    assert 1 <= len(t) <= MAX_STEPS
     radius = scn.robot.goal_region_radius
     dist = np.hypot(t.x - scn.goal[0], t.y - scn.goal[1])
     if res.success:
