@@ -631,7 +631,7 @@ VIEWER = (
         "viewer/stats.py",
         '(pl.col("robot_max_acceleration") - pl.col("dv").abs())',
         '(pl.col("robot_max_acceleration") - pl.col("dv"))',
-        "acceleration margin without |dv|",
+        "acceleration margin without the absolute value of dv",
         _VIEWER,
     ),
     Mutant(

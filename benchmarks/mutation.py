@@ -275,7 +275,8 @@ def table(outcomes) -> str:
             by = f"equivalent ({'killed by ' + o.by if o.status != 'survived' else 'survived'})"
         else:
             by = {"survived": "**SURVIVED**", "timeout": "timeout"}.get(o.status, o.by)
-        rows.append(f"| {m.name} | {m.file} | {m.description} | {by} | {o.seconds:.1f} |")
+        cells = (m.name, m.file, m.description, by, f"{o.seconds:.1f}")
+        rows.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
     return "\n".join(rows)
 
 
