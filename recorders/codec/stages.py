@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 from typing import Any
 
@@ -76,7 +77,14 @@ class ConfigCodec(Codec):
         if c.rule_base_text is not None:
             text = c.rule_base_text.encode()
             out.append(Attachment(RULE_BASE_ATTACHMENT, "application/toml", text))
-        return [*out, *super().encode(c, state)]
+        radius = c.robot.get("goal_region_radius") if isinstance(c.robot, dict) else None
+        radius = float(radius) if isinstance(radius, (int, float)) else 0.0
+        now = state.now
+        views = [
+            Message("/tf", fg.frame_transform(now), now),
+            Message("/viz/start_goal", fg.start_goal(c.start, c.goal, radius, now), now),
+        ]
+        return [*out, *super().encode(c, state), *views]
 
     def decode(self, rec) -> list:
         """From the metadata (each field by its declared type) and the attachments."""
@@ -130,7 +138,9 @@ class MapCodec(Codec):
 
     def encode(self, m: MapRecord, state: EncodeState) -> list:
         out: list = []
-        if float(m.resolution) != 1.0 or tuple(m.origin) != (0.0, 0.0):
+        # -0.0 == 0.0, but an origin of -0.0 must come back as -0.0: compare the signs too
+        plain = all(float(v) == 0.0 and math.copysign(1.0, float(v)) > 0 for v in m.origin)
+        if float(m.resolution) != 1.0 or not plain:
             origin = [float(m.origin[0]), float(m.origin[1])]
             values = {"resolution": dumps(float(m.resolution)).decode()}
             out.append(Metadata(MAP_METADATA, values | {"origin": dumps(origin).decode()}))
@@ -218,6 +228,7 @@ class GuideCodec(Codec):
     )
 
     def encode(self, q: GuideSequence, state: EncodeState) -> list:
+        state.guide = tuple((float(x), float(y)) for x, y in q.points.tolist())
         path = fg.lines("guide", q.points, state.now, (1.0, 0.8, 0.0, 1.0), thickness=0.35)
         pts = fg.points("guide_points", q.points, state.now, (1.0, 0.6, 0.0, 1.0), 1.0)
         return [*super().encode(q, state), Message("/viz/guide", fg.scene(path, pts), state.now)]
