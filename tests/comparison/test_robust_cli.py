@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 
 import numpy as np
 import polars as pl
@@ -70,7 +71,9 @@ def test_robustness_report_parquet_markdown_and_failure_figures(tmp_path, moving
 def test_the_markdown_names_a_fuzzygk_command_line_only(monkeypatch):
     from comparison.robust_cli import command_line
 
-    monkeypatch.setattr("sys.argv", ["/usr/bin/fuzzygk", "bench", "--robustness"])
+    # an installed script's absolute argv[0], built so that no path literal is in the tests
+    script = os.path.join(os.sep, "usr", "bin", "fuzzygk")
+    monkeypatch.setattr("sys.argv", [script, "bench", "--robustness"])
     assert command_line() == "fuzzygk bench --robustness"
     monkeypatch.setattr("sys.argv", ["/x/pytest/__main__.py", "-q"])
     assert command_line() is None

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+import optuna  # in the test extra: a missing optuna fails, it does not skip
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -16,7 +17,6 @@ from fuzzygk.fuzzy import FuzzySystem, default_rulebase_path
 from fuzzygk.fuzzy.rulebase import parse_rulebase
 from tests.comparison.conftest import small_scenario
 
-optuna = pytest.importorskip("optuna")
 BASE = FuzzySystem.from_toml()
 KNOTS = knots(BASE.rulebase)
 

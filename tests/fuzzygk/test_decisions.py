@@ -18,16 +18,17 @@ import pytest
 from fuzzygk import footprint as fp
 from fuzzygk.checks import nearest_cell
 from fuzzygk.clearance import clearance_map
+from fuzzygk.controller import Readings
 from fuzzygk.fuzzy import FuzzySystem
 from fuzzygk.guide import search_graph, turning_price
-from fuzzygk.motion import choose_step, governor, speed_law, viable
+from fuzzygk.motion import DIAGONAL_WEIGHT, choose_step, governor, speed_law, spot_turn, viable
 from fuzzygk.params import PlannerParams
-from fuzzygk.planner import REACHED, _StallWatch, plan
+from fuzzygk.planner import REACHED, _Progress, plan
 from fuzzygk.robot import Robot
 from fuzzygk.scenario import make_scenario
 from fuzzygk.search_space import default_merge_radius, marker_fits
 from fuzzygk.stages import build_search_space
-from fuzzygk.target import GuideFollower
+from fuzzygk.target import GuideFollower, Target, _corner_angle, _corner_speeds
 
 PAPER = Robot()
 DEG = math.radians
@@ -122,118 +123,191 @@ def test_markers_need_the_half_diagonal_and_merge_within_half_the_smaller_side()
 def test_braking_law():
     # v = 10 heading straight (turn 0: the turn ceiling is 10 (1 - 0) / 0.5 = 20 -> 10); free
     # distance 5: d = 5 - 1 = 4 cells to stop in, ceiling sqrt(2 a d) = sqrt(2 * 3 * 4) =
-    # sqrt(24) = 4.899; the next speed is held to 10 - 3 = 7 by the acceleration limit
-    v_next, v_target = speed_law(PAPER, 10.0, 0.0, 5.0, 1000.0)
-    assert v_target == pytest.approx(math.sqrt(24.0), abs=1e-12)
-    assert v_next == 7.0
-    # from 5 the same ceiling is reached: max(4.899, 5 - 3)
-    assert speed_law(PAPER, 5.0, 0.0, 5.0, 1000.0)[0] == pytest.approx(math.sqrt(24), abs=1e-12)
-    # nothing ahead within a cell: ceiling 0, the cruise floor holds the speed at 3
-    assert speed_law(PAPER, 3.0, 0.0, 0.5, 1000.0) == (3.0, 0.0)
+    # sqrt(24) = 4.899; the next speed is held to 10 - 3 = 7 by the deceleration limit
+    assert speed_law(PAPER, 10.0, 0.0, 5.0, 1000.0) == (7.0, math.sqrt(24.0), "deceleration")
+    # from 5 the ceiling itself is reached: max(4.899, 5 - 3), set by the braking bound
+    assert speed_law(PAPER, 5.0, 0.0, 5.0, 1000.0) == (math.sqrt(24.0), math.sqrt(24.0), "braking")
+    # nothing ahead within a cell: ceiling 0 < cruise floor 3, so a robot that turns in place
+    # brakes to a stop (3 - 3 = 0: "stop"); a car keeps the cruise floor
+    assert speed_law(PAPER, 3.0, 0.0, 0.5, 1000.0) == (0.0, 0.0, "stop")
+    car = Robot(turn_in_place=False)
+    assert speed_law(car, 3.0, 0.0, 0.5, 1000.0) == (3.0, 0.0, "cruise_floor")
+    # a ceiling of 2 from speed 3: 2 >= 3 - 3, so 2 itself, below the floor (a stop is near)
+    two = 1.0 + 4.0 / 6.0  # sqrt(2 * 3 * (d - 1)) = 2 at d = 1 + 4/6
+    assert speed_law(PAPER, 3.0, 0.0, two, 1000.0) == (
+        pytest.approx(2.0),
+        pytest.approx(2.0),
+        "braking",
+    )
+
+
+def test_the_free_distance_ahead_counts_the_diagonals_one_step_ahead_times_sqrt2():
+    """front = min(FL, FR, sqrt2 LFE, sqrt2 RFE): FL 10, FR 9, LFE 6 (8.485), RFE 7 (9.899)
+    -> 8.485, set by LFE; with LFE 7 (9.899) FR's 9 sets it."""
+    r = Readings(9.0, 10.0, 9.0, 50.0, 50.0, 6.0, 7.0, 0.0, 1.0, 0.0, 10.0, 3.0)
+    assert DIAGONAL_WEIGHT == math.sqrt(2.0)
+    assert r.front == pytest.approx(6.0 * math.sqrt(2.0), abs=1e-12)
+    assert r._replace(LFE=7.0).front == 9.0
+    assert r._replace(RFE=5.0).front == pytest.approx(5.0 * math.sqrt(2.0), abs=1e-12)
+    assert r._replace(FL=4.0).front == 4.0  # FL and FR count in full
 
 
 def test_turn_ceiling_and_acceleration():
     # a turn of 40 deg is 2/3 of max_rotation: v_turn = 10 (1 - 2/3) / (1 - 0.5) = 6.667, the
     # speed at which 40 deg is the limit (60 (1 - 0.5 * 0.6667) = 40)
-    v_next, v_target = speed_law(PAPER, 10.0, DEG(40.0), 100.0, 1000.0)
-    assert v_target == pytest.approx(20.0 / 3.0, abs=1e-12)
-    assert v_next == 7.0  # max(6.667, 10 - 3)
-    assert PAPER.turn_limit(v_target) == pytest.approx(DEG(40.0), abs=1e-12)
+    assert speed_law(PAPER, 10.0, DEG(40.0), 100.0, 1000.0) == (
+        7.0,
+        pytest.approx(20.0 / 3.0, abs=1e-12),
+        "deceleration",
+    )
+    law = speed_law(PAPER, 7.0, -DEG(40.0), 100.0, 1000.0)  # from 7: 6.667 itself, either side
+    assert (law.speed, law.bound) == (pytest.approx(20.0 / 3.0, abs=1e-12), "turn")
+    assert PAPER.turn_limit(law.speed) == pytest.approx(DEG(40.0), abs=1e-12)
+    # a full 60 deg turn asks for 0; the turn ceiling is held at the cruise floor 3
+    assert speed_law(PAPER, 3.0, DEG(60.0), 100.0, 1000.0) == (3.0, 3.0, "turn")
     # open road from 4: 4 + 3 = 7, then 10 (Table 1: speeds 4, 7, 10)
-    assert speed_law(PAPER, 4.0, 0.0, 100.0, 1000.0) == (7.0, 10.0)
-    assert speed_law(PAPER, 7.0, 0.0, 100.0, 1000.0) == (10.0, 10.0)
+    assert speed_law(PAPER, 4.0, 0.0, 100.0, 1000.0) == (7.0, 10.0, "acceleration")
+    assert speed_law(PAPER, 7.0, 0.0, 100.0, 1000.0) == (10.0, 10.0, "max_speed")
+    # a robot whose turn limit does not shrink with speed (k = 1): no turn ceiling
+    flat = Robot(turn_at_max_speed=1.0)
+    assert speed_law(flat, 10.0, DEG(60.0), 100.0, 1000.0) == (10.0, 10.0, "max_speed")
 
 
 def test_goal_approach_ceiling():
     # d_goal = 2 cells to the goal region: sqrt(v_floor^2 + 2 a d) = sqrt(9 + 12) = sqrt(21)
-    v_next, v_target = speed_law(PAPER, 5.0, 0.0, 100.0, 2.0)
-    assert v_target == pytest.approx(math.sqrt(21.0), abs=1e-12)
-    assert v_next == pytest.approx(math.sqrt(21.0), abs=1e-12)
-    # at the region's edge it is the cruise floor, sqrt(9) = 3
-    assert speed_law(PAPER, 3.0, 0.0, 100.0, 0.0) == (3.0, 3.0)
+    assert speed_law(PAPER, 5.0, 0.0, 100.0, 2.0) == (math.sqrt(21.0), math.sqrt(21.0), "goal")
+    # at the region's edge (and inside it) it is the cruise floor, sqrt(9) = 3
+    assert speed_law(PAPER, 3.0, 0.0, 100.0, 0.0) == (3.0, 3.0, "goal")
+    assert speed_law(PAPER, 3.0, 0.0, 100.0, -5.0) == (3.0, 3.0, "goal")
+
+
+def test_the_corner_cap_is_a_bound_of_the_speed_law():
+    # a cap of 4 from 5: 4; a cap under the floor lets a robot that turns in place slow
+    # below it (from 3 to 1), a car not
+    assert speed_law(PAPER, 5.0, 0.0, 100.0, 1000.0, cap=4.0) == (4.0, 4.0, "corner")
+    assert speed_law(PAPER, 3.0, 0.0, 100.0, 1000.0, cap=1.0) == (1.0, 1.0, "corner")
+    car = Robot(turn_in_place=False)
+    assert speed_law(car, 3.0, 0.0, 100.0, 1000.0, cap=1.0) == (3.0, 1.0, "cruise_floor")
+    # a cap of 0 from 2: 2 - 3 < 0, the robot stops
+    assert speed_law(PAPER, 2.0, 0.0, 100.0, 1000.0, cap=0.0) == (0.0, 0.0, "stop")
 
 
 # -- the step and the governor -----------------------------------------------------------------
 class Footprint:
-    """A stand-in for FootprintOnGrid whose collisions are given by rules: ``blocked(turn,
-    speed)`` for the steps from ``start``, ``dead(x, y)`` for poses from which every step
-    collides (dead ends)."""
+    """A stand-in for FootprintOnGrid whose collisions are given by a rule: ``blocked(turn,
+    speed)`` for the steps from ``start``; steps from elsewhere are clear."""
 
-    def __init__(self, start, blocked=lambda t, s: False, dead=lambda x, y: False):
-        self.start, self.blocked, self.dead = start, blocked, dead
+    def __init__(self, start, blocked=lambda t, s: False):
+        self.start, self.blocked = start, blocked
 
     def step_collides(self, x0, y0, a0, x1, y1, a1):
         if (x0, y0) == self.start:
             return self.blocked(a1 - a0, math.hypot(x1 - x0, y1 - y0))
-        return self.dead(x0, y0)
+        return False
+
+
+class Stop:
+    """A stand-in for StopCheck: ``level(x, y)`` of the pose a step ends in (2: it can stop
+    and go on, 1: only stop, 0: not even that), every step's sweep from ``footprint``."""
+
+    def __init__(self, footprint, level=lambda x, y: 2):
+        self.footprint, self._level = footprint, level
+
+    def level(self, x, y, a, v, turn):
+        return self._level(x, y)
 
 
 START = (50.0, 50.0)
 TURNS = PlannerParams().governor_turns  # 12 turns per side
+SPOT = PlannerParams().spot_turn_share * PAPER.max_rotation  # 0.5 * 60 deg = 30 deg
+
+
+def options(cap=math.inf):
+    return (TURNS, SPOT, cap)
+
+
+def step_from(stop, robot, v, turn, deviation=0.0, cap=math.inf, heading=0.0):
+    return choose_step(
+        stop, robot, (*START, heading, v), turn, deviation, 100.0, 1000.0, options(cap)
+    )
 
 
 def test_the_turn_limit_is_taken_at_the_new_speed():
     """From v = 4 a fuzzy turn of 1 rad (57 deg) asks for v_turn = 10 (1 - 0.955) / 0.5 =
     0.90, held at the cruise floor 3: the turn is clipped to turn_limit(3) = 51 deg, not to
     turn_limit(4) = 48 deg."""
-    step = choose_step(Footprint(START), PAPER, (*START, 0.0, 4.0), 1.0, 100.0, 1000.0, TURNS)
-    assert step.speed == 3.0
+    step = step_from(Stop(Footprint(START)), PAPER, 4.0, 1.0)
+    assert (step.speed, step.speed_bound, step.governor) == (3.0, "turn", "")
     assert step.turn == pytest.approx(DEG(51.0), abs=1e-12)
-    assert step.governor == ""
     assert (step.x, step.y) == pytest.approx(
         (50 + 3 * math.sin(DEG(51)), 50 + 3 * math.cos(DEG(51)))
     )
+    # from 10 the turn ceiling 3 is held to 10 - 3 = 7 by the deceleration limit: the turn
+    # is clipped to turn_limit(7) = 60 (1 - 0.35) = 39 deg, not to turn_limit(10) = 30 deg
+    fast = step_from(Stop(Footprint(START)), PAPER, 10.0, -1.0)
+    assert (fast.speed, fast.turn) == (7.0, pytest.approx(-DEG(39.0), abs=1e-12))
 
 
 def test_the_governor_takes_the_nearest_clear_turn_at_the_highest_speed():
     # at v = 10: 2 * 12 + 1 turns over +-30 deg, 2.5 deg apart. Every turn right of -11 deg
     # collides; nearest to the fuzzy +5 deg of those left is -12.5 deg
-    fpt = Footprint(START, blocked=lambda t, s: t > DEG(-11.0))
-    step = choose_step(fpt, PAPER, (*START, 0.0, 10.0), DEG(5.0), 100.0, 1000.0, TURNS)
+    stop = Stop(Footprint(START, blocked=lambda t, s: t > DEG(-11.0)))
+    step = step_from(stop, PAPER, 10.0, DEG(5.0))
     assert step.turn == pytest.approx(DEG(-12.5), abs=1e-12) and step.speed == 10.0
-    assert step.governor == "governor: fuzzy step collided"
+    assert (step.governor, step.speed_bound) == ("governor: fuzzy step collided", "governor")
     # every turn at 10 collides: the next speed tried is 8.5 (10 down to 10 - 3 in 2 steps),
     # where the limit is 60 (1 - 0.425) = 34.5 deg, the turns 34.5 / 12 = 2.875 deg apart:
     # nearest to 5 deg is 5.75 deg (0.75 away; 2.875 is 2.125 away)
-    fpt = Footprint(START, blocked=lambda t, s: s > 9.0)
-    t, s = governor(fpt, PAPER, *START, 0.0, 10.0, 10.0, DEG(5.0), TURNS)
+    stop = Stop(Footprint(START, blocked=lambda t, s: s > 9.0))
+    t, s = governor(stop, PAPER, (*START, 0.0, 10.0), 10.0, DEG(5.0), TURNS)
     assert s == 8.5 and t == pytest.approx(DEG(5.75), abs=1e-12)
-    # then 7; nothing clear at all: boxed in
-    fpt = Footprint(START, blocked=lambda t, s: s > 7.5)
-    assert governor(fpt, PAPER, *START, 0.0, 10.0, 10.0, 0.0, TURNS)[1] == 7.0
+    # then 7 (10 - 3); nothing clear at all: boxed in
+    stop = Stop(Footprint(START, blocked=lambda t, s: s > 7.5))
+    assert governor(stop, PAPER, (*START, 0.0, 10.0), 10.0, 0.0, TURNS)[1] == 7.0
+    assert step_from(Stop(Footprint(START, blocked=lambda t, s: True)), PAPER, 10.0, 0.0) is None
+
+
+def test_the_governor_slows_a_robot_that_turns_in_place_down_to_a_stop_a_car_to_the_floor():
+    # from v = 2 the slowest is max(2 - 3, 0) = 0 for the paper's robot: speeds 2, 1, 0
+    tried = []
+
+    def record(t, s):
+        tried.append(round(s, 12))
+        return s > 0.0
+
+    stop = Stop(Footprint(START, record))
+    assert governor(stop, PAPER, (*START, 0.0, 2.0), 2.0, 0.0, TURNS) == (0.0, 0.0)
+    assert sorted(set(tried), reverse=True) == [2.0, 1.0, 0.0]
+    # a car from 4: max(4 - 3, floor 3) = 3, speeds 4, 3.5, 3; nothing clear
+    car = Robot(turn_in_place=False)
+    tried.clear()
     assert (
-        choose_step(
-            Footprint(START, blocked=lambda t, s: True),
-            PAPER,
-            (*START, 0.0, 10.0),
-            0.0,
-            100.0,
-            1000.0,
-            TURNS,
-        )
-        is None
+        governor(Stop(Footprint(START, record)), car, (*START, 0.0, 4.0), 4.0, 0.0, TURNS) is None
     )
+    assert sorted(set(tried), reverse=True) == [4.0, 3.5, 3.0]
 
 
-def test_the_governor_prefers_a_step_that_is_not_a_dead_end():
+def test_the_governor_prefers_a_step_that_leaves_a_way_to_stop_and_go_on():
     """A robot whose turns are exact binary fractions: max rotation 1.5 rad, so at full speed
     the limit is 1.5 (1 - 0.5) = 0.75 and the 25 candidate turns are 0.0625 apart, exactly.
-    The straight step ends at (50, 60), from where every step collides; of the other turns
-    -0.0625 and +0.0625 are equally near 0: the tie goes to the smaller, the right turn."""
+    The straight step ends at (50, 60), where the robot could only stop (level 1); of the
+    other turns -0.0625 and +0.0625 are equally near 0: the tie goes to the smaller, the
+    right turn."""
     robot = Robot(max_rotation=1.5)
 
-    def dead(x, y):
-        return (x, y) == (50.0, 60.0)
+    def level(x, y):
+        return 1 if (x, y) == (50.0, 60.0) else 2
 
-    pose = (*START, 0.0, 10.0)
-    step = choose_step(Footprint(START, dead=dead), robot, pose, 0.0, 100.0, 1000.0, TURNS)
+    step = step_from(Stop(Footprint(START), level), robot, 10.0, 0.0)
     assert (step.turn, step.speed) == (-0.0625, 10.0)
-    assert step.governor == "governor: fuzzy step led to a dead end"
-    # when every step is a dead end the nearest merely clear one is taken: straight on
-    everywhere = Footprint(START, dead=lambda x, y: True)
-    step = choose_step(everywhere, robot, pose, 0.0, 100.0, 1000.0, TURNS)
+    assert step.governor == "governor: fuzzy step left no way to stop and go on"
+    # level 1 (it can stop) beats level 0 (it cannot): only the straight step can stop
+    step = step_from(Stop(Footprint(START), lambda x, y: 1 if x == 50.0 else 0), robot, 10.0, 0.2)
     assert (step.turn, step.speed) == (0.0, 10.0)
-    assert step.governor == "governor: fuzzy step led to a dead end"
+    # when no step can even stop the nearest merely clear one is taken: the fuzzy turn's
+    # nearest candidate, 0.1875 (0.2 is 0.0125 from it)
+    step = step_from(Stop(Footprint(START), lambda x, y: 0), robot, 10.0, 0.2)
+    assert (step.turn, step.speed) == (0.1875, 10.0)
 
 
 def test_a_pose_is_viable_when_a_step_at_the_slowest_reachable_speed_is_clear():
@@ -250,6 +324,67 @@ def test_a_pose_is_viable_when_a_step_at_the_slowest_reachable_speed_is_clear():
     # from v = 4 the slowest is the cruise floor 3 (not 4 - 3 = 1): limit 51 deg
     at_floor = Footprint(START, blocked=lambda t, s: abs(s - 3.0) > 1e-9)
     assert viable(at_floor, PAPER, *START, 0.0, 4.0)
+
+
+# -- stopping and turning on the spot ----------------------------------------------------------
+def test_a_robot_at_rest_turns_on_the_spot_only_beyond_what_it_corrects_driving_off():
+    """At rest, the paper's robot drives off at the cruise floor 3, where it can turn
+    turn_limit(3) = 51 deg: a target 50 deg off is steered at driving off (speed 3, the
+    acceleration from 0), one 52 deg off is turned toward on the spot, 30 deg a step
+    (spot_turn_share 0.5 of 60 deg), never past the target."""
+    stop = Stop(Footprint(START))
+    drive = step_from(stop, PAPER, 0.0, DEG(50.0), deviation=DEG(50.0))
+    assert (drive.speed, drive.speed_bound) == (3.0, "acceleration")
+    assert drive.turn == pytest.approx(DEG(50.0), abs=1e-12)
+    spot = step_from(stop, PAPER, 0.0, DEG(10.0), deviation=DEG(52.0))
+    assert (spot.speed, spot.speed_bound, spot.governor) == (0.0, "spot", "turn on the spot")
+    assert spot.turn == pytest.approx(DEG(30.0), abs=1e-12)
+    assert (spot.x, spot.y) == START
+    right = step_from(stop, PAPER, 0.0, 0.0, deviation=-DEG(170.0))
+    assert right.turn == pytest.approx(-DEG(30.0), abs=1e-12)
+    # moving, never: from speed 1 the same deviation is steered at (the limit at 3: 51 deg)
+    moving = step_from(stop, PAPER, 1.0, DEG(60.0), deviation=DEG(170.0))
+    assert moving.speed > 0.0 and moving.governor == ""
+    # a robot that cannot turn in place never turns on the spot
+    car = Robot(turn_in_place=False)
+    assert step_from(stop, car, 0.0, DEG(10.0), deviation=DEG(170.0)).speed == 3.0
+    assert spot_turn(PAPER, DEG(52.0), SPOT) == pytest.approx(DEG(30.0), abs=1e-12)
+    assert spot_turn(PAPER, DEG(51.0) - 1e-9, SPOT) is None
+    assert spot_turn(PAPER, DEG(40.0) + DEG(51.0), DEG(45.0)) == pytest.approx(DEG(45.0))
+    assert spot_turn(PAPER, DEG(55.0), SPOT + 1.0) == pytest.approx(DEG(55.0))  # not past it
+
+
+def test_the_spot_turn_rate_is_spot_turn_share_of_max_rotation_in_a_plan():
+    """A plan from rest facing -y with the goal straight up +y (200 cells ahead of the
+    robot's back): the first steps turn on the spot by spot_turn_share * 60 deg each."""
+    g = np.zeros((300, 300), np.uint8)
+    for share, deg in [(0.5, 30.0), (0.25, 15.0)]:
+        scn = make_scenario(g, (150, 50), (150, 250), PAPER, start_heading=3.0, start_speed=0.0)
+        t = plan(scn, params=PlannerParams(spot_turn_share=share)).table
+        assert t.fallback[1] == "turn on the spot" and t.speed[1] == 0.0
+        assert abs(t.turn[1]) == pytest.approx(DEG(deg), abs=1e-12), share
+
+
+def test_a_robot_at_rest_that_would_stand_still_is_made_to_get_going():
+    """At rest facing the target, whose step the fuzzy speed law leaves at 0 (a corner cap
+    of 0): standing still is no step; the governor tries speeds 3 (0 + 3), 2, 1, 0 and
+    takes the first that moves."""
+    stop = Stop(Footprint(START))
+    step = step_from(stop, PAPER, 0.0, 0.0, cap=0.0)
+    assert (step.speed, step.turn) == (3.0, 0.0)
+    assert step.governor == "governor: standing: get going"
+    # only speed 1 is clear: it drives off at 1
+    stop = Stop(Footprint(START, blocked=lambda t, s: abs(s - 1.0) > 1e-9))
+    assert step_from(stop, PAPER, 0.0, 0.0, cap=0.0).speed == pytest.approx(1.0, abs=1e-12)
+    # nothing moves: a turn on the spot (at speed 0 the limit is 60 deg, the turns 5 deg
+    # apart, the tie of -5 and +5 to the right) comes before standing still
+    stop = Stop(Footprint(START, blocked=lambda t, s: s > 0.0))
+    last = step_from(stop, PAPER, 0.0, 0.0, cap=0.0)
+    assert (last.speed, last.turn) == (0.0, pytest.approx(-DEG(5.0), abs=1e-12))
+    # and standing still the very last: every turn at 0 leaves it unable to go on but
+    # the straight one... which is standing: taken when nothing else is clear
+    stop = Stop(Footprint(START, blocked=lambda t, s: s > 0.0 or t != 0.0))
+    assert step_from(stop, PAPER, 0.0, 0.0, cap=0.0)[:2] == (0.0, 0.0)
 
 
 # -- safety: the swept footprint ---------------------------------------------------------------
@@ -274,7 +409,7 @@ def test_the_sweep_samples_every_half_cell_and_every_two_degrees():
 
 # -- guide following ------------------------------------------------------------------------
 #: An 8 x 6 robot with max speed 5: diagonal 10, so the switch radius is max(5, 10) = 10,
-#: the blend distance 3 * 5 = 15 and the narrow clearance 2 * 10 = 20.
+#: the look-ahead 1.5 * 8 = 12 cells (or 4 steps) and the narrow clearance 2 * 10 = 20.
 SMALL = Robot(length=8, width=6, max_speed=5, max_acceleration=2)
 GUIDE = np.array([[10.0, 10.0], [10.0, 50.0], [50.0, 50.0], [50.0, 90.0]])
 
@@ -288,43 +423,147 @@ def walled():
     return g, clearance_map(g)
 
 
-def follower(walled, **params):
+def follower(walled, robot=SMALL, **params):
     g, c = walled
-    p = PlannerParams(**params).resolved(SMALL, 120.0, 200.0)
-    return GuideFollower(GUIDE, c, g, SMALL, p)
+    p = PlannerParams(**params).resolved(robot, 120.0, 200.0)
+    return GuideFollower(GUIDE, c, g, robot, p)
+
+
+def test_default_parameters():
+    p = PlannerParams()
+    assert (p.stall_steps, p.stall_progress, p.sensor_range) == (80, 1.0, 6.0)
+    assert (p.lookahead, p.lookahead_steps, p.switch_radius) == (None, 4.0, None)
+    assert (p.fixed_corner_deg, p.narrow_clearance, p.use_guide) == (75.0, None, True)
+    assert (p.governor_turns, p.spot_turn_share, p.max_replans, p.blind_steps) == (12, 0.5, 8, 3)
 
 
 def test_resolved_radii_of_the_small_robot():
     p = PlannerParams().resolved(SMALL, 120.0, 200.0)
-    assert (p.switch_radius, p.blend_distance, p.narrow_clearance) == (10.0, 15.0, 20.0)
+    assert (p.switch_radius, p.lookahead, p.narrow_clearance) == (10.0, 12.0, 20.0)
     # the max of speed and diagonal: a fast small robot switches at its speed
     fast = Robot(length=4, width=3, max_speed=8, max_acceleration=2)  # diagonal 5
     assert PlannerParams().resolved(fast, 120.0, 200.0).switch_radius == 8.0
 
 
-def test_a_guide_point_counts_as_reached_just_inside_the_switch_radius(walled):
-    # approaching (10, 50) along x = 10 (not passed: (x - 10) * 40 = 0), goal not in sight
-    inside = follower(walled, narrow_clearance=0.0)
-    t = inside.target(10.0, 50.0 - 9.99)
-    assert inside.i == 2 and t.events == ["guide point 1 reached; next is 2"]
-    assert (t.x, t.y, t.mode) == (50.0, 50.0, "blend")  # 41.2 from (50, 50): no blending yet
-    for d in (10.0, 10.01):  # on the radius (d < 10 is the test) and just outside
-        out = follower(walled, narrow_clearance=0.0)
-        assert out.target(10.0, 50.0 - d).events == [] and out.i == 1, d
+def test_the_target_is_a_carrot_on_the_guide_past_the_nearest_point(walled):
+    """On the first leg x = 10 (arc length s = y - 10): 12 cells ahead at rest, 4 steps at
+    speed 5 (20 cells); past the guide point (10, 50) it slides round onto the next leg."""
+    cases = [
+        ((10.0, 20.0, 0.0), (10.0, 32.0)),  # s 10 + 12
+        ((10.0, 20.0, 2.0), (10.0, 32.0)),  # 4 * 2 = 8 < 12
+        ((10.0, 20.0, 5.0), (10.0, 40.0)),  # 4 * 5 = 20 > 12
+        ((13.0, 20.0, 0.0), (10.0, 32.0)),  # 3 off the guide: nearest point (10, 20)
+        ((10.0, 45.0, 0.0), (17.0, 50.0)),  # s 35 + 12 = 47: 7 along the second leg
+    ]
+    for (x, y, v), want in cases:
+        f = follower(walled, narrow_clearance=0.0)
+        t = f.target(x, y, v)
+        assert ((t.x, t.y), t.mode) == (pytest.approx(want, abs=1e-12), "blend"), (x, y, v)
+    f = follower(walled, narrow_clearance=0.0, lookahead=3.0, lookahead_steps=1.0)
+    assert f.target(10.0, 20.0, 5.0)[:2] == (10.0, 25.0)  # max(3, 1 * 5)
+    # the nearest point never goes back, and guide points passed are reported
+    f = follower(walled, narrow_clearance=0.0)
+    t = f.target(10.0, 45.0)
+    assert (f.i, t.events) == (1, [])
+    t = f.target(12.0, 50.0)  # on the second leg: point 1 passed
+    assert (f.i, t.events) == (2, ["guide point 1 reached; next is 2"])
+    # s stays 42 (12 + 2 * 0.05 * 40... the point (12, 50): 40 + 2): the carrot 42 + 12 = 54
+    assert f.target(10.0, 20.0)[:2] == (pytest.approx(24.0, abs=1e-12), 50.0)
+    # DG: the rest of the guide from the nearest point plus the distance off it,
+    # (40 - 10) + 40 + 40 = 110, plus 3
+    f = follower(walled, narrow_clearance=0.0)
+    f.target(13.0, 20.0)
+    assert f.remaining(13.0, 20.0) == pytest.approx(113.0, abs=1e-12)
 
 
-def test_the_temporary_target_blends_within_three_steps_at_full_speed(walled):
-    # w = 1 - d / 15 of the way from (10, 50) toward (50, 50)
-    cases = {
-        10.0: 10 + 40 / 3,
-        10.01: 10 + 40 * (1 - 10.01 / 15),
-        12.0: 18.0,
-        15.0: 10.0,
-        30.0: 10.0,
-    }
-    for d, x in cases.items():
-        t = follower(walled, narrow_clearance=0.0).target(10.0, 50.0 - d)
-        assert (t.x, t.y, t.mode) == (pytest.approx(x, abs=1e-12), 50.0, "blend"), d
+def bent(turns_deg, leg=40.0):
+    """A guide from (100, 100) heading +y, turning by each of ``turns_deg`` after a leg."""
+    pts, h = [(100.0, 100.0)], 0.0
+    for turn in [*turns_deg, None]:
+        x, y = pts[-1]
+        pts.append((x + leg * math.sin(h), y + leg * math.cos(h)))
+        h += DEG(turn) if turn is not None else 0.0
+    return np.array(pts)
+
+
+def test_corner_speeds_are_max_speed_cos2_of_half_the_turn_at_least_the_floor():
+    # SMALL (max speed 5, floor 2): a right angle 5 cos^2 45 = 2.5; 120 deg 5 cos^2 60 =
+    # 1.25 -> the floor 2; 30 deg 5 cos^2 15 = 4.665; a narrow, large-angle (fixed) corner 0
+    # for a robot that turns in place (it stops there), the cos^2 speed for a car
+    guide = bent([-90.0, 120.0, 30.0])
+    assert [math.degrees(_corner_angle(guide, i)) for i in (1, 2, 3)] == pytest.approx(
+        [-90.0, 120.0, 30.0], abs=1e-9
+    )
+    speeds = _corner_speeds(guide, [False] * 5, SMALL)
+    assert speeds[0] == speeds[-1] == math.inf
+    assert speeds[1:4] == pytest.approx([2.5, 2.0, 5.0 * math.cos(DEG(15.0)) ** 2], abs=1e-12)
+    fixed = [False, False, False, True, False]
+    assert _corner_speeds(guide, fixed, SMALL)[3] == 0.0
+    car = Robot(length=8, width=6, max_speed=5, max_acceleration=2, turn_in_place=False)
+    assert _corner_speeds(guide, fixed, car)[3] == pytest.approx(speeds[3], abs=1e-12)
+    # the paper's robot: a right angle at 10 cos^2 45 = 5
+    assert _corner_speeds(bent([90.0]), [False] * 3, PAPER)[1] == pytest.approx(5.0, abs=1e-12)
+
+
+def test_the_speed_cap_slows_in_time_for_each_corner_stepping(walled):
+    """SMALL (a = 2) at (10, 45): 5 cells before the right-angle corner (10, 50) whose speed
+    is 2.5: v = sqrt(a^2 + 2 a d + vc^2) - a = sqrt(4 + 20 + 6.25) - 2 = 3.5 (a step at 3.5
+    then braking by 2 covers 3.5 + (3.5^2 - 2.5^2) / 4 = 5). Beyond braking reach (5^2 / 4 +
+    5 = 11.25 cells) no corner counts."""
+    f = follower(walled, narrow_clearance=0.0)
+    f.target(10.0, 45.0)
+    assert f.speed_cap(10.0, 45.0) == pytest.approx(3.5, abs=1e-12)
+    f = follower(walled, narrow_clearance=0.0)
+    f.target(10.0, 38.7)  # 11.3 cells before it: out of reach
+    assert f.speed_cap(10.0, 38.7) == math.inf
+    f = follower(walled, narrow_clearance=0.0)
+    f.target(10.0, 38.75)  # 11.25 cells: sqrt(4 + 45 + 6.25) - 2 = 5.433
+    assert f.speed_cap(10.0, 38.75) == pytest.approx(math.sqrt(55.25) - 2.0, abs=1e-12)
+    # once the goal is locked there is no cap
+    f = follower(walled, narrow_clearance=0.0)
+    f.target(48.0, 50.0)
+    assert f.speed_cap(48.0, 50.0) == math.inf
+
+
+def test_a_narrow_sharp_corner_is_held_until_the_robot_stands_within_the_switch_radius():
+    """A U-like guide (10, 10) -> (10, 50) -> (30, 20) turning 146 deg at (10, 50), where the
+    clearance (8.7 to a wall x in [17.5, 22.5], y <= 45.5, that hides the goal) is under 2
+    diagonals (20): the target is held on (10, 50) ("fixed")
+    while the robot moves, and let go of at rest within the switch radius 10 (not at 10.01);
+    the speed cap brakes to stop at it, sqrt(4 + 4 d) - 2 for d cells to go."""
+    guide = np.array([[10.0, 10.0], [10.0, 50.0], [30.0, 20.0]])
+    g = np.zeros((60, 60), np.uint8)
+    g[5:46, 18:23] = 1
+    c = clearance_map(g)
+    p = PlannerParams().resolved(SMALL, 100.0, 120.0)
+
+    def held():
+        return GuideFollower(guide, c, g, SMALL, p)
+
+    f = held()
+    assert f.fixed == [False, True, False] and f.corner_speed[1] == 0.0
+    # from (10, 20) at 5 the carrot is 20 ahead, (10, 40): the corner is not yet held
+    assert f.target(10.0, 20.0, 5.0)[:3] == (10.0, 40.0, "blend")
+    assert f.speed_cap(10.0, 20.0) == math.inf  # 30 cells: beyond reach 11.25
+    t = f.target(10.0, 30.0, 5.0)  # 20 + 20 = 40: the corner's arc length, held
+    assert (t.x, t.y, t.mode) == (10.0, 50.0, "fixed")
+    f.target(10.0, 45.0, 2.0, heading=0.0)
+    assert f.speed_cap(10.0, 45.0) == pytest.approx(math.sqrt(24.0) - 2.0, abs=1e-12)  # d = 5
+    assert f.target(10.0, 45.0, 2.0).mode == "fixed"  # within 10 but moving: still held
+    assert f.target(10.0, 50.0 - 10.01, 0.0).mode == "fixed"  # at rest, 10.01 off
+    t = f.target(10.0, 40.0, 0.0)  # at rest, 10 off: released, the carrot on the next leg
+    assert t.mode == "blend" and f.i == 2 and f.hold is None and f.released == 1
+    assert f.target(10.0, 40.0, 3.0).mode == "blend"  # and not held again
+    # passing it (more than 90 deg off the heading) within the radius: stop at once
+    f = held()
+    f.target(12.0, 52.0, 2.0, heading=0.0)  # heading +y, the point behind-left
+    assert f.speed_cap(12.0, 52.0) == 0.0
+    # a car lets go within the switch radius, moving
+    car = Robot(length=8, width=6, max_speed=5, max_acceleration=2, turn_in_place=False)
+    fc = GuideFollower(guide, c, g, car, p)
+    assert fc.corner_speed[1] > 0.0
+    assert fc.target(10.0, 30.0, 5.0).mode == "fixed"
+    assert fc.target(10.0, 40.0, 5.0).mode == "blend" and fc.i == 2
 
 
 def test_the_target_locks_on_the_goal_once_it_is_in_sight(walled):
@@ -334,8 +573,83 @@ def test_the_target_locks_on_the_goal_once_it_is_in_sight(walled):
     assert (t.x, t.y, t.mode, f.i) == (50.0, 90.0, "goal", 3)
     assert t.events == ["goal in line of sight: target locked on the goal"]
     assert f.target(10.0, 20.0).mode == "goal"  # and stays locked
+    assert f.remaining(10.0, 20.0) == pytest.approx(math.hypot(40.0, 70.0), abs=1e-12)
     reactive = follower(walled, use_guide=False).target(10.0, 20.0)
     assert (reactive.x, reactive.y, reactive.mode) == (50.0, 90.0, "reactive")
+
+
+def test_lost_sight_of_the_next_guide_point_and_the_rejoin(walled):
+    """The next guide point is lost when a straight line to it crosses an obstacle; a later
+    one in sight is rejoined (its arc length taken as the progress)."""
+    f = follower(walled, narrow_clearance=0.0)
+    f.target(10.0, 20.0)
+    assert not f.lost(10.0, 20.0)  # (10, 50) in plain sight
+    f.i = 3  # the goal (50, 90) from (30, 50): the block's bottom y = 54.5 is in the way
+    assert f.lost(30.0, 50.0)
+    f = follower(walled, narrow_clearance=0.0)
+    f.target(10.0, 20.0)
+    # from (45, 50) guide point 2 (50, 50), the first after the next, is in sight: the
+    # robot passed point 1 and goes on from its arc length, 40
+    assert f.rejoin(45.0, 50.0) and (f.i, f.s) == (2, 40.0)
+    f = follower(walled, narrow_clearance=0.0)
+    f.target(10.0, 20.0)
+    # from (30, 95), above the block: point 2 (50, 50) is hidden, the goal after it seen
+    assert not f.rejoin(30.0, 95.0, ahead=1) and f.i == 1
+    assert f.rejoin(30.0, 95.0) and (f.i, f.s) == (3, 80.0)
+
+
+GOAL = (90.0, 90.0)
+
+
+def test_progress_is_stalled_after_stall_steps_without_stall_progress_and_replans_when_blind():
+    p = PlannerParams(stall_steps=6, stall_progress=1.0, blind_steps=3).resolved(PAPER, 50, 100)
+    w = _Progress(100.0, p, None, None)
+    # progress means remaining < best - 1: 99.0 is not (equal), 98.99 is (best 98.99 at step
+    # 4); then nothing: 6 steps since step 4 at step 10 -> stalled
+    seq = [(2, 99.5), (3, 99.0), (4, 98.99), (5, 98.5), (9, 97.99), (10, 98.0)]
+    assert [w.stalled(k, rem) for k, rem in seq] == [False] * 5 + [True]
+
+    class Blind:
+        """A follower that never sees its next guide point; rejoin() is counted."""
+
+        locked, robot, i = False, PAPER, 7
+
+        def __init__(self):
+            self.rejoins = []
+
+        def lost(self, x, y):
+            return True
+
+        def rejoin(self, x, y):
+            self.rejoins.append((x, y))
+            return True
+
+        def target(self, x, y, v, a):
+            return Target(x, y, "blend", ["new"])
+
+    blind = Blind()
+    p = PlannerParams(stall_steps=20, blind_steps=3).resolved(PAPER, 50, 100)  # slow at 10
+    w = _Progress(100.0, p, object(), None)
+    old = Target(1.0, 2.0, "blend", ["old"])
+    # blind for 1, 2 steps: nothing; the third blind step rejoins (blind_steps = 3)
+    for step in (2, 3):
+        assert w.replanned(step, (5.0, 6.0, 0.0, 1.0), blind, old, GOAL) == (blind, old)
+    follower, t = w.replanned(4, (5.0, 6.0, 0.0, 1.0), blind, old, GOAL)
+    assert follower is blind and blind.rejoins == [(5.0, 6.0)]
+    assert t == Target(
+        5.0, 6.0, "blend", ["old", "guide point 7 in sight: the next ones skipped", "new"]
+    )
+    # with no later point in sight and no re-plan left (max_replans 0) it goes on as it is
+    blind.rejoin = lambda x, y: False
+    none_left = PlannerParams(stall_steps=20, max_replans=0).resolved(PAPER, 50, 100)
+    w = _Progress(100.0, none_left, object(), None)
+    for step in range(2, 12):
+        assert w.replanned(step, (5.0, 6.0, 0.0, 1.0), blind, old, GOAL) == (blind, old)
+    # a locked follower or no search space: never
+    no_search = _Progress(100.0, p, None, None)
+    assert no_search.replanned(9, (0, 0, 0, 1), blind, old, GOAL) == (blind, old)
+    blind.locked = True
+    assert w.replanned(12, (0, 0, 0, 1), blind, old, GOAL) == (blind, old)
 
 
 @pytest.mark.parametrize(
@@ -398,18 +712,25 @@ def test_a_straight_run_into_the_goal_region(open_road):
     )
 
 
-def test_the_sensors_read_six_steps_at_full_speed_and_no_more(open_road):
-    """sensor_range 6: distances are capped at 6 * 10 = 60 cells, read as 6.0 steps; the
-    nearest edge ahead is 294.5 cells away. DG, the distance to the target, is 300 / 10."""
+def test_the_obstacle_inputs_are_steps_at_the_pace_capped_at_six_steps_at_full_speed(open_road):
+    """sensor_range 6: distances are capped at 6 * 10 = 60 cells (the nearest edge ahead is
+    294.5 cells away), read in steps at the pace max(speed, cruise floor): 60 / 4 = 15 at
+    the start's speed 4, 60 / 7 at 7. DG, the distance to the target, is 300 / 10."""
     res = plan(open_road)
     names = FuzzySystem.from_toml().input_names
-    step2 = dict(zip(names, res.fuzzy.inputs[1].tolist()))
-    assert {k: step2[k] for k in ("F", "LFN", "RFN", "LFE", "RFE")} == dict.fromkeys(
-        ("F", "LFN", "RFN", "LFE", "RFE"), 6.0
-    )
-    assert (step2["HE"], step2["DG"], step2["PT"]) == (0.0, 30.0, 0.0)
+    rows = [dict(zip(names, res.fuzzy.inputs[k].tolist())) for k in (1, 2)]
+    sensors = ("F", "LFN", "RFN", "LFE", "RFE")
+    assert {k: rows[0][k] for k in sensors} == dict.fromkeys(sensors, 15.0)
+    assert {k: rows[1][k] for k in sensors} == dict.fromkeys(sensors, 60.0 / 7.0)
+    assert (rows[0]["HE"], rows[0]["DG"], rows[0]["PT"]) == (0.0, 30.0, 0.0)
     # the clearances are capped there too: at y = 67 every side is over 60 cells off
     assert res.table.clearance[2] == 60.0 and np.all(res.table.clearance <= 60.0)
+    # at rest the pace is the cruise floor: 60 / 3 = 20 (a robot at rest reads no wall near)
+    rest = make_scenario(
+        np.zeros((400, 400), np.uint8), (200, 50), (200, 350), PAPER, start_speed=0.0
+    )
+    first = dict(zip(names, plan(rest).fuzzy.inputs[1].tolist()))
+    assert {k: first[k] for k in sensors} == dict.fromkeys(sensors, 20.0)
 
 
 def test_the_stall_detector_fires_at_its_exact_step(open_road):
@@ -420,14 +741,6 @@ def test_the_stall_detector_fires_at_its_exact_step(open_road):
     assert res.reason == "stalled: no progress along the guide sequence for 5 steps (guide point 1)"
     # the default (80 steps, 1 cell) lets the 31-step run through
     assert plan(open_road).success
-
-
-def test_the_stall_watch_counts_steps_since_the_last_real_progress():
-    w = _StallWatch(100.0, 1.0)
-    # progress means remaining < best - 1: 99.0 is not (equal), 98.99 is (best 98.99 at step
-    # 4); then 97.99 is not: 3 steps since step 4 at step 7 -> stalled
-    seq = [(2, 99.5), (3, 99.0), (4, 98.99), (5, 98.5), (6, 98.0), (7, 97.99)]
-    assert [w.stalled(k, rem, 3) for k, rem in seq] == [False] * 5 + [True]
 
 
 # -- the fuzzy system -------------------------------------------------------------------------

@@ -19,6 +19,7 @@ from fuzzygk.planner import MODES, REACHED, PlannerParams, default_fuzzy_system,
 from fuzzygk.recorder import MemoryRecorder
 from fuzzygk.robot import Robot
 from fuzzygk.scenario import load_scenario, make_scenario
+from fuzzygk.target import GuideFollower
 from tests import golden
 from tests import naive_footprint as naive
 from tests.conftest import MAPS
@@ -96,17 +97,21 @@ def test_shipped_maps_succeed_within_every_limit(results, name):
 
 def test_env1_runs_like_table_1(results):
     """Table 1: speed 4, 7, 10 over the first steps in the open, then Price = sum of speeds;
-    from the start heading (60 deg) the robot turns right toward the guide, each turn
-    smaller, and holds a constant heading (0.654) until the first obstacle."""
+    from the start heading (60 deg) the robot turns right toward the guide's first leg
+    (heading 0.6639), each turn smaller, then settles on that leg's heading, each
+    correction smaller, until the first obstacle (step 25)."""
     t = results["env1"].table
     assert t.speed[:3].tolist() == [4.0, 7.0, 10.0]
     assert t.price[0] == 0.0 and t.price[1] == 7.0 and t.price[2] == 17.0
     assert t.angle[0] == pytest.approx(math.radians(60.0), abs=1e-15)  # the scenario's start
-    turns = t.turn[1:6]
+    turns = t.turn[1:5]
     assert np.all(turns < 0) and np.all(np.diff(np.abs(turns)) < 0)  # right, ever less
     assert t.angle[1] == pytest.approx(0.858722, abs=1e-6)
-    np.testing.assert_allclose(t.angle[8:23], 0.653939, rtol=0, atol=1e-5)  # steps 9-23
-    assert abs(t.angle[23] - 0.653939) > 0.03  # step 24: the first obstacle
+    leg = math.atan2(170.0 - 10.0, 214.5 - 10.0)  # guide point 0 (10, 10) -> 1 (170, 214.5)
+    assert leg == pytest.approx(0.6639143, abs=1e-7)
+    assert np.all(np.diff(np.abs(t.turn[6:24])) < 0)  # steps 7-24: ever smaller corrections
+    np.testing.assert_allclose(t.angle[14:24], leg, rtol=0, atol=3e-3)  # steps 15-24
+    assert leg - t.angle[24] > 0.03  # step 25: the first obstacle
 
 
 def test_env1_path_is_close_to_the_footprint_optimum(results):
@@ -127,25 +132,38 @@ def test_env1_path_is_close_to_the_footprint_optimum(results):
 def assert_inputs_are_the_measurements(res):
     """Each step's eight fuzzy inputs are what the robot measured at the pose it set out
     from (the row before): the six obstacle distances there at its speed, capped at the
-    sensor range, the heading deviation to and the distance from the row's temporary
-    target, and the turn the row before took; distances in steps at full speed."""
+    sensor range, in steps at the pace max(speed, cruise floor); the heading deviation to
+    the row's temporary target; the distance to the goal along the guide (a follower of
+    the plan's guide replayed over the rows: the rest of the guide from the robot's nearest
+    point plus its distance from it; the straight distance once the goal is locked), in
+    steps at full speed; and the turn the row before took."""
     t, robot = res.table, res.scenario.robot
     names = default_fuzzy_system().input_names
     got = {n: res.fuzzy.inputs[:, j] for j, n in enumerate(names)}
-    sensors = fp.FootprintOnGrid(res.scenario.map.grid, robot.length, robot.width)
+    grid = np.array(res.scenario.map.grid, dtype=np.uint8)
+    sensors = fp.FootprintOnGrid(grid, robot.length, robot.width)
     cap, vmax = res.params.sensor_range * robot.max_speed, robot.max_speed
+    guide = np.asarray(res.search.guide.points, dtype=np.float64)
+    follower = GuideFollower(guide, res.search.clearance, grid, robot, res.params)
+    goal = res.scenario.goal
     out = np.empty(6)
     for k in range(1, len(t)):
         x, y, a, v = t.x[k - 1], t.y[k - 1], t.angle[k - 1], t.speed[k - 1]
         sensors.sense(x, y, a, v, cap, out)
         fl, fr, lfn, rfn, lfe, rfe = out.tolist()
         want = {"F": min(fl, fr), "LFN": lfn, "RFN": rfn, "LFE": lfe, "RFE": rfe}
+        pace = max(v, robot.cruise_floor)
         for name, value in want.items():
-            assert got[name][k] == value / vmax, (k, name)
+            assert got[name][k] == value / pace, (k, name)
         tx, ty = t.target_x[k], t.target_y[k]
         assert got["HE"][k] == angles.difference(angles.bearing(x, y, tx, ty), a), k
-        assert got["DG"][k] == math.hypot(tx - x, ty - y) / vmax, k
+        replayed = follower.target(x, y, v, a)
+        assert (replayed.x, replayed.y, replayed.mode) == (tx, ty, t.mode[k]), k
+        assert got["DG"][k] == follower.remaining(x, y) / vmax, k
+        if t.mode[k] == "goal":
+            assert got["DG"][k] == math.hypot(goal[0] - x, goal[1] - y) / vmax, k
         assert got["PT"][k] == t.turn[k - 1] / robot.max_rotation, k
+    assert "goal" in t.mode.tolist()  # the straight distance was checked too
 
 
 @pytest.mark.parametrize("name", ["env1", "Berlin_1_256-x2-602-h0"])
@@ -241,14 +259,15 @@ def test_robot_takes_numpy_numbers_and_refuses_other_types():
 
 def test_reactive_planner_steers_at_the_goal_only(results):
     """The traditional fuzzy planner, no guide: every step's target is the goal. On env1 it
-    reaches the goal region (80 steps, 691.2; README's Table 2), within every limit."""
+    reaches the goal region (92 steps, 698.9, as the golden env1-reactive trace), within
+    every limit."""
     res = plan(MAPS / "env1.yaml", params=PlannerParams(use_guide=False))
     assert set(res.table.mode[1:].tolist()) == {"reactive"}
     goal = res.scenario.goal
     assert np.all(res.table.target_x[1:] == goal[0]) and np.all(res.table.target_y[1:] == goal[1])
     assert res.search is None
-    assert (res.success, res.reason, res.steps) == (True, REACHED, 80)
-    assert res.path_length == pytest.approx(691.2022, abs=1e-4)
+    assert (res.success, res.reason, res.steps) == (True, REACHED, 92)
+    assert res.path_length == pytest.approx(698.8895, abs=1e-4)
     assert_every_step_within_limits(res)
 
 

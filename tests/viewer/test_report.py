@@ -20,23 +20,30 @@ def written(env1_mcap, tmp_path_factory):
     return report(env1_mcap, tmp_path_factory.mktemp("report"), dpi=60)
 
 
-#: Figure sizes in inches (viewer.figures), so a PNG written at 60 dpi has these pixels.
+#: Figure sizes in inches (viewer.figures) at 60 dpi, before the tight crop of the save.
 SIZES_AT_60_DPI = {
-    "path": (480, 480),
-    "speed": (480, 192),
-    "angle": (480, 192),
-    "rules": (600, 60 * (0.18 * 31 + 1.2)),
-    "memberships": (660, 60 * (2.1 * 4 + 0.6)),
+    "path": (9.5 * 60, 8 * 60),
+    "speed": (9 * 60, 3.4 * 60),
+    "angle": (9 * 60, 3.4 * 60),
+    "rules": (10 * 60, 60 * (0.18 * 31 + 1.2)),
+    "memberships": (11 * 60, 60 * (2.3 * 4 + 0.6)),
 }
 
 
-def test_report_writes_every_figure_as_a_png(written):
+def test_report_writes_every_figure_as_a_png(written, loaded):
+    """Each PNG is its figure saved at the report's dpi (60), cropped tight: the size of
+    the same figure saved so here, and within a tenth of its size in inches at 60 dpi."""
     assert set(written) == {*FIGURES, "html"} and set(SIZES_AT_60_DPI) == set(FIGURES)
     for name in FIGURES:
-        with Image.open(written[name]) as im:
+        fig = FIGURES[name][0](loaded)
+        assert tuple(fig.get_size_inches() * 60) == pytest.approx(SIZES_AT_60_DPI[name]), name
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=60, bbox_inches="tight")
+        with Image.open(buf) as want, Image.open(written[name]) as im:
             assert im.format == "PNG"
+            assert im.size == want.size, name
             w, h = SIZES_AT_60_DPI[name]
-            assert (im.width, im.height) == (w, int(h)), name  # matplotlib truncates
+            assert abs(im.width - w) < 0.1 * w and abs(im.height - h) < 0.1 * h, name
 
 
 @pytest.fixture(scope="module")
@@ -76,7 +83,7 @@ def test_the_step_figures_draw_the_recorded_columns(loaded):
     np.testing.assert_array_equal(_line(ax, "speed").get_ydata(), st["speed"].to_numpy())
     asked = _line(ax, "speed asked for").get_ydata()
     np.testing.assert_array_equal(asked, st["speed_target"].to_numpy())
-    assert _line(ax, "max speed").get_ydata()[0] == 10.0
+    assert _line(ax, "max speed 10 cells/step").get_ydata()[0] == 10.0
     angle_ax, turn_ax = FIGURES["angle"][0](loaded).axes
     np.testing.assert_allclose(
         angle_ax.get_lines()[0].get_ydata(), np.degrees(np.unwrap(st["angle"].to_numpy()))
@@ -88,7 +95,8 @@ def test_the_step_figures_draw_the_recorded_columns(loaded):
     assert heat.shape == (31, 70)
     np.testing.assert_array_equal(heat, st.select(rules).to_numpy().T)
     panels = [a for a in FIGURES["memberships"][0](loaded).axes if a.get_visible()]
-    assert [a.get_ylabel() for a in panels] == ["F", "LFN", "RFN", "LFE", "RFE", "HE", "DG", "PT"]
+    names = ["F", "LFN", "RFN", "LFE", "RFE", "HE", "DG", "PT"]
+    assert [a.get_ylabel() for a in panels] == [f"{n}: membership" for n in names]
     near = _line(panels[0], "near").get_ydata()
     np.testing.assert_array_equal(near, st["mu_F_near"].to_numpy())
 
