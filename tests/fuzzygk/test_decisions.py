@@ -79,6 +79,24 @@ def test_minimum_turning_radius_is_taken_at_the_cruise_floor():
 
 
 # -- the guide search -------------------------------------------------------------------------
+def test_a_robot_at_rest_that_turns_in_place_searches_its_guide_with_a_free_heading():
+    """The same empty map and a start facing +x: at rest, the guide's first move is free (the
+    robot turns on the spot first); moving at 4, or a car at rest, pays pi r for it."""
+    g = np.zeros((100, 100), np.uint8)
+    r = PAPER.min_turning_radius
+    car = Robot(turn_in_place=False)
+    for robot, speed, price in [
+        (PAPER, 0.0, 0.0),
+        (PAPER, 4.0, math.pi * r),
+        (car, 0.0, math.pi * r),
+    ]:
+        scn = make_scenario(
+            g, (20, 20), (20, 80), robot, start_heading=math.pi / 2, start_speed=speed
+        )
+        guide = plan(scn, params=PlannerParams(max_steps=2)).search.guide
+        assert guide.turning_cost == pytest.approx(price, abs=1e-12), (robot.turn_in_place, speed)
+
+
 def test_the_first_move_pays_the_turning_price_from_the_start_heading():
     """An empty map: no boundary points, no markers, the guide is start -> goal and its cost
     is the distance plus eq. 3's turning price 2 pi r |dtheta| / pi = 2 r |dtheta|."""
@@ -586,6 +604,9 @@ def test_lost_sight_of_the_next_guide_point_and_the_rejoin(walled):
     assert not f.lost(10.0, 20.0)  # (10, 50) in plain sight
     f.i = 3  # the goal (50, 90) from (30, 50): the block's bottom y = 54.5 is in the way
     assert f.lost(30.0, 50.0)
+    # from (42, 50) the line to (50, 90) passes the block's corner (40.5, 54.5) 2.35 cells
+    # off: in sight for a thin line, though the robot's disc (radius 3) would touch it
+    assert not f.lost(42.0, 50.0)
     f = follower(walled, narrow_clearance=0.0)
     f.target(10.0, 20.0)
     # from (45, 50) guide point 2 (50, 50), the first after the next, is in sight: the
@@ -650,6 +671,27 @@ def test_progress_is_stalled_after_stall_steps_without_stall_progress_and_replan
     assert no_search.replanned(9, (0, 0, 0, 1), blind, old, GOAL) == (blind, old)
     blind.locked = True
     assert w.replanned(12, (0, 0, 0, 1), blind, old, GOAL) == (blind, old)
+
+
+def test_no_progress_for_half_of_stall_steps_searches_the_guide_again():
+    """stall_steps 20: with no progress since step 1 the guide is searched again from the
+    robot's pose at step 11 (11 - 1 >= 20 // 2), not before, though the next guide point
+    is in sight; the new guide starts at the robot. A wall hides the goal."""
+    g = np.zeros((100, 100), np.uint8)
+    g[50:61, 0:50] = 1
+    c = clearance_map(g)
+    space = build_search_space(g, SMALL, (20.0, 20.0), (20.0, 80.0), 0.0, clearance=c)
+    p = PlannerParams(stall_steps=20).resolved(SMALL, space.guide.length, 200.0)
+    fp_ = fp.FootprintOnGrid(g, SMALL.length, SMALL.width, clearance=c)
+    f = GuideFollower(np.asarray(space.guide.points), c, g, SMALL, p)
+    progress = _Progress(f.remaining(20.0, 20.0), p, space, fp_)
+    pose = (30.0, 40.0, 0.0, 2.0)
+    t = f.target(30.0, 40.0, 2.0)
+    assert not f.lost(30.0, 40.0)
+    assert progress.replanned(10, pose, f, t, (20.0, 80.0)) == (f, t)
+    new, t2 = progress.replanned(11, pose, f, t, (20.0, 80.0))
+    assert new is not f and progress.replans == 1 and new.g[0] == (30.0, 40.0)
+    assert any(e.startswith("guide sequence searched again (no progress)") for e in t2.events)
 
 
 @pytest.mark.parametrize(
