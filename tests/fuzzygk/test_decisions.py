@@ -21,7 +21,15 @@ from fuzzygk.clearance import clearance_map
 from fuzzygk.controller import Readings
 from fuzzygk.fuzzy import FuzzySystem
 from fuzzygk.guide import search_graph, turning_price
-from fuzzygk.motion import DIAGONAL_WEIGHT, choose_step, governor, speed_law, spot_turn, viable
+from fuzzygk.motion import (
+    DIAGONAL_WEIGHT,
+    StopCheck,
+    choose_step,
+    governor,
+    speed_law,
+    spot_turn,
+    viable,
+)
 from fuzzygk.params import PlannerParams
 from fuzzygk.planner import REACHED, _Progress, plan
 from fuzzygk.robot import Robot
@@ -266,6 +274,17 @@ def test_the_turn_limit_is_taken_at_the_new_speed():
     assert (fast.speed, fast.turn) == (7.0, pytest.approx(-DEG(39.0), abs=1e-12))
 
 
+def test_the_change_of_turn_is_not_limited():
+    """No angular acceleration bound: after a step turning +51 deg (the limit at the cruise
+    floor 3) the next may turn -51 deg, a change of 102 deg in one step."""
+    stop = Stop(Footprint(START))
+    first = step_from(stop, PAPER, 4.0, 1.0)
+    assert first.turn == pytest.approx(DEG(51.0), abs=1e-12)
+    pose = (*START, first.heading, first.speed)
+    second = choose_step(stop, PAPER, pose, -1.0, 0.0, 100.0, 1000.0, options())
+    assert second.turn == pytest.approx(-DEG(51.0), abs=1e-12) and second.governor == ""
+
+
 def test_the_governor_takes_the_nearest_clear_turn_at_the_highest_speed():
     # at v = 10: 2 * 12 + 1 turns over +-30 deg, 2.5 deg apart. Every turn right of -11 deg
     # collides; nearest to the fuzzy +5 deg of those left is -12.5 deg
@@ -423,6 +442,27 @@ def test_the_sweep_samples_every_half_cell_and_every_two_degrees():
     assert fp.footprint_collides(g, 20, 20, DEG(10.0), 20, 0.2)
     assert not any(fp.footprint_collides(g, 20, 20, DEG(d), 20, 0.2) for d in (0, 20, 40))
     assert fp.step_collides(g, (20, 20, 0.0), (20, 20, DEG(40.0)), 20, 0.2)
+
+
+def test_a_stopped_robot_counts_on_turning_on_the_spot_only_with_half_a_cell_to_spare():
+    """A 4 x 4 robot (half diagonal 2.828) standing in a pocket 7 cells wide (x 7.5 to 14.5)
+    facing its closed end y = 14.5: at (11, 11.4) its cell (11, 11) has clearance 3.293,
+    which is at least 2.828 but less 0.7072 (half a cell's diagonal, for any point of the
+    cell) is not: the stop check does not count on a turn on the spot, and no drive-off
+    step at the cruise floor is clear (the wall is 3.1 ahead): it can stop (level 1), not go
+    on. In a pocket 9 wide, at (12, 10.4) (cell clearance 4.5 - 0.207 = 4.29, less 0.71 over
+    2.83) it can (level 2)."""
+    robot = Robot(length=4, width=4, max_speed=4, max_acceleration=1.5, max_rotation=DEG(60.0))
+    levels = []
+    for width, (x, y) in [(7, (11.0, 11.4)), (9, (12.0, 10.4))]:
+        g = np.ones((20, 22), np.uint8)
+        g[2:15, 8 : 8 + width] = 0
+        c = clearance_map(g)
+        stop = StopCheck(fp.FootprintOnGrid(g, 4, 4, clearance=c), robot)
+        levels.append((c[nearest_cell(x, y, c.shape)[::-1]], stop.level(x, y, 0.0, 0.0, 0.0)))
+    assert levels[0] == (pytest.approx(3.5 - (math.sqrt(2.0) - 1.0) / 2.0, abs=1e-9), 1)
+    assert levels[0][0] >= robot.half_diagonal > levels[0][0] - 0.7072
+    assert levels[1][1] == 2 and levels[1][0] - 0.7072 >= robot.half_diagonal
 
 
 # -- guide following ------------------------------------------------------------------------
