@@ -312,6 +312,22 @@ def test_quality_square_corner():
     assert q["min_clearance"] <= 2.5 and q["min_clearance"] >= 2.5 - (math.sqrt(0.5) - 0.5)
 
 
+def test_quality_takes_the_turn_limit_at_the_speed_turned_into():
+    """max speed 4, max rotation 60 deg: the limit is 30 deg at 4 and 45 deg at 2. A turn
+    of 40 deg onto a step of 2 after a step of 4 is within the limit at 2 (the speed the
+    robot turns into); the same turn onto a step of 4 after one of 2 is over the limit."""
+    robot = Robot(length=2, width=2, max_speed=4.0, max_rotation=math.radians(60))
+    assert robot.turn_limit(2.0) == pytest.approx(math.radians(45.0))
+    a = math.radians(40.0)
+    grid = np.zeros((40, 40), dtype=np.uint8)
+    for first, second, over in [(4.0, 2.0, 0.0), (2.0, 4.0, 1.0)]:
+        p1 = (10.0, 10.0 + first)
+        p2 = (p1[0] + second * math.sin(a), p1[1] + second * math.cos(a))
+        q = path_quality(np.array([(10.0, 10.0), p1, p2]), grid, robot)
+        assert q["max_abs_dtheta"] == pytest.approx(a, abs=1e-12)
+        assert q["share_over_turn_limit"] == over, (first, second)
+
+
 def test_quality_turn_sign_and_wrap():
     # a heading change across +-pi (west to south-west) is small, not ~2 pi
     path = np.array([[10.0, 10.0], [9.0, 10.0 + 1e-9], [8.0, 10.0 - 1e-9], [7.0, 11.0]])
