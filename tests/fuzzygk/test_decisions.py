@@ -418,8 +418,8 @@ def test_a_robot_at_rest_that_would_stand_still_is_made_to_get_going():
     stop = Stop(Footprint(START, blocked=lambda t, s: s > 0.0))
     last = step_from(stop, PAPER, 0.0, 0.0, cap=0.0)
     assert (last.speed, last.turn) == (0.0, pytest.approx(-DEG(5.0), abs=1e-12))
-    # and standing still the very last: every turn at 0 leaves it unable to go on but
-    # the straight one... which is standing: taken when nothing else is clear
+    # and standing still the very last: when only the straight step at 0 is clear (every
+    # turn collides), the robot stands
     stop = Stop(Footprint(START, blocked=lambda t, s: s > 0.0 or t != 0.0))
     assert step_from(stop, PAPER, 0.0, 0.0, cap=0.0)[:2] == (0.0, 0.0)
 
@@ -525,7 +525,8 @@ def test_the_target_is_a_carrot_on_the_guide_past_the_nearest_point(walled):
     assert (f.i, t.events) == (1, [])
     t = f.target(12.0, 50.0)  # on the second leg: point 1 passed
     assert (f.i, t.events) == (2, ["guide point 1 reached; next is 2"])
-    # s stays 42 (12 + 2 * 0.05 * 40... the point (12, 50): 40 + 2): the carrot 42 + 12 = 54
+    # back at (10, 20): s stays 42 (the point (12, 50) was 40 + 2 along): the carrot at
+    # 42 + 12 = 54, 14 along the second leg
     assert f.target(10.0, 20.0)[:2] == (pytest.approx(24.0, abs=1e-12), 50.0)
     # DG: the rest of the guide from the nearest point plus the distance off it,
     # (40 - 10) + 40 + 40 = 110, plus 3
