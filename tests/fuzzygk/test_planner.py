@@ -10,13 +10,18 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 import pytest
 
+from fuzzygk import angles
 from fuzzygk import footprint as fp
+from fuzzygk.clearance import clearance_map
 from fuzzygk.errors import InputError, ScenarioError
 from fuzzygk.fuzzy import FuzzySystem
-from fuzzygk.planner import MODES, REACHED, PlannerParams, plan
+from fuzzygk.planner import MODES, REACHED, PlannerParams, default_fuzzy_system, plan
 from fuzzygk.recorder import MemoryRecorder
 from fuzzygk.robot import Robot
 from fuzzygk.scenario import load_scenario, make_scenario
+from fuzzygk.target import GuideFollower
+from tests import golden
+from tests import naive_footprint as naive
 from tests.conftest import MAPS
 
 SHIPPED = ["env1", "env2", "env3", "mk"]
@@ -27,8 +32,9 @@ def results():
     return {name: plan(MAPS / f"{name}.yaml") for name in SHIPPED}
 
 
-def assert_every_step_within_limits(res):
-    """Speed, acceleration, turn limit at that speed, and the swept footprint: every step."""
+def assert_every_step_within_limits(res, exact_every=7):
+    """Speed, acceleration, turn limit at that speed, and the swept footprint: every step;
+    the clearance column (:func:`assert_clearance_column`)."""
     t, robot, grid = res.table, res.scenario.robot, res.scenario.map.grid
     assert t.step.tolist() == list(range(1, len(t) + 1))
     assert (t.x[0], t.y[0]) == tuple(res.scenario.start)
@@ -50,8 +56,31 @@ def assert_every_step_within_limits(res):
         pose0 = (t.x[k - 1], t.y[k - 1], t.angle[k - 1])
         pose1 = (t.x[k], t.y[k], t.angle[k])
         assert not fp.step_collides(grid, pose0, pose1, robot.length, robot.width), k
-    assert np.all(t.clearance >= 0)
+    assert_clearance_column(res, exact_every)
     assert np.all(np.isfinite(res.fuzzy.crisp))
+
+
+def assert_clearance_column(res, every=7):
+    """Each row's clearance is its footprint's (fuzzygk.footprint.footprint_clearance at the
+    row's pose on the plan's clearance map, capped at the sensor range), and on every
+    ``every``-th row a lower bound on the exact distance from the footprint to the nearest
+    obstacle square (tests/naive_footprint.py), at most 2 sqrt(0.5) + (sqrt(0.5) - 0.5) +
+    0.25 = 1.871 cells below it: twice the sample's offset from its cell's centre, the
+    cell clearance's own slack and half the sample spacing."""
+    t, scn, p = res.table, res.scenario, res.params
+    robot, grid = scn.robot, scn.map.grid
+    cap = p.sensor_range * robot.max_speed
+    clr = clearance_map(grid)
+    for k in range(len(t)):
+        pose = (t.x[k], t.y[k], t.angle[k])
+        assert t.clearance[k] == fp.footprint_clearance(clr, *pose, robot.length, robot.width, cap)
+    slack = 2 * math.sqrt(0.5) + (math.sqrt(0.5) - 0.5) + 0.25
+    for k in range(0, len(t), every):
+        reach = cap + robot.half_diagonal + 1.0
+        exact = naive.footprint_distance(
+            grid, t.x[k], t.y[k], t.angle[k], robot.length, robot.width, reach=reach
+        )
+        assert min(exact, cap) - slack - 1e-9 <= t.clearance[k] <= min(exact, cap) + 1e-9, k
 
 
 @pytest.mark.parametrize("name", SHIPPED)
@@ -67,11 +96,22 @@ def test_shipped_maps_succeed_within_every_limit(results, name):
 
 
 def test_env1_runs_like_table_1(results):
-    """Table 1: speed 4, 7, 10 over the first steps in the open, then Price = sum of speeds."""
+    """Table 1: speed 4, 7, 10 over the first steps in the open, then Price = sum of speeds;
+    from the start heading (60 deg) the robot turns right toward the guide's first leg
+    (heading 0.6639), each turn smaller, then settles on that leg's heading, each
+    correction smaller, until the first obstacle (step 25)."""
     t = results["env1"].table
     assert t.speed[:3].tolist() == [4.0, 7.0, 10.0]
     assert t.price[0] == 0.0 and t.price[1] == 7.0 and t.price[2] == 17.0
-    assert t.angle[0] == pytest.approx(1.047198, abs=1e-6)
+    assert t.angle[0] == pytest.approx(math.radians(60.0), abs=1e-15)  # the scenario's start
+    turns = t.turn[1:5]
+    assert np.all(turns < 0) and np.all(np.diff(np.abs(turns)) < 0)  # right, ever less
+    assert t.angle[1] == pytest.approx(0.858722, abs=1e-6)
+    leg = math.atan2(170.0 - 10.0, 214.5 - 10.0)  # guide point 0 (10, 10) -> 1 (170, 214.5)
+    assert leg == pytest.approx(0.6639143, abs=1e-7)
+    assert np.all(np.diff(np.abs(t.turn[6:24])) < 0)  # steps 7-24: ever smaller corrections
+    np.testing.assert_allclose(t.angle[14:24], leg, rtol=0, atol=3e-3)  # steps 15-24
+    assert leg - t.angle[24] > 0.03  # step 25: the first obstacle
 
 
 def test_env1_path_is_close_to_the_footprint_optimum(results):
@@ -87,6 +127,56 @@ def test_env1_path_is_close_to_the_footprint_optimum(results):
     left = math.hypot(res.table.x[-1] - scn.goal[0], res.table.y[-1] - scn.goal[1])
     ratio = (res.path_length + left) / best.length
     assert 1.0 <= ratio < 1.05, ratio  # measured: 1.013
+
+
+def assert_inputs_are_the_measurements(res):
+    """Each step's eight fuzzy inputs are what the robot measured at the pose it set out
+    from (the row before): the six obstacle distances there at its speed, capped at the
+    sensor range, in steps at the pace max(speed, cruise floor); the heading deviation to
+    the row's temporary target; the distance to the goal along the guide (a follower of
+    the plan's guide replayed over the rows: the rest of the guide from the robot's nearest
+    point plus its distance from it; the straight distance once the goal is locked), in
+    steps at full speed; and the turn the row before took."""
+    t, robot = res.table, res.scenario.robot
+    names = default_fuzzy_system().input_names
+    got = {n: res.fuzzy.inputs[:, j] for j, n in enumerate(names)}
+    grid = np.array(res.scenario.map.grid, dtype=np.uint8)
+    sensors = fp.FootprintOnGrid(grid, robot.length, robot.width)
+    cap, vmax = res.params.sensor_range * robot.max_speed, robot.max_speed
+    guide = np.asarray(res.search.guide.points, dtype=np.float64)
+    follower = GuideFollower(guide, res.search.clearance, grid, robot, res.params)
+    goal = res.scenario.goal
+    out = np.empty(6)
+    for k in range(1, len(t)):
+        x, y, a, v = t.x[k - 1], t.y[k - 1], t.angle[k - 1], t.speed[k - 1]
+        sensors.sense(x, y, a, v, cap, out)
+        fl, fr, lfn, rfn, lfe, rfe = out.tolist()
+        want = {"F": min(fl, fr), "LFN": lfn, "RFN": rfn, "LFE": lfe, "RFE": rfe}
+        pace = max(v, robot.cruise_floor)
+        for name, value in want.items():
+            assert got[name][k] == value / pace, (k, name)
+        tx, ty = t.target_x[k], t.target_y[k]
+        assert got["HE"][k] == angles.difference(angles.bearing(x, y, tx, ty), a), k
+        replayed = follower.target(x, y, v, a)
+        assert (replayed.x, replayed.y, replayed.mode) == (tx, ty, t.mode[k]), k
+        assert got["DG"][k] == follower.remaining(x, y) / vmax, k
+        if t.mode[k] == "goal":
+            assert got["DG"][k] == math.hypot(goal[0] - x, goal[1] - y) / vmax, k
+        assert got["PT"][k] == t.turn[k - 1] / robot.max_rotation, k
+    assert "goal" in t.mode.tolist()  # the straight distance was checked too
+
+
+@pytest.mark.parametrize("name", ["env1", "Berlin_1_256-x2-602-h0"])
+def test_the_fuzzy_inputs_are_the_steps_measurements(results, name):
+    """env1, and a MovingAI case whose governor overrides the fuzzy turn (PT must be the
+    turn taken, not the one proposed)."""
+    if name in results:
+        res = results[name]
+    else:
+        (spec,) = [s for s in golden.case_specs() if s["name"] == name]
+        res = plan(golden.scenario_of(spec))
+        assert any(res.table.fallback), "the governor steps in here"
+    assert_inputs_are_the_measurements(res)
 
 
 def test_same_input_same_table_bit_for_bit():
@@ -131,9 +221,16 @@ def test_unreachable_goal_in_a_closed_room_fails_with_a_reason():
     res = plan(scn)
     assert not res.success
     assert "guide" in res.reason
+    assert res.reason == "no footprint-feasible guide sequence from start to goal"
+    assert res.steps == 1  # no step is taken without a guide
     reactive = plan(scn, params=PlannerParams(use_guide=False, max_steps=400))
     assert not reactive.success
-    assert reactive.reason  # stalled, boxed in or out of budget: said, not hung
+    # steering at the goal it circles outside the room: no progress for 80 steps
+    assert (
+        reactive.reason
+        == "stalled: no progress along the guide sequence for 80 steps (guide point 1)"
+    )
+    assert 81 <= reactive.steps < 400
 
 
 def test_start_or_goal_in_an_obstacle_is_a_clear_error():
@@ -161,12 +258,17 @@ def test_robot_takes_numpy_numbers_and_refuses_other_types():
 
 
 def test_reactive_planner_steers_at_the_goal_only(results):
+    """The traditional fuzzy planner, no guide: every step's target is the goal. On env1 it
+    reaches the goal region (92 steps, 698.9, as the golden env1-reactive trace), within
+    every limit."""
     res = plan(MAPS / "env1.yaml", params=PlannerParams(use_guide=False))
     assert set(res.table.mode[1:].tolist()) == {"reactive"}
-    if res.success:
-        assert_every_step_within_limits(res)
-    else:
-        assert res.reason
+    goal = res.scenario.goal
+    assert np.all(res.table.target_x[1:] == goal[0]) and np.all(res.table.target_y[1:] == goal[1])
+    assert res.search is None
+    assert (res.success, res.reason, res.steps) == (True, REACHED, 92)
+    assert res.path_length == pytest.approx(698.8895, abs=1e-4)
+    assert_every_step_within_limits(res)
 
 
 def test_step_budget_ends_a_plan_with_a_reason():

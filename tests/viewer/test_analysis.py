@@ -165,6 +165,21 @@ def test_quiet_steps(tables):
     assert q.filter(step=5)["fallback"].to_list() == ["turn clipped"]
 
 
+def test_a_step_whose_strongest_rule_is_at_the_threshold_is_quiet(tiny):
+    """A rule fires when its strength is > threshold, so a step whose strongest rule is
+    exactly at the threshold has none firing: quiet. Step 4's strongest is R3 at 0.03."""
+    lf = analysis.steps_frame(tiny).lazy()
+    at = analysis.quiet_steps(lf, threshold=0.03)
+    assert at.select("step", "why").rows() == [(4, "no rule fired"), (5, "fallback")]
+    assert at.filter(step=4)["max_strength"].to_list() == [0.03]
+    below = analysis.quiet_steps(lf, threshold=0.029)
+    assert below.select("step", "why").rows() == [(5, "fallback")]
+    assert analysis.rule_stats(lf, threshold=0.03).filter(rule="R3")["fires"].item() == 2
+    # the per-run count agrees: one quiet inference step at 0.03, none at 0.029
+    assert analysis.run_summary(lf, threshold=0.03)["no_rule_fired"].to_list() == [1]
+    assert analysis.run_summary(lf, threshold=0.029)["no_rule_fired"].to_list() == [0]
+
+
 def test_kinematic_margins(tables):
     m = tables["margins"]
     assert m["step"].to_list() == [1, 2, 3, 4, 5]
@@ -181,6 +196,18 @@ def test_kinematic_margins(tables):
     assert s["accel"]["violations"] == 1 and s["accel"]["min_step"] == 4
     assert s["turn"]["violations"] == 1 and s["turn"]["min"] == pytest.approx(-0.1)
     assert s["speed"]["violations"] == 0 and s["speed"]["steps"] == 5
+
+
+def test_turn_margins_use_the_robots_own_turn_at_max_speed(tiny):
+    """The turn limit falls linearly from max_rotation at speed 0 to turn_at_max_speed x
+    max_rotation at max_speed: with 0.25 (not the 0.5 where k and 1 - k agree) at speed 6.0
+    of 10, the limit is 1.0 (1 - 0.75 * 0.6) = 0.55 rad."""
+    frame = analysis.steps_frame(tiny).with_columns(robot_turn_at_max_speed=pl.lit(0.25))
+    m = analysis.margins(frame.lazy())
+    assert m.filter(step=4)["turn_limit"].item() == pytest.approx(0.55, abs=1e-15)
+    robot = Robot(**{**ROBOT, "turn_at_max_speed": 0.25})
+    limits = [robot.turn_limit(s[3]) for s in STEPS]
+    assert m["turn_limit"].to_list() == pytest.approx(limits, abs=1e-15)
 
 
 def test_no_acceleration_margin_across_a_lost_step(tiny):

@@ -1,0 +1,933 @@
+"""The mutants of ``benchmarks/mutation.py``: plausible one-line bugs across the code.
+
+Each is a :class:`Mutant`: the file, an exact snippet found once in it, its replacement, a
+one-line description, and the fast test files that cover that module (run with ``-x``).
+A mutant that no test can tell from the original carries an ``equivalent`` argument.
+When the code changes and a snippet no longer matches, the runner stops and names it:
+update the snippet (or drop the mutant) in the same change.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Mutant:
+    name: str
+    file: str
+    original: str
+    replacement: str
+    description: str
+    tests: tuple[str, ...]
+    #: Why no test can see the change (then it is not counted), or None.
+    equivalent: str | None = None
+
+
+_F = "tests/fuzzygk/"
+_DECISIONS = _F + "test_decisions.py"
+_PLANNER = (
+    _DECISIONS,
+    _F + "test_planner.py",
+    _F + "test_params.py",
+    _F + "test_controller.py",
+    _F + "test_motion.py",
+)
+_SENSORS = (_F + "test_sensors.py", _F + "test_footprint.py")
+_GUIDE = (_DECISIONS, _F + "test_guide.py")
+_SEARCH = (_F + "test_search_space.py", _DECISIONS)
+_FUZZY = (_F + "test_fuzzy.py",)
+_CODEC = ("tests/recorders/test_mcap_recorder.py", "tests/recorders/test_codec.py")
+_VIEWER = ("tests/viewer/test_analysis.py",)
+_BASELINES = (_F + "test_baselines.py",)
+
+#: The seven bugs of issue 16, first; every one changed the planned paths on the shipped
+#: maps and passed all 341 tests of the time.
+ISSUE_16 = (
+    Mutant(
+        "switch-radius-min",
+        "fuzzygk/params.py",
+        "switch_radius=_default(self.switch_radius, max(robot.max_speed, robot.diagonal)),",
+        "switch_radius=_default(self.switch_radius, min(robot.max_speed, robot.diagonal)),",
+        "guide-point switch radius max(...) -> min(...)",
+        _PLANNER,
+    ),
+    Mutant(
+        "goal-half-radius",
+        "fuzzygk/planner.py",
+        "return math.hypot(goal[0] - x, goal[1] - y) <= radius",
+        "return math.hypot(goal[0] - x, goal[1] - y) <= 0.5 * radius",
+        "goal region test at half the radius",
+        _PLANNER,
+    ),
+    Mutant(
+        "quiet-step-strict",
+        "viewer/stats.py",
+        'silent = (pl.col("max_strength") <= threshold) | ~pl.col("fired")',
+        'silent = (pl.col("max_strength") < threshold) | ~pl.col("fired")',
+        "quiet-step test <= -> <",
+        ("tests/viewer/test_analysis.py",),
+    ),
+    Mutant(
+        "braking-no-sqrt",
+        "fuzzygk/motion.py",
+        '(math.sqrt(2.0 * a * max(front - 1.0, 0.0)), "braking"),',
+        '(2.0 * a * max(front - 1.0, 0.0), "braking"),',
+        "braking speed without its square root",
+        _PLANNER,
+    ),
+    Mutant(
+        "turn-limit-old-speed",
+        "fuzzygk/motion.py",
+        "lim = robot.turn_limit(law.speed)",
+        "lim = robot.turn_limit(v)",
+        "turn limit taken at the old speed, not the new one",
+        _PLANNER,
+    ),
+    Mutant(
+        "lfe-no-offset",
+        "fuzzygk/_footprint_kernels.py",
+        "out[4] = ray_distance(grid, xl + sx, yl + sy, dlx, dly, max_range)",
+        "out[4] = ray_distance(grid, xl, yl, dlx, dly, max_range)",
+        "LFE sensor ray without the one-step-ahead offset",
+        _SENSORS,
+    ),
+    Mutant(
+        "rfn-left-diagonal",
+        "fuzzygk/_footprint_kernels.py",
+        "out[3] = ray_distance(grid, xr, yr, drx, dry, max_range)",
+        "out[3] = ray_distance(grid, xr, yr, dlx, dly, max_range)",
+        "RFN ray along the left diagonal",
+        _SENSORS,
+    ),
+    Mutant(
+        "stop-only-for-braking",
+        "fuzzygk/motion.py",
+        "if robot.turn_in_place and min(ceilings[2][0], cap) < floor:",
+        "if robot.turn_in_place and ceilings[2][0] < floor:",
+        "a corner cap under the cruise floor does not let the robot slow below it",
+        _PLANNER,
+    ),
+    Mutant(
+        "stop-bound-strict",
+        "fuzzygk/motion.py",
+        'if speed <= 0.0:\n        return SpeedLaw(0.0, v_target, "stop")',
+        'if speed < 0.0:\n        return SpeedLaw(0.0, v_target, "stop")',
+        "a speed of exactly 0 not recorded as a stop",
+        _PLANNER,
+    ),
+    Mutant(
+        "turn-ceiling-times-k",
+        "fuzzygk/motion.py",
+        "v_turn = robot.max_speed * (1.0 - share) / k if k > 0 else robot.max_speed",
+        "v_turn = robot.max_speed * (1.0 - share) * k if k > 0 else robot.max_speed",
+        "turn ceiling multiplied by 1 - k instead of divided (the same at k = 1)",
+        _PLANNER,
+    ),
+    Mutant(
+        "diagonal-weight-share",
+        "fuzzygk/motion.py",
+        "DIAGONAL_WEIGHT = math.sqrt(2.0)",
+        "DIAGONAL_WEIGHT = 1.0 / math.sqrt(2.0)",
+        "diagonal ranges counted at their forward share, 1 / sqrt 2, not times sqrt 2",
+        _PLANNER,
+    ),
+    Mutant(
+        "spot-turn-at-max-rotation",
+        "fuzzygk/motion.py",
+        "if not robot.turn_in_place or abs(deviation) <= robot.turn_limit(robot.cruise_floor):",
+        "if not robot.turn_in_place or abs(deviation) <= robot.turn_limit(0.0):",
+        "turn on the spot only beyond max_rotation, not beyond the limit at the cruise floor",
+        _PLANNER,
+    ),
+    Mutant(
+        "spot-turn-overshoots",
+        "fuzzygk/motion.py",
+        "return math.copysign(min(abs(deviation), rate), deviation)",
+        "return math.copysign(rate, deviation)",
+        "a turn on the spot by the full rate, past the target",
+        _PLANNER,
+    ),
+    Mutant(
+        "spot-rate-at-floor-limit",
+        "fuzzygk/planner.py",
+        "spot_rate = p.spot_turn_share * robot.max_rotation",
+        "spot_rate = p.spot_turn_share * robot.turn_limit(robot.cruise_floor)",
+        "spot-turn rate a share of the turn limit at the floor, not of max_rotation",
+        _PLANNER,
+    ),
+    Mutant(
+        "governor-move-slowest-first",
+        "fuzzygk/motion.py",
+        "speeds = np.linspace(min(v + robot.max_acceleration, robot.max_speed), v_lo, 4).tolist()",
+        "speeds = np.linspace(v_lo, min(v + robot.max_acceleration, robot.max_speed), 4).tolist()",
+        "a robot at rest that must get going tries the slowest speed first",
+        _PLANNER,
+    ),
+    Mutant(
+        "governor-floor-for-all",
+        "fuzzygk/motion.py",
+        "low = 0.0 if robot.turn_in_place else robot.cruise_floor",
+        "low = robot.cruise_floor",
+        "governor never slows a robot that turns in place below the cruise floor",
+        _PLANNER,
+    ),
+    Mutant(
+        "standing-is-a-step",
+        "fuzzygk/motion.py",
+        "if ok and not standing and stop.level(x1, y1, a1, v_next, turn) == 2:",
+        "if ok and stop.level(x1, y1, a1, v_next, turn) == 2:",
+        "a robot at rest may stand still as its step",
+        _PLANNER,
+    ),
+    Mutant(
+        "brake-twice-as-hard",
+        "fuzzygk/_motion_kernels.py",
+        "s = max(s - acc, 0.0)",
+        "s = max(s - 2.0 * acc, 0.0)",
+        "stop check brakes by twice max_acceleration a step",
+        _PLANNER,
+    ),
+    Mutant(
+        "brake-two-modes",
+        "fuzzygk/_motion_kernels.py",
+        "BRAKE_MODES = 3",
+        "BRAKE_MODES = 2",
+        "stop check without braking at the full turn limit",
+        _PLANNER,
+    ),
+    Mutant(
+        "drive-off-disc-no-slack",
+        "fuzzygk/_motion_kernels.py",
+        "clearance[cy, cx] - 0.7072 >= limits[7]",
+        "clearance[cy, cx] >= limits[7]",
+        "turn on the spot allowed without half a cell's diagonal of slack",
+        _PLANNER,
+    ),
+    Mutant(
+        "corner-speed-cos",
+        "fuzzygk/target.py",
+        "speeds[i] = max(robot.cruise_floor, robot.max_speed * c * c)",
+        "speeds[i] = max(robot.cruise_floor, robot.max_speed * c)",
+        "corner speed max_speed cos(theta / 2), not cos^2",
+        _PLANNER,
+    ),
+    Mutant(
+        "car-stops-at-fixed-corner",
+        "fuzzygk/target.py",
+        "if fixed[i] and robot.turn_in_place:",
+        "if fixed[i]:",
+        "a car-like robot too given speed 0 at a fixed corner",
+        _PLANNER,
+    ),
+    Mutant(
+        "corner-cap-continuous",
+        "fuzzygk/target.py",
+        "cap = min(cap, math.sqrt(acc * acc + 2.0 * acc * max(d, 0.0) + vc * vc) - acc)",
+        "cap = min(cap, math.sqrt(2.0 * acc * max(d, 0.0) + vc * vc))",
+        "corner speed cap in the continuous form sqrt(2 a d + vc^2), not the stepping one",
+        _PLANNER,
+    ),
+    Mutant(
+        "corner-reach-short",
+        "fuzzygk/target.py",
+        "reach = rb.max_speed**2 / (2.0 * rb.max_acceleration) + rb.max_speed",
+        "reach = rb.max_speed**2 / (2.0 * rb.max_acceleration)",
+        "corners counted only within the continuous braking distance, one step short",
+        _PLANNER,
+    ),
+    Mutant(
+        "release-while-moving",
+        "fuzzygk/target.py",
+        "if near and (speed <= 0.0 or not rb.turn_in_place):",
+        "if near:",
+        "a held corner let go of while the robot is still moving",
+        _PLANNER,
+    ),
+    Mutant(
+        "lost-for-the-disc",
+        "fuzzygk/target.py",
+        "return not self.ray.clear(x, y, gx, gy)",
+        "return not self.sight.clear(x, y, gx, gy)",
+        "lost sight when the robot's swept disc, not a thin line, is blocked",
+        _PLANNER,
+    ),
+    Mutant(
+        "rejoin-progress-past",
+        "fuzzygk/target.py",
+        "self.s = max(self.s, self.cum[j - 1])",
+        "self.s = max(self.s, self.cum[j])",
+        "rejoining takes the rejoined guide point's own arc length as progress",
+        _PLANNER,
+    ),
+    Mutant(
+        "blind-one-step-more",
+        "fuzzygk/planner.py",
+        "if self.blind < self.p.blind_steps and not slow:",
+        "if self.blind <= self.p.blind_steps and not slow:",
+        "rejoin or re-plan one blind step later",
+        _PLANNER,
+    ),
+    Mutant(
+        "slow-after-stall-steps",
+        "fuzzygk/planner.py",
+        "slow = step - self.best_step >= self.p.stall_steps // 2",
+        "slow = step - self.best_step >= self.p.stall_steps",
+        "re-plan for no progress only after the whole stall_steps",
+        _PLANNER,
+    ),
+    Mutant(
+        "pace-is-the-floor",
+        "fuzzygk/controller.py",
+        "        max(v, floor),\n    )",
+        "        floor,\n    )",
+        "obstacle inputs in steps at the cruise floor, not at the pace",
+        _PLANNER,
+    ),
+    Mutant(
+        "pace-is-max-speed",
+        "fuzzygk/controller.py",
+        "return getattr(readings, self.reading) / readings.pace",
+        "return getattr(readings, self.reading) / robot.max_speed",
+        "obstacle inputs in steps at full speed (the old measure)",
+        _PLANNER,
+    ),
+    Mutant(
+        "free-heading-when-moving",
+        "fuzzygk/planner.py",
+        "if scn.robot.turn_in_place and scn.start_speed <= 0.0:\n        return None",
+        "if scn.robot.turn_in_place:\n        return None",
+        "the guide search's start heading free even for a moving robot",
+        _PLANNER,
+    ),
+    Mutant(
+        "spot-step-default-share",
+        "fuzzygk/params.py",
+        "spot_turn_share: float = 0.5",
+        "spot_turn_share: float = 0.75",
+        "turns on the spot at 3/4 of max_rotation by default",
+        _PLANNER,
+    ),
+    Mutant(
+        "blind-steps-default",
+        "fuzzygk/params.py",
+        "blind_steps: int = 3",
+        "blind_steps: int = 2",
+        "two blind steps by default",
+        _PLANNER,
+    ),
+    Mutant(
+        "lookahead-steps-default",
+        "fuzzygk/params.py",
+        "lookahead_steps: float = 4.0",
+        "lookahead_steps: float = 3.0",
+        "look-ahead of three steps by default",
+        _PLANNER,
+    ),
+)
+
+
+#: The planner's parameters, the robot's derived quantities, the step loop.
+PLANNER = (
+    Mutant(
+        "lookahead-one-length",
+        "fuzzygk/params.py",
+        "lookahead=_default(self.lookahead, 1.5 * robot.length),",
+        "lookahead=_default(self.lookahead, 1.0 * robot.length),",
+        "look-ahead of one robot length, not 1.5",
+        _PLANNER,
+    ),
+    Mutant(
+        "narrow-one-diagonal",
+        "fuzzygk/params.py",
+        "_default(self.narrow_clearance, 2.0 * robot.diagonal)",
+        "_default(self.narrow_clearance, 1.0 * robot.diagonal)",
+        "narrow clearance of one diagonal, not two",
+        _PLANNER,
+    ),
+    Mutant(
+        "budget-floor",
+        "fuzzygk/params.py",
+        "int(100 + math.ceil(4.0 * length / robot.cruise_floor))",
+        "int(100 + math.floor(4.0 * length / robot.cruise_floor))",
+        "step budget rounded down",
+        _PLANNER,
+    ),
+    Mutant(
+        "stall-steps-60",
+        "fuzzygk/params.py",
+        "stall_steps: int = 80",
+        "stall_steps: int = 60",
+        "stall detector after 60 steps by default",
+        _PLANNER,
+    ),
+    Mutant(
+        "sensor-range-5",
+        "fuzzygk/params.py",
+        "sensor_range: float = 6.0",
+        "sensor_range: float = 5.0",
+        "sensor range of five steps at full speed",
+        _PLANNER,
+    ),
+    Mutant(
+        "release-strict",
+        "fuzzygk/target.py",
+        "near = math.hypot(gx - x, gy - y) <= self.p.switch_radius",
+        "near = math.hypot(gx - x, gy - y) < self.p.switch_radius",
+        "a held corner exactly on the switch radius is not let go of",
+        _PLANNER,
+    ),
+    Mutant(
+        "lookahead-nearer",
+        "fuzzygk/target.py",
+        "ahead = self.s + max(self.p.lookahead, self.p.lookahead_steps * speed)",
+        "ahead = self.s + min(self.p.lookahead, self.p.lookahead_steps * speed)",
+        "carrot at the nearer of the two look-aheads",
+        _PLANNER,
+    ),
+    Mutant(
+        "stop-when-near-not-passing",
+        "fuzzygk/target.py",
+        "if d <= self.p.switch_radius and self._behind(x, y, j):",
+        "if d <= self.p.switch_radius:",
+        "a held corner within the switch radius stops the robot at once, passing it or not",
+        _PLANNER,
+    ),
+    Mutant(
+        "fixed-narrow-inclusive",
+        "fuzzygk/target.py",
+        "clearance[cy, cx] < params.narrow_clearance",
+        "clearance[cy, cx] <= params.narrow_clearance",
+        "a corner exactly at the narrow clearance is fixed",
+        _PLANNER,
+    ),
+    Mutant(
+        "lock-keeps-index",
+        "fuzzygk/target.py",
+        "self.locked = True\n            self.i = self.n - 1",
+        "self.locked = True\n            self.i = self.i",
+        "locking on the goal leaves the guide index behind",
+        _PLANNER,
+    ),
+    Mutant(
+        "brake-no-margin",
+        "fuzzygk/motion.py",
+        "max(front - 1.0, 0.0)",
+        "max(front, 0.0)",
+        "braking for the whole free distance, no cell kept",
+        _PLANNER,
+    ),
+    Mutant(
+        "goal-law-no-floor",
+        "fuzzygk/motion.py",
+        '(math.sqrt(floor * floor + 2.0 * a * max(goal_dist, 0.0)), "goal"),',
+        '(math.sqrt(2.0 * a * max(goal_dist, 0.0)), "goal"),',
+        "goal approach arriving at speed 0, not the cruise floor",
+        _PLANNER,
+    ),
+    Mutant(
+        "accel-twice",
+        "fuzzygk/motion.py",
+        'v_target_clipped, bound = v + a, "acceleration"',
+        'v_target_clipped, bound = v + 2.0 * a, "acceleration"',
+        "speeding up by twice the acceleration limit",
+        _PLANNER,
+    ),
+    Mutant(
+        "no-cruise-floor",
+        "fuzzygk/motion.py",
+        "if v_target_clipped < low:",
+        "if v_target_clipped < 0.0:",
+        "the speed law without the cruise floor",
+        _PLANNER,
+    ),
+    Mutant(
+        "governor-ties-left",
+        "fuzzygk/motion.py",
+        "key=lambda t: (abs(t - t0), t)",
+        "key=lambda t: (abs(t - t0), -t)",
+        "governor ties go to the left turn",
+        _PLANNER,
+    ),
+    Mutant(
+        "governor-ignores-stop-check",
+        "fuzzygk/motion.py",
+        "if level == 2 and not (move and s <= 0.0 and t == 0.0):",
+        "if level >= 0 and not (move and s <= 0.0 and t == 0.0):",
+        "governor takes the nearest clear step, whether the robot can stop after it or not",
+        _PLANNER,
+    ),
+    Mutant(
+        "governor-two-speeds",
+        "fuzzygk/motion.py",
+        "np.linspace(v_next, v_lo, 3)[1:]",
+        "np.linspace(v_next, v_lo, 2)[1:]",
+        "governor tries the fuzzy speed and the slowest only",
+        _PLANNER,
+    ),
+    Mutant(
+        "lookahead-same-speed",
+        "fuzzygk/motion.py",
+        "s = max(v - robot.max_acceleration, robot.cruise_floor)\n    lim",
+        "s = v\n    lim",
+        "dead-end look-ahead at the current speed, not the slowest reachable",
+        _PLANNER,
+    ),
+    Mutant(
+        "turn-limit-k",
+        "fuzzygk/robot.py",
+        "self.max_rotation * (1.0 - (1.0 - self.turn_at_max_speed) * s)",
+        "self.max_rotation * (1.0 - self.turn_at_max_speed * s)",
+        "turn limit falling by k, not 1 - k (the same at k = 0.5)",
+        _PLANNER,
+    ),
+    Mutant(
+        "cruise-floor-max",
+        "fuzzygk/robot.py",
+        "return float(min(self.max_acceleration, self.max_speed))",
+        "return float(max(self.max_acceleration, self.max_speed))",
+        "cruise floor max(a, v_max)",
+        _PLANNER,
+    ),
+    Mutant(
+        "turning-radius-full-angle",
+        "fuzzygk/robot.py",
+        "return v / (2.0 * math.sin(0.5 * self.turn_limit(v)))",
+        "return v / (2.0 * math.sin(self.turn_limit(v)))",
+        "turning radius from the whole turn, not its half",
+        _PLANNER,
+    ),
+    Mutant(
+        "pt-per-speed",
+        "fuzzygk/controller.py",
+        '"previous_turn", "max_rotation")',
+        '"previous_turn", "max_speed")',
+        "previous turn divided by max speed",
+        _PLANNER,
+    ),
+    Mutant(
+        "heading-deviation-sign",
+        "fuzzygk/controller.py",
+        "deviation = _difference(_bearing(x, y, tx, ty), a)",
+        "deviation = _difference(a, _bearing(x, y, tx, ty))",
+        "heading deviation with its sign reversed",
+        _PLANNER,
+    ),
+    Mutant(
+        "fallback-straight",
+        "fuzzygk/controller.py",
+        "turn = min(max(readings.heading_deviation, -rot), rot)",
+        "turn = 0.0",
+        "fallback drives straight instead of at the target",
+        _PLANNER,
+    ),
+    Mutant(
+        "front-near-diagonals",
+        "fuzzygk/controller.py",
+        "return min(self.FL, self.FR, DIAGONAL_WEIGHT * self.LFE, DIAGONAL_WEIGHT * self.RFE)",
+        "return min(self.FL, self.FR, DIAGONAL_WEIGHT * self.LFN, DIAGONAL_WEIGHT * self.RFN)",
+        "braking for the near diagonals, not the ones a step ahead",
+        _PLANNER,
+    ),
+    Mutant(
+        "price-target-speed",
+        "fuzzygk/planner.py",
+        "price += v\n",
+        "price += choice.speed_target\n",
+        "Price summing the speed asked for",
+        _PLANNER,
+    ),
+    Mutant(
+        "goal-dist-centre",
+        "fuzzygk/planner.py",
+        "goal_dist = math.hypot(goal[0] - x, goal[1] - y) - goal_r",
+        "goal_dist = math.hypot(goal[0] - x, goal[1] - y)",
+        "goal approach law aiming at the goal, not the region's edge",
+        _PLANNER,
+    ),
+    Mutant(
+        "stall-strict",
+        "fuzzygk/planner.py",
+        "return step - self.best_step >= self.p.stall_steps",
+        "return step - self.best_step > self.p.stall_steps",
+        "stall detector one step late",
+        _PLANNER,
+    ),
+    Mutant(
+        "previous-turn-proposed",
+        "fuzzygk/planner.py",
+        "prev_turn = choice.turn",
+        "prev_turn = proposal.turn",
+        "PT reads the fuzzy proposal, not the turn taken",
+        _PLANNER,
+    ),
+    Mutant(
+        "clearance-uncapped",
+        "fuzzygk/planner.py",
+        "log = StepLog(fp, sensor_cells, controller, emit)",
+        "log = StepLog(fp, 1e9, controller, emit)",
+        "step clearances not capped at the sensor range",
+        _PLANNER,
+    ),
+)
+
+#: The footprint and the sensor rays (fuzzygk/_footprint_kernels.py), the clearance map.
+SENSORS = (
+    Mutant(
+        "ray-start-cell-floor",
+        "fuzzygk/_footprint_kernels.py",
+        "c = int(math.floor(x + 0.5))  # the nearest cell",
+        "c = int(math.floor(x))  # the nearest cell",
+        "sensor ray starting from the cell below, not the nearest",
+        _SENSORS,
+    ),
+    Mutant(
+        "rect-touch-is-clear",
+        "fuzzygk/_footprint_kernels.py",
+        "if abs(dx * fx + dy * fy) > hl + sq_f:",
+        "if abs(dx * fx + dy * fy) >= hl + sq_f:",
+        "a footprint touching a square along its heading is clear",
+        _SENSORS,
+    ),
+    Mutant(
+        "rect-map-edge",
+        "fuzzygk/_footprint_kernels.py",
+        "if x - ex < -0.5 or",
+        "if x - ex < -1.5 or",
+        "footprint may stick a cell out of the map's left edge",
+        _SENSORS,
+    ),
+    Mutant(
+        "sweep-skips-end-pose",
+        "fuzzygk/_footprint_kernels.py",
+        "for k in range(1, n_mov + 1):",
+        "for k in range(1, n_mov):",
+        "swept check leaves out the step's end pose",
+        _SENSORS,
+    ),
+    Mutant(
+        "fr-from-left-corner",
+        "fuzzygk/_footprint_kernels.py",
+        "out[1] = ray_distance(grid, xr, yr, fx, fy, max_range)",
+        "out[1] = ray_distance(grid, xl, yl, fx, fy, max_range)",
+        "FR measured from the left front corner",
+        _SENSORS,
+    ),
+    Mutant(
+        "diagonals-60-deg",
+        "fuzzygk/_footprint_kernels.py",
+        "q = math.pi / 4.0",
+        "q = math.pi / 3.0",
+        "diagonal sensors at 60 deg, not 45",
+        _SENSORS,
+    ),
+    Mutant(
+        "clearance-no-spacing-slack",
+        "fuzzygk/_footprint_kernels.py",
+        "d = clearance[r, c] - math.hypot(px - c, py - r) - 0.5 * spacing",
+        "d = clearance[r, c] - math.hypot(px - c, py - r)",
+        "footprint clearance without the sample spacing's slack",
+        _SENSORS,
+    ),
+    Mutant(
+        "clearance-map-half-cell",
+        "fuzzygk/clearance.py",
+        "np.maximum(center_distance_map(grid) - HALF_CELL_DIAGONAL, 0.0)",
+        "np.maximum(center_distance_map(grid) - 0.5, 0.0)",
+        "clearance map low by half a cell, not half a diagonal",
+        (_F + "test_clearance.py", _F + "test_scenario.py", *_SENSORS),
+    ),
+)
+
+SENSORS += (
+    Mutant(
+        "sweep-coarse-moves",
+        "fuzzygk/footprint.py",
+        "SWEEP_MAX_MOVE = 0.5",
+        "SWEEP_MAX_MOVE = 2.0",
+        "swept check sampling translations 2 cells apart",
+        (_DECISIONS, *_SENSORS),
+    ),
+    Mutant(
+        "sweep-coarse-turns",
+        "fuzzygk/footprint.py",
+        "SWEEP_MAX_ROTATION = math.radians(2.0)",
+        "SWEEP_MAX_ROTATION = math.radians(20.0)",
+        "swept check sampling turns 20 deg apart",
+        (_DECISIONS, *_SENSORS),
+    ),
+    Mutant(
+        "no-rule-steers-straight",
+        "fuzzygk/controller.py",
+        "if status == STATUS_OK:",
+        "if status in (STATUS_OK, STATUS_NO_RULE_FIRED):",
+        "no rule fired taken as a fuzzy turn of 0",
+        _PLANNER,
+    ),
+)
+
+#: The search space and the guide search (paper section 3).
+GUIDE = (
+    Mutant(
+        "start-turn-unpriced",
+        "fuzzygk/_lazy_kernels.py",
+        "d = fl[LEN, f] + first_turning_price(hd, start_heading, r)",
+        "d = fl[LEN, f]",
+        "lazy search: the first move's turn from the start heading is free",
+        _GUIDE,
+    ),
+    Mutant(
+        "turning-price-half",
+        "fuzzygk/_graph_kernels.py",
+        "turning += 2.0 * r * abs(wrap_exact_twin(ehead[e] - ehead[pred[e]]))",
+        "turning += r * abs(wrap_exact_twin(ehead[e] - ehead[pred[e]]))",
+        "reported turning price half of eq. 3",
+        _GUIDE,
+    ),
+    Mutant(
+        "lazy-heuristic-overestimates",
+        "fuzzygk/_graph_kernels.py",
+        "k += 2.0 * r * min(abs_difference(aim_w, hd), HALF_PI)",
+        "k += 4.0 * r * min(abs_difference(aim_w, hd), HALF_PI)",
+        "lazy search's bound twice the least turning price still to pay",
+        _GUIDE,
+    ),
+    Mutant(
+        "turn-price-r",
+        "fuzzygk/_graph_kernels.py",
+        "return 2.0 * r * abs_difference(a, b)",
+        "return r * abs_difference(a, b)",
+        "both searches price turns at r, not 2 r, per radian",
+        _GUIDE,
+    ),
+    Mutant(
+        "edges-half-diagonal",
+        "fuzzygk/guide.py",
+        "pairs = vk.visible_pairs_kernel(g, c, nodes, 0.5 * robot.width, SAMPLE_SPACING)",
+        "pairs = vk.visible_pairs_kernel(g, c, nodes, robot.half_diagonal, SAMPLE_SPACING)",
+        "graph edges need the half diagonal's disc, not half the width",
+        _GUIDE,
+    ),
+    Mutant(
+        "boundary-one-side",
+        "fuzzygk/_grid_kernels.py",
+        "k += (row[x] != 0) & (cnt[x] >= 2)",
+        "k += (row[x] != 0) & (cnt[x] >= 1)",
+        "boundary points touching free space on one side",
+        _SEARCH,
+    ),
+    Mutant(
+        "merge-larger-side",
+        "fuzzygk/search_space.py",
+        "return 0.5 * min(robot.length, robot.width)",
+        "return 0.5 * max(robot.length, robot.width)",
+        "markers merged within half the larger side",
+        _SEARCH,
+    ),
+    Mutant(
+        "markers-fit-half-width",
+        "fuzzygk/search_space.py",
+        "kept, dropped = _merge(raw, g, c, robot.half_diagonal, radius)",
+        "kept, dropped = _merge(raw, g, c, 0.5 * robot.width, radius)",
+        "markers kept where half the width fits, not the half diagonal",
+        _SEARCH,
+    ),
+)
+
+#: The fuzzy kernel (fuzzygk/fuzzy/_kernel.py), against scikit-fuzzy.
+FUZZY = (
+    Mutant(
+        "and-is-max",
+        "fuzzygk/fuzzy/_kernel.py",
+        "if c == 0 or mu < s:",
+        "if c == 0 or mu > s:",
+        "AND as max",
+        _FUZZY,
+    ),
+    Mutant(
+        "not-ignored",
+        "fuzzygk/fuzzy/_kernel.py",
+        "                mu = 1.0 - mu",
+        "                mu = mu",
+        "NOT clauses read as plain ones",
+        _FUZZY,
+    ),
+    Mutant(
+        "product-implication",
+        "fuzzygk/fuzzy/_kernel.py",
+        "w = min(c, out_mf[k, j])",
+        "w = c * out_mf[k, j]",
+        "product implication instead of min",
+        _FUZZY,
+    ),
+    Mutant(
+        "centroid-area-floor",
+        "fuzzygk/fuzzy/_kernel.py",
+        "return sum_moment_area / max(sum_area, _EPS)",
+        "return sum_moment_area / max(sum_area, 1.0)",
+        "centroid divided by at least 1",
+        _FUZZY,
+    ),
+    Mutant(
+        "trapezoid-rising-third",
+        "fuzzygk/fuzzy/_kernel.py",
+        "return 2.0 / 3.0 * (x2 - x1) + x1, 0.5 * (x2 - x1) * y2",
+        "return 1.0 / 3.0 * (x2 - x1) + x1, 0.5 * (x2 - x1) * y2",
+        "a rising triangle's centroid at a third, not two thirds",
+        _FUZZY,
+    ),
+    Mutant(
+        "clip-high-to-low",
+        "fuzzygk/fuzzy/_kernel.py",
+        "    if x > hi:\n        x = hi",
+        "    if x > hi:\n        x = lo",
+        "an input above its universe read as its lowest value",
+        _FUZZY,
+    ),
+)
+
+#: The MCAP codecs and recorders.
+RECORDERS = (
+    Mutant(
+        "step-time-10ms",
+        "recorders/codec/base.py",
+        "STEP_NS = 100_000_000",
+        "STEP_NS = 10_000_000",
+        "log time of 10 ms per step, not 100",
+        _CODEC,
+    ),
+    Mutant(
+        "clock-goes-back",
+        "recorders/codec/base.py",
+        "self.now = max(self.now, t)",
+        "self.now = t",
+        "the log clock may go back",
+        _CODEC,
+    ),
+    Mutant(
+        "null-is-zero",
+        "recorders/codec/fields.py",
+        'return float("nan") if v is None else float(v)',
+        "return 0.0 if v is None else float(v)",
+        "a JSON null read back as 0, not NaN",
+        _CODEC,
+    ),
+    Mutant(
+        "yaw-sign",
+        "recorders/foxglove.py",
+        "half = 0.5 * (0.5 * math.pi - angle)",
+        "half = 0.5 * (angle - 0.5 * math.pi)",
+        "Foxglove yaw turned the other way",
+        _CODEC,
+    ),
+    Mutant(
+        "footprint-left-flipped",
+        "recorders/footprint.py",
+        "v = np.stack([np.cos(a), -np.sin(a)], axis=-1) * (0.5 * width)",
+        "v = np.stack([-np.cos(a), np.sin(a)], axis=-1) * (0.5 * width)",
+        "drawn footprint's left and right swapped (its corners in the other order)",
+        ("tests/recorders/test_rerun_recorder.py", *_CODEC),
+    ),
+    Mutant(
+        "log-time-offset",
+        "recorders/mcap_reader.py",
+        "arr[(b + 6)[:, None] + np.arange(8)]",
+        "arr[(b + 5)[:, None] + np.arange(8)]",
+        "reader takes the log time one byte early",
+        _CODEC,
+    ),
+)
+
+#: The viewer's statistics (viewer/stats.py).
+VIEWER = (
+    Mutant(
+        "run-quiet-strict",
+        "viewer/stats.py",
+        'silent = inf & ((pl.col("max_strength") <= threshold) | ~pl.col("fired"))',
+        'silent = inf & ((pl.col("max_strength") < threshold) | ~pl.col("fired"))',
+        "per-run quiet count with < threshold",
+        _VIEWER,
+    ),
+    Mutant(
+        "fires-at-threshold",
+        "viewer/stats.py",
+        'fires = pl.col("strength") > threshold',
+        'fires = pl.col("strength") >= threshold',
+        "a rule at the threshold counts as firing",
+        _VIEWER,
+    ),
+    Mutant(
+        "accel-margin-signed",
+        "viewer/stats.py",
+        '(pl.col("robot_max_acceleration") - pl.col("dv").abs())',
+        '(pl.col("robot_max_acceleration") - pl.col("dv"))',
+        "acceleration margin without the absolute value of dv",
+        _VIEWER,
+    ),
+    Mutant(
+        "dominant-alone-ties",
+        "viewer/stats.py",
+        '(dom & (pl.col("n_top") == 1)).alias("dominant_alone")',
+        '(dom & (pl.col("n_top") >= 1)).alias("dominant_alone")',
+        "a rule tied at the top counts as dominant alone",
+        _VIEWER,
+    ),
+    Mutant(
+        "viewer-turn-limit-k",
+        "viewer/stats.py",
+        '(1.0 - (1.0 - pl.col("robot_turn_at_max_speed")) * s)',
+        '(1.0 - pl.col("robot_turn_at_max_speed") * s)',
+        "viewer's turn limit falling by k, not 1 - k (the same at k = 0.5)",
+        _VIEWER,
+    ),
+)
+
+#: The baselines of Table 2.
+BASELINES = (
+    Mutant(
+        "octile-inadmissible",
+        "fuzzygk/baselines/_astar_kernel.py",
+        "    dy = abs(y - gy)\n    return max(dx, dy) + (SQRT2 - 1.0) * min(dx, dy)",
+        "    dy = abs(y - gy)\n    return max(dx, dy) + SQRT2 * min(dx, dy)",
+        "A*'s octile heuristic overestimating",
+        _BASELINES,
+    ),
+    Mutant(
+        "diagonal-cost-one",
+        "fuzzygk/baselines/_astar_kernel.py",
+        "ng = g[u] + (SQRT2 if diagonal else 1.0)",
+        "ng = g[u] + (1.0 if diagonal else 1.0)",
+        "A*'s diagonal moves cost 1",
+        _BASELINES,
+    ),
+    Mutant(
+        "inflate-band-strict",
+        "fuzzygk/baselines/astar.py",
+        "blocked = center_distance_map(grid) - 0.5 <= radius",
+        "blocked = center_distance_map(grid) - 0.5 < radius",
+        "inflation's sure-blocked bound strict",
+        _BASELINES,
+        equivalent=(
+            "the bound only decides which cells skip the exact test: a cell it no longer "
+            "marks goes to cells_free_exact, which gives the same answer"
+        ),
+    ),
+    Mutant(
+        "rrt-no-steer",
+        "fuzzygk/baselines/_rrt_kernel.py",
+        "return nx + (qx - nx) * (step / d), ny + (qy - ny) * (step / d)",
+        "return nx + (qx - nx) * (step / d) * 0.5, ny + (qy - ny) * (step / d)",
+        "RRT's kernel steers half a step in x",
+        _BASELINES,
+    ),
+    Mutant(
+        "quality-turn-limit-old-speed",
+        "fuzzygk/baselines/quality.py",
+        "limits = np.array([robot.turn_limit(float(v)) for v in speeds[1:]])",
+        "limits = np.array([robot.turn_limit(float(v)) for v in speeds[:-1]])",
+        "path quality takes the turn limit at the speed before the turn",
+        (*_BASELINES, "tests/comparison/test_harness.py"),
+    ),
+)
+
+MUTANTS = ISSUE_16 + PLANNER + SENSORS + GUIDE + FUZZY + RECORDERS + VIEWER + BASELINES
