@@ -267,7 +267,7 @@ def _follow(fp: FootprintOnGrid, scn: Scenario, controller, p: ResolvedParams, g
         readings = measure(fp, pose, (target.x, target.y), context, sensor_cells, distances)
         proposal = controller.propose(readings)
         goal_dist = math.hypot(goal[0] - x, goal[1] - y) - goal_r
-        options = (p.governor_turns, spot_rate, follower.speed_cap(x, y))
+        options = (p.governor_turns, spot_rate, follower.speed_cap(x, y), follower.settling(x, y))
         choice = choose_step(
             stop, robot, pose, proposal.turn, readings.heading_deviation, readings.front,
             goal_dist, options,

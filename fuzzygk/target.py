@@ -189,6 +189,16 @@ class GuideFollower:
             cap = min(cap, math.sqrt(acc * acc + 2.0 * acc * max(d, 0.0) + vc * vc) - acc)
         return cap
 
+    def settling(self, x, y) -> bool:
+        """True when the robot (one that turns in place) is within the switch radius of
+        the held corner: it brakes to a stop straight ahead rather than steering onto the
+        point, which at a crawl curls round it and back across its own path; the turn on
+        the spot that follows points it onto the next leg."""
+        if self.hold is None or self.locked or not self.robot.turn_in_place:
+            return False
+        gx, gy = self.g[self.hold]
+        return math.hypot(gx - x, gy - y) <= self.p.switch_radius
+
     def _behind(self, x, y, j) -> bool:
         """True when guide point ``j`` lies more than 90 degrees off the robot's heading
         (the robot is passing it)."""

@@ -186,3 +186,34 @@ def test_the_median_corridor_run_changes_its_turn_by_at_most_5_deg_a_step():
         assert res.success
         chatter.append(turn_chatter(res))
     assert float(np.median(chatter)) <= 5.0, sorted(chatter)
+
+
+def test_a_held_corner_is_settled_straight_so_the_path_does_not_curl_across_itself():
+    """room-32-32-4 x8, entry 338, from rest facing -20 deg: the guide turns 104 deg at a
+    narrow corner (87, 115.5). Within the switch radius of the held corner the robot brakes
+    straight ahead (turn 0, "settling"), stops, turns on the spot and drives on; steering
+    onto the point at a crawl instead curled round it and crossed its own approach."""
+    from comparison.metrics import self_crossings
+    from fuzzygk.maps import load_map, load_movingai_scen
+    from tests.golden import MOVINGAI
+
+    k = 8
+    e = load_movingai_scen(MOVINGAI / "room-32-32-4.scen")[338]
+    grid = load_map(MOVINGAI / "room-32-32-4.map", upscale=k)
+    off = (k - 1) / 2
+    robot = Robot(length=4, width=4, max_speed=4, max_acceleration=1.5)
+    start = (e.start[0] * k + off, e.start[1] * k + off)
+    goal = (e.goal[0] * k + off, e.goal[1] * k + off)
+    heading = math.radians(-20.065379397157336)
+    scn = make_scenario(grid, start, goal, robot, start_heading=heading, start_speed=0.0)
+    res = plan(scn)
+    assert res.success, res.reason
+    assert_every_step_within_limits(res)
+    t = res.table
+    settling = [j for j, how in enumerate(t.fallback) if how.startswith("settling")]
+    assert settling, "the corner was not settled"
+    assert all(t.turn[j] == 0.0 for j in settling)
+    assert all(t.mode[j] == "fixed" for j in settling)
+    assert t.speed[settling[-1]] == 0.0  # it stops there, then turns on the spot
+    assert t.fallback[settling[-1] + 1] == "turn on the spot"
+    assert len(self_crossings(np.column_stack([t.x, t.y]))) == 0
