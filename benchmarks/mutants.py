@@ -330,6 +330,22 @@ ISSUE_16 = (
 #: The planner's parameters, the robot's derived quantities, the step loop.
 PLANNER = (
     Mutant(
+        "settle-while-locked",
+        "fuzzygk/target.py",
+        "if self.hold is None or self.locked or not self.robot.turn_in_place:",
+        "if self.hold is None or not self.robot.turn_in_place:",
+        "a held corner is still settled (turn 0) once the goal is locked",
+        (*_PLANNER, _F + "test_robustness.py", "tests/test_golden.py"),
+    ),
+    Mutant(
+        "settle-keeps-fuzzy-turn",
+        "fuzzygk/motion.py",
+        'turn, how = 0.0, "settling at a held corner: straight"',
+        'how = "settling at a held corner: straight"',
+        "settling at a held corner keeps the fuzzy turn",
+        (*_PLANNER, _F + "test_robustness.py"),
+    ),
+    Mutant(
         "lookahead-one-length",
         "fuzzygk/params.py",
         "lookahead=_default(self.lookahead, 1.5 * robot.length),",
