@@ -154,8 +154,11 @@ def check_steps(steps: Steps, robot, footprint) -> StepCheck:
 
 def _step_problems(robot, footprint, x, y, a, v, k) -> list[tuple[str, str]]:
     out = []
-    if not 0.0 < v[k] <= robot.max_speed + SPEED_TOLERANCE:
-        out.append(("speed", f"speed {v[k]:.3f} outside (0, {robot.max_speed:g}]"))
+    # a robot that turns in place may stop (and turn on the spot); any other keeps moving
+    low_ok = v[k] >= 0.0 if robot.turn_in_place else v[k] > 0.0
+    if not (low_ok and v[k] <= robot.max_speed + SPEED_TOLERANCE):
+        low = "[0" if robot.turn_in_place else "(0"
+        out.append(("speed", f"speed {v[k]:.3f} outside {low}, {robot.max_speed:g}]"))
     dv = abs(v[k] - v[k - 1])
     if dv > robot.max_acceleration + SPEED_TOLERANCE:
         out.append(("acceleration", f"speed change {dv:.3f} > {robot.max_acceleration:g}"))

@@ -36,7 +36,7 @@ def test_seeded_baselines_repeat_and_seeds_differ(env2, env2_optimum, planner):
     direct = {"prm": prm, "rrt": rrt}[planner](
         env2.map.grid, env2.start, env2.goal, env2.robot.half_diagonal, seed=3
     )
-    assert a["seed"] == 3 and a["path_length"] == direct.length
+    assert a["seed"] == 3 and a["planned_length"] == direct.length
     assert _without_time(a) == _without_time(b)
     assert a["path_length"] != c["path_length"]
 

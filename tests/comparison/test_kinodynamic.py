@@ -18,7 +18,7 @@ from fuzzygk.footprint import FootprintOnGrid
 
 @pytest.mark.parametrize("planner", list(KD.DUBINS_PLANNERS))
 def test_dubins_planners_give_paths_the_robot_drives_within_its_limits(small, planner):
-    pytest.importorskip("ompl.geometric")
+    pytest.importorskip("ompl", reason="OMPL is the optional peers extra")
     res = KD.ompl_dubins_plan(small, planner, seed=0, time_limit=0.3)
     assert res.success, res.reason
     dense = np.hypot(*np.diff(res.path, axis=0).T)
@@ -31,7 +31,7 @@ def test_dubins_planners_give_paths_the_robot_drives_within_its_limits(small, pl
 
 @pytest.mark.parametrize("planner", list(KD.CONTROL_PLANNERS))
 def test_control_planners_steps_pass_the_checks(small, planner):
-    pytest.importorskip("ompl.control")
+    pytest.importorskip("ompl", reason="OMPL is the optional peers extra")
     res = KD.ompl_control_plan(small, planner, seed=0, time_limit=0.5)
     assert res.success, res.reason
     robot = small.robot

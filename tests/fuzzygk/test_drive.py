@@ -3,6 +3,7 @@ and the driving of a polyline at the robot's speeds."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -52,9 +53,14 @@ def test_check_steps_counts_each_broken_limit_and_names_the_first():
     fp = _open()
     c = check_steps(_straight_steps([3, 3.5, 3.5]), ROBOT, fp)  # over max_speed twice
     assert (c.speed, c.acceleration) == (2, 0) and not c.ok
-    assert c.first.startswith("step 1 at (5.0, 8.5): speed 3.500 outside (0, 3]")
+    assert c.first.startswith("step 1 at (5.0, 8.5): speed 3.500 outside [0, 3]")
     c = check_steps(_straight_steps([1, 2.5]), ROBOT, fp)
     assert c.acceleration == 1 and "speed change 1.500 > 1" in c.first
+    # a robot that turns in place may stop; one that cannot (a car) may not
+    assert check_steps(_straight_steps([1, 0]), ROBOT, fp).ok
+    car = dataclasses.replace(ROBOT, turn_in_place=False)
+    c = check_steps(_straight_steps([1, 0]), car, fp)
+    assert c.speed == 1 and "speed 0.000 outside (0, 3]" in c.first
     # a 50 degree turn at speed 3: the limit there is 30 degrees (60 at speed 0)
     a = math.radians(50)
     rows = [(5, 5, 0, 3), (5, 8, 0, 3), (5 + 3 * math.sin(a), 8 + 3 * math.cos(a), a, 3)]

@@ -24,7 +24,9 @@ def _poses(n, seed, span=20.0):
 
 
 def test_pose_to_pose_equals_ompl():
-    ob = pytest.importorskip("ompl.base")
+    pytest.importorskip("ompl", reason="OMPL is the optional peers extra")
+    from ompl import base as ob
+
     r = 3.0
     space = ob.DubinsStateSpace(r)
     for x0, y0, a0, x1, y1, a1 in _poses(500, 1):

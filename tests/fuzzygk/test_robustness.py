@@ -188,24 +188,39 @@ def test_the_median_corridor_run_changes_its_turn_by_at_most_5_deg_a_step():
     assert float(np.median(chatter)) <= 5.0, sorted(chatter)
 
 
+def _room_case(name, entry, heading_deg, k=8):
+    from fuzzygk.maps import load_map, load_movingai_scen
+    from tests.golden import MOVINGAI
+
+    e = load_movingai_scen(MOVINGAI / f"{name}.scen")[entry]
+    grid = load_map(MOVINGAI / f"{name}.map", upscale=k)
+    off = (k - 1) / 2
+    robot = Robot(length=4, width=4, max_speed=4, max_acceleration=1.5)
+    start = (e.start[0] * k + off, e.start[1] * k + off)
+    goal = (e.goal[0] * k + off, e.goal[1] * k + off)
+    heading = math.radians(heading_deg)
+    return make_scenario(grid, start, goal, robot, start_heading=heading, start_speed=0.0)
+
+
+def test_a_held_corner_is_not_settled_once_the_goal_is_locked():
+    """room-64-64-8 x8, entry 271, from rest at -24 deg: the goal comes into sight while a
+    corner is held. Were the robot still settling (turn 0) then, it drove straight past
+    the corner into a nook and turned to and fro on the spot until it stalled."""
+    res = plan(_room_case("room-64-64-8", 271, -23.99232912511514))
+    assert res.success, res.reason
+    t = res.table
+    settling = [j for j, how in enumerate(t.fallback) if how.startswith("settling")]
+    assert settling and all(t.mode[j] == "fixed" for j in settling)
+
+
 def test_a_held_corner_is_settled_straight_so_the_path_does_not_curl_across_itself():
     """room-32-32-4 x8, entry 338, from rest facing -20 deg: the guide turns 104 deg at a
     narrow corner (87, 115.5). Within the switch radius of the held corner the robot brakes
     straight ahead (turn 0, "settling"), stops, turns on the spot and drives on; steering
     onto the point at a crawl instead curled round it and crossed its own approach."""
     from comparison.metrics import self_crossings
-    from fuzzygk.maps import load_map, load_movingai_scen
-    from tests.golden import MOVINGAI
 
-    k = 8
-    e = load_movingai_scen(MOVINGAI / "room-32-32-4.scen")[338]
-    grid = load_map(MOVINGAI / "room-32-32-4.map", upscale=k)
-    off = (k - 1) / 2
-    robot = Robot(length=4, width=4, max_speed=4, max_acceleration=1.5)
-    start = (e.start[0] * k + off, e.start[1] * k + off)
-    goal = (e.goal[0] * k + off, e.goal[1] * k + off)
-    heading = math.radians(-20.065379397157336)
-    scn = make_scenario(grid, start, goal, robot, start_heading=heading, start_speed=0.0)
+    scn = _room_case("room-32-32-4", 338, -20.065379397157336)
     res = plan(scn)
     assert res.success, res.reason
     assert_every_step_within_limits(res)

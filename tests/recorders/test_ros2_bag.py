@@ -13,9 +13,6 @@ import math
 import numpy as np
 import pytest
 
-pytest.importorskip("rosbags")
-pytest.importorskip("mcap_ros2")
-
 from fuzzygk import cli  # noqa: E402
 from fuzzygk.frames import (  # noqa: E402
     MapFrame,

@@ -7,9 +7,6 @@ import math
 import numpy as np
 import pytest
 
-pytest.importorskip("rosbags")
-pytest.importorskip("mcap_ros2")
-
 from fuzzygk.errors import InputError, ScenarioError  # noqa: E402
 from fuzzygk.frames import MapFrame, cells_to_metres, heading_to_yaw  # noqa: E402
 from recorders.ros2_map import bag_scenario, read_occupancy_grid  # noqa: E402
