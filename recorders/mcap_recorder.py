@@ -10,9 +10,12 @@ Layout (each record's topics, schemas and payloads are its codec's, :mod:`record
   step at 0), never from the clock, so the same plan always gives the same bytes. The only
   wall-clock data, stage timings and ``PlanSummary.stage_seconds``, go on
   ``/planner/timings`` and are left out altogether with ``timings=False``.
-* Messages are written as they arrive. Leaving the ``with`` block always finishes the file;
-  an exception (or Ctrl-C) is logged on ``/events`` first, and the metadata record
-  ``fuzzygk.recording`` tells whether the plan's summary arrived.
+* Messages are written as they arrive, into ``<path>.partial``
+  (:func:`recorders.outputs.partial_path`), renamed to ``path`` when the plan ends, so an
+  existing ``path`` is replaced only by a whole recording. Leaving the ``with`` block
+  always finishes the file; an exception (or Ctrl-C) is logged on ``/events`` first and
+  the finished, readable file stays ``<path>.partial`` (:attr:`McapRecorder.kept`). The
+  metadata record ``fuzzygk.recording`` tells whether the plan's summary arrived.
 
 Example::
 
@@ -31,6 +34,7 @@ from mcap.writer import LIBRARY_IDENTIFIER, CompressionType, Writer
 from . import codec
 from ._json import dumps
 from .codec import STEP_NS, Attachment, EncodeState, Message, Metadata
+from .outputs import commit_partial, partial_path
 from .sink import Sink
 
 __all__ = ["STEP_NS", "McapRecorder"]
@@ -48,7 +52,7 @@ class McapRecorder(Sink):
     Parameters
     ----------
     path : str or Path
-        The file to write (overwritten).
+        The file to write (replaced when the recording is complete).
     timings : bool
         Record wall-clock stage timings (``/planner/timings`` and the summary's
         ``stage_seconds``). False gives files that depend only on the plan.
@@ -58,6 +62,12 @@ class McapRecorder(Sink):
         Bytes of messages per chunk before it is compressed and written. Moderate chunks
         keep most of a file readable when it is cut short.
     compression : {"zstd", "lz4", "none"}
+
+    Attributes
+    ----------
+    kept : Path or None
+        After an exception: the finished recording of what came before it
+        (``<path>.partial``); ``path`` itself is left as it was.
     """
 
     def __init__(
@@ -83,7 +93,9 @@ class McapRecorder(Sink):
         self._seq: dict[int, int] = {}
         self._state = EncodeState(timings=self.timings, step_ns=self.step_ns)
         self._error = ""
+        self._failed = False
         self._closed = False
+        self.kept: Path | None = None
 
     # -- lifecycle -------------------------------------------------------------------
     def open(self) -> McapRecorder:
@@ -91,7 +103,9 @@ class McapRecorder(Sink):
         if self._writer is None:
             if self._closed:
                 raise RuntimeError(f"{self.path}: recorder already closed")
-            self._file = open(self.path, "wb")  # noqa: SIM115 - closed in close()
+            partial = partial_path(self.path)
+            partial.parent.mkdir(parents=True, exist_ok=True)
+            self._file = open(partial, "wb")  # noqa: SIM115 - closed in close()
             self._writer = Writer(
                 self._file,
                 chunk_size=self.chunk_size,
@@ -106,6 +120,7 @@ class McapRecorder(Sink):
     def record_error(self, exc: BaseException) -> None:
         """Log an error event naming ``exc`` (at the current log time)."""
         self._error = codec.describe_error(exc)
+        self._failed = True
         try:
             self._put(codec.error_message(exc, self._state))
         except Exception:  # noqa: BLE001 - finishing the file matters more
@@ -121,9 +136,16 @@ class McapRecorder(Sink):
         try:
             self._put(codec.status_metadata(self._state, self._error))
             self._writer.finish()
+        except BaseException:
+            self._failed = True
+            raise
         finally:
             self._file.close()
             self._writer = None
+            if self._failed:
+                self.kept = partial_path(self.path)
+        if not self._failed:
+            commit_partial(self.path)
 
     # -- protocol (Sink.record) ------------------------------------------------------
     def take(self, kind_codec: codec.Codec, record) -> None:

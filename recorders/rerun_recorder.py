@@ -54,6 +54,7 @@ from ._json import dumps
 from .blueprint import default_blueprint
 from .codec import Codec, RunLayout, describe_error, sanitize, summary_text
 from .footprint import footprint_corners
+from .outputs import commit_partial, partial_path
 from .sink import Sink
 from .trail import trail
 from .why import explain_step, markdown
@@ -101,7 +102,9 @@ class RerunRecorder(Sink):
     Parameters
     ----------
     path : str or Path
-        The .rrd file to write.
+        The .rrd file to write. It is streamed into ``<path>.partial`` and renamed when
+        the recorder closes; after an exception the partial file stays (:attr:`kept`) and
+        ``path`` is left as it was.
     application_id : str
     recording_id : str, optional
         Default: ``"fuzzygk-"`` + the first 32 hex digits of the config's hash.
@@ -136,6 +139,8 @@ class RerunRecorder(Sink):
         self._events: list[_Line] = []
         self._last_step = 0
         self._closed = False
+        self._failed = False
+        self.kept: Path | None = None  # the .partial recording left by an exception
 
     # -- lifecycle -------------------------------------------------------------------
     def _stream(self) -> rr.RecordingStream:
@@ -147,7 +152,9 @@ class RerunRecorder(Sink):
             rec.set_log_time_enabled(False)
             rec.set_log_tick_enabled(False)
             inputs = [sanitize(i) for i in self._layout.inputs]
-            rec.save(self.path, default_blueprint=default_blueprint(inputs))
+            partial = partial_path(self.path)
+            partial.parent.mkdir(parents=True, exist_ok=True)
+            rec.save(partial, default_blueprint=default_blueprint(inputs))
             self._rec = rec
             self._static("/", scene.annotation_context())
             self._static("legend", scene.legend())
@@ -161,6 +168,7 @@ class RerunRecorder(Sink):
     def record_error(self, exc: BaseException) -> None:
         """Log an error naming ``exc`` on ``events`` (at the last step)."""
         text = f"recording interrupted by {describe_error(exc)}"
+        self._failed = True
         self._events.append(_Line(self._last_step, "ERROR", text))
 
     def flush(self) -> None:
@@ -183,12 +191,19 @@ class RerunRecorder(Sink):
                 self.flush()
             if self._path:
                 self._send_whole_run()
+        except BaseException:
+            self._failed = True
+            raise
         finally:
             self._closed = True
             if self._rec is not None:
                 self._rec.flush()
                 self._rec.disconnect()
                 self._rec = None
+                if self._failed:
+                    self.kept = partial_path(self.path)
+        if partial_path(self.path).exists() and not self._failed:
+            commit_partial(self.path)
 
     def _send_whole_run(self) -> None:
         """The whole path (faint, as in the paper's fig. 5), the rule heatmap, and only

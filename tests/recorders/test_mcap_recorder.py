@@ -229,15 +229,20 @@ def test_records_are_not_modified(plan, tmp_path):
 def test_interrupted_plan_leaves_a_finished_file(plan, tmp_path, exc_type):
     records = plan
     assert len(of(records, "step")) > 20
-    path = tmp_path / "cut.mcap"
+    target = tmp_path / "cut.mcap"
+    target.write_bytes(b"an older recording")
     with pytest.raises(exc_type):
-        with McapRecorder(path) as rec:
+        with McapRecorder(target) as rec:
             n = 0
             for r in records:
                 rec.record(r)
                 n += isinstance(r, StepRecord)
                 if n == 20:
                     raise exc_type("planner blew up")
+    # the existing file is left as it was; what was recorded is kept beside it
+    assert target.read_bytes() == b"an older recording"
+    path = tmp_path / "cut.mcap.partial"
+    assert rec.kept == path
     report = inspect_file(path)
     assert report.ok and report.complete
     assert report.interrupted and report.status["summary"] == "false"

@@ -137,15 +137,18 @@ def test_rrd_verify_and_compare(rrd_pair, tiny_yaml, tmp_path):
 
 def test_interrupted_recording_keeps_what_it_had(plan, tmp_path):
     records = plan
-    path = tmp_path / "cut.rrd"
+    target = tmp_path / "cut.rrd"
     with pytest.raises(KeyboardInterrupt):
-        with RerunRecorder(path, flush_every=8) as rec:
+        with RerunRecorder(target, flush_every=8) as rec:
             n = 0
             for r in records:
                 rec.record(r)
                 n += isinstance(r, StepRecord)
                 if n == 20:
                     raise KeyboardInterrupt
+    assert not target.exists()  # only a whole recording gets the name asked for
+    path = tmp_path / "cut.rrd.partial"
+    assert rec.kept == path
     assert rrd("verify", path).returncode == 0
     data = read_rrd(path)
     assert data["/map/robot/position"]["step"] == list(range(1, 21))
