@@ -19,14 +19,19 @@ from __future__ import annotations
 import hashlib
 import math
 import os
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .checks import check_grid
+from .checks import check_count, check_grid
 from .errors import InputError, MapError
+
+#: The largest map read by default, in cells (8000 x 8000); ``max_cells=`` or
+#: ``--max-cells`` raises it. The planner needs about 21 bytes a cell.
+MAX_CELLS = 64_000_000
 
 IMAGE_SUFFIXES = (".png", ".pgm", ".ppm", ".bmp", ".jpg", ".jpeg")
 YAML_SUFFIXES = (".yaml", ".yml")
@@ -135,7 +140,7 @@ def grid_sha256(grid: np.ndarray) -> str:
 
 
 # -- public loaders ---------------------------------------------------------------------------
-def load_map(path: str | os.PathLike, upscale: int = 1) -> GridMap:
+def load_map(path: str | os.PathLike, upscale: int = 1, *, max_cells: int = MAX_CELLS) -> GridMap:
     """Read an occupancy grid from ``path``, choosing the reader by the file's suffix.
 
     Parameters
@@ -145,6 +150,9 @@ def load_map(path: str | os.PathLike, upscale: int = 1) -> GridMap:
         map_server file or MovingAI ``.map`` file.
     upscale : int
         Each cell becomes ``upscale x upscale`` cells (1 = as read).
+    max_cells : int
+        The largest map (cells after upscaling) read; a larger one is refused before its
+        pixels are decoded (:data:`MAX_CELLS` by default; ``--max-cells`` raises it).
 
     Returns
     -------
@@ -159,24 +167,27 @@ def load_map(path: str | os.PathLike, upscale: int = 1) -> GridMap:
     path = Path(path)
     source = str(path)
     upscale = _check_upscale(upscale, source)
+    max_cells = check_count(max_cells, "max_cells", minimum=1, source=source)
     _check_file(path, source)
     suffix = path.suffix.lower()
     resolution, origin = 1.0, (0.0, 0.0)
     if suffix in IMAGE_SUFFIXES:
-        grid = _read_image_grey(path, source) < 128
+        grid = _read_image_grey(path, source, max_cells) < 128
     elif suffix == ".npy":
-        grid = _read_npy(path, source)
+        grid = _read_npy(path, source, max_cells)
     elif suffix in YAML_SUFFIXES:
         doc = read_yaml_mapping(path, source, error=MapError)
-        grid, resolution, origin = mapserver_grid(doc, path.parent, source)
+        grid, resolution, origin = mapserver_grid(doc, path.parent, source, max_cells=max_cells)
     elif suffix == ".map":
-        grid = _read_movingai_map(path, source)
+        grid = _read_movingai_map(path, source, max_cells)
     else:
         raise MapError(
             f"unknown map format '{path.suffix}' (expected one of "
             f"{', '.join(IMAGE_SUFFIXES + ('.npy',) + YAML_SUFFIXES + ('.map',))})",
             source=source,
         )
+    h, w = np.shape(grid)
+    check_cells(h * upscale, w * upscale, max_cells, source, f" (upscaled {upscale} times)")
     grid = upscale_grid(np.asarray(grid, dtype=np.uint8), upscale)
     if upscale > 1:
         resolution = resolution / upscale
@@ -212,7 +223,7 @@ def upscale_grid(grid: np.ndarray, upscale: int) -> np.ndarray:
 
 
 def mapserver_grid(
-    doc: dict[str, Any], base_dir: Path, source: str
+    doc: dict[str, Any], base_dir: Path, source: str, *, max_cells: int = MAX_CELLS
 ) -> tuple[np.ndarray, float, tuple[float, float]]:
     """Occupancy grid of a ROS map_server description (already parsed from YAML).
 
@@ -233,7 +244,7 @@ def mapserver_grid(
     image, resolution, origin, negate, _occupied, free_t, mode = _mapserver_keys(doc, source)
     image_path = Path(image) if Path(image).is_absolute() else base_dir / image
     _check_file(image_path, str(image_path), referenced_by=source)
-    grey = _read_image_grey(image_path, str(image_path)).astype(np.float64)
+    grey = _read_image_grey(image_path, str(image_path), max_cells).astype(np.float64)
     if mode == "raw":
         p = grey / 100.0
         unknown_raw = grey > 100
@@ -274,7 +285,7 @@ def _mapserver_keys(doc: dict[str, Any], source: str):
             f"thresholds must satisfy 0 <= free_thresh ({free_t}) <= occupied_thresh "
             f"({occ_t}) <= 1",
             source=source,
-            field="occupied_thresh" if not 0.0 <= occ_t <= 1.0 else "free_thresh",
+            field=_threshold_to_blame(doc, occ_t, free_t),
         )
     mode = doc.get("mode", "trinary")
     if mode not in ("trinary", "scale", "raw"):
@@ -282,6 +293,21 @@ def _mapserver_keys(doc: dict[str, Any], source: str):
             f"mode must be trinary, scale or raw, got {mode!r}", source=source, field="mode"
         )
     return image, resolution, (ox, oy), negate, occ_t, free_t, mode
+
+
+def _threshold_to_blame(doc, occ_t: float, free_t: float) -> str:
+    """The threshold that is wrong: one out of [0, 1], else (the two in the wrong order)
+    the one the file moved from map_server's default, when it moved only one."""
+    if not 0.0 <= occ_t <= 1.0:
+        return "occupied_thresh"
+    if not 0.0 <= free_t <= 1.0:
+        return "free_thresh"
+    moved = [
+        key
+        for key, value in (("occupied_thresh", occ_t), ("free_thresh", free_t))
+        if key in doc and value != MAPSERVER_DEFAULTS[key]
+    ]
+    return moved[0] if len(moved) == 1 else "occupied_thresh/free_thresh"
 
 
 def _number(value: Any, name: str, source: str) -> float:
@@ -426,7 +452,9 @@ def read_yaml_mapping(
     _check_file(path, source, error=error)
     text = _read_text(path, source, error=error)
     try:
-        doc = yaml.safe_load(text)
+        doc = yaml.load(text, Loader=_bounded_loader(yaml))  # noqa: S506 - a SafeLoader
+    except _TooManyAliases as exc:
+        raise error(str(exc), source=source) from None
     except yaml.YAMLError as exc:
         raise error(f"not valid YAML: {exc}", source=source) from exc
     if doc is None:
@@ -436,12 +464,63 @@ def read_yaml_mapping(
     return doc
 
 
-def _read_image_grey(path: Path, source: str) -> np.ndarray:
-    """(H, W) uint8 grey levels of an image file (pillow's ``L`` conversion)."""
+def check_cells(h: int, w: int, max_cells: int, source: str | None, how: str = "") -> None:
+    """Refuse a map of more than ``max_cells`` cells (``how`` says how it got that big).
+
+    Raises
+    ------
+    MapError
+        Naming the size, the limit and how to raise it.
+    """
+    if h * w > max_cells:
+        raise MapError(
+            f"map of {w} x {h} = {h * w:,} cells{how} is over the limit of {max_cells:,} "
+            "cells (fuzzygk plan and guide take --max-cells N to raise it; Python: "
+            "max_cells=N)",
+            source=source,
+            field="grid",
+        )
+
+
+#: The most YAML aliases (``*name``) a file may use: a scenario needs none, and a few
+#: levels of aliases to aliases (an "alias bomb") would otherwise build a huge value.
+MAX_YAML_ALIASES = 16
+
+
+class _TooManyAliases(ValueError):
+    pass
+
+
+def _bounded_loader(yaml):
+    """A ``yaml.SafeLoader`` subclass that refuses more than :data:`MAX_YAML_ALIASES`."""
+
+    class BoundedLoader(yaml.SafeLoader):
+        aliases = 0
+
+        def compose_node(self, parent, index):
+            if self.check_event(yaml.AliasEvent):
+                self.aliases += 1
+                if self.aliases > MAX_YAML_ALIASES:
+                    raise _TooManyAliases(
+                        f"more than {MAX_YAML_ALIASES} YAML aliases (*name): refused, as "
+                        "they can expand into a huge value"
+                    )
+            return super().compose_node(parent, index)
+
+    return BoundedLoader
+
+
+def _read_image_grey(path: Path, source: str, max_cells: int = MAX_CELLS) -> np.ndarray:
+    """(H, W) uint8 grey levels of an image file (pillow's ``L`` conversion); an image of
+    more than ``max_cells`` pixels is refused before it is decoded."""
     from PIL import Image, UnidentifiedImageError
 
     try:
-        with Image.open(path) as im:
+        with warnings.catch_warnings():  # our own cap (check_cells) says it better
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            im = Image.open(path)
+        with im:
+            check_cells(im.height, im.width, max_cells, source)
             im.load()
             if im.mode in ("I", "I;16", "I;16B", "F"):
                 a = np.asarray(im, dtype=np.float64)
@@ -449,6 +528,10 @@ def _read_image_grey(path: Path, source: str) -> np.ndarray:
                 grey = np.clip(np.rint(a * (255.0 / hi)), 0, 255).astype(np.uint8)
             else:
                 grey = np.asarray(im.convert("L"), dtype=np.uint8)
+    except Image.DecompressionBombError as exc:  # over Pillow's own limit
+        raise MapError(
+            f"image too large to read: {exc} (Pillow's limit; resize the image)", source=source
+        ) from None
     except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
         raise MapError(f"cannot read image: {exc}", source=source) from exc
     if grey.ndim != 2 or grey.size == 0:
@@ -456,9 +539,9 @@ def _read_image_grey(path: Path, source: str) -> np.ndarray:
     return grey
 
 
-def _read_npy(path: Path, source: str) -> np.ndarray:
+def _read_npy(path: Path, source: str, max_cells: int = MAX_CELLS) -> np.ndarray:
     try:
-        a = np.load(path, allow_pickle=False)
+        a = np.load(path, allow_pickle=False, mmap_mode="r")  # the shape before the bytes
     except (OSError, ValueError, EOFError) as exc:
         raise MapError(f"cannot read .npy array: {exc}", source=source) from exc
     if not isinstance(a, np.ndarray):
@@ -469,6 +552,8 @@ def _read_npy(path: Path, source: str) -> np.ndarray:
         )
     if a.size == 0:
         raise MapError(f"occupancy array is empty (shape {a.shape})", source=source, field="grid")
+    check_cells(a.shape[0], a.shape[1], max_cells, source)
+    a = np.array(a)
     if a.dtype == bool:
         return a.astype(np.uint8)
     if not (np.issubdtype(a.dtype, np.integer) or np.issubdtype(a.dtype, np.floating)):
@@ -489,10 +574,11 @@ def _read_npy(path: Path, source: str) -> np.ndarray:
     return (a == 1).astype(np.uint8)
 
 
-def _read_movingai_map(path: Path, source: str) -> np.ndarray:
+def _read_movingai_map(path: Path, source: str, max_cells: int = MAX_CELLS) -> np.ndarray:
     """(H, W) uint8 grid of a MovingAI ``.map`` file."""
     lines = _read_text(path, source).splitlines()
     h, w, i = _movingai_header(lines, source)
+    check_cells(h, w, max_cells, source)
     rows = lines[i : i + h]
     trailing = [n for n, line in enumerate(lines[i + h :], start=i + h + 1) if line.strip()]
     if len(rows) < h:

@@ -20,6 +20,9 @@ from .errors import InputError
 __all__ = ["PlannerParams", "ResolvedParams"]
 
 _SOURCE = "planner parameters"
+#: The share of what the robot can cover in ``stall_steps`` steps at ``max_speed`` that
+#: the stall test asks for at most (see ``PlannerParams.stall_progress``).
+STALL_SHARE = 0.25
 
 
 @dataclass(frozen=True)
@@ -36,7 +39,10 @@ class PlannerParams:
         A plan fails when the remaining guide distance has not shrunk by ``stall_progress``
         cells within this many steps.
     stall_progress : float >= 0
-        Cells; see ``stall_steps``.
+        Cells; see ``stall_steps``. Relative to the robot's speed: a robot too slow to
+        cover it in ``stall_steps`` steps is asked for a quarter of what it can cover,
+        ``min(stall_progress, 0.25 * stall_steps * max_speed)``, so a slow robot moving as
+        fast as it can does not stall.
     sensor_range : float > 0
         Obstacle distances are capped at this many steps at full speed (the fuzzy
         universes end there).
@@ -119,7 +125,9 @@ class PlannerParams:
         return ResolvedParams(
             max_steps=max_steps,
             stall_steps=self.stall_steps,
-            stall_progress=self.stall_progress,
+            stall_progress=min(
+                self.stall_progress, STALL_SHARE * self.stall_steps * robot.max_speed
+            ),
             sensor_range=self.sensor_range,
             lookahead=_default(self.lookahead, 1.5 * robot.length),
             lookahead_steps=self.lookahead_steps,

@@ -74,6 +74,7 @@ class Robot:
         for name, ok, why in _LIMITS:
             value = getattr(self, name)
             if not _finite_number(value) or not ok(value):
+                why = why if _finite_number(value) else "must be a finite number"
                 raise InputError(
                     f"robot {name} = {short_repr(value)} {why}", source=source, field=name
                 )

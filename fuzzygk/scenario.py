@@ -36,6 +36,7 @@ from .clearance import clearance_map
 from .errors import InputError, ScenarioError
 from .maps import (
     MAPSERVER_KEYS,
+    MAX_CELLS,
     YAML_SUFFIXES,
     GridMap,
     load_map,
@@ -112,6 +113,7 @@ def load_scenario(
     start: Sequence[float] | None = None,
     goal: Sequence[float] | None = None,
     robot_overrides: Mapping[str, Any] | None = None,
+    max_cells: int = MAX_CELLS,
 ) -> Scenario:
     """Read a scenario file (or a plain map file plus ``start`` and ``goal``) and validate it.
 
@@ -124,6 +126,8 @@ def load_scenario(
     robot_overrides : mapping, optional
         Robot keys as in the file's ``robot`` section (``max_rotation_deg`` in degrees, or
         ``max_rotation`` in radians); ``None`` values are ignored.
+    max_cells : int
+        The largest map read (see :func:`fuzzygk.maps.load_map`).
 
     Returns
     -------
@@ -143,9 +147,9 @@ def load_scenario(
     path = Path(path)
     source = str(path)
     if path.suffix.lower() not in YAML_SUFFIXES:
-        return _plain_map_scenario(path, start, goal, robot_overrides)
+        return _plain_map_scenario(path, start, goal, robot_overrides, max_cells)
     doc = _read_scenario_doc(path, source)
-    gmap = _scenario_map(doc, path, source)
+    gmap = _scenario_map(doc, path, source, max_cells)
     name = _string(doc.get("name", path.stem), "name", source)
     description = _string(doc.get("description", ""), "description", source)
     p_start, p_goal = _start_and_goal(doc, start, goal, source)
@@ -182,9 +186,9 @@ def _read_scenario_doc(path: Path, source: str) -> dict[str, Any]:
     return doc
 
 
-def _scenario_map(doc, path: Path, source: str) -> GridMap:
+def _scenario_map(doc, path: Path, source: str, max_cells: int = MAX_CELLS) -> GridMap:
     """The map a scenario file describes with its map_server keys."""
-    grid, resolution, origin = mapserver_grid(doc, path.parent, source)
+    grid, resolution, origin = mapserver_grid(doc, path.parent, source, max_cells=max_cells)
     return make_gridmap(
         grid,
         source=str(path.parent / doc["image"]),
@@ -361,7 +365,7 @@ def footprint_path_exists(
 
 
 # -- helpers -------------------------------------------------------------------------------------
-def _plain_map_scenario(path, start, goal, robot_overrides) -> Scenario:
+def _plain_map_scenario(path, start, goal, robot_overrides, max_cells=MAX_CELLS) -> Scenario:
     source = str(path)
     for key, value in (("start", start), ("goal", goal)):
         if value is None:
@@ -371,7 +375,7 @@ def _plain_map_scenario(path, start, goal, robot_overrides) -> Scenario:
                 source=source,
                 field=key,
             )
-    gmap = load_map(path)
+    gmap = load_map(path, max_cells=max_cells)
     robot = _robot({}, robot_overrides, source)
     p_start = _point(start, "start", source)
     p_goal = _point(goal, "goal", source)
@@ -434,12 +438,25 @@ def _robot(doc: Mapping[str, Any], overrides: Mapping[str, Any] | None, source: 
             fields[key] = value
             continue
         number = check_number(value, f"robot.{key}", source)
+        if key == "max_rotation_deg":
+            _check_degrees(number, key in (overrides or {}), source)
         target = ROBOT_KEYS.get(key, key)
         fields[target] = math.radians(number) if key == "max_rotation_deg" else number
     try:
         return Robot(**fields)
     except InputError as exc:
         raise InputError(exc.problem, source=source, field=f"robot.{exc.field}") from exc
+
+
+def _check_degrees(deg: float, from_flag: bool, source: str) -> None:
+    """``max_rotation_deg`` in (0, 180], refused in the user's unit (degrees), naming the
+    flag when it came from ``--max-rotation``."""
+    if not 0.0 < deg <= 180.0:
+        raise InputError(
+            f"max rotation {deg:g} degrees must be in (0, 180] degrees per step",
+            source="command line" if from_flag else source,
+            field="--max-rotation" if from_flag else "robot.max_rotation_deg",
+        )
 
 
 def _did_you_mean(key: Any, allowed) -> str:
