@@ -11,13 +11,14 @@ from __future__ import annotations
 import argparse
 import importlib
 import importlib.util
-import json
 import math
 import sys
 from pathlib import Path
 from types import MappingProxyType
 
-from .errors import FuzzyGKError
+from . import exitcodes
+from .errors import FuzzyGKError, InputError, OutputError
+from .jsonout import dumps_strict
 
 
 def _scenario(args):
@@ -38,7 +39,11 @@ def _scenario(args):
         if val is not None:
             overrides[key] = val
     return load_scenario(
-        args.scenario, start=args.start, goal=args.goal, robot_overrides=overrides or None
+        args.scenario,
+        start=args.start,
+        goal=args.goal,
+        robot_overrides=overrides or None,
+        **({} if args.max_cells is None else {"max_cells": args.max_cells}),
     )
 
 
@@ -56,6 +61,25 @@ def _add_scenario_args(p):
         help="write a figure: .png (150 dpi), .pdf or .svg, by the file's suffix",
     )
     p.add_argument("--zoom", action="store_true", help="zoom the --plot map to the path")
+    p.add_argument(
+        "--max-cells",
+        type=_cells_arg,
+        metavar="N",
+        help="refuse maps of more than N cells (default fuzzygk.maps.MAX_CELLS: "
+        "64,000,000, an 8000 x 8000 map)",
+    )
+
+
+def _cells_arg(text: str) -> int:
+    """argparse type of ``--max-cells``: a whole number >= 1 (``1e8`` and ``100_000_000``
+    allowed)."""
+    try:
+        v = float(text.replace("_", ""))
+    except ValueError:
+        v = 0.0
+    if not (math.isfinite(v) and v >= 1 and v == int(v)):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a whole number of cells >= 1")
+    return int(v)
 
 
 def _add_robot_args(p):
@@ -70,19 +94,81 @@ def _add_robot_args(p):
     g.add_argument("--goal-radius", dest="goal_radius", type=float)
 
 
+_NO_GUIDE = "no guide sequence: the goal cannot be reached with this footprint"
+_REACTIVE = "the reactive planner (--reactive) has no guide sequence"
+
+
 def _fmt_pt(p):
     return f"({p[0]:.1f}, {p[1]:.1f})"
 
 
 def _save(fig, path: Path):
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=150, bbox_inches="tight")
+    from recorders.outputs import atomic
+
+    with atomic(path, option="--plot") as tmp:
+        fig.savefig(tmp, dpi=150, bbox_inches="tight", format=_figure_format(path))
+
+
+#: Figure formats of --plot, by the file's suffix (any case).
+FIGURE_FORMATS = ("png", "pdf", "svg")
+#: Step-table formats of --table, by the file's suffix (any case).
+TABLE_FORMATS = ("csv", "parquet")
+
+
+def suffix_format(path: Path | None, formats, option: str) -> str | None:
+    """The format named by ``path``'s suffix (case-insensitive), one of ``formats``.
+
+    Raises
+    ------
+    InputError
+        The suffix is none of them (a usage error: nothing is written in another format).
+    """
+    if path is None:
+        return None
+    if path.is_dir():
+        raise OutputError(path, "it is a folder; give a file name", option=option)
+    fmt = path.suffix.lower().lstrip(".")
+    if fmt not in formats:
+        raise InputError(
+            f"{path}: unknown suffix {path.suffix or '(none)'!r}; use one of "
+            + ", ".join(f".{f}" for f in formats),
+            field=option,
+        )
+    return fmt
+
+
+def _figure_format(path: Path) -> str:
+    return suffix_format(path, FIGURE_FORMATS, "--plot")
+
+
+def _inputs_of(scn, args) -> dict:
+    """What a guide or plan run reads, for :func:`recorders.outputs.check_outputs`."""
+    return {
+        "the scenario": scn.source,
+        "the scenario's map": scn.map.source,
+        "the rule base": getattr(args, "rule_base", None),
+    }
+
+
+def _check_outputs(scn, args, options) -> None:
+    """Every output of ``options`` (``--plot`` ...) checked before any work (see
+    :func:`recorders.outputs.check_outputs`); formats checked by suffix first."""
+    outputs = {f"--{o}": getattr(args, o, None) for o in options}
+    if not any(p is not None for p in outputs.values()):
+        return
+    if args.plot is not None:
+        _figure_format(args.plot)
+    suffix_format(getattr(args, "table", None), TABLE_FORMATS, "--table")
+    from recorders.outputs import check_outputs
+
+    check_outputs(outputs, _inputs_of(scn, args))
 
 
 def cmd_guide(args) -> int:
     from .stages import build_search_space
 
     scn = _scenario(args)
+    _check_outputs(scn, args, ("plot",))
     s = build_search_space(
         scn.map.grid,
         scn.robot,
@@ -110,7 +196,8 @@ def cmd_guide(args) -> int:
         "stage_ms": {k: v * 1e3 for k, v in s.timings.items()},
     }
     if args.json:
-        print(json.dumps(out, indent=2))
+        reasons = dict.fromkeys(("cost", "length", "turning_cost"), _NO_GUIDE)
+        print(dumps_strict(out, reasons))
     else:
         print(f"scenario        {scn.name}")
         print(f"boundary points {out['boundary_points']}")
@@ -210,41 +297,73 @@ def _rule_base(path: Path | None):
     return fis
 
 
+def _open_recorders(stack, args) -> list:
+    """The recorders of ``--mcap`` and ``--rrd``, entered on ``stack``."""
+    recs = []
+    if args.mcap:
+        from recorders.mcap_recorder import McapRecorder
+
+        recs.append(stack.enter_context(McapRecorder(args.mcap, timings=not args.no_timings)))
+    if args.rrd:
+        from recorders.rerun_recorder import RerunRecorder
+
+        recs.append(stack.enter_context(RerunRecorder(args.rrd)))
+    return recs
+
+
+def _tell_kept(recs) -> None:
+    """After an exception: name the partial recordings left by the recorders."""
+    for rec in recs:
+        if getattr(rec, "kept", None) is not None and rec.kept.exists():
+            print(
+                f"fuzzygk plan: the recording so far is kept in {rec.kept} "
+                f"({rec.path} is left as it was)",
+                file=sys.stderr,
+            )
+
+
+def _write_table(table, path: Path) -> None:
+    """The step table as CSV or Parquet (by suffix), written atomically."""
+    from recorders.outputs import atomic
+
+    fmt = suffix_format(path, TABLE_FORMATS, "--table")
+    df = table.to_polars()  # polars only when a file is asked for (0.4 s import)
+    with atomic(path, option="--table") as tmp:
+        if fmt == "parquet":
+            df.write_parquet(tmp)
+        else:
+            df.write_csv(tmp)
+
+
 def cmd_plan(args) -> int:
     from contextlib import ExitStack
 
     from .planner import PlannerParams, plan
     from .recorder import TeeRecorder
 
+    if args.max_steps is not None and args.max_steps < 1:
+        raise InputError(f"{args.max_steps} must be a whole number >= 1", field="--max-steps")
     scn = _scenario(args)
     params = PlannerParams(use_guide=not args.reactive, max_steps=args.max_steps)
-    with ExitStack() as stack:
-        recs = []
-        if args.mcap:
-            from recorders.mcap_recorder import McapRecorder
-
-            recs.append(stack.enter_context(McapRecorder(args.mcap, timings=not args.no_timings)))
-        if args.rrd:
-            from recorders.rerun_recorder import RerunRecorder
-
-            recs.append(stack.enter_context(RerunRecorder(args.rrd)))
-        res = plan(
-            scn,
-            params=params,
-            recorder=TeeRecorder(*recs) if recs else None,
-            fuzzy=_rule_base(args.rule_base),
-        )
+    fuzzy = _rule_base(args.rule_base)
+    _check_outputs(scn, args, ("plot", "table", "mcap", "rrd"))
+    recs = []
+    try:
+        with ExitStack() as stack:
+            recs = _open_recorders(stack, args)
+            res = plan(
+                scn, params=params, recorder=TeeRecorder(*recs) if recs else None, fuzzy=fuzzy
+            )
+    except BaseException:
+        _tell_kept(recs)
+        raise
     if args.table:
-        df = res.table.to_polars()  # polars only when a file is asked for (0.4 s import)
-        args.table.parent.mkdir(parents=True, exist_ok=True)
-        if args.table.suffix == ".parquet":
-            df.write_parquet(args.table)
-        else:
-            df.write_csv(args.table)
+        _write_table(res.table, args.table)
     summ = _summary_dict(res)
     if args.json:
         summ["table"] = _table_rows(res.table)
-        print(json.dumps(summ, indent=2))
+        why = _REACTIVE if args.reactive else _NO_GUIDE
+        print(dumps_strict(summ, {"guide_cost": why}))
     else:
         _print_table(res.table, args.rows)
         print(("SUCCESS: " if res.success else "FAILURE: ") + res.reason)
@@ -261,6 +380,10 @@ def cmd_plan(args) -> int:
         _save(plan_figure(res, zoom=args.zoom), args.plot)
     return 0 if res.success else 1
 
+
+#: The exit-code table at the end of every command's --help (kept as written).
+EPILOG = exitcodes.EPILOG
+RAW = argparse.RawDescriptionHelpFormatter
 
 #: Subcommands defined outside the core: name -> (module with ``add_arguments(parser)`` and
 #: ``run(args)``, help). Each module is imported only when its subcommand is parsed.
@@ -307,14 +430,27 @@ class _Subcommand(argparse.ArgumentParser):
             self._module = None
             module.add_arguments(self)
             self.set_defaults(func=module.run)
+            if EPILOG not in (self.epilog or ""):  # the module set its own epilog
+                self.epilog = f"{self.epilog}\n\n{EPILOG}" if self.epilog else EPILOG
+                self.formatter_class = argparse.RawDescriptionHelpFormatter
         return super().parse_known_args(args, namespace)
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="fuzzygk", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(
+        prog="fuzzygk",
+        description=__doc__.splitlines()[0],
+        epilog=exitcodes.EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     sub = ap.add_subparsers(dest="command", required=True, parser_class=_Subcommand)
 
-    p = sub.add_parser("guide", help="search space and Dijkstra guide sequence (paper sec. 3)")
+    p = sub.add_parser(
+        "guide",
+        help="search space and Dijkstra guide sequence (paper sec. 3)",
+        epilog=EPILOG,
+        formatter_class=RAW,
+    )
     _add_scenario_args(p)
     p.add_argument(
         "--full-graph",
@@ -325,10 +461,17 @@ def build_parser() -> argparse.ArgumentParser:
     _add_robot_args(p)
     p.set_defaults(func=cmd_guide)
 
-    p = sub.add_parser("plan", help="the full Fuzzy-GK plan: the paper's Table 1")
+    p = sub.add_parser(
+        "plan",
+        help="the full Fuzzy-GK plan: the paper's Table 1",
+        epilog=EPILOG,
+        formatter_class=RAW,
+    )
     _add_scenario_args(p)
     _add_robot_args(p)
-    p.add_argument("--table", type=Path, help="write the step table (.csv or .parquet)")
+    p.add_argument(
+        "--table", type=Path, help="write the step table (.csv or .parquet, by the suffix)"
+    )
     p.add_argument("--mcap", type=Path, help="record every stage to an MCAP file")
     p.add_argument("--rrd", type=Path, help="record every stage to a Rerun .rrd file")
     p.add_argument(
@@ -350,7 +493,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_plan)
 
     for name, (module, helptext) in SUBCOMMANDS.items():
-        sub.add_parser(name, help=helptext, description=helptext, module=module)
+        sub.add_parser(
+            name,
+            help=helptext,
+            description=helptext,
+            module=module,
+            epilog=EPILOG,
+            formatter_class=RAW,
+        )
     return ap
 
 
@@ -386,13 +536,35 @@ def _command(argv) -> str:
     return next((f"fuzzygk {a}" for a in args if a in SUBCOMMANDS), "fuzzygk")
 
 
+def _interrupt_in(exc: BaseException) -> bool:
+    """True when ``exc`` is a KeyboardInterrupt raised inside a compiled kernel: Ctrl-C
+    there surfaces as ``SystemError: ... returned a result with an exception set`` whose
+    context (or cause) is the KeyboardInterrupt."""
+    seen = 0
+    while exc is not None and seen < 16:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        exc = exc.__cause__ or exc.__context__
+        seen += 1
+    return False
+
+
+def _interrupted() -> int:
+    print("fuzzygk: interrupted", file=sys.stderr)
+    return exitcodes.INTERRUPTED
+
+
 def main(argv=None) -> int:
+    """Run one command; the exit code is one of :data:`fuzzygk.exitcodes.EXIT_CODES`."""
     try:
         args = build_parser().parse_args(argv)
         return int(args.func(args) or 0)
+    except OutputError as exc:
+        print(f"fuzzygk: error: {exc}", file=sys.stderr)
+        return exitcodes.OUTPUT
     except FuzzyGKError as exc:
         print(f"fuzzygk: error: {exc}", file=sys.stderr)
-        return 2
+        return exitcodes.USAGE
     except ImportError as exc:
         package = _missing_package(exc)
         if package is None:
@@ -402,10 +574,13 @@ def main(argv=None) -> int:
             f"installed; install it with: {_install_hint(package)}",
             file=sys.stderr,
         )
-        return 2
+        return exitcodes.USAGE
     except KeyboardInterrupt:
-        print("fuzzygk: interrupted", file=sys.stderr)
-        return 130
+        return _interrupted()
+    except SystemError as exc:
+        if _interrupt_in(exc):
+            return _interrupted()
+        raise
     except BrokenPipeError:  # e.g. `fuzzygk plan ... | head`
         sys.stderr.close()
         return 0

@@ -39,3 +39,25 @@ class MapError(InputError):
 
 class ScenarioError(InputError):
     """A scenario (start, goal, robot) is impossible on its map."""
+
+
+class OutputError(FuzzyGKError):
+    """An output file cannot be written: a missing or read-only folder, a folder where a
+    file should be, a full disk. The command ends with exit code 3 and writes nothing.
+
+    Parameters
+    ----------
+    path : str or PathLike
+        The output that cannot be written.
+    problem : str
+        Why, in a few words.
+    option : str, optional
+        The option that names the output (``--mcap``), for the message.
+    """
+
+    def __init__(self, path, problem: str, *, option: str | None = None):
+        self.path = str(path)
+        self.problem = problem
+        self.option = option
+        what = f"{option} {self.path}" if option else self.path
+        super().__init__(f"cannot write {what}: {problem}")
