@@ -275,6 +275,11 @@ class _Parser:
             self.c.report.messages += len(data)
 
     def parse(self, buf: bytes) -> McapContents:
+        if not buf:
+            raise InputError(
+                "empty file (0 bytes): nothing was recorded (a run killed as it started?)",
+                source=self.c.path,
+            )
         if buf[:8] != MAGIC:
             raise InputError("not an MCAP file (no MCAP magic at the start)", source=self.c.path)
         pos = 8
@@ -401,7 +406,11 @@ def _polars_schema(ch: Channel) -> tuple[dict | None, dict | None]:
         js = json.loads(ch.schema)
     except ValueError:
         return None, None
-    props, required = js.get("properties", {}), set(js.get("required", []))
+    if not isinstance(js, dict) or not isinstance(js.get("properties"), dict):
+        return None, None  # no properties to type: infer them (do not drop every field)
+    props, required = js["properties"], set(js.get("required") or [])
+    if not props:
+        return None, None
     types = {k: _polars_type(v) for k, v in props.items()}
     if all(v is not None for v in types.values()) and required == set(props):
         return types, None

@@ -56,7 +56,9 @@ class Loaded(Recording):
         return step_ns_of(self)
 
 
-def open_recording(path: str | os.PathLike, *, on_damage: str = "warn") -> Loaded:
+def open_recording(
+    path: str | os.PathLike, *, on_damage: str = "warn", steps_required: bool = False
+) -> Loaded:
     """Read ``path`` into a :class:`Loaded`.
 
     Parameters
@@ -65,6 +67,9 @@ def open_recording(path: str | os.PathLike, *, on_damage: str = "warn") -> Loade
         A damaged file is still read (every complete chunk); this says how to tell:
         a :class:`recorders.mcap_reader.McapDamageWarning`, a ``warning:`` paragraph on
         stderr (the command line), or nothing.
+    steps_required : bool
+        Refuse a file without usable planner steps (:func:`require_steps`): what every
+        reading command needs.
 
     Raises
     ------
@@ -83,7 +88,37 @@ def open_recording(path: str | os.PathLike, *, on_damage: str = "warn") -> Loade
             warnings.warn(rec.report.describe(), McapDamageWarning, stacklevel=2)
         elif on_damage == "print":
             print("fuzzygk: warning: " + rec.report.describe(), file=sys.stderr)
-    return Loaded(**{f.name: getattr(rec, f.name) for f in dataclasses.fields(rec)})
+    loaded = Loaded(**{f.name: getattr(rec, f.name) for f in dataclasses.fields(rec)})
+    return require_steps(loaded) if steps_required else loaded
+
+
+def require_steps(rec: Recording):
+    """``rec``, checked to hold planner steps, each with its ``step`` number.
+
+    Raises
+    ------
+    InputError
+        Naming the file: no ``/planner/steps`` messages (another program's MCAP, or a run
+        killed before its first step), or messages without a ``step`` field.
+    """
+    df = rec.topics.get("/planner/steps")
+    src = str(rec.path)
+    if df is None or df.height == 0:
+        planner = sorted(t for t in rec.topics if t.startswith("/planner/"))
+        if planner:
+            why = "the recording ended before the first step (killed early or cut short)"
+        else:
+            held = ", ".join(sorted(rec.topics)[:5]) or "no messages at all"
+            why = f"not a fuzzygk recording (no /planner topics; it holds {held})"
+        raise InputError(f"no planner steps to read: {why}", source=src)
+    if "step" not in df.columns or df["step"].null_count() or not df["step"].dtype.is_integer():
+        bad = df.height if "step" not in df.columns else df["step"].null_count() or df.height
+        raise InputError(
+            f"{bad} of {df.height} messages have no whole-number 'step' field",
+            source=src,
+            field="/planner/steps",
+        )
+    return rec
 
 
 def grid_of(rec: Recording) -> np.ndarray | None:

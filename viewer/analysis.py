@@ -201,8 +201,10 @@ def _table_config(rows: int, df):
 
 
 def run(args) -> int:
-    from .stats import tables_from_mcaps, write_tables
+    from .stats import check_tables_out, tables_from_mcaps, write_tables
 
+    if args.out is not None:
+        check_tables_out(args.out, args.format, args.mcap)
     tables = tables_from_mcaps(args.mcap, args.threshold, on_damage="print")
     print_tables(tables, args.threshold, args.rows)
     if args.out:

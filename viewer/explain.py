@@ -15,7 +15,6 @@ package.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -54,7 +53,7 @@ def load_step(path, step: int, on_damage: str = "warn"):
 
     from ._recording import open_recording
 
-    rec = open_recording(path, on_damage=on_damage)
+    rec = open_recording(path, on_damage=on_damage, steps_required=True)
     got = decode_records(rec, steps=range(step, step + 1), kinds=("step",))
     if not got:
         st = rec.steps
@@ -152,18 +151,28 @@ def format_text(rec, w) -> str:
 
 
 def run(args) -> int:
+    from fuzzygk.cli import FIGURE_FORMATS, suffix_format
+    from fuzzygk.jsonout import dumps_strict
+
+    if args.plot is not None:
+        from recorders.outputs import check_outputs
+
+        fmt = suffix_format(args.plot, FIGURE_FORMATS, "--plot")
+        check_outputs({"--plot": args.plot}, {"the recording being read": args.mcap})
     rec, w = explain(args.mcap, args.step, args.threshold, on_damage="print")
     if args.json:
         out = {"recording": str(args.mcap), "scenario": rec.config.get("scenario_name")}
-        print(json.dumps({**out, **w.as_dict()}, indent=2))
+        print(dumps_strict({**out, **w.as_dict()}, {}))
     else:
         print(format_text(rec, w))
     if args.plot:
+        from recorders.outputs import atomic
+
         from .explain_plot import rule_viewer
 
         fig = rule_viewer(rec, w)
-        args.plot.parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(args.plot, dpi=150)
+        with atomic(args.plot, option="--plot") as tmp:
+            fig.savefig(tmp, dpi=150, format=fmt)
         if not args.json:
             print(f"\nwrote {args.plot}", file=sys.stderr)
     return 0

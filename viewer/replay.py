@@ -114,7 +114,7 @@ def replay(
 
     from ._recording import open_recording
 
-    rec = open_recording(mcap_path, on_damage=on_damage)
+    rec = open_recording(mcap_path, on_damage=on_damage, steps_required=True)
     return _write(rec, rrd_path, steps, recording_id, RerunRecorder)
 
 
@@ -156,7 +156,11 @@ def run(args) -> int:
             file=sys.stderr,
         )
         return 2
-    rec = open_recording(args.mcap, on_damage="print")
+    if rrd is not None:
+        from recorders.outputs import check_outputs
+
+        check_outputs({"--rrd": rrd}, {"the recording being read": args.mcap})
+    rec = open_recording(args.mcap, on_damage="print", steps_required=True)
     steps = parse_steps(args.steps, _available(rec))
     spawn = rrd is None
     if spawn:
@@ -164,6 +168,8 @@ def run(args) -> int:
 
         rrd = Path(tempfile.mkdtemp(prefix="fuzzygk-replay-")) / f"{Path(args.mcap).stem}.rrd"
     n = _write(rec, rrd, steps, None, RerunRecorder)
+    if n == 0 or not Path(rrd).is_file():  # never claim a replay that wrote nothing
+        raise InputError(f"nothing to replay: {n} steps written, no {rrd}", source=str(args.mcap))
     what = f"{n} steps" + (f" ({steps.start}:{steps.stop})" if steps is not None else "")
     if spawn:
         import subprocess

@@ -35,13 +35,20 @@ SUMMARY = {
     "max_abs_speed_change": ("max |speed change|", "cells/step", None),
 }
 FORMATS = ("png", "pdf", "svg")
+#: Bounds of --dpi: a figure at 600 dpi is already about 100 M pixels of PNG.
+MIN_DPI, MAX_DPI = 10, 600
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("mcap", nargs="+", type=Path, help="MCAP recordings (fuzzygk plan --mcap)")
     p.add_argument("--out", type=Path, required=True, help="directory for the figures and HTML")
     p.add_argument("--threshold", type=float, default=0.05, help="rule firing threshold")
-    p.add_argument("--dpi", type=int, default=150, help="figure resolution (default 150)")
+    p.add_argument(
+        "--dpi",
+        type=int,
+        default=150,
+        help=f"figure resolution, {MIN_DPI} to {MAX_DPI} (default 150)",
+    )
     p.add_argument(
         "--format",
         choices=FORMATS,
@@ -241,12 +248,14 @@ def report(
     """
     from ._recording import open_recording
 
-    rec = open_recording(mcap_path, on_damage=on_damage)
+    rec = open_recording(mcap_path, on_damage=on_damage, steps_required=True)
     return _report_of(rec, Path(out_dir), threshold, dpi, fmt, zoom)
 
 
 def _report_of(rec, out: Path, threshold, dpi, fmt, zoom) -> dict[str, Path]:
     import matplotlib.pyplot as plt
+
+    from recorders.outputs import atomic, write_bytes, write_text
 
     from . import stats
     from .figures import FIGURES, path_figure
@@ -261,9 +270,10 @@ def _report_of(rec, out: Path, threshold, dpi, fmt, zoom) -> dict[str, Path]:
         png = _png(fig, dpi)
         path = out / f"{name}.{fmt}"
         if fmt == "png":
-            path.write_bytes(png)
+            write_bytes(path, png, option="--out")
         else:
-            fig.savefig(path, format=fmt, dpi=dpi, bbox_inches="tight")
+            with atomic(path, option="--out") as tmp:
+                fig.savefig(tmp, format=fmt, dpi=dpi, bbox_inches="tight")
         plt.close(fig)
         written[name] = path
         images[name] = (png, caption)
@@ -271,7 +281,7 @@ def _report_of(rec, out: Path, threshold, dpi, fmt, zoom) -> dict[str, Path]:
     if rec.steps.height and any(c.startswith("rule_") for c in rec.steps.columns):
         tables = stats.analyze(stats._frame(rec, rec.path.stem).lazy(), threshold)
     page = out / "report.html"
-    page.write_text(build_html(rec, images, tables), encoding="utf-8")
+    write_text(page, build_html(rec, images, tables), option="--out")
     written["html"] = page
     return written
 
@@ -281,6 +291,8 @@ def report_many(
 ) -> dict[str, Path]:
     """Each recording's report in ``out_dir/<run>/`` and the comparison page
     ``out_dir/report.html``. Returns run name (and ``"html"``) -> page written."""
+    from recorders.outputs import write_text
+
     from ._recording import open_recording
     from .compare import comparison_html
     from .stats import run_names
@@ -288,17 +300,46 @@ def report_many(
     paths = list(paths)
     out = Path(out_dir)
     names = run_names(paths)
-    recs = [open_recording(p, on_damage=on_damage) for p in paths]
+    recs = [open_recording(p, on_damage=on_damage, steps_required=True) for p in paths]
     written = {}
     for rec, name in zip(recs, names, strict=True):
         written[name] = _report_of(rec, out / name, threshold, dpi, fmt, zoom)["html"]
     page = out / "report.html"
-    page.write_text(comparison_html(recs, names, dpi, zoom), encoding="utf-8")
+    write_text(page, comparison_html(recs, names, dpi, zoom), option="--out")
     written["html"] = page
     return written
 
 
+def check_dpi(dpi) -> int:
+    """``--dpi`` within [:data:`MIN_DPI`, :data:`MAX_DPI`] (memory grows with its square).
+
+    Raises
+    ------
+    InputError
+        Naming ``--dpi`` and the range.
+    """
+    from fuzzygk.checks import check_count
+    from fuzzygk.errors import InputError
+
+    v = check_count(dpi, "--dpi", minimum=1)
+    if not MIN_DPI <= v <= MAX_DPI:
+        raise InputError(f"{v} must be in [{MIN_DPI}, {MAX_DPI}]", field="--dpi")
+    return v
+
+
+def _check_run(args) -> None:
+    """Flag values, the recordings and the output folder, before any figure is drawn."""
+    from fuzzygk.checks import check_positive
+    from recorders.outputs import check_outputs
+
+    check_dpi(args.dpi)
+    check_positive(args.threshold, "--threshold", allow_zero=True)
+    inputs = {f"the recording {p}": p for p in args.mcap}
+    check_outputs({"--out": args.out}, inputs, folders={"--out"})
+
+
 def run(args) -> int:
+    _check_run(args)
     kw = dict(threshold=args.threshold, dpi=args.dpi, on_damage="print", fmt=args.format)
     if len(args.mcap) == 1:
         written = report(args.mcap[0], args.out, zoom=args.zoom, **kw)

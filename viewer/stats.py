@@ -83,7 +83,7 @@ def steps_frame(
     """
     from ._recording import open_recording
 
-    rec = open_recording(path, on_damage=on_damage)
+    rec = open_recording(path, on_damage=on_damage, steps_required=True)
     return _frame(rec, run if run is not None else Path(path).stem)
 
 
@@ -446,30 +446,84 @@ def analyze(lf, threshold: float = 0.05, texts: dict[str, str] | None = None):
 
 
 # -- writing -----------------------------------------------------------------------------
-def write_tables(tables: dict[str, pl.DataFrame], out: str | os.PathLike, fmt: str | None = None):
-    """Write each table to its own file.
+#: Formats of the written tables, by suffix (any case).
+TABLE_FORMATS = ("parquet", "csv")
+#: The tables :func:`analyze` returns, in order (the files ``--out`` writes).
+TABLE_NAMES = (
+    "runs",
+    "rules",
+    "rules_by_run",
+    "rules_by_mode",
+    "rules_by_segment",
+    "memberships",
+    "quiet_steps",
+    "margin_summary",
+    "margins",
+)
 
-    ``out`` ending in ``.parquet`` or ``.csv`` names the files ``<stem>_<table><suffix>``
-    beside it; any other ``out`` is a directory receiving ``<table>.<fmt>`` (``fmt``
-    default ``parquet``). Returns the paths written.
+
+def tables_layout(out: str | os.PathLike, fmt: str | None = None) -> tuple[Path, str, bool]:
+    """(out, format, is a folder) of an ``--out`` for :func:`write_tables`.
+
+    ``out`` ending in ``.parquet`` or ``.csv`` (any case) names files beside it; an
+    existing folder, or a name without a suffix, is a folder.
+
+    Raises
+    ------
+    InputError
+        Another suffix (``an.txt``), or ``fmt`` contradicting the file name.
     """
     o = Path(out)
-    if o.suffix in (".parquet", ".csv"):
-        fmt = fmt or o.suffix[1:]
-        if fmt != o.suffix[1:]:
+    suffix = o.suffix.lower().lstrip(".")
+    if suffix in TABLE_FORMATS and not o.is_dir():
+        if (fmt or suffix) != suffix:
             raise InputError(f"--format {fmt} contradicts the file name {o.name}", field="--out")
-        o.parent.mkdir(parents=True, exist_ok=True)
-        targets = {t: o.with_name(f"{o.stem}_{t}.{fmt}") for t in tables}
-    else:
-        fmt = fmt or "parquet"
-        o.mkdir(parents=True, exist_ok=True)
-        targets = {t: o / f"{t}.{fmt}" for t in tables}
+        return o, suffix, False
+    if o.suffix and not o.is_dir():
+        raise InputError(
+            f"{o}: unknown suffix {o.suffix!r}; give NAME.parquet, NAME.csv or a folder "
+            "(a name without a suffix)",
+            field="--out",
+        )
+    return o, fmt or "parquet", True
+
+
+def _table_targets(o: Path, fmt: str, folder: bool, names) -> dict[str, Path]:
+    if folder:
+        return {t: o / f"{t}.{fmt}" for t in names}
+    return {t: o.with_name(f"{o.stem}_{t}.{fmt}") for t in names}
+
+
+def check_tables_out(out, fmt, inputs) -> None:
+    """Check ``--out`` (and every file it will write) before any work: see
+    :func:`recorders.outputs.check_outputs`."""
+    from recorders.outputs import check_outputs
+
+    o, fmt, folder = tables_layout(out, fmt)
+    files = _table_targets(o, fmt, folder, TABLE_NAMES)
+    given = {f"--out ({t})": p for t, p in files.items()}
+    check_outputs(given, {f"the recording {p}": p for p in inputs})
+
+
+def write_tables(tables: dict[str, pl.DataFrame], out: str | os.PathLike, fmt: str | None = None):
+    """Write each table to its own file, each atomically.
+
+    ``out`` ending in ``.parquet`` or ``.csv`` (any case) names the files
+    ``<stem>_<table>.<format>`` beside it; any other ``out`` without a suffix is a
+    directory receiving ``<table>.<fmt>`` (``fmt`` default ``parquet``). Returns the paths
+    written.
+    """
+    from recorders.outputs import atomic
+
+    o, fmt, folder = tables_layout(out, fmt)
+    targets = _table_targets(o, fmt, folder, tables)
     for t, path in targets.items():
         df = tables[t]
-        if fmt == "csv":
-            df.write_csv(path)
-        else:
-            df.write_parquet(path)
+        with atomic(path, option="--out") as tmp:
+            if fmt == "csv":
+                df.write_csv(tmp)
+            else:
+                df.write_parquet(tmp)
     return list(targets.values())
 
 
@@ -479,7 +533,7 @@ def tables_from_mcaps(paths, threshold: float = 0.05, on_damage: str = "warn"):
     from ._recording import open_recording
 
     paths = list(paths)
-    recs = [open_recording(p, on_damage=on_damage) for p in paths]
+    recs = [open_recording(p, on_damage=on_damage, steps_required=True) for p in paths]
     frames = [_frame(rec, run) for rec, run in zip(recs, run_names(paths), strict=True)]
     lf = pl.concat(frames, how="diagonal_relaxed").lazy()
     return analyze(lf, threshold, rule_texts(r.config for r in recs))
