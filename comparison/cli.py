@@ -82,7 +82,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--planners", default=",".join(default_names()), help=_planners_help())
     p.add_argument("--list-planners", action="store_true", help="print the planners and exit")
     p.add_argument("--seeds", type=int, default=5, help="runs of each seeded planner")
-    p.add_argument("--out", type=Path, metavar="RESULTS.parquet", help="write the per-run rows")
+    p.add_argument(
+        "--out",
+        type=Path,
+        metavar="RESULTS.parquet",
+        help="write the per-run rows (.parquet or .csv, by the suffix)",
+    )
     p.add_argument("--markdown", type=Path, metavar="TABLE.md", help="write the tables as markdown")
     p.add_argument("--ompl-time", type=float, default=OMPL_TIME_LIMIT, help="OMPL budget (s)")
     p.add_argument("--ompl-simplify", action="store_true", help="simplify OMPL's paths")
@@ -183,7 +188,10 @@ def run(args) -> int:
     if args.list_planners:
         print(tables.format_table(tables.planners_table(), str_lengths=200))
         return 0
+    _check_outputs(args)
     if args.robustness:
+        if args.out is not None and args.out.suffix.lower() != ".parquet":
+            raise InputError(f"{args.out}: --robustness writes Parquet only", field="--out")
         files = list(args.scenarios) or ([] if args.movingai else _default_scenarios())
         robot = _robot(args)
         return robust_cli.run(args, robot, files, ",".join(default_names()))
@@ -193,6 +201,12 @@ def run(args) -> int:
     scenarios, notes = _collect(args)
     for n in notes:
         print(n)
+    if not scenarios:
+        raise InputError(
+            "no usable scenario: every MovingAI entry tried was invalid for this footprint "
+            "(see above)",
+            field="scenarios",
+        )
     total = len(scenarios) * len(runs_of(planners, args.seeds))
     progress, close = _progress_bar(total, not args.no_progress)
     options = RunOptions(
@@ -207,11 +221,40 @@ def run(args) -> int:
     print(tables.format_table(tables.aggregate(rows)))
     print()
     print(tables.format_table(tables.summary_by_planner(rows)))
+    _write_results(args, rows, tables.markdown(rows, notes))
+    return 0
+
+
+#: Formats of ``--out`` by suffix (any case), and of ``--markdown``.
+OUT_FORMATS = ("parquet", "csv")
+MARKDOWN_FORMATS = ("md", "markdown")
+
+
+def _check_outputs(args) -> None:
+    """``--out`` and ``--markdown`` checked (format by suffix, folder, not an input)
+    before any run is made: a bench is not lost to an output that cannot be written."""
+    from fuzzygk.cli import suffix_format
+    from recorders.outputs import check_outputs
+
+    suffix_format(args.out, OUT_FORMATS, "--out")
+    suffix_format(args.markdown, MARKDOWN_FORMATS, "--markdown")
+    inputs = {f"the scenario {p}": p for p in args.scenarios}
+    inputs |= {f"the map {p}": p for p in args.movingai}
+    inputs |= {f"the .scen {p}": p for p in args.scen}
+    inputs["the rule base"] = getattr(args, "rule_base", None)
+    check_outputs({"--out": args.out, "--markdown": args.markdown}, inputs)
+
+
+def _write_results(args, rows, markdown: str) -> None:
+    from fuzzygk.cli import suffix_format
+    from recorders.outputs import atomic, write_text
+
     if args.out:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        rows.write_parquet(args.out)
+        with atomic(args.out, option="--out") as tmp:
+            if suffix_format(args.out, OUT_FORMATS, "--out") == "csv":
+                rows.write_csv(tmp)
+            else:
+                rows.write_parquet(tmp)
         print(f"wrote {len(rows)} runs to {args.out}")
     if args.markdown:
-        args.markdown.parent.mkdir(parents=True, exist_ok=True)
-        args.markdown.write_text(tables.markdown(rows, notes), encoding="utf-8")
-    return 0
+        write_text(args.markdown, markdown, option="--markdown")

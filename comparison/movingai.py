@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fuzzygk.errors import ScenarioError
+from fuzzygk.errors import InputError, ScenarioError
 from fuzzygk.maps import GridMap, load_map, load_movingai_scen
 from fuzzygk.robot import Robot
 from fuzzygk.scenario import Scenario, make_scenario
@@ -68,6 +68,7 @@ def movingai_scenarios(
     robot = robot or Robot(length=4, width=4, max_speed=4, max_acceleration=2)
     entries = load_movingai_scen(scen_path)
     gmap = load_map(map_path, upscale=scale)
+    _check_scen_size(entries, gmap.width // scale, gmap.height // scale, scen_path, map_path)
     name = Path(map_path).stem
     chosen, invalid, tried = [], [], 0
     for bucket, i in visiting_order(entries, count):
@@ -81,6 +82,24 @@ def movingai_scenarios(
             continue
         chosen.append(scn)
     return MovingAISelection(chosen, invalid, tried)
+
+
+def _check_scen_size(entries, w: int, h: int, scen_path, map_path) -> None:
+    """Every ``.scen`` entry is for a map of the ``.map``'s size (else it is another map's).
+
+    Raises
+    ------
+    InputError
+        Naming the ``.scen``, the first entry that disagrees and both sizes.
+    """
+    for i, e in enumerate(entries):
+        if (e.width, e.height) != (w, h):
+            raise InputError(
+                f"entry {i + 1} is for a {e.width} x {e.height} map, but {map_path} is "
+                f"{w} x {h}: this .scen belongs to another map",
+                source=str(scen_path),
+                field=f"entry {i + 1}",
+            )
 
 
 def visiting_order(entries: Sequence, count: int) -> Iterator[tuple[int, int]]:

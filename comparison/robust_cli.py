@@ -28,6 +28,10 @@ def heading_arg(text: str):
         raise argparse.ArgumentTypeError(exc.problem) from None
 
 
+#: The largest --scale: each cell becomes K x K cells (the map cap bounds the rest).
+MAX_SCALE = 64
+
+
 def scale_arg(text: str):
     """argparse type of ``--scale``: a positive integer or ``auto``."""
     if text.strip().lower() == "auto":
@@ -36,8 +40,10 @@ def scale_arg(text: str):
         k = int(text)
     except ValueError:
         k = 0
-    if k < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} must be a positive integer or auto")
+    if not 1 <= k <= MAX_SCALE:
+        raise argparse.ArgumentTypeError(
+            f"{text!r} must be a positive integer or auto (integers up to {MAX_SCALE})"
+        )
     return k
 
 
