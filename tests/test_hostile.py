@@ -547,3 +547,47 @@ def test_a_slow_robot_moving_at_full_speed_does_not_stall(tmp_path, capsys):
     code, out, err = run(capsys, "plan", *argv)
     doc = strict_json(out)
     assert code == 0 and doc["success"], doc["reason"]
+
+
+# -- the Python API checks at construction (case 11) -------------------------------------------
+def test_planner_params_take_numpy_scalars_and_refuse_the_rest():
+    from fuzzygk.params import PlannerParams
+
+    p = PlannerParams(
+        max_steps=np.int64(50), sensor_range=np.float32(5.0), use_guide=np.bool_(True)
+    )
+    assert (p.max_steps, p.sensor_range) == (50, 5.0) and type(p.max_steps) is int
+    for field, value in [
+        ("sensor_range", float("nan")),
+        ("max_steps", "10"),
+        ("max_steps", 0),
+        ("stall_progress", float("inf")),
+        ("lookahead", "far"),
+        ("use_guide", "yes"),
+    ]:
+        with pytest.raises(InputError) as err:
+            PlannerParams(**{field: value})
+        assert err.value.field == field
+
+
+def test_robot_takes_numpy_scalars_and_refuses_strings():
+    from fuzzygk.robot import Robot
+
+    r = Robot(length=np.int64(10), width=np.float32(4), max_speed=np.float64(2))
+    assert (r.length, r.width, r.max_speed) == (10, 4.0, 2.0) and type(r.length) is int
+    with pytest.raises(InputError, match="robot length = '10' must be a finite number") as err:
+        Robot(length="10")
+    assert err.value.field == "length"
+    with pytest.raises(InputError, match="must be a finite number"):
+        Robot(max_speed=float("nan"))
+
+
+def test_stall_progress_is_relative_to_the_robot_speed():
+    from fuzzygk.params import STALL_SHARE, PlannerParams
+    from fuzzygk.robot import Robot
+
+    p = PlannerParams()
+    slow = p.resolved(Robot(max_speed=0.01, max_acceleration=0.01), 100.0, 100.0)
+    assert slow.stall_progress == pytest.approx(STALL_SHARE * p.stall_steps * 0.01)
+    for v in (1.0, 4.0, 10.0):  # every shipped and MovingAI robot: unchanged
+        assert p.resolved(Robot(max_speed=v), 100.0, 100.0).stall_progress == p.stall_progress
