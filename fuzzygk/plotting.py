@@ -38,17 +38,38 @@ def _figure(*args, **kwargs):
     return plt.subplots(*args, **kwargs)
 
 
+#: The most map cells drawn along a side: a larger grid is drawn from blocks of cells
+#: (obstacle when any of the block is), so the figure costs a few bytes a cell of the
+#: block-reduced image, not of the map (a figure at 150 dpi has ~1000 pixels a side).
+MAX_DRAWN_SIDE = 4096
+
+
+def drawn_grid(grid: np.ndarray, max_side: int = MAX_DRAWN_SIDE) -> tuple[np.ndarray, int]:
+    """(image, k): the (ceil(H / k), ceil(W / k)) uint8 image of the (H, W) ``grid`` to
+    draw, each pixel a ``k x k`` block of cells, 1 when any of them is an obstacle; k is
+    the smallest block that fits ``max_side`` (1: ``grid`` itself)."""
+    h, w = grid.shape
+    k = -(-max(h, w) // max_side)
+    if k <= 1:
+        return grid, 1
+    ph, pw = -(-h // k) * k, -(-w // k) * k
+    padded = np.zeros((ph, pw), dtype=np.uint8)
+    padded[:h, :w] = grid
+    return padded.reshape(ph // k, k, pw // k, k).max(axis=(1, 3)), k
+
+
 def draw_map(ax, grid: np.ndarray) -> None:
     """The grid in image coordinates: x = column to the right, y = row downward."""
     h, w = grid.shape
+    image, k = drawn_grid(grid)
     ax.imshow(
-        grid,
+        image,
         cmap="gray_r",
         vmin=0,
         vmax=1.6,
         origin="upper",
         interpolation="nearest",
-        extent=(-0.5, w - 0.5, h - 0.5, -0.5),
+        extent=(-0.5, image.shape[1] * k - 0.5, image.shape[0] * k - 0.5, -0.5),
     )
     ax.set_xlim(-0.5, w - 0.5)
     ax.set_ylim(h - 0.5, -0.5)

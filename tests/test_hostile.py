@@ -591,3 +591,18 @@ def test_stall_progress_is_relative_to_the_robot_speed():
     assert slow.stall_progress == pytest.approx(STALL_SHARE * p.stall_steps * 0.01)
     for v in (1.0, 4.0, 10.0):  # every shipped and MovingAI robot: unchanged
         assert p.resolved(Robot(max_speed=v), 100.0, 100.0).stall_progress == p.stall_progress
+
+
+def test_large_maps_are_drawn_from_blocks_of_cells():
+    """Plotting an 8000 x 8000 map costs bytes per block, not per cell: a grid larger than
+    MAX_DRAWN_SIDE is drawn from k x k blocks, obstacle when any of the block is."""
+    from fuzzygk.plotting import drawn_grid
+
+    g = np.zeros((5, 7), np.uint8)
+    g[0, 6] = g[4, 0] = 1
+    same, k = drawn_grid(g, max_side=7)
+    assert same is g and k == 1
+    img, k = drawn_grid(g, max_side=3)
+    assert k == 3 and img.tolist() == [[0, 0, 1], [1, 0, 0]]
+    img, k = drawn_grid(np.zeros((9000, 10), np.uint8))
+    assert k == 3 and img.shape == (3000, 4)
