@@ -242,7 +242,9 @@ def _check_outputs(args) -> None:
     inputs |= {f"the map {p}": p for p in args.movingai}
     inputs |= {f"the .scen {p}": p for p in args.scen}
     inputs["the rule base"] = getattr(args, "rule_base", None)
-    check_outputs({"--out": args.out, "--markdown": args.markdown}, inputs)
+    outputs = {"--out": args.out, "--markdown": args.markdown}
+    outputs["--failures"] = getattr(args, "failures", None)
+    check_outputs(outputs, inputs, folders={"--failures"})
 
 
 def _write_results(args, rows, markdown: str) -> None:

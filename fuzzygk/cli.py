@@ -122,6 +122,8 @@ def suffix_format(path: Path | None, formats, option: str) -> str | None:
     ------
     InputError
         The suffix is none of them (a usage error: nothing is written in another format).
+    OutputError
+        ``path`` is a folder.
     """
     if path is None:
         return None
