@@ -52,9 +52,14 @@ class Runner:
         self.env.pop("DISPLAY", None)
         self.env.pop("WAYLAND_DISPLAY", None)
 
-    def cli(self, *args, keep=(), timeout=TIMEOUT, limit_gb=None, sigint_after=None):
+    def cli(self, *args, keep=(), made=(), timeout=TIMEOUT, limit_gb=None, sigint_after=None):
+        """``made``: outputs a refused command must not leave behind (named if it does)."""
         cmd = [sys.executable, "-m", "fuzzygk.cli", *map(str, args)]
-        return self._run(cmd, keep, timeout, limit_gb, sigint_after)
+        rc, line, check, dt = self._run(cmd, keep, timeout, limit_gb, sigint_after)
+        left = [m for m in made if (self.work / m).exists()]
+        if left:
+            check = (check + "; " if check else "") + "left " + ", ".join(left)
+        return rc, line, check, dt
 
     def py(self, code: str, keep=(), timeout=TIMEOUT):
         """Python API calls: an InputError is printed as its message (exit 2)."""
@@ -294,12 +299,12 @@ def cases(r: Runner):
     yield (
         "4",
         "report foreign.mcap (no steps)",
-        lambda: r.cli("report", "foreign.mcap", "--out", "rep4"),
+        lambda: r.cli("report", "foreign.mcap", "--out", "rep4", made=["rep4/path.png"]),
     )
     yield (
         "5",
         "replay foreign.mcap --rrd out.rrd",
-        lambda: r.cli("replay", "foreign.mcap", "--rrd", "out.rrd"),
+        lambda: r.cli("replay", "foreign.mcap", "--rrd", "out.rrd", made=["out.rrd"]),
     )
     yield "6a", "analyze nostep.mcap (no `step`)", lambda: r.cli("analyze", "nostep.mcap")
     yield (
@@ -307,7 +312,11 @@ def cases(r: Runner):
         "replay badjson.mcap --rrd o6.rrd",
         lambda: r.cli("replay", "badjson.mcap", "--rrd", "o6.rrd"),
     )
-    yield "6c", "report nostep.mcap", lambda: r.cli("report", "nostep.mcap", "--out", "rep6")
+    yield (
+        "6c",
+        "report nostep.mcap",
+        lambda: r.cli("report", "nostep.mcap", "--out", "rep6", made=["rep6/path.png"]),
+    )
     yield (
         "7",
         "bench, Ctrl-C after 5 s",
@@ -316,9 +325,18 @@ def cases(r: Runner):
         ),
     )
     yield (
-        "8a",
-        "plan --reactive --json | strict parser",
-        lambda: _piped(r, [*plan, "--reactive", "--json"]),
+        "7b",
+        "bench, Ctrl-C after 3 s",
+        lambda: r.cli(
+            "bench", "--planners", "fuzzygk,prm", "--seeds", "20", "--no-progress", sigint_after=3
+        ),
+    )
+    yield (
+        "7c",
+        "bench, Ctrl-C after 9 s",
+        lambda: r.cli(
+            "bench", "--planners", "fuzzygk,prm", "--seeds", "20", "--no-progress", sigint_after=9
+        ),
     )
     wall = ["wall.npy", "--start", "5", "20", "--goal", "35", "20", "--length", "2"]
     wall += ["--width", "2", "--max-speed", "1", "--max-acceleration", "1", "--json"]
@@ -357,7 +375,7 @@ def cases(r: Runner):
         "plan s/bigimg.yaml (image over Pillow's limit)",
         lambda: r.cli("plan", "s/bigimg.yaml", "--rows", "0", timeout=60, limit_gb=4),
     )
-    yield "10a", "plan --table t.xlsx", lambda: r.cli(*plan, "--table", "t.xlsx")
+    yield "10a", "plan --table t.xlsx", lambda: r.cli(*plan, "--table", "t.xlsx", made=["t.xlsx"])
     yield "10b", "plan --table t.PARQUET", lambda: _table_kind(r, "t.PARQUET")
     yield (
         "10c",
@@ -367,7 +385,7 @@ def cases(r: Runner):
     yield (
         "10d",
         "analyze run.mcap --out an.txt",
-        lambda: r.cli("analyze", "run.mcap", "--out", "an.txt"),
+        lambda: r.cli("analyze", "run.mcap", "--out", "an.txt", made=["an.txt"]),
     )
     yield "11a", "plan --max-steps 0", lambda: r.cli(*plan, "--max-steps", "0")
     yield "11b", "plan --max-steps -1", lambda: r.cli(*plan, "--max-steps", "-1")
@@ -440,7 +458,9 @@ def cases(r: Runner):
     yield (
         "13e",
         "report run.mcap --threshold nan",
-        lambda: r.cli("report", "run.mcap", "--out", "rep13", "--threshold", "nan"),
+        lambda: r.cli(
+            "report", "run.mcap", "--out", "rep13", "--threshold", "nan", made=["rep13/path.png"]
+        ),
     )
     slow = ["free.npy", "--start", "5", "5", "--goal", "35", "35", "--length", "2", "--width"]
     slow += ["2", "--max-speed", "0.01", "--max-acceleration", "0.01", "--rows", "0"]

@@ -528,9 +528,11 @@ def _read_image_grey(path: Path, source: str, max_cells: int = MAX_CELLS) -> np.
                 grey = np.clip(np.rint(a * (255.0 / hi)), 0, 255).astype(np.uint8)
             else:
                 grey = np.asarray(im.convert("L"), dtype=np.uint8)
-    except Image.DecompressionBombError as exc:  # over Pillow's own limit
+    except Image.DecompressionBombError:  # over Pillow's own limit, before our cap
         raise MapError(
-            f"image too large to read: {exc} (Pillow's limit; resize the image)", source=source
+            f"image too large to read safely: over Pillow's limit of "
+            f"{2 * Image.MAX_IMAGE_PIXELS:,} pixels (a decompression bomb?); resize it",
+            source=source,
         ) from None
     except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
         raise MapError(f"cannot read image: {exc}", source=source) from exc
