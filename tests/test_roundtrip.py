@@ -167,10 +167,13 @@ class _InterruptAfter:
 
 
 def test_ctrl_c_mid_plan_leaves_a_finished_readable_mcap(tmp_path):
-    path = tmp_path / "cut.mcap"
+    target = tmp_path / "cut.mcap"
     with pytest.raises(KeyboardInterrupt):
-        with McapRecorder(path) as m:
+        with McapRecorder(target) as m:
             plan(MAPS / "env1.yaml", recorder=TeeRecorder(m, _InterruptAfter(20)))
+    # the recording is kept under the name the recorder gives (target is never half-written)
+    path = tmp_path / "cut.mcap.partial"
+    assert m.kept == path and not target.exists()
     topics = read_topics(path, on_damage="raise")  # a finished file: no damage at all
     assert topics["/planner/steps"].height == 21  # the 21st step was written, then Ctrl-C
     assert "/planner/summary" not in topics or topics["/planner/summary"].height == 0
