@@ -25,16 +25,19 @@ Example::
 
 from __future__ import annotations
 
+import contextlib
 import os
 from pathlib import Path
 
 from mcap.well_known import MessageEncoding, SchemaEncoding
 from mcap.writer import LIBRARY_IDENTIFIER, CompressionType, Writer
 
+from fuzzygk.errors import OutputError
+
 from . import codec
 from ._json import dumps
 from .codec import STEP_NS, Attachment, EncodeState, Message, Metadata
-from .outputs import commit_partial, partial_path
+from .outputs import commit_partial, partial_path, why
 from .sink import Sink
 
 __all__ = ["STEP_NS", "McapRecorder"]
@@ -104,8 +107,11 @@ class McapRecorder(Sink):
             if self._closed:
                 raise RuntimeError(f"{self.path}: recorder already closed")
             partial = partial_path(self.path)
-            partial.parent.mkdir(parents=True, exist_ok=True)
-            self._file = open(partial, "wb")  # noqa: SIM115 - closed in close()
+            try:
+                partial.parent.mkdir(parents=True, exist_ok=True)
+                self._file = open(partial, "wb")  # noqa: SIM115 - closed in close()
+            except OSError as exc:
+                raise OutputError(self.path, why(exc, partial.parent)) from None
             self._writer = Writer(
                 self._file,
                 chunk_size=self.chunk_size,
@@ -136,11 +142,17 @@ class McapRecorder(Sink):
         try:
             self._put(codec.status_metadata(self._state, self._error))
             self._writer.finish()
+            self._file.close()
+        except OSError as exc:  # a full disk: the partial file stays as far as it got
+            self._failed = True
+            raise OutputError(self.path, why(exc)) from None
         except BaseException:
             self._failed = True
             raise
         finally:
-            self._file.close()
+            if not self._file.closed:
+                with contextlib.suppress(OSError):
+                    self._file.close()
             self._writer = None
             if self._failed:
                 self.kept = partial_path(self.path)
@@ -152,8 +164,11 @@ class McapRecorder(Sink):
         """Write ``record`` as its codec encodes it."""
         if self._writer is None:
             self.open()
-        for item in kind_codec.encode(record, self._state):
-            self._put(item)
+        try:
+            for item in kind_codec.encode(record, self._state):
+                self._put(item)
+        except OSError as exc:  # a full disk, a vanished folder: one line, exit 3
+            raise OutputError(self.path, why(exc)) from None
 
     # -- plumbing --------------------------------------------------------------------
     def _put(self, item: Message | Metadata | Attachment) -> None:

@@ -31,6 +31,7 @@ __all__ = [
     "commit_partial",
     "partial_path",
     "same_file",
+    "why",
     "write_bytes",
     "write_text",
 ]
@@ -129,6 +130,11 @@ def _existing_folder(where: Path, path: Path, option: str) -> Path:
     if not up.is_dir():
         raise OutputError(path, f"{up} is a file, not a folder", option=option)
     return up
+
+
+def why(exc: OSError, where: Path | None = None) -> str:
+    """An OSError in a few words (``no space left on the device``), for OutputError."""
+    return _why(exc, where)
 
 
 def _why(exc: OSError, where: Path | None = None) -> str:

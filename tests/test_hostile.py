@@ -606,3 +606,31 @@ def test_large_maps_are_drawn_from_blocks_of_cells():
     assert k == 3 and img.tolist() == [[0, 0, 1], [1, 0, 0]]
     img, k = drawn_grid(np.zeros((9000, 10), np.uint8))
     assert k == 3 and img.shape == (3000, 4)
+
+
+def test_a_full_disk_is_one_line_exit_3_and_keeps_the_old_file(
+    scen, recording, tmp_path, monkeypatch, capsys
+):
+    """The disk fills during the plan: exit 3 with one line naming the file; the existing
+    recording is left as it was."""
+    import errno
+    import io
+
+    import recorders.mcap_recorder as mr
+
+    class Full(io.FileIO):
+        def write(self, b):
+            if self.tell() + len(b) > 20_000:
+                raise OSError(errno.ENOSPC, "No space left on device")
+            return super().write(b)
+
+    monkeypatch.setattr(mr, "open", lambda path, mode: Full(path, mode), raising=False)
+    keep = tmp_path / "keep.mcap"
+    shutil.copy(recording, keep)
+    data = keep.read_bytes()
+    code, out, err = run(capsys, "plan", scen, "--mcap", keep)
+    assert code == 3, err
+    assert (
+        err.splitlines()[-1] == f"fuzzygk: error: cannot write {keep}: no space left on the device"
+    )
+    assert "Traceback" not in err and keep.read_bytes() == data
