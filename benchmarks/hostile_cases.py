@@ -321,25 +321,30 @@ def cases(r: Runner):
         "7",
         "bench, Ctrl-C after 5 s",
         lambda: r.cli(
-            "bench", "--planners", "fuzzygk,prm", "--seeds", "20", "--no-progress", sigint_after=5
+            "bench", "--planners", "fuzzygk,prm", "--seeds", "200", "--no-progress", sigint_after=5
         ),
     )
     yield (
         "7b",
         "bench, Ctrl-C after 3 s",
         lambda: r.cli(
-            "bench", "--planners", "fuzzygk,prm", "--seeds", "20", "--no-progress", sigint_after=3
+            "bench", "--planners", "fuzzygk,prm", "--seeds", "200", "--no-progress", sigint_after=3
         ),
     )
     yield (
         "7c",
         "bench, Ctrl-C after 9 s",
         lambda: r.cli(
-            "bench", "--planners", "fuzzygk,prm", "--seeds", "20", "--no-progress", sigint_after=9
+            "bench", "--planners", "fuzzygk,prm", "--seeds", "200", "--no-progress", sigint_after=9
         ),
     )
     wall = ["wall.npy", "--start", "5", "20", "--goal", "35", "20", "--length", "2"]
     wall += ["--width", "2", "--max-speed", "1", "--max-acceleration", "1", "--json"]
+    yield (
+        "8a",
+        "plan --reactive --json | strict parser",
+        lambda: _piped(r, [*plan, "--reactive", "--json"]),
+    )
     yield "8b", "guide unreachable --json | strict parser", lambda: _piped(r, ["guide", *wall])
     yield "8c", "plan unreachable --json | strict parser", lambda: _piped(r, ["plan", *wall])
     yield (

@@ -539,9 +539,10 @@ def _command(argv) -> str:
 
 
 def _interrupt_in(exc: BaseException) -> bool:
-    """True when ``exc`` is a KeyboardInterrupt raised inside a compiled kernel: Ctrl-C
-    there surfaces as ``SystemError: ... returned a result with an exception set`` whose
-    context (or cause) is the KeyboardInterrupt."""
+    """True when ``exc`` follows a KeyboardInterrupt: Ctrl-C inside a compiled kernel
+    surfaces as ``SystemError: ... returned a result with an exception set``, and during a
+    kernel's compilation as ``RuntimeError: no compiled object yet ...``, each with the
+    KeyboardInterrupt as its context (or cause)."""
     seen = 0
     while exc is not None and seen < 16:
         if isinstance(exc, KeyboardInterrupt):
@@ -579,13 +580,13 @@ def main(argv=None) -> int:
         return exitcodes.USAGE
     except KeyboardInterrupt:
         return _interrupted()
-    except SystemError as exc:
-        if _interrupt_in(exc):
-            return _interrupted()
-        raise
     except BrokenPipeError:  # e.g. `fuzzygk plan ... | head`
         sys.stderr.close()
         return 0
+    except Exception as exc:  # Ctrl-C inside numba: a SystemError or RuntimeError after it
+        if _interrupt_in(exc):
+            return _interrupted()
+        raise
 
 
 if __name__ == "__main__":

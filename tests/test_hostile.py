@@ -124,6 +124,15 @@ def test_ctrl_c_inside_a_kernel_is_an_interrupt(monkeypatch, capsys):
     monkeypatch.setattr(cli, "cmd_guide", cmd)
     assert run(capsys, "guide", MAPS / "env1.yaml")[::2] == (130, "fuzzygk: interrupted\n")
 
+    def compiling(args):
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt:
+            raise RuntimeError("no compiled object yet for <Library 'rrt_kernel'>")  # noqa: B904
+
+    monkeypatch.setattr(cli, "cmd_guide", compiling)
+    assert run(capsys, "guide", MAPS / "env1.yaml")[::2] == (130, "fuzzygk: interrupted\n")
+
     def other(args):
         raise SystemError("a real bug")
 
