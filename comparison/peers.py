@@ -46,6 +46,7 @@ from fuzzygk.baselines import (
     walk_back,
 )
 from fuzzygk.checks import check_grid, check_point, check_positive, check_seed, nearest_cell
+from fuzzygk.docstrings import shared_parameters
 from fuzzygk.errors import InputError
 
 #: OMPL planners by bench name.
@@ -119,13 +120,12 @@ def grid_graph(usable: np.ndarray):
     return coo_matrix((d, (r, c)), shape=(h * w, h * w)).tocsr()
 
 
+@shared_parameters("grid")
 def csgraph_plan(grid, start, goal, radius: float = 0.0) -> BaselineResult:
     """Shortest 8-connected grid path for a disc of ``radius`` by scipy's Dijkstra.
 
     Parameters
     ----------
-    grid : (H, W) array_like
-        Occupancy grid, nonzero = obstacle.
     start, goal : (2,) array_like
         (x, y) on the map, each snapped to the nearest cell centre (as A* does).
     radius : float
@@ -159,6 +159,7 @@ def csgraph_plan(grid, start, goal, radius: float = 0.0) -> BaselineResult:
     return success("csgraph", path, time.perf_counter() - t0, reached)
 
 
+@shared_parameters("grid", "start, goal", "radius")
 def ompl_plan(
     grid,
     start,
@@ -174,12 +175,6 @@ def ompl_plan(
 
     Parameters
     ----------
-    grid : (H, W) array_like
-        Occupancy grid, nonzero = obstacle.
-    start, goal : (2,) array_like
-        (x, y) on the map.
-    radius : float
-        Footprint disc radius in cells.
     planner : str
         One of :data:`OMPL_PLANNERS`.
     seed : int

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..checks import check_grid, check_point, check_positive, nearest_cell
 from ..clearance import center_distance_map, clearance_map
+from ..docstrings import shared_parameters
 from ._astar_kernel import MOVES_DX, MOVES_DY, astar_kernel
 from ._collision import cells_free_exact, point_clearance_reference
 from .result import BaselineResult, failure, success
@@ -67,13 +68,12 @@ def inflate_reference(grid, radius: float) -> np.ndarray:
     return ((d <= radius) | (grid != 0)).astype(np.uint8)
 
 
+@shared_parameters("grid")
 def astar(grid, start, goal, radius: float = 0.0) -> BaselineResult:
     """Shortest 8-connected grid path from ``start`` to ``goal`` for a disc of ``radius``.
 
     Parameters
     ----------
-    grid : (H, W) array_like
-        Occupancy grid, nonzero = obstacle.
     start, goal : (2,) array_like
         (x, y) on the map; each is snapped to the nearest cell centre.
     radius : float

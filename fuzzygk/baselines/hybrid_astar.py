@@ -54,6 +54,7 @@ from ..checks import (
     nearest_cell,
 )
 from ..clearance import HALF_CELL_DIAGONAL, center_distance_map
+from ..docstrings import shared_parameters
 from ..errors import InputError
 from ..footprint import SWEEP_MAX_MOVE, SWEEP_MAX_ROTATION, footprint_collides
 from . import _field_kernels as _f
@@ -190,6 +191,7 @@ def goal_field(grid, robot, goal) -> np.ndarray:
     return _f.field_all(goal_field_state(grid, robot, goal, goal))
 
 
+@shared_parameters("grid", "start, goal")
 def hybrid_astar(
     grid,
     start,
@@ -203,10 +205,6 @@ def hybrid_astar(
 
     Parameters
     ----------
-    grid : (H, W) array_like
-        Occupancy grid, nonzero = obstacle.
-    start, goal : (2,) array_like
-        (x, y) on the map.
     robot : fuzzygk.robot.Robot
     start_heading : float
         Radians, the paper's convention.

@@ -19,6 +19,7 @@ from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from ..checks import check_count, check_positive, check_seed
+from ..docstrings import shared_parameters
 from .collision import DiscChecker, disc_problem
 from .result import BaselineResult, failure, success, walk_back
 
@@ -29,6 +30,7 @@ MAX_DRAWS_PER_SAMPLE = 50
 BATCH = 1024
 
 
+@shared_parameters("grid", "start, goal", "radius")
 def prm(
     grid,
     start,
@@ -44,12 +46,6 @@ def prm(
 
     Parameters
     ----------
-    grid : (H, W) array_like
-        Occupancy grid, nonzero = obstacle.
-    start, goal : (2,) array_like
-        (x, y) on the map.
-    radius : float
-        Footprint disc radius in cells (0 = point robot).
     seed : int
         Seed of the ``numpy.random.Generator`` that draws the samples.
     samples : int

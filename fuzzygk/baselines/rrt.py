@@ -16,6 +16,7 @@ import time
 import numpy as np
 
 from ..checks import check_count, check_positive, check_seed
+from ..docstrings import shared_parameters
 from ..errors import InputError
 from ._rrt_kernel import rrt_kernel
 from .collision import disc_problem
@@ -24,6 +25,7 @@ from .result import BaselineResult, failure, success, walk_back
 PLANNER = "rrt"
 
 
+@shared_parameters("grid", "start, goal", "radius")
 def rrt(
     grid,
     start,
@@ -40,12 +42,6 @@ def rrt(
 
     Parameters
     ----------
-    grid : (H, W) array_like
-        Occupancy grid, nonzero = obstacle.
-    start, goal : (2,) array_like
-        (x, y) on the map.
-    radius : float
-        Footprint disc radius in cells (0 = point robot).
     seed : int
         Seed of the ``numpy.random.Generator`` that draws the targets.
     step : float
