@@ -64,6 +64,17 @@ def records_of(scenario, **kw) -> list:
     return mem.records
 
 
+def write_mcap(path: Path, records, **kw) -> Path:
+    """Write ``records`` to an MCAP file at ``path`` with no timings (``kw`` go to
+    :class:`recorders.mcap_recorder.McapRecorder`); returns ``path``."""
+    from recorders.mcap_recorder import McapRecorder
+
+    with McapRecorder(path, timings=False, **kw) as rec:
+        for r in records:
+            rec.record(r)
+    return path
+
+
 def retimed(records: list, scale: float) -> list:
     """The same plan timed differently: every wall-clock figure times ``scale``."""
     out = []

@@ -13,8 +13,8 @@ import pytest
 from fuzzygk.records import StepRecord
 from recorders import foxglove as fg
 from recorders.mcap_reader import read_recording
-from recorders.mcap_recorder import McapRecorder
 from tests.conftest import REPO
+from tests.plans import write_mcap
 
 LAYOUT = REPO / "docs" / "foxglove-layout.json"
 #: Schemas Foxglove's 3-D panel draws.
@@ -22,16 +22,9 @@ SCENE_SCHEMAS = {"foxglove.SceneUpdate", "foxglove.Grid", "foxglove.FrameTransfo
 SCENE_SCHEMAS |= {"foxglove.PoseInFrame"}
 
 
-def write(path, records):
-    with McapRecorder(path, timings=False) as rec:
-        for r in records:
-            rec.record(r)
-    return path
-
-
 @pytest.fixture(scope="module")
 def tiny(tiny_plan, tmp_path_factory):
-    return read_recording(write(tmp_path_factory.mktemp("fox") / "tiny.mcap", tiny_plan))
+    return read_recording(write_mcap(tmp_path_factory.mktemp("fox") / "tiny.mcap", tiny_plan))
 
 
 def scenes(rec, topic):
@@ -103,7 +96,7 @@ def test_fallback_steps_are_warnings_and_not_planner_events(tiny_plan, tmp_path)
         dataclasses.replace(r, fallback=why) if isinstance(r, StepRecord) and r.step == k else r
         for r in tiny_plan
     ]
-    rec = read_recording(write(tmp_path / "warn.mcap", records))
+    rec = read_recording(write_mcap(tmp_path / "warn.mcap", records))
     ev = rec.topic("/events").filter(level=3)  # foxglove.Log WARNING
     assert ev["message"].to_list() == [f"step {k}: {why}"]
     # read back, the warning is no planner Event: the records are the ones written

@@ -14,7 +14,7 @@ from fuzzygk.records import SCHEMA_VERSION, MapRecord, PlanSummary, RunConfig, S
 from fuzzygk.robot import Robot
 from recorders.codec import base as codec_base
 from recorders.mcap_reader import McapDamageWarning
-from recorders.mcap_recorder import McapRecorder
+from tests.plans import write_mcap
 from viewer import analysis
 
 ROBOT = {"length": 2.0, "width": 1.0, "max_speed": 10.0, "max_acceleration": 3.0}
@@ -88,16 +88,9 @@ def tiny_records():
     return out
 
 
-def write(path, records, **kw):
-    with McapRecorder(path, timings=False, **kw) as rec:
-        for r in records:
-            rec.record(r)
-    return path
-
-
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory):
-    return write(tmp_path_factory.mktemp("tiny") / "tiny.mcap", tiny_records())
+    return write_mcap(tmp_path_factory.mktemp("tiny") / "tiny.mcap", tiny_records())
 
 
 @pytest.fixture(scope="module")
@@ -248,7 +241,7 @@ def test_truncated_recording_is_analysed_with_a_warning(env1_mcap, tmp_path, cap
 @pytest.mark.parametrize("command", ["analyze", "replay", "report"])
 def test_newer_schema_version_is_a_clear_error(command, tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(codec_base, "SCHEMA_VERSION", SCHEMA_VERSION + 1)
-    path = write(tmp_path / "future.mcap", tiny_records())
+    path = write_mcap(tmp_path / "future.mcap", tiny_records())
     monkeypatch.undo()
     extra = {"analyze": [], "replay": ["--rrd", str(tmp_path / "x.rrd")]}
     extra["report"] = ["--out", str(tmp_path / "rep")]

@@ -11,21 +11,14 @@ from PIL import Image
 
 from fuzzygk.cli import main
 from fuzzygk.records import RunConfig, StepRecord
-from recorders.mcap_recorder import McapRecorder
 from recorders.why import speed_reason
+from tests.plans import write_mcap
 from viewer.explain import explain, text_plot
-
-
-def write(path, records):
-    with McapRecorder(path, timings=False) as rec:
-        for r in records:
-            rec.record(r)
-    return path
 
 
 @pytest.fixture(scope="module")
 def env2(env2_plan, tmp_path_factory):
-    return write(tmp_path_factory.mktemp("explain") / "env2.mcap", env2_plan)
+    return write_mcap(tmp_path_factory.mktemp("explain") / "env2.mcap", env2_plan)
 
 
 def step_of(records, k) -> StepRecord:
@@ -71,7 +64,7 @@ def test_rule_texts_come_from_the_recording_not_the_package(env2_plan, tmp_path,
         r["text"] = f"recorded text of {r['name']}"
     records = [dataclasses.replace(cfg, rule_base=rb), *env2_plan[1:]]
     assert isinstance(records[0], RunConfig)
-    path = write(tmp_path / "renamed.mcap", records)
+    path = write_mcap(tmp_path / "renamed.mcap", records)
     assert main(["explain", str(path), "--step", "25"]) == 0
     out = capsys.readouterr().out
     assert "recorded text of R01" in out and "IF HE is zero" not in out
@@ -86,7 +79,7 @@ def test_governor_and_speed_bound_are_said(env2_plan, tmp_path):
         else r
         for r in env2_plan
     ]
-    _, w = explain(write(tmp_path / "gov.mcap", records), k)
+    _, w = explain(write_mcap(tmp_path / "gov.mcap", records), k)
     assert w.governor and w.governor_reason == "fuzzy step collided"
     assert "governor" in w.speed_reason
 
