@@ -39,7 +39,7 @@ from skfuzzy import control as ctrl
 from skfuzzy.control.controlsystem import CrispValueCalculator, RuleOrderGenerator
 
 from .rulebase import Rulebase, universe_grid
-from .system import STATUS_NAMES, STATUS_NO_RULE_FIRED, STATUS_OK, Evaluation
+from .system import STATUS_NO_RULE_FIRED, STATUS_OK, Evaluation
 
 
 class FixedOrderControlSystem(ctrl.ControlSystem):
@@ -165,12 +165,4 @@ class ReferenceSystem:
         sim.reset()
         if not math.isfinite(crisp):
             raise RuntimeError(f"scikit-fuzzy returned {crisp} for {x}")
-        return Evaluation(
-            inputs=x,
-            memberships=memberships,
-            strengths=strengths,
-            aggregated=aggregated,
-            crisp=crisp,
-            fired=code == STATUS_OK,
-            status=STATUS_NAMES[code],
-        )
+        return Evaluation.from_status(x, memberships, strengths, aggregated, crisp, code)

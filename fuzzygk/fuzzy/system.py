@@ -70,6 +70,13 @@ class Evaluation:
     fired: bool
     status: str
 
+    @classmethod
+    def from_status(cls, inputs, memberships, strengths, aggregated, crisp, status: int):
+        """The evaluation of a kernel's arrays and status code (``STATUS_OK`` etc.):
+        ``fired`` and ``status`` follow from the code."""
+        fired = status == STATUS_OK
+        return cls(inputs, memberships, strengths, aggregated, crisp, fired, STATUS_NAMES[status])
+
 
 @dataclass(frozen=True, eq=False)
 class Buffers:
@@ -268,15 +275,7 @@ class FuzzySystem:
         crisp, code = self.evaluate_into(x, memberships, strengths, aggregated)
         for a in (x, memberships, strengths, aggregated):
             a.setflags(write=False)
-        return Evaluation(
-            inputs=x,
-            memberships=memberships,
-            strengths=strengths,
-            aggregated=aggregated,
-            crisp=crisp,
-            fired=code == STATUS_OK,
-            status=STATUS_NAMES[code],
-        )
+        return Evaluation.from_status(x, memberships, strengths, aggregated, crisp, code)
 
     def buffers(self) -> Buffers:
         """Fresh arrays for :meth:`evaluate_buffers`: one set per caller (per plan, per
