@@ -32,6 +32,33 @@ AGG_COLUMNS = (
     "min_clearance",
     "optimum_length",
 )
+#: Columns of :func:`summary_by_planner`'s table, in order: ``planner`` to ``time_median_s``
+#: as in :data:`AGG_COLUMNS`, then ``ratio_median, max_dtheta_median_deg, share_over_limit``.
+SUMMARY_COLUMNS = (*AGG_COLUMNS[1:7], "ratio_median", "max_dtheta_median_deg", "share_over_limit")
+
+
+def _statistics(names):
+    """The aggregations of the output columns ``names`` (of :data:`AGG_COLUMNS`), in that
+    order, each defined once: ``runs``, ``success_rate`` and ``time_median_s`` are over all
+    runs of the group, the others over its successful runs (``optimum_length``: the first)."""
+    import polars as pl
+
+    ok = pl.col("success")
+    every = {
+        "runs": pl.len(),
+        "success_rate": ok.cast(pl.Float64).mean(),
+        "drivable_rate": pl.col("drivable").filter(ok).cast(pl.Float64).mean(),
+        "time_median_s": pl.col("seconds").median(),
+        "steps_median": pl.col("n_steps").filter(ok).median(),
+        "length_median": pl.col("path_length").filter(ok).median(),
+        "ratio_median": pl.col("ratio").filter(ok).median(),
+        "max_dtheta_median_deg": pl.col("max_abs_dtheta_deg").filter(ok).median(),
+        "mean_dtheta_deg": pl.col("mean_abs_dtheta_deg").filter(ok).mean(),
+        "share_over_limit": pl.col("share_over_turn_limit").filter(ok).mean(),
+        "min_clearance": pl.col("min_clearance").filter(ok).min(),
+        "optimum_length": pl.col("optimum_length").first(),
+    }
+    return [every[n].alias(n) for n in names]
 
 
 def _planner_order():
@@ -73,24 +100,10 @@ def aggregate(rows):
     missing = [c for c in ROW_COLUMNS if c not in rows.columns]
     if missing:
         raise InputError(f"rows lack columns {missing}", field="rows")
-    ok = pl.col("success")
     order_s = {s: i for i, s in enumerate(rows["scenario"].unique(maintain_order=True))}
     out = (
         rows.group_by(["scenario", "planner"], maintain_order=True)
-        .agg(
-            pl.len().alias("runs"),
-            ok.cast(pl.Float64).mean().alias("success_rate"),
-            pl.col("drivable").filter(ok).cast(pl.Float64).mean().alias("drivable_rate"),
-            pl.col("seconds").median().alias("time_median_s"),
-            pl.col("n_steps").filter(ok).median().alias("steps_median"),
-            pl.col("path_length").filter(ok).median().alias("length_median"),
-            pl.col("ratio").filter(ok).median().alias("ratio_median"),
-            pl.col("max_abs_dtheta_deg").filter(ok).median().alias("max_dtheta_median_deg"),
-            pl.col("mean_abs_dtheta_deg").filter(ok).mean().alias("mean_dtheta_deg"),
-            pl.col("share_over_turn_limit").filter(ok).mean().alias("share_over_limit"),
-            pl.col("min_clearance").filter(ok).min().alias("min_clearance"),
-            pl.col("optimum_length").first().alias("optimum_length"),
-        )
+        .agg(_statistics(AGG_COLUMNS[3:]))
         .with_columns(
             pl.col("scenario").replace_strict(order_s, return_dtype=pl.Int64).alias("_s"),
             _planner_order(),
@@ -123,34 +136,13 @@ def summary_by_planner(rows):
         ``planner, honours, runs, success_rate, drivable_rate, time_median_s, ratio_median,
         max_dtheta_median_deg, share_over_limit``.
     """
-    import polars as pl
-
-    ok = pl.col("success")
     return (
         rows.group_by("planner", maintain_order=True)
-        .agg(
-            pl.len().alias("runs"),
-            ok.cast(pl.Float64).mean().alias("success_rate"),
-            pl.col("drivable").filter(ok).cast(pl.Float64).mean().alias("drivable_rate"),
-            pl.col("seconds").median().alias("time_median_s"),
-            pl.col("ratio").filter(ok).median().alias("ratio_median"),
-            pl.col("max_abs_dtheta_deg").filter(ok).median().alias("max_dtheta_median_deg"),
-            pl.col("share_over_turn_limit").filter(ok).mean().alias("share_over_limit"),
-        )
+        .agg(_statistics(SUMMARY_COLUMNS[2:]))
         .with_columns(_planner_order(), _honours())
         .sort("_p")
         .drop("_p")
-        .select(
-            "planner",
-            "honours",
-            "runs",
-            "success_rate",
-            "drivable_rate",
-            "time_median_s",
-            "ratio_median",
-            "max_dtheta_median_deg",
-            "share_over_limit",
-        )
+        .select(SUMMARY_COLUMNS)
     )
 
 
