@@ -95,30 +95,22 @@ def draw_search(ax, search, *, edges: bool = True, extent: float | None = None) 
             LineCollection(segs, colors=COLORS["edges"], linewidths=0.4, alpha=0.6, zorder=1)
         )
     s, alpha = marker_area(ax, extent), marker_alpha(ax, extent)
-    b = search.boundary.points
-    if len(b):
-        ax.scatter(
-            b[:, 0],
-            b[:, 1],
-            s=s,
-            alpha=alpha,
-            c=COLORS["boundary"],
-            lw=0,
-            label="boundary points",
-            zorder=Z["boundary"],
-        )
-    m = search.markers.points
-    if len(m):
-        ax.scatter(
-            m[:, 0],
-            m[:, 1],
-            s=s * 1.5,
-            alpha=alpha,
-            c=COLORS["markers"],
-            lw=0,
-            label="markers",
-            zorder=Z["markers"],
-        )
+    layers = (
+        (search.boundary.points, s, "boundary", "boundary points"),
+        (search.markers.points, s * 1.5, "markers", "markers"),
+    )
+    for points, size, kind, label in layers:
+        if len(points):
+            ax.scatter(
+                points[:, 0],
+                points[:, 1],
+                s=size,
+                alpha=alpha,
+                c=COLORS[kind],
+                lw=0,
+                label=label,
+                zorder=Z[kind],
+            )
     g = search.guide.points
     if len(g):
         ms = math.sqrt(marker_area(ax, extent, 2.5, 2.0, 5.0))
