@@ -16,9 +16,10 @@ our assumption, written out so that it can be checked and changed:
    (degrees, 0-180) and CLEAR = the vertex's clearance beyond the disc (a lower bound on
    its distance to obstacles less the disc radius) in robot widths (0-4). Assumed inputs:
    the paper names "angle changes" and "distance from obstacles" as what the original lacks.
-3. **Fuzzy smoothing** (Mamdani, max-min, centroid; :data:`RULEBASE`, the project's rule-base
-   format run by :class:`fuzzygk.fuzzy.FuzzySystem`): SMOOTH in [0, 1], the share of the
-   largest fillet that fits the vertex (tangent length half the shorter adjacent segment).
+3. **Fuzzy smoothing** (Mamdani, max-min, centroid; the rule base of :func:`rulebase_path`
+   in the project's format, run by :class:`fuzzygk.fuzzy.FuzzySystem`): SMOOTH in [0, 1],
+   the share of the largest fillet that fits the vertex (tangent length half the shorter
+   adjacent segment).
    Sharp folds with room get large fillets, gentle folds and folds near obstacles small ones.
    Assumed: the rules, terms and their breakpoints are ours.
 4. **Fillets**: the vertex is replaced by points on the circular arc tangent to both
@@ -34,6 +35,8 @@ from __future__ import annotations
 
 import math
 import time
+from importlib import resources
+from pathlib import Path
 
 import numpy as np
 
@@ -50,90 +53,17 @@ ARC_SPACING = 1.0
 #: Times a colliding fillet is halved before the vertex is left as it is.
 RETRIES = 3
 
-#: The fuzzy smoother, in the format of fuzzygk/fuzzy/rulebase.toml.
-RULEBASE = """
-[system]
-and = "min"
-or = "max"
-implication = "min"
-aggregation = "max"
-defuzzify = "centroid"
 
-[[inputs]]
-name = "FOLD"
-purpose = "change of heading at the vertex, degrees"
-universe = [0.0, 180.0]
-samples = 181
-terms = [
-    { name = "small", mf = "trapmf", params = [0.0, 0.0, 10.0, 30.0] },
-    { name = "medium", mf = "trimf", params = [10.0, 45.0, 90.0] },
-    { name = "large", mf = "trapmf", params = [45.0, 90.0, 180.0, 180.0] },
-]
-
-[[inputs]]
-name = "CLEAR"
-purpose = "clearance of the vertex beyond the disc, robot widths"
-universe = [0.0, 4.0]
-samples = 81
-terms = [
-    { name = "near", mf = "trapmf", params = [0.0, 0.0, 0.25, 1.0] },
-    { name = "medium", mf = "trimf", params = [0.25, 1.0, 2.0] },
-    { name = "far", mf = "trapmf", params = [1.0, 2.0, 4.0, 4.0] },
-]
-
-[output]
-name = "SMOOTH"
-purpose = "share of the largest fillet that fits the vertex"
-universe = [0.0, 1.0]
-samples = 101
-terms = [
-    { name = "low", mf = "trapmf", params = [0.0, 0.0, 0.15, 0.4] },
-    { name = "medium", mf = "trimf", params = [0.25, 0.55, 0.85] },
-    { name = "high", mf = "trapmf", params = [0.6, 0.85, 1.0, 1.0] },
-]
-
-[[rules]]
-name = "M1"
-if = "FOLD is small"
-then = "low"
-purpose = "a gentle fold needs little smoothing"
-
-[[rules]]
-name = "M2"
-if = "FOLD is medium AND CLEAR is NOT near"
-then = "medium"
-purpose = "a medium fold with room: a medium fillet"
-
-[[rules]]
-name = "M3"
-if = "FOLD is large AND CLEAR is far"
-then = "high"
-purpose = "a sharp fold with room: the largest fillet"
-
-[[rules]]
-name = "M4"
-if = "FOLD is large AND CLEAR is medium"
-then = "medium"
-purpose = "a sharp fold with some room: a medium fillet"
-
-[[rules]]
-name = "M5"
-if = "CLEAR is near AND FOLD is NOT large"
-then = "low"
-purpose = "close to an obstacle: keep near the checked vertex"
-
-[[rules]]
-name = "M6"
-if = "FOLD is large AND CLEAR is near"
-then = "medium"
-purpose = "a sharp fold close to an obstacle: smooth it, the disc check decides"
-"""
+def rulebase_path() -> Path:
+    """The fuzzy smoother's rule base, the packaged ``fuzzygk/baselines/mk_fuzzy_prm.toml``
+    (the format of ``fuzzygk/fuzzy/rulebase.toml``)."""
+    return Path(str(resources.files("fuzzygk.baselines").joinpath("mk_fuzzy_prm.toml")))
 
 
 def smoother() -> FuzzySystem:
-    """A new fuzzy system of :data:`RULEBASE` (a few milliseconds; read-only, so one may
-    serve many plans)."""
-    return FuzzySystem.from_text(RULEBASE, source="mk_fuzzy_prm.RULEBASE")
+    """A new fuzzy system of :func:`rulebase_path` (a few milliseconds; read-only, so one
+    may serve many plans)."""
+    return FuzzySystem.from_toml(rulebase_path())
 
 
 def fillet(a, b, c, share: float) -> np.ndarray:
