@@ -78,6 +78,18 @@ def step_collides(grid, x0, y0, a0, x1, y1, a1, length, width, max_move, max_rot
     return False
 
 
+@njit(inline="always")
+def _axis_start(cell, v, d):
+    """One axis of :func:`ray_distance`'s traversal from coordinate ``v`` in ``cell`` along
+    the direction component ``d``: the cell step (1, -1 or 0), the ray parameter at the
+    first cell border crossed and the parameter between borders (1e300: never)."""
+    if d > 0:
+        return 1, (cell + 0.5 - v) / d, 1.0 / d
+    if d < 0:
+        return -1, (cell - 0.5 - v) / d, -1.0 / d
+    return 0, 1e300, 1e300
+
+
 @njit
 def ray_distance(grid, x, y, dx, dy, max_range):
     """Distance from (x, y) along the unit vector (dx, dy) to the first obstacle square or
@@ -87,19 +99,8 @@ def ray_distance(grid, x, y, dx, dy, max_range):
     r = int(math.floor(y + 0.5))
     if c < 0 or r < 0 or c >= w or r >= h or grid[r, c] != 0:
         return 0.0
-    big = 1e300
-    if dx > 0:
-        step_c, t_max_c, t_delta_c = 1, (c + 0.5 - x) / dx, 1.0 / dx
-    elif dx < 0:
-        step_c, t_max_c, t_delta_c = -1, (c - 0.5 - x) / dx, -1.0 / dx
-    else:
-        step_c, t_max_c, t_delta_c = 0, big, big
-    if dy > 0:
-        step_r, t_max_r, t_delta_r = 1, (r + 0.5 - y) / dy, 1.0 / dy
-    elif dy < 0:
-        step_r, t_max_r, t_delta_r = -1, (r - 0.5 - y) / dy, -1.0 / dy
-    else:
-        step_r, t_max_r, t_delta_r = 0, big, big
+    step_c, t_max_c, t_delta_c = _axis_start(c, x, dx)
+    step_r, t_max_r, t_delta_r = _axis_start(r, y, dy)
     # bounded: each iteration enters a new cell; at most h + w + 2 cells lie on a ray
     for _ in range(h + w + 2):
         if t_max_c < t_max_r:

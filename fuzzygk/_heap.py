@@ -99,25 +99,28 @@ def _before(fl, it, ka, ia, kb, ib):
     return ia < ib
 
 
+@njit(inline="always")
+def _place(fl, it, i, k, item, pos, indexed):
+    """Write the entry (k, item) at position ``i``; an indexed heap records ``item``'s new
+    position (its slot ``pos + item``)."""
+    fl[i] = k
+    it[HEADER + i] = item
+    if indexed:
+        it[pos + item] = i
+
+
 @njit
 def _sift_up(fl, it, i, k, item):
     """Put the entry (k, item) at position ``i`` or above it."""
-    cap = it[CAP]
-    pos = HEADER + cap
+    pos = HEADER + it[CAP]
     indexed = it[INDEXED] != 0
     while i > 0:
         parent = (i - 1) >> 1
         if not _before(fl, it, k, item, fl[parent], it[HEADER + parent]):
             break
-        fl[i] = fl[parent]
-        it[HEADER + i] = it[HEADER + parent]
-        if indexed:
-            it[pos + it[HEADER + i]] = i
+        _place(fl, it, i, fl[parent], it[HEADER + parent], pos, indexed)
         i = parent
-    fl[i] = k
-    it[HEADER + i] = item
-    if indexed:
-        it[pos + item] = i
+    _place(fl, it, i, k, item, pos, indexed)
 
 
 @njit
@@ -135,15 +138,9 @@ def _sift_down(fl, it, i, k, item):
             c = d
         if not _before(fl, it, fl[c], it[HEADER + c], k, item):
             break
-        fl[i] = fl[c]
-        it[HEADER + i] = it[HEADER + c]
-        if indexed:
-            it[pos + it[HEADER + i]] = i
+        _place(fl, it, i, fl[c], it[HEADER + c], pos, indexed)
         i = c
-    fl[i] = k
-    it[HEADER + i] = item
-    if indexed:
-        it[pos + item] = i
+    _place(fl, it, i, k, item, pos, indexed)
 
 
 @njit(inline="always")
