@@ -47,6 +47,7 @@ from . import _grid_kernels as gk
 from . import _visibility_kernels as vk
 from .checks import check_clearance, check_grid, check_point
 from .clearance import clearance_map
+from .docstrings import shared_parameters
 from .errors import InputError
 from .records import BoundaryPoints, Markers
 from .robot import Robot
@@ -81,7 +82,7 @@ def boundary_points(grid) -> np.ndarray:
 
     Parameters
     ----------
-    grid : (H, W) array
+    grid : (H, W) array_like
         Occupancy grid, nonzero = obstacle.
 
     Returns
@@ -92,13 +93,12 @@ def boundary_points(grid) -> np.ndarray:
     return gk.boundary_points_kernel(check_grid(grid)).astype(np.float64)
 
 
+@shared_parameters("grid")
 def raw_markers(grid, boundary: np.ndarray | None = None) -> np.ndarray:
     """Raw markers: midpoints of the free runs next to each boundary point.
 
     Parameters
     ----------
-    grid : (H, W) array
-        Occupancy grid, nonzero = obstacle.
     boundary : (N, 2) array of integer-valued (x, y), optional
         Boundary points; :func:`boundary_points` of ``grid`` by default.
 
@@ -150,14 +150,13 @@ def point_clearance(clearance: np.ndarray, points) -> np.ndarray:
     return gk.points_clearance_lb(c, p)
 
 
+@shared_parameters("grid")
 def marker_fits(grid, points, radius: float, clearance: np.ndarray | None = None) -> np.ndarray:
     """Exactly: is each point farther than ``radius`` from every obstacle square and from
     the map's outside (the disc of ``radius`` about it does not touch an obstacle)?
 
     Parameters
     ----------
-    grid : (H, W) array
-        Occupancy grid, nonzero = obstacle.
     points : (N, 2) array of (x, y)
     radius : float
         >= 0; :attr:`fuzzygk.robot.Robot.half_diagonal` for the markers.
@@ -185,6 +184,7 @@ def default_merge_radius(robot: Robot) -> float:
     return 0.5 * min(robot.length, robot.width)
 
 
+@shared_parameters("grid")
 def markers(
     grid,
     robot: Robot,
@@ -197,8 +197,6 @@ def markers(
 
     Parameters
     ----------
-    grid : (H, W) array
-        Occupancy grid, nonzero = obstacle.
     robot : Robot
     clearance : (H, W) float64, optional
         :func:`fuzzygk.clearance.clearance_map` of ``grid`` (computed when not given).

@@ -39,6 +39,7 @@ import numpy as np
 
 from .checks import check_clearance, check_grid, check_number, check_point
 from .clearance import clearance_map
+from .docstrings import shared_parameters
 from .errors import InputError
 from .guide import graph_nodes, guide_sequence, lazy_guide, search_graph
 from .records import BoundaryPoints, GuideSequence, Markers, SearchGraph, StageTiming
@@ -72,6 +73,7 @@ class SearchSpace:
     clearance: np.ndarray
 
 
+@shared_parameters("grid")
 def build_search_space(
     grid,
     robot: Robot,
@@ -87,8 +89,6 @@ def build_search_space(
 
     Parameters
     ----------
-    grid : (H, W) array
-        Occupancy grid, nonzero = obstacle.
     robot : Robot
     start, goal : (2,) array of (x, y)
         On the map.
