@@ -29,63 +29,6 @@ STATUS_NAN_INPUT = 2
 _EPS = np.finfo(np.float64).eps
 
 
-@njit
-def evaluate_kernel(
-    inputs,
-    grid,
-    grid_start,
-    term_start,
-    term_table,
-    table_start,
-    rule_terms,
-    rule_negated,
-    rule_size,
-    rule_consequent,
-    out_x,
-    out_mf,
-    out_slope,
-    out_used,
-    memberships,
-    strengths,
-    aggregated,
-    cuts,
-    merged,
-):
-    """Evaluate the system once, filling the caller's arrays; allocates nothing.
-
-    Parameters
-    ----------
-    inputs : (n_inputs,) float64
-    grid ... out_used
-        The arrays of :class:`~fuzzygk.fuzzy.rulebase.CompiledRulebase`.
-    memberships : (T,) float64, out
-        Every input term's membership degree (0 for the terms of a NaN input).
-    strengths : (R,) float64, out
-        Every rule's firing strength (all 0 when an input is NaN).
-    aggregated : (N,) float64, out
-        The aggregated output set on the output universe samples.
-    cuts : (K,) float64, scratch
-    merged : (N + K * (N - 1),) float64, scratch
-
-    Returns
-    -------
-    crisp : float
-        Centroid of the aggregated set; 0.0 unless the status is ``STATUS_OK``.
-    status : int
-        ``STATUS_OK``, ``STATUS_NO_RULE_FIRED`` or ``STATUS_NAN_INPUT``.
-    """
-    if _fuzzify(inputs, grid, grid_start, term_start, term_table, table_start, memberships):
-        strengths[:] = 0.0
-        aggregated[:] = 0.0
-        return 0.0, STATUS_NAN_INPUT
-    _fire_rules(memberships, rule_terms, rule_negated, rule_size, rule_consequent, strengths, cuts)
-    if not _aggregate(cuts, out_mf, out_used, aggregated):
-        return 0.0, STATUS_NO_RULE_FIRED
-    m = _cut_crossings(cuts, out_x, out_mf, out_used, merged)
-    m = _sort_unique(merged, m)
-    return _centroid(merged, m, cuts, out_x, out_mf, out_slope, out_used, aggregated), STATUS_OK
-
-
 # ------------------------------------------------------------------ 1. fuzzify
 
 
@@ -347,7 +290,31 @@ def pack(c):
 
 @njit
 def evaluate_packed(inputs, fdata, idata, memberships, strengths, aggregated, work):
-    """:func:`evaluate_kernel` on packed arrays (see :func:`pack`); allocates nothing."""
+    """Evaluate the system once on its packed arrays (see :func:`pack`), filling the
+    caller's arrays; allocates nothing.
+
+    Parameters
+    ----------
+    inputs : (n_inputs,) float64
+    fdata, idata
+        :func:`pack`'s arrays of a :class:`~fuzzygk.fuzzy.rulebase.CompiledRulebase`,
+        unpacked here as views.
+    memberships : (T,) float64, out
+        Every input term's membership degree (0 for the terms of a NaN input).
+    strengths : (R,) float64, out
+        Every rule's firing strength (all 0 when an input is NaN).
+    aggregated : (N,) float64, out
+        The aggregated output set on the output universe samples.
+    work : (K + N + K * (N - 1),) float64, scratch
+        The cuts of the K output terms, then the merged output points.
+
+    Returns
+    -------
+    crisp : float
+        Centroid of the aggregated set; 0.0 unless the status is ``STATUS_OK``.
+    status : int
+        ``STATUS_OK``, ``STATUS_NO_RULE_FIRED`` or ``STATUS_NAN_INPUT``.
+    """
     n_in = idata[0]
     n_terms = idata[1]
     n_rules = idata[2]
@@ -382,27 +349,17 @@ def evaluate_packed(inputs, fdata, idata, memberships, strengths, aggregated, wo
     out_mf = fdata[q : q + k * n_out].reshape((k, n_out))
     q += k * n_out
     out_slope = fdata[q : q + k * (n_out - 1)].reshape((k, n_out - 1))
-    return evaluate_kernel(
-        inputs,
-        grid,
-        grid_start,
-        term_start,
-        term_table,
-        table_start,
-        rule_terms,
-        rule_negated,
-        rule_size,
-        rule_consequent,
-        out_x,
-        out_mf,
-        out_slope,
-        out_used,
-        memberships,
-        strengths,
-        aggregated,
-        work[:k],
-        work[k:],
-    )
+    cuts, merged = work[:k], work[k:]
+    if _fuzzify(inputs, grid, grid_start, term_start, term_table, table_start, memberships):
+        strengths[:] = 0.0
+        aggregated[:] = 0.0
+        return 0.0, STATUS_NAN_INPUT
+    _fire_rules(memberships, rule_terms, rule_negated, rule_size, rule_consequent, strengths, cuts)
+    if not _aggregate(cuts, out_mf, out_used, aggregated):
+        return 0.0, STATUS_NO_RULE_FIRED
+    m = _cut_crossings(cuts, out_x, out_mf, out_used, merged)
+    m = _sort_unique(merged, m)
+    return _centroid(merged, m, cuts, out_x, out_mf, out_slope, out_used, aggregated), STATUS_OK
 
 
 @njit
