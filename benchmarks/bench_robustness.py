@@ -76,7 +76,8 @@ def bench_argv(args) -> list[str]:
     return argv
 
 
-def main(argv=None) -> int:
+def parser() -> argparse.ArgumentParser:
+    """The script's command line (its defaults: the full benchmark)."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--count", type=int, default=40, help="scenarios per map (default 40)")
     ap.add_argument("--seed", type=int, default=0, help="entry order and headings (default 0)")
@@ -87,7 +88,11 @@ def main(argv=None) -> int:
     ap.add_argument("--markdown", type=Path, metavar="REPORT.md")
     ap.add_argument("--failures", type=Path, metavar="DIR", help="a figure of each failure")
     ap.add_argument("--no-progress", action="store_true")
-    args = ap.parse_args(argv)
+    return ap
+
+
+def main(argv=None) -> int:
+    args = parser().parse_args(argv)
     command = shlex.join(["python", "benchmarks/bench_robustness.py", *(argv or sys.argv[1:])])
     return fuzzygk_main(bench_argv(args) + ["--command-line", command])
 

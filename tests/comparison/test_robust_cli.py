@@ -127,18 +127,6 @@ def test_the_benchmark_script_runs_one_map(tmp_path, capsys):
         "`python benchmarks/bench_robustness.py --maps room-32-32-4 --count 1 --no-shipped"
     )
     assert "room-32-32-4: 1 scenarios (scale 8, 4 x 4 robot)" in capsys.readouterr().out
-    full = script.bench_argv(
-        argparse.Namespace(
-            maps=None,
-            count=40,
-            seed=0,
-            no_shipped=False,
-            rule_base=None,
-            out=None,
-            markdown=None,
-            failures=None,
-            no_progress=True,
-        )
-    )
+    full = script.bench_argv(script.parser().parse_args(["--no-progress"]))  # the defaults
     assert full.count("--movingai") == 9 and "--max-acceleration" in full
     assert full[full.index("--max-acceleration") + 1] == "1.5"
