@@ -53,6 +53,13 @@ def _fbefore(i, j, key, dist):
     return i < j
 
 
+@njit(inline="always")
+def _fplace(heap, pos, i, node):
+    """Write ``node`` at heap slot ``i`` and record its position."""
+    heap[i] = node
+    pos[node] = i
+
+
 @njit
 def _fup(heap, pos, key, dist, i):
     node = heap[i]
@@ -60,11 +67,9 @@ def _fup(heap, pos, key, dist, i):
         up = (i - 1) // 2
         if not _fbefore(node, heap[up], key, dist):
             break
-        heap[i] = heap[up]
-        pos[heap[i]] = i
+        _fplace(heap, pos, i, heap[up])
         i = up
-    heap[i] = node
-    pos[node] = i
+    _fplace(heap, pos, i, node)
 
 
 @njit
@@ -78,11 +83,9 @@ def _fdown(heap, pos, key, dist, size, i):
             c += 1
         if not _fbefore(heap[c], node, key, dist):
             break
-        heap[i] = heap[c]
-        pos[heap[i]] = i
+        _fplace(heap, pos, i, heap[c])
         i = c
-    heap[i] = node
-    pos[node] = i
+    _fplace(heap, pos, i, node)
 
 
 @njit
