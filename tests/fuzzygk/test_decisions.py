@@ -817,13 +817,23 @@ def test_the_obstacle_inputs_are_steps_at_the_pace_capped_at_six_steps_at_full_s
 
 
 def test_the_stall_detector_fires_at_its_exact_step(open_road):
-    # no step makes 1e6 cells of progress: the best stays the start (step 1) and the plan
-    # stops at the first step k with k - 1 >= 5, step 6
-    res = plan(open_road, params=PlannerParams(stall_steps=5, stall_progress=1e6))
-    assert (res.success, res.steps) == (False, 6)
-    assert res.reason == "stalled: no progress along the guide sequence for 5 steps (guide point 1)"
-    # the default (80 steps, 1 cell) lets the 31-step run through
+    # the progress asked for is at most a quarter of what the robot covers at max speed in
+    # stall_steps steps (issue 11: a slow robot moving as fast as it can is not stalled):
+    # 1e6 cells over 5 steps of the paper's robot (max speed 10) becomes 0.25 * 5 * 10
+    p = PlannerParams(stall_steps=5, stall_progress=1e6).resolved(PAPER, 300.0, 400.0)
+    assert p.stall_progress == 12.5
+    # no progress of 12.5 cells: the best stays the start (step 1) and the detector fires at
+    # the first step k with k - 1 >= 5, step 6; progress of 12.5 or less does not reset it
+    guard = _Progress(100.0, p, None, None)
+    assert [guard.stalled(k, 100.0 - 12.0 * (k == 3)) for k in range(2, 7)] == [
+        False, False, False, False, True,
+    ]  # fmt: skip
+    guard = _Progress(100.0, p, None, None)
+    assert not any(guard.stalled(k, 100.0 - 12.6 * (k - 1)) for k in range(2, 30))
+    # in a plan: the default (80 steps, 1 cell) lets the 31-step run through
     assert plan(open_road).success
+    # and 1e6 cells in 5 steps, capped to 12.5, does not stop a robot driving at 4-10 a step
+    assert plan(open_road, params=PlannerParams(stall_steps=5, stall_progress=1e6)).success
 
 
 # -- the fuzzy system -------------------------------------------------------------------------
