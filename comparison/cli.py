@@ -1,7 +1,9 @@
 """``fuzzygk bench``: the paper's Table 2 comparison on shipped scenarios and MovingAI maps.
 
 Command-line glue over :mod:`comparison.harness` (which computes); this module prints
-tables, shows a progress bar on stderr and writes the per-run rows as Parquet. The planners
+tables, shows a progress bar on stderr and writes the per-run rows as Parquet; with
+``--workers``, ``--scheduler`` or a dataset folder as ``--out`` the runs go through
+:mod:`comparison.sweep` (Dask, streamed, resumable). The planners
 it knows, their defaults and their help come from :mod:`comparison.registry`. ``fuzzygk``
 (:mod:`fuzzygk.cli`) imports this module only when ``bench`` runs.
 """
@@ -82,11 +84,36 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--planners", default=",".join(default_names()), help=_planners_help())
     p.add_argument("--list-planners", action="store_true", help="print the planners and exit")
     p.add_argument("--seeds", type=int, default=5, help="runs of each seeded planner")
-    p.add_argument("--out", type=Path, metavar="RESULTS.parquet", help="write the per-run rows")
+    p.add_argument(
+        "--out",
+        type=Path,
+        metavar="RESULTS.parquet|DIR",
+        help="write the per-run rows: a .parquet file at the end, or any other path: a "
+        "Parquet dataset folder the rows stream into as runs complete; running again "
+        "skips the runs already there (comparison.sweep)",
+    )
     p.add_argument("--markdown", type=Path, metavar="TABLE.md", help="write the tables as markdown")
     p.add_argument("--ompl-time", type=float, default=OMPL_TIME_LIMIT, help="OMPL budget (s)")
     p.add_argument("--ompl-simplify", action="store_true", help="simplify OMPL's paths")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    c = p.add_argument_group("parallel sweeps (Dask, the cluster extra)")
+    c.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        metavar="N",
+        help="run on a local Dask cluster of N processes (default 1: here, without Dask)",
+    )
+    c.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run on the Dask cluster of this scheduler, e.g. tcp://host:8786",
+    )
+    c.add_argument(
+        "--progress",
+        action="store_true",
+        help="count a sweep's completed runs on stderr even when it is not a terminal",
+    )
     robust_cli.add_arguments(p)
 
 
@@ -184,6 +211,8 @@ def run(args) -> int:
         print(tables.format_table(tables.planners_table(), str_lengths=200))
         return 0
     if args.robustness:
+        if args.workers != 1 or args.scheduler:
+            raise InputError("--robustness runs here only, not on Dask", field="--workers")
         files = list(args.scenarios) or ([] if args.movingai else _default_scenarios())
         robot = _robot(args)
         return robust_cli.run(args, robot, files, ",".join(default_names()))
@@ -193,21 +222,24 @@ def run(args) -> int:
     scenarios, notes = _collect(args)
     for n in notes:
         print(n)
-    total = len(scenarios) * len(runs_of(planners, args.seeds))
-    progress, close = _progress_bar(total, not args.no_progress)
     options = RunOptions(
         fuzzy=robust_cli.rule_base(args.rule_base),
         ompl_time=args.ompl_time,
         ompl_simplify=args.ompl_simplify,
     )
-    try:
-        rows = compare(scenarios, planners, args.seeds, options=options, progress=progress)
-    finally:
-        close()
+    if _is_sweep(args):
+        rows = _sweep(args, scenarios, planners, options)
+    else:
+        total = len(scenarios) * len(runs_of(planners, args.seeds))
+        progress, close = _progress_bar(total, not args.no_progress)
+        try:
+            rows = compare(scenarios, planners, args.seeds, options=options, progress=progress)
+        finally:
+            close()
     print(tables.format_table(tables.aggregate(rows)))
     print()
     print(tables.format_table(tables.summary_by_planner(rows)))
-    if args.out:
+    if args.out and _is_file(args.out):
         args.out.parent.mkdir(parents=True, exist_ok=True)
         rows.write_parquet(args.out)
         print(f"wrote {len(rows)} runs to {args.out}")
@@ -215,3 +247,47 @@ def run(args) -> int:
         args.markdown.parent.mkdir(parents=True, exist_ok=True)
         args.markdown.write_text(tables.markdown(rows, notes), encoding="utf-8")
     return 0
+
+
+def _is_file(out: Path) -> bool:
+    """``--out`` names one Parquet file (else a dataset folder)."""
+    return out.suffix == ".parquet" and not out.is_dir()
+
+
+def _is_sweep(args) -> bool:
+    """Run through :mod:`comparison.sweep`: on Dask, or into a dataset folder."""
+    if args.workers < 1:
+        raise InputError(f"--workers {args.workers} must be >= 1", field="--workers")
+    return args.workers > 1 or bool(args.scheduler) or bool(args.out and not _is_file(args.out))
+
+
+def _sweep(args, scenarios, planners, options):
+    """The rows of Table 2's runs through :mod:`comparison.sweep` (see :func:`run`)."""
+    from dataclasses import replace
+
+    from fuzzygk.fuzzy import FuzzySystem
+
+    from . import sweep
+    from .harness import ROW_COLUMNS, row_schema
+
+    if options.fuzzy is None:
+        options = replace(options, fuzzy=FuzzySystem.from_toml())
+    tasks = sweep.bench_tasks(scenarios, planners, args.seeds, options)
+    dataset = None if args.out is None or _is_file(args.out) else args.out
+    show = args.progress or (not args.no_progress and sys.stderr.isatty())
+    res = sweep.sweep(
+        tasks,
+        row_schema(),
+        out=dataset,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        progress=show,
+    )
+    where = args.scheduler or (f"{args.workers} workers" if args.workers > 1 else "this process")
+    print(
+        f"{res.ran} runs in {res.seconds:.1f} s on {where}"
+        + (f"; {res.skipped} found done in {dataset}" if dataset else "")
+    )
+    if dataset:
+        print(f"dataset {dataset}: {res.rows.height} runs of this sweep")
+    return res.rows.select(ROW_COLUMNS)

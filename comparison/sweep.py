@@ -1,0 +1,478 @@
+"""Sweeps of the comparison in parallel on Dask, streamed into a Parquet dataset (issue 14).
+
+A sweep is a list of :class:`Task`: one run each (for ``fuzzygk bench``: one scenario,
+planner, seed and rule base, :func:`bench_tasks`), named by a **key**, a SHA-256 of what
+the run depends on (:func:`task_key`): the scenario (its map's grid digest, start state,
+goal and robot), the planner, the seed, the rule base's text and the OMPL settings. The
+same run always has the same key, in any process, on any machine.
+
+**Where tasks run.** :func:`sweep` runs them in this process, one after another
+(``workers=1``, no scheduler: Dask is not imported), on a :class:`distributed.LocalCluster`
+of ``workers`` processes with one thread each, started for the sweep, or on the cluster of
+``scheduler`` (an address such as ``tcp://10.0.0.1:8786``). Values many tasks share (a map,
+a scenario's optimum, the rule base) are :class:`Shared`: on Dask each is one task of its
+own, computed once and moved to the workers that need it; when a worker dies, Dask
+reruns the tasks it held elsewhere, shared ones included (their inputs live in the task
+graph, not on the worker). Each worker warms its planners up once, untimed, before its
+first run (:mod:`comparison._sweep_dask`), as the serial comparison does.
+
+**Results** are gathered by the client alone, as they complete (``as_completed``), once per
+key (a key seen before is dropped), and written by it into the dataset under ``out``::
+
+    out/map=<map>/planner=<planner>/part-<digest>.parquet
+
+in batches (at most :data:`FLUSH_ROWS` rows, or the rows of :data:`FLUSH_SECONDS` seconds,
+per partition), each written under a temporary name and renamed into place, so a crash
+loses only the runs in flight and the last seconds' rows. Every file holds the columns
+``key``, ``map``, ``rule_base`` and then the run's row. Running the same sweep again
+skips the keys already in ``out`` (:func:`done_keys`): a resumed sweep plans only what is
+missing. :func:`read_dataset` reads the dataset back (one row per key).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import re
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+#: Columns every dataset file starts with.
+KEY_COLUMNS = ("key", "map", "rule_base")
+#: The dataset's partitions (directories), outermost first.
+PARTITIONS = ("map", "planner")
+#: A partition's rows are written once this many are waiting ...
+FLUSH_ROWS = 64
+#: ... or once the oldest has waited this long, seconds.
+FLUSH_SECONDS = 2.0
+
+
+# -- tasks --------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Shared:
+    """A value many tasks use, ``fn(*args)``, computed once per sweep under ``key`` (an
+    argument may itself be Shared)."""
+
+    key: str
+    fn: Callable
+    args: tuple = ()
+
+
+@dataclass(frozen=True)
+class Task:
+    """One run of a sweep: ``fn(*args)`` returns its row (a dict).
+
+    Attributes
+    ----------
+    key : str
+        :func:`task_key` of what the run depends on.
+    index : int
+        Its place in the sweep's order (the order of the rows returned).
+    fn : callable
+        Importable by name (it is pickled by reference onto the workers).
+    args : tuple
+        Plain values and :class:`Shared` ones.
+    columns : dict
+        ``map`` and ``rule_base``, written before the row.
+    warm_up : Shared, optional
+        Called once per worker process before its first task (a planner's untimed run).
+    """
+
+    key: str
+    index: int
+    fn: Callable
+    args: tuple
+    columns: dict
+    warm_up: Shared | None = None
+
+
+def digest(payload) -> str:
+    """Hex SHA-256 of ``payload`` as canonical JSON (sorted keys, exact floats)."""
+    text = json.dumps(payload, sort_keys=True, separators=(",", ":"), default=repr)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def _number(v):
+    """ints and floats as float (4 and 4.0 are the same robot), others as they are."""
+    return float(v) if isinstance(v, int | float) and not isinstance(v, bool) else v
+
+
+def scenario_identity(scn) -> dict:
+    """What a run on ``scn`` depends on: its name, map digest, start state, goal, robot."""
+    robot = {k: _number(v) for k, v in dataclasses.asdict(scn.robot).items()}
+    return {
+        "name": scn.name,
+        "map": scn.map.sha256,
+        "start": [float(v) for v in scn.start],
+        "goal": [float(v) for v in scn.goal],
+        "start_heading": float(scn.start_heading),
+        "start_speed": float(scn.start_speed),
+        "robot": robot,
+    }
+
+
+def rule_base_digest(fis) -> str:
+    """Hex SHA-256 of a FuzzySystem's TOML text."""
+    return hashlib.sha256(fis.toml_text.encode("utf-8")).hexdigest()
+
+
+def task_key(scn, planner: str, seed, options) -> str:
+    """The key of one comparison run (see the module notes); ``options`` is a
+    :class:`comparison.registry.RunOptions` with its rule base set."""
+    return digest(
+        {
+            "kind": "bench",
+            "scenario": scenario_identity(scn),
+            "planner": planner,
+            "seed": seed,
+            "rule_base": rule_base_digest(options.fuzzy),
+            "ompl": [float(options.ompl_time), bool(options.ompl_simplify)],
+        }
+    )
+
+
+def _same(value):
+    """A Shared value given as it is (its task holds it, so Dask can rerun it)."""
+    return value
+
+
+def scenario_on(light, gmap):
+    """The scenario ``light`` (map taken out) on its map."""
+    return replace(light, map=gmap)
+
+
+def optimum_of(light, gmap):
+    """:func:`comparison.optimum.footprint_optimum` of ``light`` on ``gmap``."""
+    from .optimum import footprint_optimum
+
+    return footprint_optimum(scenario_on(light, gmap))
+
+
+def bench_row(light, planner: str, seed, gmap, optimum, options) -> dict:
+    """:func:`comparison.harness.run_planner`'s row of one run."""
+    from .harness import run_planner
+
+    return run_planner(scenario_on(light, gmap), planner, seed, optimum=optimum, options=options)
+
+
+def bench_warm_up(planner: str, options) -> None:
+    """One untimed run of ``planner`` (:func:`comparison.harness._warm_up`)."""
+    from .harness import _warm_up
+
+    _warm_up([planner], options)
+
+
+def bench_tasks(scenarios: Sequence, planners: Sequence[str], seeds: int, options) -> list[Task]:
+    """The tasks of :func:`comparison.harness.compare` (same runs, same order); ``options``
+    has its rule base set. Runs listed twice (the same key) are kept once."""
+    from .registry import runs_of
+
+    rb = rule_base_digest(options.fuzzy)
+    opts_key = "options-" + digest([rb, options.ompl_time, options.ompl_simplify])
+    opts = Shared(opts_key, _same, (options,))
+    maps: dict[str, Shared] = {}
+    tasks, seen = [], set()
+    for scn in scenarios:
+        gmap = maps.setdefault(scn.map.sha256, Shared(f"map-{scn.map.sha256}", _same, (scn.map,)))
+        light = replace(scn, map=None)
+        optimum = Shared("optimum-" + digest(scenario_identity(scn)), optimum_of, (light, gmap))
+        for planner, seed in runs_of(planners, seeds):
+            key = task_key(scn, planner, seed, options)
+            if key in seen:
+                continue
+            seen.add(key)
+            tasks.append(
+                Task(
+                    key=key,
+                    index=len(tasks),
+                    fn=bench_row,
+                    args=(light, planner, seed, gmap, optimum, opts),
+                    columns={"map": scn.map.name, "rule_base": rb},
+                    warm_up=Shared(f"warm-up-{planner}-{opts.key}", bench_warm_up, (planner, opts)),
+                )
+            )
+    return tasks
+
+
+# -- the dataset --------------------------------------------------------------------------------
+def _slug(value) -> str:
+    return re.sub(r"[^A-Za-z0-9._+-]", "_", str(value)) or "_"
+
+
+def dataset_files(root: str | Path) -> list[Path]:
+    """The dataset's files (temporary ones aside), sorted."""
+    root = Path(root)
+    return sorted(root.glob("*=*/" * len(PARTITIONS) + "part-*.parquet")) if root.is_dir() else []
+
+
+def done_keys(root: str | Path) -> set[str]:
+    """The keys of the runs already in the dataset under ``root``."""
+    import polars as pl
+
+    files = dataset_files(root)
+    if not files:
+        return set()
+    return set(pl.scan_parquet(files).select("key").collect()["key"].to_list())
+
+
+def read_dataset(root: str | Path, schema: dict | None = None):
+    """The dataset under ``root`` as one DataFrame, one row per key (the first in path
+    order: two sweeps writing one folder at once may both write a run). An empty dataset
+    gives an empty frame of ``schema``'s columns (``KEY_COLUMNS`` first)."""
+    import polars as pl
+
+    files = dataset_files(root)
+    if not files:
+        return pl.DataFrame(schema=_file_schema(schema or {}))
+    return pl.read_parquet(files).unique(subset="key", keep="first", maintain_order=True)
+
+
+def _file_schema(schema: dict) -> dict:
+    import polars as pl
+
+    out = {c: pl.String for c in KEY_COLUMNS}
+    out.update(schema)
+    return out
+
+
+class DatasetWriter:
+    """Writes rows into the dataset under ``root`` in batches (see the module notes).
+
+    Parameters
+    ----------
+    root : path
+    schema : dict
+        The polars dtypes of the rows (``KEY_COLUMNS`` are added first).
+    flush_rows : int
+    flush_seconds : float
+    """
+
+    def __init__(self, root, schema: dict, flush_rows=FLUSH_ROWS, flush_seconds=FLUSH_SECONDS):
+        self.root = Path(root)
+        self.schema = _file_schema(schema)
+        self.flush_rows = int(flush_rows)
+        self.flush_seconds = float(flush_seconds)
+        self.files = 0
+        self._waiting: dict[tuple, list[dict]] = {}
+        self._since: dict[tuple, float] = {}
+
+    def add(self, row: dict) -> None:
+        """Queue one row (with the key columns); write the batches that are due."""
+        part = tuple(str(row[c]) for c in PARTITIONS)
+        self._waiting.setdefault(part, []).append(row)
+        self._since.setdefault(part, time.monotonic())
+        self.flush(force=False)
+
+    def flush(self, force: bool = True) -> None:
+        """Write every partition's waiting rows (``force``) or those that are due."""
+        now = time.monotonic()
+        for part in list(self._waiting):
+            rows = self._waiting[part]
+            due = len(rows) >= self.flush_rows or now - self._since[part] >= self.flush_seconds
+            if force or due:
+                self._write(part, rows)
+                del self._waiting[part], self._since[part]
+
+    def _write(self, part: tuple, rows: list[dict]) -> None:
+        import polars as pl
+
+        from .robustness import write_parquet_atomically
+
+        folder = self.root.joinpath(*(f"{c}={_slug(v)}" for c, v in zip(PARTITIONS, part)))
+        name = "part-" + digest(sorted(r["key"] for r in rows))[:24] + ".parquet"
+        df = pl.DataFrame(rows, schema=self.schema, orient="row")
+        write_parquet_atomically(df, folder / name)
+        self.files += 1
+
+
+# -- running ------------------------------------------------------------------------------------
+class Progress:
+    """A line on stderr counting completed tasks, redrawn at most ten times a second."""
+
+    def __init__(self, total: int, desc: str = "sweep", stream=None):
+        self.total, self.desc, self.done = int(total), desc, 0
+        self.stream = stream or sys.stderr
+        self._shown = 0.0
+        self._t0 = time.monotonic()
+
+    def update(self, n: int = 1) -> None:
+        self.done += n
+        now = time.monotonic()
+        if now - self._shown >= 0.1 or self.done >= self.total:
+            self._shown = now
+            self.stream.write(
+                f"\r{self.desc}: {self.done}/{self.total} tasks ({now - self._t0:.0f} s)"
+            )
+            self.stream.flush()
+
+    def close(self) -> None:
+        self.stream.write("\n")
+        self.stream.flush()
+
+
+def _resolve(value, cache: dict):
+    """A Shared value computed in this process (once per key), or ``value`` itself."""
+    if not isinstance(value, Shared):
+        return value
+    if value.key not in cache:
+        cache[value.key] = value.fn(*(_resolve(a, cache) for a in value.args))
+    return cache[value.key]
+
+
+def run_serial(tasks: Sequence[Task], on_row: Callable[[Task, dict], None]) -> None:
+    """Run ``tasks`` here, in order (each warm-up once, before the first task needing it)."""
+    cache: dict = {}
+    for task in tasks:
+        if task.warm_up is not None:
+            _resolve(task.warm_up, cache)
+        on_row(task, task.fn(*(_resolve(a, cache) for a in task.args)))
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """What :func:`sweep` did.
+
+    Attributes
+    ----------
+    rows : polars.DataFrame
+        One row per task, in task order: ``KEY_COLUMNS`` then the task's row.
+    ran : int
+        Tasks run now.
+    skipped : int
+        Tasks found done in ``out``.
+    seconds : float
+        Wall time of the runs (cluster start included).
+    """
+
+    rows: object
+    ran: int
+    skipped: int
+    seconds: float
+
+
+def sweep(
+    tasks: Sequence[Task],
+    schema: dict,
+    *,
+    out: str | Path | None = None,
+    workers: int = 1,
+    scheduler: str | None = None,
+    client=None,
+    progress: bool = False,
+    flush_rows: int = FLUSH_ROWS,
+    flush_seconds: float = FLUSH_SECONDS,
+) -> SweepResult:
+    """Run ``tasks`` (see the module notes) and return their rows.
+
+    Parameters
+    ----------
+    tasks : sequence of Task
+    schema : dict
+        The polars dtypes of a task's row.
+    out : path, optional
+        The dataset's folder: rows stream into it, and the keys already there are skipped.
+        Without it the rows are kept in memory only.
+    workers : int
+        1: in this process, without Dask; more: a LocalCluster of that many processes.
+    scheduler : str, optional
+        Address of an existing Dask scheduler (``workers`` is then ignored).
+    client : distributed.Client, optional
+        Use this client (neither ``workers`` nor ``scheduler`` then).
+    progress : bool
+        Count completed tasks on stderr.
+
+    Returns
+    -------
+    SweepResult
+    """
+    import polars as pl
+
+    from fuzzygk.checks import check_count
+
+    workers = check_count(workers, "workers")
+    done = done_keys(out) if out is not None else set()
+    todo = [t for t in tasks if t.key not in done]
+    writer = DatasetWriter(out, schema, flush_rows, flush_seconds) if out is not None else None
+    kept: list[dict] = []
+    bar = Progress(len(todo)) if progress and todo else None
+
+    def on_row(task: Task, row: dict) -> None:
+        full = {"key": task.key, **task.columns, **row}
+        if writer is not None:
+            writer.add(full)
+        else:
+            kept.append(full)
+        if bar is not None:
+            bar.update()
+
+    t0 = time.perf_counter()
+    try:
+        _run(todo, on_row, workers, scheduler, client)
+    finally:
+        if writer is not None:
+            writer.flush()
+        if bar is not None:
+            bar.close()
+    seconds = time.perf_counter() - t0
+    if writer is not None:
+        rows = read_dataset(out, schema).filter(pl.col("key").is_in([t.key for t in tasks]))
+    else:
+        rows = pl.DataFrame(kept, schema=_file_schema(schema), orient="row")
+    order = pl.DataFrame({"key": [t.key for t in tasks], "_i": [t.index for t in tasks]})
+    rows = rows.join(order, on="key").sort("_i").drop("_i")
+    return SweepResult(rows, len(todo), len(tasks) - len(todo), seconds)
+
+
+def _run(todo, on_row, workers: int, scheduler, client) -> None:
+    if not todo:
+        return
+    if client is None and workers == 1 and not scheduler:
+        run_serial(todo, on_row)
+        return
+    dask = _dask()
+    if client is not None:
+        dask.run_dask(client, todo, on_row)
+        return
+    with dask.open_client(workers, scheduler) as c:
+        dask.run_dask(c, todo, on_row)
+
+
+def _dask():
+    """:mod:`comparison._sweep_dask` (PeerUnavailable when Dask is not installed)."""
+    try:
+        from . import _sweep_dask
+    except ModuleNotFoundError as exc:
+        if (exc.name or "").partition(".")[0] not in ("dask", "distributed"):
+            raise
+        from .peers import PeerUnavailable
+
+        raise PeerUnavailable(
+            "sweeps on Dask need dask.distributed, which is not installed "
+            '(python -m pip install -e ".[cluster]")',
+            field="workers",
+        ) from None
+    return _sweep_dask
+
+
+__all__ = [
+    "FLUSH_ROWS",
+    "FLUSH_SECONDS",
+    "KEY_COLUMNS",
+    "PARTITIONS",
+    "DatasetWriter",
+    "Shared",
+    "SweepResult",
+    "Task",
+    "bench_tasks",
+    "dataset_files",
+    "digest",
+    "done_keys",
+    "read_dataset",
+    "run_serial",
+    "sweep",
+    "task_key",
+]
