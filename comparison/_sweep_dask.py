@@ -7,21 +7,41 @@ as tasks of their own (once per key); results are taken as they complete, on the
 from __future__ import annotations
 
 import contextlib
+import itertools
 import logging
 from collections.abc import Callable, Iterator, Sequence
 
+import dask
 from distributed import Client, LocalCluster, WorkerPlugin, as_completed, get_worker
 
-from .sweep import Shared, Task
+from .sweep import Shared, Task, _resolve
 
 #: Name of the worker plugin that warms a worker's planners up (:class:`WarmUp`).
 WARM_UP_PLUGIN = "fuzzygk-warm-up"
+#: Dask settings of the LocalCluster's workers. Dask sets glibc's MALLOC_TRIM_THRESHOLD_
+#: (to hand memory back to the OS sooner), which also fixes malloc's mmap threshold at
+#: 128 KiB: every array of a plan above it is then mapped and zeroed afresh (page faults)
+#: instead of reused; a plan makes many such arrays. Dask's statistical profiler (every
+#: 10 ms) and the event loop's health check (every 20 ms) take the GIL from the running
+#: task; on a busy machine each hand-over can wait for a time slice of the OS.
+#: Completions between two counts of the workers' threads (:func:`run_dask`).
+RECOUNT = 64
+QUIET_WORKERS = {
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "500ms",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
 
 
 class WarmUp(WorkerPlugin):
     """Dask worker plugin: calls each task's warm-up once in the worker's process."""
 
     name = WARM_UP_PLUGIN
+    #: Registered again (by the next sweep on the cluster), the one there stays, and what
+    #: it has warmed up with it.
+    idempotent = True
 
     def __init__(self):
         self.done: set[str] = set()
@@ -35,15 +55,33 @@ class WarmUp(WorkerPlugin):
             self.done.add(key)
 
 
-def _on_worker(fn, warm_key, warm_fn, n_warm: int, *args):
-    """A task on a worker: its warm-up (the first ``n_warm`` args) once, then ``fn``."""
+def _on_worker(fn, warm_key, warm_fn, warm_args: tuple, args: tuple):
+    """A task on a worker: its warm-up once per process (:class:`WarmUp`), then ``fn``."""
     if warm_fn is not None:
         plugin = get_worker().plugins.get(WARM_UP_PLUGIN)
         if plugin is None:
-            warm_fn(*args[:n_warm])
+            warm_fn(*warm_args)
         else:
-            plugin.ensure(warm_key, warm_fn, args[:n_warm])
-    return fn(*args[n_warm:])
+            plugin.ensure(warm_key, warm_fn, warm_args)
+    return fn(*args)
+
+
+def _warm_up_all(warm_ups: list) -> None:
+    """Every ``(key, fn, args)`` warm-up once in this worker's process."""
+    plugin = get_worker().plugins.get(WARM_UP_PLUGIN)
+    for key, fn, args in warm_ups:
+        plugin.ensure(key, fn, args)
+
+
+def warm_up_workers(client, warm_ups: Sequence[Shared]) -> list:
+    """Run ``warm_ups`` (their Shared arguments computed here) on each worker now."""
+    client.register_plugin(WarmUp(), name=WARM_UP_PLUGIN)
+    cache: dict = {}
+    spec = [(w.key, w.fn, tuple(_resolve(a, cache) for a in w.args)) for w in warm_ups]
+    return [
+        client.submit(_warm_up_all, spec, workers=[addr], allow_other_workers=False, pure=False)
+        for addr in client.nthreads()
+    ]
 
 
 def _future(client, value, futures: dict):
@@ -56,28 +94,66 @@ def _future(client, value, futures: dict):
     return futures[value.key]
 
 
-def run_dask(client, tasks: Sequence[Task], on_row: Callable[[Task, dict], None]) -> None:
-    """Run ``tasks`` on ``client``'s cluster; ``on_row`` is called here, once per key, as
-    they complete."""
-    client.register_plugin(WarmUp(), name=WARM_UP_PLUGIN)
-    shared: dict = {}
-    by_key = {t.key: t for t in tasks}
-    pending = []
+def _submit(client, tasks: Sequence[Task], shared: dict) -> list:
+    """Submit ``tasks`` under their keys in one graph (their Shared values once per key)."""
+    if not tasks:
+        return []
+    columns: list[list] = [[], [], [], [], []]
     for t in tasks:
         w = t.warm_up
         warm = () if w is None else tuple(_future(client, a, shared) for a in w.args)
         args = tuple(_future(client, a, shared) for a in t.args)
-        head = (t.fn, None if w is None else w.key, None if w is None else w.fn, len(warm))
-        pending.append(client.submit(_on_worker, *head, *warm, *args, key=t.key, pure=False))
+        row = (t.fn, None if w is None else w.key, None if w is None else w.fn, warm, args)
+        for col, v in zip(columns, row):
+            col.append(v)
+    return client.map(_on_worker, *columns, key=[t.key for t in tasks], pure=False)
+
+
+def _window(client) -> int:
+    """How many tasks to keep submitted: four per worker thread (at least eight)."""
+    return max(8, 4 * sum(client.nthreads().values()))
+
+
+def run_dask(client, tasks: Sequence[Task], on_row: Callable[[Task, dict], None]) -> None:
+    """Run ``tasks`` on ``client``'s cluster; ``on_row`` is called here, once per key, as
+    they complete.
+
+    Tasks are submitted as others complete, in batches, about four per worker thread at a
+    time (the threads recounted every :data:`RECOUNT` completions, as workers come and
+    go): a worker's queue stays short, so little is in flight when it dies and the
+    scheduler need not move queued tasks between workers; the scheduler holds a window of
+    the sweep, not all of it; a batch is one graph (the scheduler's cost per graph is
+    several milliseconds).
+    """
+    client.register_plugin(WarmUp(), name=WARM_UP_PLUGIN)
+    shared: dict = {}
+    by_key = {t.key: t for t in tasks}
+    queue = iter(tasks)
+    running = as_completed(with_results=True)
+    live: dict = {}
+
+    def top_up(window: int) -> None:
+        if len(live) > window // 2:
+            return
+        for f in _submit(client, list(itertools.islice(queue, window - len(live))), shared):
+            live[f.key] = f
+            running.add(f)
+
+    window = _window(client)
+    top_up(window)
     seen: set[str] = set()
     try:
-        for future, row in as_completed(pending, with_results=True):
+        for i, (future, row) in enumerate(running, 1):
+            live.pop(future.key, None)
             if future.key not in seen:
                 seen.add(future.key)
                 on_row(by_key[future.key], row)
             future.release()
+            if i % RECOUNT == 0:
+                window = _window(client)
+            top_up(window)
     finally:
-        client.cancel(pending)
+        client.cancel(list(live.values()))
         client.cancel(list(shared.values()))
 
 
@@ -90,6 +166,7 @@ def open_client(workers: int = 2, scheduler: str | None = None) -> Iterator:
             yield client
         return
     with (
+        dask.config.set(QUIET_WORKERS),
         LocalCluster(
             n_workers=int(workers),
             threads_per_worker=1,

@@ -11,8 +11,10 @@ it knows, their defaults and their help come from :mod:`comparison.registry`. ``
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 from fuzzygk.errors import InputError
@@ -219,23 +221,29 @@ def run(args) -> int:
     planners = _available_planners(args.planners)
     if args.seeds < 1:
         raise InputError(f"--seeds {args.seeds} must be >= 1", field="--seeds")
-    scenarios, notes = _collect(args)
-    for n in notes:
-        print(n)
     options = RunOptions(
         fuzzy=robust_cli.rule_base(args.rule_base),
         ompl_time=args.ompl_time,
         ompl_simplify=args.ompl_simplify,
     )
-    if _is_sweep(args):
-        rows = _sweep(args, scenarios, planners, options)
-    else:
-        total = len(scenarios) * len(runs_of(planners, args.seeds))
-        progress, close = _progress_bar(total, not args.no_progress)
-        try:
-            rows = compare(scenarios, planners, args.seeds, options=options, progress=progress)
-        finally:
-            close()
+    parallel = _is_sweep(args)
+    if parallel and options.fuzzy is None:
+        from fuzzygk.fuzzy import FuzzySystem
+
+        options = replace(options, fuzzy=FuzzySystem.from_toml())
+    with _cluster(args, planners, options) as client:
+        scenarios, notes = _collect(args)
+        for n in notes:
+            print(n)
+        if parallel:
+            rows = _sweep(args, scenarios, planners, options, client)
+        else:
+            total = len(scenarios) * len(runs_of(planners, args.seeds))
+            progress, close = _progress_bar(total, not args.no_progress)
+            try:
+                rows = compare(scenarios, planners, args.seeds, options=options, progress=progress)
+            finally:
+                close()
     print(tables.format_table(tables.aggregate(rows)))
     print()
     print(tables.format_table(tables.summary_by_planner(rows)))
@@ -261,17 +269,26 @@ def _is_sweep(args) -> bool:
     return args.workers > 1 or bool(args.scheduler) or bool(args.out and not _is_file(args.out))
 
 
-def _sweep(args, scenarios, planners, options):
+@contextlib.contextmanager
+def _cluster(args, planners, options):
+    """The Dask client of ``--workers`` / ``--scheduler`` (None without them); its workers
+    warm their planners up while the scenarios are chosen."""
+    if args.workers == 1 and not args.scheduler:
+        yield None
+        return
+    from . import sweep
+
+    with sweep.open_client(args.workers, args.scheduler) as client:
+        warming = sweep.warm_up_workers(client, sweep.bench_warm_ups(planners, options))
+        yield client
+        del warming
+
+
+def _sweep(args, scenarios, planners, options, client):
     """The rows of Table 2's runs through :mod:`comparison.sweep` (see :func:`run`)."""
-    from dataclasses import replace
-
-    from fuzzygk.fuzzy import FuzzySystem
-
     from . import sweep
     from .harness import ROW_COLUMNS, row_schema
 
-    if options.fuzzy is None:
-        options = replace(options, fuzzy=FuzzySystem.from_toml())
     tasks = sweep.bench_tasks(scenarios, planners, args.seeds, options)
     dataset = None if args.out is None or _is_file(args.out) else args.out
     show = args.progress or (not args.no_progress and sys.stderr.isatty())
@@ -279,8 +296,7 @@ def _sweep(args, scenarios, planners, options):
         tasks,
         row_schema(),
         out=dataset,
-        workers=args.workers,
-        scheduler=args.scheduler,
+        client=client,
         progress=show,
     )
     where = args.scheduler or (f"{args.workers} workers" if args.workers > 1 else "this process")

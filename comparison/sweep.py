@@ -4,7 +4,9 @@ A sweep is a list of :class:`Task`: one run each (for ``fuzzygk bench``: one sce
 planner, seed and rule base, :func:`bench_tasks`), named by a **key**, a SHA-256 of what
 the run depends on (:func:`task_key`): the scenario (its map's grid digest, start state,
 goal and robot), the planner, the seed, the rule base's text and the OMPL settings. The
-same run always has the same key, in any process, on any machine.
+same run always has the same key, in any process, on any machine. ``fuzzygk tune
+--workers`` plans each trial's cases the same way (:func:`robust_tasks`, one task per case
+and rule base), without a dataset.
 
 **Where tasks run.** :func:`sweep` runs them in this process, one after another
 (``workers=1``, no scheduler: Dask is not imported), on a :class:`distributed.LocalCluster`
@@ -15,6 +17,9 @@ own, computed once and moved to the workers that need it; when a worker dies, Da
 reruns the tasks it held elsewhere, shared ones included (their inputs live in the task
 graph, not on the worker). Each worker warms its planners up once, untimed, before its
 first run (:mod:`comparison._sweep_dask`), as the serial comparison does.
+
+Tasks are submitted a few per worker thread ahead of the runs
+(:func:`comparison._sweep_dask.run_dask`), so few are in flight at any time.
 
 **Results** are gathered by the client alone, as they complete (``as_completed``), once per
 key (a key seen before is dropped), and written by it into the dataset under ``out``::
@@ -166,14 +171,28 @@ def bench_warm_up(planner: str, options) -> None:
     _warm_up([planner], options)
 
 
+def _shared_options(options) -> Shared:
+    """RunOptions as a Shared value, keyed by its rule base and OMPL settings."""
+    rb = rule_base_digest(options.fuzzy)
+    key = "options-" + digest([rb, options.ompl_time, options.ompl_simplify])
+    return Shared(key, _same, (options,))
+
+
+def bench_warm_ups(planners: Sequence[str], options) -> list[Shared]:
+    """The warm-up of each planner of :func:`bench_tasks` (for
+    :func:`warm_up_workers`)."""
+    opts = _shared_options(options)
+    return [Shared(f"warm-up-{p}-{opts.key}", bench_warm_up, (p, opts)) for p in planners]
+
+
 def bench_tasks(scenarios: Sequence, planners: Sequence[str], seeds: int, options) -> list[Task]:
     """The tasks of :func:`comparison.harness.compare` (same runs, same order); ``options``
     has its rule base set. Runs listed twice (the same key) are kept once."""
     from .registry import runs_of
 
     rb = rule_base_digest(options.fuzzy)
-    opts_key = "options-" + digest([rb, options.ompl_time, options.ompl_simplify])
-    opts = Shared(opts_key, _same, (options,))
+    opts = _shared_options(options)
+    warm_ups = dict(zip(planners, bench_warm_ups(planners, options)))
     maps: dict[str, Shared] = {}
     tasks, seen = [], set()
     for scn in scenarios:
@@ -192,9 +211,45 @@ def bench_tasks(scenarios: Sequence, planners: Sequence[str], seeds: int, option
                     fn=bench_row,
                     args=(light, planner, seed, gmap, optimum, opts),
                     columns={"map": scn.map.name, "rule_base": rb},
-                    warm_up=Shared(f"warm-up-{planner}-{opts.key}", bench_warm_up, (planner, opts)),
+                    warm_up=warm_ups[planner],
                 )
             )
+    return tasks
+
+
+def robust_row(light_case, planner: str, gmap, fis) -> dict:
+    """:func:`comparison.robustness.run_case`'s row of one case, no figure."""
+    from .robustness import run_case
+
+    scn = scenario_on(light_case.scenario, gmap)
+    return run_case(replace(light_case, scenario=scn), fis, planner)[0]
+
+
+def robust_tasks(cases: Sequence, fis, planner: str = "fuzzygk") -> list[Task]:
+    """The tasks of :func:`comparison.robustness.run_cases` (the same rows, in order, no
+    warm-up: ``fuzzygk tune`` scores them, times aside). Cases listed twice are kept once."""
+    rb = rule_base_digest(fis)
+    shared_fis = Shared(f"rule-base-{rb}", _same, (fis,))
+    maps: dict[str, Shared] = {}
+    tasks, seen = [], set()
+    for case in cases:
+        scn = case.scenario
+        gmap = maps.setdefault(scn.map.sha256, Shared(f"map-{scn.map.sha256}", _same, (scn.map,)))
+        where = [case.group, case.suite, case.entry, case.scale]
+        key = digest(["robustness", scenario_identity(scn), where, planner, rb])
+        if key in seen:
+            continue
+        seen.add(key)
+        light = replace(case, scenario=replace(scn, map=None))
+        tasks.append(
+            Task(
+                key=key,
+                index=len(tasks),
+                fn=robust_row,
+                args=(light, planner, gmap, shared_fis),
+                columns={"map": scn.map.name, "rule_base": rb},
+            )
+        )
     return tasks
 
 
@@ -441,6 +496,19 @@ def _run(todo, on_row, workers: int, scheduler, client) -> None:
         dask.run_dask(c, todo, on_row)
 
 
+def open_client(workers: int = 2, scheduler: str | None = None):
+    """A context manager giving a ``distributed.Client`` of the cluster at ``scheduler``,
+    or of a LocalCluster of ``workers`` processes started for it (PeerUnavailable when
+    Dask is not installed)."""
+    return _dask().open_client(workers, scheduler)
+
+
+def warm_up_workers(client, warm_ups: Sequence[Shared]) -> list:
+    """Start the warm-ups on every worker of ``client`` now (before the tasks that need
+    them are ready); keep the futures returned until the sweep has run."""
+    return _dask().warm_up_workers(client, warm_ups)
+
+
 def _dask():
     """:mod:`comparison._sweep_dask` (PeerUnavailable when Dask is not installed)."""
     try:
@@ -471,7 +539,10 @@ __all__ = [
     "dataset_files",
     "digest",
     "done_keys",
+    "open_client",
     "read_dataset",
+    "robust_tasks",
+    "warm_up_workers",
     "run_serial",
     "sweep",
     "task_key",

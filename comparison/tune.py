@@ -325,14 +325,21 @@ class TuneResult:
     trial_seconds: float = math.nan
 
 
-def evaluate(fis: FuzzySystem, cases, weights=None) -> float:
-    """The robustness score of ``fis`` on ``cases`` (nan for no cases)."""
+def evaluate(fis: FuzzySystem, cases, weights=None, client=None) -> float:
+    """The robustness score of ``fis`` on ``cases`` (nan for no cases); with a
+    ``distributed.Client``, the cases are planned in parallel on its cluster
+    (:func:`comparison.sweep.robust_tasks`), to the same rows."""
     from .robust_report import score
-    from .robustness import run_cases
+    from .robustness import ROW_COLUMNS, row_schema, run_cases
 
     if not cases:
         return math.nan
-    return score(run_cases(cases, fuzzy=fis, warm_up=False), weights)
+    if client is None:
+        return score(run_cases(cases, fuzzy=fis, warm_up=False), weights)
+    from .sweep import robust_tasks, sweep
+
+    res = sweep(robust_tasks(cases, fis), row_schema(), client=client)
+    return score(res.rows.select(ROW_COLUMNS), weights)
 
 
 def _study(storage, study_name: str, seed: int, digest: str):
@@ -377,6 +384,7 @@ def tune(
     variables: Sequence[str] | None = None,
     weights=None,
     progress: bool = False,
+    client=None,
 ) -> TuneResult:
     """Tune the membership functions of ``rule_base`` on the ``train`` cases.
 
@@ -403,6 +411,8 @@ def tune(
     weights : comparison.robust_report.ScoreWeights, optional
     progress : bool
         A tqdm progress bar on stderr.
+    client : distributed.Client, optional
+        Plan each trial's cases in parallel on this Dask cluster (the same scores).
 
     Returns
     -------
@@ -424,10 +434,11 @@ def tune(
         values = {k.name: trial.suggest_float(k.name, k.low, k.high) for k in found}
         text = rulebase_text(base, found, values)
         fis = FuzzySystem.from_text(text, source=f"trial {trial.number}")
-        return evaluate(fis, train, weights)
+        return evaluate(fis, train, weights, client)
 
     _optimize(study, objective, trials, progress)
-    return _result(study, base, found, validation, weights, out, len(study.trials) - before)
+    added = len(study.trials) - before
+    return _result(study, base, found, validation, weights, out, added, client)
 
 
 def _optimize(study, objective, trials: int, progress: bool) -> None:
@@ -447,7 +458,7 @@ def _optimize(study, objective, trials: int, progress: bool) -> None:
         study.optimize(objective, n_trials=trials, callbacks=[step])
 
 
-def _result(study, base, found, validation, weights, out, added) -> TuneResult:
+def _result(study, base, found, validation, weights, out, added, client=None) -> TuneResult:
     import optuna
 
     done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
@@ -467,8 +478,8 @@ def _result(study, base, found, validation, weights, out, added) -> TuneResult:
         best_trial=best.number,
         train_score=float(best.value),
         baseline_train=_finite(first.value),
-        validation_score=evaluate(best_fis, validation, weights),
-        baseline_validation=evaluate(base, validation, weights),
+        validation_score=evaluate(best_fis, validation, weights, client),
+        baseline_validation=evaluate(base, validation, weights, client),
         values=values,
         text=text,
         path=path,

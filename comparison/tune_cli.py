@@ -56,6 +56,15 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--inputs", help="comma-separated inputs to tune (default: all)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--verbose", action="store_true", help="Optuna's log of every trial")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        metavar="N",
+        help="plan each trial's cases on a local Dask cluster of N processes (default 1: "
+        "here, without Dask); the scores are the same",
+    )
+    p.add_argument("--scheduler", metavar="ADDRESS", help="or on the Dask cluster there")
 
 
 def _maps(args) -> list[Path]:
@@ -93,8 +102,6 @@ def collect(args):
 
 def run(args) -> int:
     """Tune, print the scores, write ``--out``."""
-    from .tune import tune
-
     if not args.verbose:
         import optuna
 
@@ -104,7 +111,30 @@ def run(args) -> int:
         print(n)
     print(f"{len(train)} training cases, {len(validation)} validation cases")
     t0 = time.perf_counter()
-    res = tune(
+    with _client(args) as client:
+        res = _tune(args, train, validation, client)
+    seconds = time.perf_counter() - t0
+    _report(res, seconds)
+    return 0
+
+
+def _client(args):
+    """A Dask client for ``--workers`` / ``--scheduler``, or a null context (None)."""
+    import contextlib
+
+    if args.workers < 1:
+        raise InputError(f"--workers {args.workers} must be >= 1", field="--workers")
+    if args.workers == 1 and not args.scheduler:
+        return contextlib.nullcontext()
+    from .sweep import open_client
+
+    return open_client(args.workers, args.scheduler)
+
+
+def _tune(args, train, validation, client):
+    from .tune import tune
+
+    return tune(
         train,
         validation,
         rule_base=args.rule_base,
@@ -116,8 +146,11 @@ def run(args) -> int:
         fraction=args.fraction,
         variables=[v.strip() for v in args.inputs.split(",")] if args.inputs else None,
         progress=not args.no_progress,
+        client=client,
     )
-    seconds = time.perf_counter() - t0
+
+
+def _report(res, seconds: float) -> None:
     print(
         f"study {res.study_name}: {res.trials} trials ({res.added} added, "
         f"{res.trial_seconds:.1f} s per trial; {seconds:.1f} s with the validation); "
@@ -132,4 +165,3 @@ def run(args) -> int:
         print(f"wrote {res.path}")
     else:
         print("no --out: the best rule base was not written", file=sys.stderr)
-    return 0

@@ -1,0 +1,254 @@
+"""Sweeps on Dask (issue 14, item 1): speed-up, overhead per task, memory per worker.
+
+    python benchmarks/bench_sweep.py [--repeat 3] [--count 5] [--workers 2] [--maps a,b]
+        [--skip command,warm,overhead] [--trivial 400]
+
+Three measures, each printed as medians over ``--repeat`` runs (the machine's load average
+is printed beside them: on a shared machine the figures move with it):
+
+* **command**: the whole ``fuzzygk bench`` command on the MovingAI sweep (the eight maps
+  of ``data/movingai`` but orz900d, ``--scale auto``, ``--count`` entries each, the default
+  planners and 5 seeds: 13 runs per scenario), serially and with ``--workers N``, each a
+  fresh process, alternated; wall time, CPU time (user + system of the process and its
+  children) and the speed-up (serial wall / parallel wall). The parallel figure includes
+  starting the cluster and each worker's imports and warm-up.
+* **warm**: the runs of the same sweep alone (:func:`comparison.sweep.sweep`), in this
+  process (warmed up) and on a LocalCluster of N workers already started and warmed;
+  then each worker's resident memory (RSS) after the sweep, and the client's.
+* **overhead**: ``--trivial`` tasks that return a row at once, through the whole
+  machinery (keys, submission, as_completed, the dataset written in batches), on the
+  warm cluster; the wall time per task is the machinery's overhead per task.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+MOVINGAI = REPO / "data" / "movingai"
+MAPS = (
+    "Berlin_1_256",
+    "arena2",
+    "den312d",
+    "room-64-64-8",
+    "maze-128-128-2",
+    "room-32-32-4",
+    "warehouse-10-20-10-2-1",
+    "random-32-32-10",
+)
+
+
+def bench_argv(args) -> list[str]:
+    argv = ["bench", "--scale", "auto", "--count", str(args.count), "--no-progress"]
+    for name in _maps(args):
+        argv += ["--movingai", str(MOVINGAI / f"{name}.map")]
+    return argv
+
+
+def _maps(args) -> list[str]:
+    return list(MAPS) if not args.maps else [m.strip() for m in args.maps.split(",")]
+
+
+def _load() -> str:
+    return "load {:.1f} {:.1f} {:.1f}".format(*os.getloadavg())
+
+
+def _child_cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
+def _command(argv: list[str]) -> tuple[float, float]:
+    """(wall, cpu) seconds of ``python -m fuzzygk.cli *argv`` in a fresh process."""
+    env = dict(
+        os.environ, PYTHONPATH=os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")])
+    )
+    cpu0, t0 = _child_cpu(), time.perf_counter()
+    subprocess.run(
+        [sys.executable, "-m", "fuzzygk.cli", *argv], env=env, check=True, capture_output=True
+    )
+    return time.perf_counter() - t0, _child_cpu() - cpu0
+
+
+def command(args) -> None:
+    argv = bench_argv(args)
+    print(f"command: fuzzygk {' '.join(argv)} [--workers {args.workers}]")
+    serial, par = [], []
+    for i in range(args.repeat):
+        serial.append(_command(argv))
+        par.append(_command([*argv, "--workers", str(args.workers)]))
+        print(
+            f"  run {i + 1}: serial {serial[-1][0]:.1f} s (cpu {serial[-1][1]:.1f} s), "
+            f"{args.workers} workers {par[-1][0]:.1f} s (cpu {par[-1][1]:.1f} s); {_load()}"
+        )
+    s = statistics.median(w for w, _ in serial)
+    p = statistics.median(w for w, _ in par)
+    ratios = [a[0] / b[0] for a, b in zip(serial, par)]
+    print(
+        f"  median wall: serial {s:.1f} s, {args.workers} workers {p:.1f} s: speed-up "
+        f"{s / p:.2f} x (per pair: {', '.join(f'{r:.2f}' for r in ratios)})"
+    )
+
+
+def _tasks(args):
+    import math
+
+    from comparison.cli import MOVINGAI_ROBOT
+    from comparison.movingai import movingai_scenarios
+    from comparison.registry import RunOptions, default_names
+    from comparison.scaling import scale_of
+    from comparison.sweep import bench_tasks
+    from fuzzygk.fuzzy import FuzzySystem
+    from fuzzygk.maps import load_map
+    from fuzzygk.robot import Robot
+
+    r = dict(MOVINGAI_ROBOT)
+    robot = Robot(max_rotation=math.radians(r.pop("max_rotation_deg")), **r)
+    scenarios = []
+    for name in _maps(args):
+        m = MOVINGAI / f"{name}.map"
+        k = scale_of("auto", load_map(m).grid, robot)
+        sel = movingai_scenarios(m, m.with_suffix(".scen"), scale=k, robot=robot, count=args.count)
+        scenarios += sel.scenarios
+    options = RunOptions(fuzzy=FuzzySystem.from_toml())
+    return bench_tasks(scenarios, default_names(), 5, options)
+
+
+def _rss() -> int:
+    import psutil
+
+    return psutil.Process().memory_info().rss
+
+
+def _cpu() -> float:
+    """User + system CPU seconds of this process so far."""
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+
+
+def _timed(on, fn, *args, **kwargs) -> tuple[float, float, list[float]]:
+    """(wall, this process's CPU, each worker's CPU of ``on``) of ``fn(...)``, s."""
+    w0 = on.run(_cpu) if on is not None else {}
+    c0, t0 = _cpu(), time.perf_counter()
+    fn(*args, **kwargs)
+    wall, cpu = time.perf_counter() - t0, _cpu() - c0
+    w1 = on.run(_cpu) if on is not None else {}
+    return wall, cpu, [w1[k] - w0[k] for k in w0 if k in w1]
+
+
+def warm(args, client) -> None:
+    from comparison.harness import row_schema
+    from comparison.sweep import sweep
+
+    tasks = _tasks(args)
+    schema = row_schema()
+    print(f"warm: {len(tasks)} runs of the same sweep, cluster and this process warmed up")
+    sweep(tasks[:13], schema)  # warms this process up (one scenario's runs)
+    sweep(tasks[:26], schema, client=client)  # and every worker
+    serial, par = [], []
+    for i in range(args.repeat):
+        serial.append(_timed(None, sweep, tasks, schema))
+        par.append(_timed(client, sweep, tasks, schema, client=client))
+        (sw, sc, _), (pw, pc, wc) = serial[-1], par[-1]
+        print(
+            f"  run {i + 1}: serial {sw:.1f} s (cpu {sc:.1f} s); {args.workers} workers "
+            f"{pw:.1f} s (cpu: client {pc:.1f} s, workers "
+            f"{' + '.join(f'{c:.1f}' for c in wc)} s); {_load()}"
+        )
+    s, p = statistics.median(r[0] for r in serial), statistics.median(r[0] for r in par)
+    print(
+        f"  median wall: serial {s:.1f} s, {args.workers} workers {p:.1f} s: speed-up {s / p:.2f} x"
+    )
+    sc = statistics.median(r[1] for r in serial)
+    pc = statistics.median(r[1] + sum(r[2]) for r in par)
+    busiest = statistics.median(max(r[2]) for r in par)
+    print(
+        f"  median cpu: serial {sc:.1f} s; {args.workers} workers {pc:.1f} s in all (client "
+        f"included), busiest worker {busiest:.1f} s: overhead {100 * (pc / sc - 1):.0f} % "
+        f"of cpu; speed-up bound on {args.workers} idle cores "
+        f"{sc / max(busiest, pc / args.workers):.2f} x"
+    )
+    rss = client.run(_rss)
+    mib = sorted(v / 2**20 for v in rss.values())
+    print(
+        f"  RSS per worker after the sweeps: {', '.join(f'{m:.0f}' for m in mib)} MiB "
+        f"(median {statistics.median(mib):.0f} MiB); client (scheduler inside) "
+        f"{_rss() / 2**20:.0f} MiB"
+    )
+
+
+def trivial_row(i: int) -> dict:
+    """A task that does nothing but return its row."""
+    return {"planner": "none", "value": float(i)}
+
+
+def overhead(args, client) -> None:
+    import polars as pl
+
+    from comparison.sweep import Task, digest, sweep
+
+    schema = {"planner": pl.String, "value": pl.Float64}
+    n = args.trivial
+    print(f"overhead: {n} trivial tasks through the whole machinery, dataset written")
+    walls, cpus, serial = [], [], []
+    for rep in range(args.repeat):
+        tasks = [
+            Task(digest(["trivial", rep, i]), i, trivial_row, (i,), {"map": "-", "rule_base": "-"})
+            for i in range(n)
+        ]
+        for where in ("serial", "dask"):
+            with tempfile.TemporaryDirectory() as out:
+                c = client if where == "dask" else None
+                wall, cpu, wc = _timed(c, sweep, tasks, schema, out=out, client=c)
+            if where == "serial":
+                serial.append(wall / n)
+                continue
+            walls.append(wall / n)
+            cpus.append((cpu + sum(wc)) / n)
+        print(
+            f"  run {rep + 1}: {args.workers} workers {1e3 * walls[-1]:.2f} ms wall and "
+            f"{1e3 * cpus[-1]:.2f} ms cpu (client and workers) per task; serially "
+            f"{1e3 * serial[-1]:.2f} ms; {_load()}"
+        )
+    print(
+        f"  median per task: {1e3 * statistics.median(walls):.2f} ms wall, "
+        f"{1e3 * statistics.median(cpus):.2f} ms cpu on {args.workers} workers; "
+        f"{1e3 * statistics.median(serial):.2f} ms serially"
+    )
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--count", type=int, default=5)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--maps", help="comma-separated map names (default: the eight)")
+    ap.add_argument("--skip", default="", help="comma-separated: command, warm, overhead")
+    ap.add_argument("--trivial", type=int, default=400)
+    args = ap.parse_args()
+    skip = {s.strip() for s in args.skip.split(",") if s.strip()}
+    print(f"{os.cpu_count()} cores; {_load()} at the start")
+    if "command" not in skip:
+        command(args)
+    if {"warm", "overhead"} - skip:
+        from comparison._sweep_dask import open_client
+
+        with open_client(args.workers) as client:
+            if "warm" not in skip:
+                warm(args, client)
+            if "overhead" not in skip:
+                overhead(args, client)
+
+
+if __name__ == "__main__":
+    main()
