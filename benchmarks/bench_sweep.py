@@ -15,6 +15,9 @@ is printed beside them: on a shared machine the figures move with it):
 * **warm**: the runs of the same sweep alone (:func:`comparison.sweep.sweep`), in this
   process (warmed up) and on a LocalCluster of N workers already started and warmed;
   then each worker's resident memory (RSS) after the sweep, and the client's.
+* **control**: the same runs without Dask, in one process, then every other run in each
+  of two processes at once: what two processes gain on this machine at all (its load, and
+  any slowing of one core by the other) apart from Dask.
 * **overhead**: ``--trivial`` tasks that return a row at once, through the whole
   machinery (keys, submission, as_completed, the dataset written in batches), on the
   warm cluster; the wall time per task is the machinery's overhead per task.
@@ -187,6 +190,42 @@ def warm(args, client) -> None:
     )
 
 
+def _half(args, part: int | None) -> subprocess.Popen:
+    """A fresh process printing the wall and cpu time of every other task of the sweep
+    (``part`` 0 or 1; all: None), without Dask: the control."""
+    code = (
+        "import sys, time, resource, argparse\n"
+        f"sys.path[:0] = [{str(REPO)!r}, {str(REPO / 'benchmarks')!r}]\n"
+        "import bench_sweep as b\n"
+        "from comparison.harness import row_schema\n"
+        "from comparison.sweep import sweep\n"
+        f"args = argparse.Namespace(maps={args.maps!r}, count={args.count})\n"
+        "tasks = b._tasks(args)\n"
+        "sweep(tasks[:13], row_schema())\n"
+        f"mine = tasks[{part!r}::2] if {part is not None} else tasks\n"
+        "c0, t0 = b._cpu(), time.perf_counter()\n"
+        "sweep(mine, row_schema())\n"
+        "print(time.perf_counter() - t0, b._cpu() - c0)\n"
+    )
+    return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+
+
+def control(args) -> None:
+    """The same runs in one plain process, then split over two at once (no Dask)."""
+    print("control: the warm sweep's runs in one process, then half each in two at once")
+    for i in range(args.repeat):
+        one = _half(args, None).communicate()[0].split()
+        procs = [_half(args, 0), _half(args, 1)]
+        two = [p.communicate()[0].split() for p in procs]
+        w1, c1 = map(float, one)
+        w2 = max(float(t[0]) for t in two)
+        c2 = sum(float(t[1]) for t in two)
+        print(
+            f"  run {i + 1}: one process {w1:.1f} s (cpu {c1:.1f} s); two at once {w2:.1f} s "
+            f"(cpu {c2:.1f} s in all, {100 * (c2 / c1 - 1):+.0f} %): {w1 / w2:.2f} x; {_load()}"
+        )
+
+
 def trivial_row(i: int) -> dict:
     """A task that does nothing but return its row."""
     return {"planner": "none", "value": float(i)}
@@ -233,13 +272,15 @@ def main() -> None:
     ap.add_argument("--count", type=int, default=5)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--maps", help="comma-separated map names (default: the eight)")
-    ap.add_argument("--skip", default="", help="comma-separated: command, warm, overhead")
+    ap.add_argument("--skip", default="", help="comma-separated: command, control, warm, overhead")
     ap.add_argument("--trivial", type=int, default=400)
     args = ap.parse_args()
     skip = {s.strip() for s in args.skip.split(",") if s.strip()}
     print(f"{os.cpu_count()} cores; {_load()} at the start")
     if "command" not in skip:
         command(args)
+    if "control" not in skip:
+        control(args)
     if {"warm", "overhead"} - skip:
         from comparison._sweep_dask import open_client
 

@@ -12,7 +12,7 @@ and rule base), without a dataset.
 (``workers=1``, no scheduler: Dask is not imported), on a :class:`distributed.LocalCluster`
 of ``workers`` processes with one thread each, started for the sweep, or on the cluster of
 ``scheduler`` (an address such as ``tcp://10.0.0.1:8786``). Values many tasks share (a map,
-a scenario's optimum, the rule base) are :class:`Shared`: on Dask each is one task of its
+a scenario with its optimum, the rule base) are :class:`Shared`: on Dask each is one task of its
 own, computed once and moved to the workers that need it; when a worker dies, Dask
 reruns the tasks it held elsewhere, shared ones included (their inputs live in the task
 graph, not on the worker). Each worker warms its planners up once, untimed, before its
@@ -157,11 +157,20 @@ def optimum_of(light, gmap):
     return footprint_optimum(scenario_on(light, gmap))
 
 
-def bench_row(light, planner: str, seed, gmap, optimum, options) -> dict:
-    """:func:`comparison.harness.run_planner`'s row of one run."""
+def context_of(light, gmap, options) -> tuple:
+    """(scenario, optimum, options): what every run of one scenario needs, as one value (a
+    task with one dependency costs Dask less than one with three)."""
+    scn = scenario_on(light, gmap)
+    return scn, optimum_of(light, gmap), options
+
+
+def bench_row(context: tuple, planner: str, seed) -> dict:
+    """:func:`comparison.harness.run_planner`'s row of one run in ``context``
+    (:func:`context_of`)."""
     from .harness import run_planner
 
-    return run_planner(scenario_on(light, gmap), planner, seed, optimum=optimum, options=options)
+    scn, optimum, options = context
+    return run_planner(scn, planner, seed, optimum=optimum, options=options)
 
 
 def bench_warm_up(planner: str, options) -> None:
@@ -169,6 +178,12 @@ def bench_warm_up(planner: str, options) -> None:
     from .harness import _warm_up
 
     _warm_up([planner], options)
+
+
+def bench_context_warm_up(planner: str, context: tuple) -> None:
+    """:func:`bench_warm_up` with the options of a :func:`context_of` (a task's warm-up
+    then needs no value the task does not)."""
+    bench_warm_up(planner, context[2])
 
 
 def _shared_options(options) -> Shared:
@@ -192,13 +207,14 @@ def bench_tasks(scenarios: Sequence, planners: Sequence[str], seeds: int, option
 
     rb = rule_base_digest(options.fuzzy)
     opts = _shared_options(options)
-    warm_ups = dict(zip(planners, bench_warm_ups(planners, options)))
+    warm_keys = {p: w.key for p, w in zip(planners, bench_warm_ups(planners, options))}
     maps: dict[str, Shared] = {}
     tasks, seen = [], set()
     for scn in scenarios:
         gmap = maps.setdefault(scn.map.sha256, Shared(f"map-{scn.map.sha256}", _same, (scn.map,)))
         light = replace(scn, map=None)
-        optimum = Shared("optimum-" + digest(scenario_identity(scn)), optimum_of, (light, gmap))
+        ctx_key = "context-" + digest([scenario_identity(scn), opts.key])
+        context = Shared(ctx_key, context_of, (light, gmap, opts))
         for planner, seed in runs_of(planners, seeds):
             key = task_key(scn, planner, seed, options)
             if key in seen:
@@ -209,9 +225,9 @@ def bench_tasks(scenarios: Sequence, planners: Sequence[str], seeds: int, option
                     key=key,
                     index=len(tasks),
                     fn=bench_row,
-                    args=(light, planner, seed, gmap, optimum, opts),
+                    args=(context, planner, seed),
                     columns={"map": scn.map.name, "rule_base": rb},
-                    warm_up=warm_ups[planner],
+                    warm_up=Shared(warm_keys[planner], bench_context_warm_up, (planner, context)),
                 )
             )
     return tasks
