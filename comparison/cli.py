@@ -1,7 +1,9 @@
 """``fuzzygk bench``: the paper's Table 2 comparison on shipped scenarios and MovingAI maps.
 
 Command-line glue over :mod:`comparison.harness` (which computes); this module prints
-tables, shows a progress bar on stderr and writes the per-run rows as Parquet. The planners
+tables, shows a progress bar on stderr and writes the per-run rows as Parquet; with
+``--workers``, ``--scheduler`` or a dataset folder as ``--out`` the runs go through
+:mod:`comparison.sweep` (Dask, streamed, resumable). The planners
 it knows, their defaults and their help come from :mod:`comparison.registry`. ``fuzzygk``
 (:mod:`fuzzygk.cli`) imports this module only when ``bench`` runs.
 """
@@ -9,8 +11,10 @@ it knows, their defaults and their help come from :mod:`comparison.registry`. ``
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 from fuzzygk.errors import InputError
@@ -92,13 +96,33 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--out",
         type=Path,
-        metavar="RESULTS.parquet",
-        help="write the per-run rows (.parquet or .csv, by the suffix)",
+        metavar="RESULTS.parquet|RESULTS.csv|DIR",
+        help="write the per-run rows: a .parquet or .csv file (by the suffix) at the end, or "
+        "a path without a suffix: a Parquet dataset folder the rows stream into as runs "
+        "complete; running again skips the runs already there (comparison.sweep)",
     )
     p.add_argument("--markdown", type=Path, metavar="TABLE.md", help="write the tables as markdown")
     p.add_argument("--ompl-time", type=float, default=OMPL_TIME_LIMIT, help="OMPL budget (s)")
     p.add_argument("--ompl-simplify", action="store_true", help="simplify OMPL's paths")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    c = p.add_argument_group("parallel sweeps (Dask, the cluster extra)")
+    c.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        metavar="N",
+        help="run on a local Dask cluster of N processes (default 1: here, without Dask)",
+    )
+    c.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run on the Dask cluster of this scheduler, e.g. tcp://host:8786",
+    )
+    c.add_argument(
+        "--progress",
+        action="store_true",
+        help="count a sweep's completed runs on stderr even when it is not a terminal",
+    )
     robust_cli.add_arguments(p)
 
 
@@ -199,6 +223,8 @@ def run(args) -> int:
     if args.robustness:
         if args.out is not None and args.out.suffix.lower() != ".parquet":
             raise InputError(f"{args.out}: --robustness writes Parquet only", field="--out")
+        if args.workers != 1 or args.scheduler:
+            raise InputError("--robustness runs here only, not on Dask", field="--workers")
         files = list(args.scenarios) or ([] if args.movingai else _default_scenarios())
         robot = _robot(args)
         return robust_cli.run(args, robot, files, ",".join(default_names()))
@@ -207,38 +233,107 @@ def run(args) -> int:
         raise InputError(f"--seeds {args.seeds} must be >= 1", field="--seeds")
     if args.time_repeats < 1:
         raise InputError(f"--time-repeats {args.time_repeats} must be >= 1", field="--time-repeats")
-    scenarios, notes = _collect(args)
-    for n in notes:
-        print(n)
-    if not scenarios:
-        raise InputError(
-            "no usable scenario: every MovingAI entry tried was invalid for this footprint "
-            "(see above)",
-            field="scenarios",
-        )
-    total = len(scenarios) * len(runs_of(planners, args.seeds))
-    progress, close = _progress_bar(total, not args.no_progress)
     options = RunOptions(
         fuzzy=robust_cli.rule_base(args.rule_base),
         ompl_time=args.ompl_time,
         ompl_simplify=args.ompl_simplify,
     )
-    try:
-        rows = compare(
-            scenarios,
-            planners,
-            args.seeds,
-            options=options,
-            progress=progress,
-            time_repeats=args.time_repeats,
-        )
-    finally:
-        close()
+    parallel = _is_sweep(args)
+    if parallel and options.fuzzy is None:
+        from fuzzygk.fuzzy import FuzzySystem
+
+        options = replace(options, fuzzy=FuzzySystem.from_toml())
+    with _cluster(args, planners, options) as client:
+        scenarios, notes = _collect(args)
+        for n in notes:
+            print(n)
+        if not scenarios:
+            raise InputError(
+                "no usable scenario: every MovingAI entry tried was invalid for this "
+                "footprint (see above)",
+                field="scenarios",
+            )
+        if parallel:
+            rows = _sweep(args, scenarios, planners, options, client)
+        else:
+            total = len(scenarios) * len(runs_of(planners, args.seeds))
+            progress, close = _progress_bar(total, not args.no_progress)
+            try:
+                rows = compare(
+                    scenarios,
+                    planners,
+                    args.seeds,
+                    options=options,
+                    progress=progress,
+                    time_repeats=args.time_repeats,
+                )
+            finally:
+                close()
     print(tables.format_table(tables.aggregate(rows)))
     print()
     print(tables.format_table(tables.summary_by_planner(rows)))
     _write_results(args, rows, tables.markdown(rows, notes))
     return 0
+
+
+def _is_file(out: Path) -> bool:
+    """``--out`` names one file (a suffix; its format by :data:`OUT_FORMATS`), else a
+    dataset folder."""
+    return bool(out.suffix) and not out.is_dir()
+
+
+def _is_sweep(args) -> bool:
+    """Run through :mod:`comparison.sweep`: on Dask, or into a dataset folder."""
+    if args.workers < 1:
+        raise InputError(f"--workers {args.workers} must be >= 1", field="--workers")
+    sweep = args.workers > 1 or bool(args.scheduler) or bool(args.out and not _is_file(args.out))
+    if sweep and args.time_repeats > 1:
+        raise InputError(
+            "--time-repeats is for a serial run into one file, not a sweep (Dask or a dataset "
+            "folder)",
+            field="--time-repeats",
+        )
+    return sweep
+
+
+@contextlib.contextmanager
+def _cluster(args, planners, options):
+    """The Dask client of ``--workers`` / ``--scheduler`` (None without them); its workers
+    warm their planners up while the scenarios are chosen."""
+    if args.workers == 1 and not args.scheduler:
+        yield None
+        return
+    from . import sweep
+
+    with sweep.open_client(args.workers, args.scheduler) as client:
+        warming = sweep.warm_up_workers(client, sweep.bench_warm_ups(planners, options))
+        yield client
+        del warming
+
+
+def _sweep(args, scenarios, planners, options, client):
+    """The rows of Table 2's runs through :mod:`comparison.sweep` (see :func:`run`)."""
+    from . import sweep
+    from .harness import ROW_COLUMNS, row_schema
+
+    tasks = sweep.bench_tasks(scenarios, planners, args.seeds, options)
+    dataset = None if args.out is None or _is_file(args.out) else args.out
+    show = args.progress or (not args.no_progress and sys.stderr.isatty())
+    res = sweep.sweep(
+        tasks,
+        row_schema(),
+        out=dataset,
+        client=client,
+        progress=show,
+    )
+    where = args.scheduler or (f"{args.workers} workers" if args.workers > 1 else "this process")
+    print(
+        f"{res.ran} runs in {res.seconds:.1f} s on {where}"
+        + (f"; {res.skipped} found done in {dataset}" if dataset else "")
+    )
+    if dataset:
+        print(f"dataset {dataset}: {res.rows.height} runs of this sweep")
+    return res.rows.select(ROW_COLUMNS)
 
 
 #: Formats of ``--out`` by suffix (any case), and of ``--markdown``.
@@ -252,7 +347,8 @@ def _check_outputs(args) -> None:
     from fuzzygk.cli import suffix_format
     from recorders.outputs import check_outputs
 
-    suffix_format(args.out, OUT_FORMATS, "--out")
+    dataset = args.out is not None and not _is_file(args.out)
+    suffix_format(None if dataset else args.out, OUT_FORMATS, "--out")
     suffix_format(args.markdown, MARKDOWN_FORMATS, "--markdown")
     inputs = {f"the scenario {p}": p for p in args.scenarios}
     inputs |= {f"the map {p}": p for p in args.movingai}
@@ -260,14 +356,14 @@ def _check_outputs(args) -> None:
     inputs["the rule base"] = getattr(args, "rule_base", None)
     outputs = {"--out": args.out, "--markdown": args.markdown}
     outputs["--failures"] = getattr(args, "failures", None)
-    check_outputs(outputs, inputs, folders={"--failures"})
+    check_outputs(outputs, inputs, folders={"--failures", *(["--out"] if dataset else [])})
 
 
 def _write_results(args, rows, markdown: str) -> None:
     from fuzzygk.cli import suffix_format
     from recorders.outputs import atomic, write_text
 
-    if args.out:
+    if args.out and _is_file(args.out):
         with atomic(args.out, option="--out") as tmp:
             if suffix_format(args.out, OUT_FORMATS, "--out") == "csv":
                 rows.write_csv(tmp)
