@@ -163,7 +163,7 @@ def kill_my_worker_once(marker: str, fn, *args):
 
 @pytest.fixture(scope="module")
 def client():
-    distributed = pytest.importorskip("distributed")
+    import distributed
     with (
         distributed.LocalCluster(
             n_workers=2,
@@ -212,7 +212,6 @@ def test_bench_on_a_scheduler_resumes_from_its_dataset(tmp_path, client, movinga
 
 
 def test_tune_on_dask_plans_the_same_rows_and_scores(client, movingai, options):
-    pytest.importorskip("optuna")
     from comparison import robustness as rb
     from comparison.robustness import issue_robot, movingai_cases, run_cases, shipped_cases
     from comparison.tune import tune
