@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 from ._disc_kernels import point_free_exact
-from ._numba import njit
+from ._numba import njit, njit_helper
 
 #: Upper bound on a cell centre's distance to the nearest obstacle square, from its clearance
 #: map value: ``center distance - 1/2 <= clearance + sqrt(1/2) - 1/2`` (see
@@ -27,14 +27,14 @@ RAY_DX = np.array([-1, 1, 0, 0], dtype=np.int64)
 RAY_DY = np.array([0, 0, -1, 1], dtype=np.int64)
 
 
-@njit
+@njit_helper
 def _free(grid, x, y):
     """True when cell (x, y) lies on the map and is free (outside counts as obstacle)."""
     h, w = grid.shape
     return 0 <= x < w and 0 <= y < h and grid[y, x] == 0
 
 
-@njit
+@njit_helper
 def _free_sides(grid, x, y):
     k = 0
     if _free(grid, x - 1, y):
@@ -134,7 +134,7 @@ def ray_markers_kernel(grid, cells, dxs, dys):
     return raw[:m].copy(), origin[:m].copy()
 
 
-@njit
+@njit_helper
 def point_clearance_lb(clearance, x, y):
     """A lower bound on the distance from the point (x, y) to the nearest obstacle square.
 
@@ -153,7 +153,7 @@ def point_clearance_lb(clearance, x, y):
     return -d
 
 
-@njit
+@njit_helper
 def point_distance_ub(grid, clearance, x, y):
     """An upper bound on the distance from (x, y) to the nearest obstacle square.
 
@@ -177,7 +177,7 @@ def point_distance_ub(grid, clearance, x, y):
     return clearance[cy, cx] + UB_SLACK + d
 
 
-@njit
+@njit_helper
 def point_fits(grid, clearance, x, y, r):
     """Exactly :func:`fuzzygk._disc_kernels.point_free_exact`: is the disc of radius ``r``
     about (x, y) farther than ``r`` from every obstacle square and the map's outside?
