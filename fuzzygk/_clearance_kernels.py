@@ -1,17 +1,22 @@
 """Numba kernel: the exact Euclidean distance transform (Felzenszwalb & Huttenlocher,
-"Distance Transforms of Sampled Functions", 2012), two passes of the 1-D lower envelope
-of parabolas. The reference is ``scipy.ndimage.distance_transform_edt`` (tests)."""
+"Distance Transforms of Sampled Functions", 2012): the distance along columns, then the
+1-D lower envelope of parabolas along rows. The reference is
+``scipy.ndimage.distance_transform_edt`` (tests).
+
+Both passes walk the array in memory order (the column pass row by row, keeping each
+column's last obstacle), in one (H, W) float64 array: 8 bytes a cell (on 8192 x 8192,
+0.5 GB), where a padded copy, the square roots and the clearance bound made four."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from ._numba import njit
+from ._numba import njit, njit_helper
 
 _INF = 1e20
 
 
-@njit
+@njit_helper
 def _dt1d(f, n, d, v, z):
     """Squared distance transform of the sampled function f[0:n] into d[0:n]."""
     k = 0
@@ -34,49 +39,47 @@ def _dt1d(f, n, d, v, z):
         d[q] = (q - v[k]) * (q - v[k]) + f[v[k]]
 
 
-@njit
-def center_distance(grid):
-    """(H, W) float64 distance from each cell centre to the nearest obstacle centre, the
-    map's outside being a ring of obstacle cells."""
+@njit_helper
+def _column_pass(grid, out):
+    """``out[r, c]`` = squared distance from cell (c, r) to the nearest obstacle in column
+    c, the rows -1 and H being obstacles: one sweep down and one up, row by row (the
+    array's memory order), each keeping every column's last obstacle row."""
     h, w = grid.shape
-    hp, wp = h + 2, w + 2
-    sq = np.empty((hp, wp))
-    for r in range(hp):
-        for c in range(wp):
-            if r == 0 or c == 0 or r == hp - 1 or c == wp - 1 or grid[r - 1, c - 1] != 0:
-                sq[r, c] = 0.0
-            else:
-                sq[r, c] = _INF
-    # pass 1, along columns: for a binary image the 1-D transform is the distance to the
-    # nearest obstacle in the column, found by one sweep down and one up
-    for c in range(wp):
-        last = -1
-        for r in range(hp):
-            if sq[r, c] == 0.0:
-                last = r
-            elif last >= 0:
-                sq[r, c] = float((r - last) * (r - last))
-        last = -1
-        for r in range(hp - 1, -1, -1):
-            if sq[r, c] == 0.0:
-                last = r
-            elif last >= 0:
-                dd = float((last - r) * (last - r))
-                if dd < sq[r, c]:
-                    sq[r, c] = dd
-    # pass 2, along rows: the lower envelope of parabolas
-    f = np.empty(wp)
+    near = np.full(w, -1, dtype=np.int64)  # sweep down: the last obstacle row above
+    for r in range(h):
+        for c in range(w):
+            if grid[r, c] != 0:
+                near[c] = r
+            out[r, c] = float(r - near[c])
+    near[:] = h  # sweep up: the last obstacle row below
+    for r in range(h - 1, -1, -1):
+        for c in range(w):
+            if grid[r, c] != 0:
+                near[c] = r
+            d = min(out[r, c], float(near[c] - r))
+            out[r, c] = d * d
+
+
+@njit
+def distance_map(grid, bias):
+    """(H, W) float64 ``max(e - bias, 0)``, e the distance from each cell centre to the
+    nearest obstacle centre, the map's outside being a ring of obstacle cells.
+
+    The squared distances are integers (exact in float64), so the result is that of any
+    exact transform. One (H, W) array: pass 1 along columns into it, pass 2 (the lower
+    envelope of parabolas) row by row in place, with the outside columns as obstacles."""
+    h, w = grid.shape
+    out = np.empty((h, w))
+    _column_pass(grid, out)
+    wp = w + 2
+    f = np.zeros(wp)  # f[0] and f[w + 1]: the outside, obstacles
     d = np.empty(wp)
     v = np.empty(wp, np.int64)
     z = np.empty(wp + 1)
-    for r in range(hp):
-        for c in range(wp):
-            f[c] = sq[r, c]
-        _dt1d(f, wp, d, v, z)
-        for c in range(wp):
-            sq[r, c] = d[c]
-    out = np.empty((h, w))
     for r in range(h):
         for c in range(w):
-            out[r, c] = np.sqrt(sq[r + 1, c + 1])
+            f[c + 1] = out[r, c]
+        _dt1d(f, wp, d, v, z)
+        for c in range(w):
+            out[r, c] = max(np.sqrt(d[c + 1]) - bias, 0.0)
     return out

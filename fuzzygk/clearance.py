@@ -17,6 +17,15 @@ from .checks import check_grid
 HALF_CELL_DIAGONAL = math.sqrt(0.5)
 
 
+def _writable_grid(grid) -> np.ndarray:
+    g = check_grid(grid)
+    if not g.flags.writeable:
+        # the kernel only reads it; a writable copy keeps one compiled signature per
+        # process (and numba's dispatcher is slower for read-only arrays)
+        g = g.copy()
+    return g
+
+
 def center_distance_map(grid: np.ndarray) -> np.ndarray:
     """(H, W) float64: Euclidean distance from each cell centre to the nearest obstacle
     cell centre (0 on obstacles); the map's outside is a ring of obstacle cells.
@@ -26,12 +35,7 @@ def center_distance_map(grid: np.ndarray) -> np.ndarray:
     InputError
         ``grid`` is not a non-empty 2-D array of numbers (:func:`fuzzygk.checks.check_grid`).
     """
-    g = check_grid(grid)
-    if not g.flags.writeable:
-        # the kernel only reads it; a writable copy keeps one compiled signature per
-        # process (and numba's dispatcher is slower for read-only arrays)
-        g = g.copy()
-    return _k.center_distance(g)
+    return _k.distance_map(_writable_grid(grid), 0.0)
 
 
 def clearance_map(grid: np.ndarray) -> np.ndarray:

@@ -35,3 +35,27 @@ def test_hand_cases():
     c = clearance_map(g)
     assert c[2, 3] == 0.0
     assert c[2, 2] == 1.0 - HALF_CELL_DIAGONAL
+
+
+def test_exact_on_thin_full_and_empty_grids():
+    """The squared distances are integers: the kernel equals scipy's EDT exactly (==), and
+    clearance_map equals the bound computed from it, on grids of one row or column, with
+    no free cell, no obstacle, or a random few."""
+    rng = np.random.default_rng(1)
+    for shape in [(1, 1), (1, 9), (8, 1), (2, 31), (37, 53)]:
+        for p in (0.0, 0.05, 0.5, 1.0):
+            g = (rng.random(shape) < p).astype(np.uint8)
+            ref = scipy_center_distance(g)
+            assert np.array_equal(center_distance_map(g), ref), (shape, p)
+            want = np.maximum(ref - HALF_CELL_DIAGONAL, 0.0)
+            assert np.array_equal(clearance_map(g), want), (shape, p)
+
+
+def test_read_only_and_bool_grids_give_the_same_map():
+    g = np.zeros((6, 9), dtype=bool)
+    g[2, 3:7] = True
+    want = clearance_map(g.astype(np.uint8))
+    ro = g.astype(np.uint8)
+    ro.flags.writeable = False
+    assert np.array_equal(clearance_map(ro), want)
+    assert np.array_equal(clearance_map(g), want)
