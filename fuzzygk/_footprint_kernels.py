@@ -12,8 +12,25 @@ import math
 
 import numpy as np
 
-from ._numba import njit
+from ._numba import njit, njit_helper
+from ._visibility_kernels import segment_clear_kernel
 from .angles import difference
+
+#: Half the largest extent of a unit square along any direction (sqrt(2) / 2, rounded up).
+SQUARE_REACH = 0.7072
+#: Sample spacing of the clearance pre-test of :func:`step_collides`.
+PRETEST_SPACING = 0.5
+
+
+@njit_helper
+def _leaves_map(h, w, x, y, fx, fy, hl, hw):
+    """True when the rectangle (centre x, y; axis (fx, fy); half sizes hl, hw) is not
+    inside the map's outer cell edges; also returns its half extents along x and y."""
+    lx, ly = fy, -fx
+    ex = hl * abs(fx) + hw * abs(lx)
+    ey = hl * abs(fy) + hw * abs(ly)
+    out = x - ex < -0.5 or x + ex > w - 0.5 or y - ey < -0.5 or y + ey > h - 0.5
+    return out, ex, ey
 
 
 @njit
@@ -24,10 +41,9 @@ def rect_collides(grid, x, y, a, length, width):
     fx, fy = math.sin(a), math.cos(a)
     lx, ly = fy, -fx
     hl, hw = 0.5 * length, 0.5 * width
-    ex = hl * abs(fx) + hw * abs(lx)
-    ey = hl * abs(fy) + hw * abs(ly)
     # the footprint must lie inside the map's outer cell edges
-    if x - ex < -0.5 or x + ex > w - 0.5 or y - ey < -0.5 or y + ey > h - 0.5:
+    out, ex, ey = _leaves_map(h, w, x, y, fx, fy, hl, hw)
+    if out:
         return True
     c0 = max(int(math.floor(x - ex - 0.5)), 0)
     c1 = min(int(math.ceil(x + ex + 0.5)), w - 1)
@@ -53,8 +69,18 @@ def rect_collides(grid, x, y, a, length, width):
     return False
 
 
+@njit_helper
+def _pose_collides(grid, x, y, a, length, width, far):
+    """:func:`rect_collides`; only the map's edges when ``far`` (no obstacle square can
+    count: the caller proved them all beyond the reach of the test)."""
+    if not far:
+        return rect_collides(grid, x, y, a, length, width)
+    h, w = grid.shape
+    return _leaves_map(h, w, x, y, math.sin(a), math.cos(a), 0.5 * length, 0.5 * width)[0]
+
+
 @njit
-def step_collides(grid, x0, y0, a0, x1, y1, a1, length, width, max_move, max_rot):
+def step_collides(grid, clearance, x0, y0, a0, x1, y1, a1, length, width, max_move, max_rot):
     """The swept check of one step of the kinematic model: turn in place from ``a0`` to
     ``a1`` at (x0, y0), then drive straight to (x1, y1) at heading ``a1``.
 
@@ -62,18 +88,29 @@ def step_collides(grid, x0, y0, a0, x1, y1, a1, length, width, max_move, max_rot
     along the heading is covered exactly when ``max_move`` < length (consecutive
     rectangles overlap); a rotation's arcs bulge past the sampled rectangles by at most
     ``half_diagonal * (1 - cos(max_rot / 2))`` (0.001 cells for a 10 x 10 robot at 2 deg).
+
+    ``clearance`` ((H, W) :func:`fuzzygk.clearance.clearance_map` of ``grid``, or a (0, 0)
+    array) only makes it faster, never changes the answer: :func:`rect_collides` counts an
+    obstacle square only when its centre lies within ``hypot(hl + SQUARE_REACH, hw +
+    SQUARE_REACH)`` of the pose's centre, so when the clearance bound proves every square
+    farther than that from the whole segment, only the map's edges are checked.
     """
+    reach = math.hypot(0.5 * length + SQUARE_REACH, 0.5 * width + SQUARE_REACH)
+    far = clearance.shape[0] > 0 and segment_clear_kernel(
+        np.zeros((0, 0), dtype=np.uint8), clearance, x0, y0, x1, y1, reach, PRETEST_SPACING
+    )
     da = difference(a1, a0)
     n_rot = int(math.ceil(abs(da) / max_rot))
     for k in range(n_rot + 1):
         t = k / n_rot if n_rot > 0 else 0.0
-        if rect_collides(grid, x0, y0, a0 + t * da, length, width):
+        if _pose_collides(grid, x0, y0, a0 + t * da, length, width, far):
             return True
     dist = math.hypot(x1 - x0, y1 - y0)
     n_mov = int(math.ceil(dist / max_move))
     for k in range(1, n_mov + 1):
         t = k / n_mov
-        if rect_collides(grid, x0 + t * (x1 - x0), y0 + t * (y1 - y0), a1, length, width):
+        x, y = x0 + t * (x1 - x0), y0 + t * (y1 - y0)
+        if _pose_collides(grid, x, y, a1, length, width, far):
             return True
     return False
 

@@ -32,12 +32,13 @@ def turn_limit(speed, limits):
 
 
 @njit_helper
-def step_clear(grid, x, y, a, turn, speed, limits, sweep):
+def step_clear(grid, clearance, x, y, a, turn, speed, limits, sweep):
     """True when turning by ``turn`` then driving ``speed`` keeps the swept footprint clear
-    (``sweep`` = (max_move, max_rotation) of the sub-poses)."""
+    (``sweep`` = (max_move, max_rotation) of the sub-poses; ``clearance`` only speeds it)."""
     a1 = a + turn
     return not step_collides(
         grid,
+        clearance,
         x,
         y,
         a,
@@ -65,7 +66,7 @@ def can_drive_off(grid, clearance, x, y, a, limits, sweep):
     s = limits[6]
     lim = turn_limit(s, limits)
     for k in DRIVE_OFF_SHARES:
-        if step_clear(grid, x, y, a, k * lim, s, limits, sweep):
+        if step_clear(grid, clearance, x, y, a, k * lim, s, limits, sweep):
             return True
     return False
 
@@ -102,7 +103,7 @@ def brake_level(grid, clearance, x, y, a, v, turn, limits, sweep):
             if s <= 0.0:
                 break
             t = _brake_turn(mode, turn, turn_limit(s, limits))
-            if not step_clear(grid, bx, by, ba, t, s, limits, sweep):
+            if not step_clear(grid, clearance, bx, by, ba, t, s, limits, sweep):
                 ok = False
                 break
             ba = ba + t

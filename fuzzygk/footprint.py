@@ -45,6 +45,7 @@ def step_collides(grid, pose0, pose1, length, width) -> bool:
     return bool(
         _k.step_collides(
             check_grid(grid),
+            np.zeros((0, 0)),  # no clearance map: no pre-test
             x0,
             y0,
             a0,
@@ -162,6 +163,8 @@ class FootprintOnGrid:
         self.clearance_map = (
             None if clearance is None else check_clearance(clearance, self.grid.shape)
         )
+        # the swept check's pre-test (speed only): a (0, 0) array when there is no map
+        self._sweep_clearance = np.zeros((0, 0)) if clearance is None else self.clearance_map
 
     # The kernels return Python bools and floats: no conversion is needed here.
 
@@ -173,6 +176,7 @@ class FootprintOnGrid:
         """:func:`step_collides` from pose (x0, y0, a0) to pose (x1, y1, a1)."""
         return _k.step_collides(
             self.grid,
+            self._sweep_clearance,
             x0,
             y0,
             a0,

@@ -154,3 +154,32 @@ def test_bad_grids_are_input_errors():
         fp.FootprintOnGrid(np.zeros((3, 3)), 0, 1)
     with pytest.raises(InputError, match="non-empty 2-D"):
         clearance_map(np.zeros((0, 4)))
+
+
+def test_clearance_pretest_of_the_swept_check_never_changes_the_answer():
+    """With a clearance map the swept check first tries to prove every obstacle square out
+    of reach along the step; the answer equals the check without the map (every sub-pose's
+    rectangle tested), on open maps where the pre-test often succeeds and beside walls
+    where it fails, for robots from 1 to 12 cells."""
+    from fuzzygk import _footprint_kernels as fk
+
+    rng = np.random.default_rng(11)
+    proven = collided = 0
+    for trial in range(12):
+        g = random_grid(rng, h=60, w=70, n_blocks=2 + trial % 4)
+        if trial % 3 == 0:
+            g[30, 10:60] = 1  # a long wall to slide along
+        c = clearance_map(g)
+        for _ in range(60):
+            L, W = rng.uniform(1, 12), rng.uniform(1, 12)
+            on = fp.FootprintOnGrid(g, L, W, clearance=c)
+            x, y, a = rng.uniform(0, 70), rng.uniform(0, 60), rng.uniform(-3.2, 3.2)
+            d, turn = rng.uniform(0, 8), rng.uniform(-1.5, 1.5)
+            x1, y1, a1 = x + d * math.sin(a + turn), y + d * math.cos(a + turn), a + turn
+            got = on.step_collides(x, y, a, x1, y1, a1)
+            assert got == fp.step_collides(g, (x, y, a), (x1, y1, a1), L, W)
+            reach = math.hypot(L / 2 + fk.SQUARE_REACH, W / 2 + fk.SQUARE_REACH)
+            empty = np.zeros((0, 0), np.uint8)
+            proven += fk.segment_clear_kernel(empty, c, x, y, x1, y1, reach, 0.5)
+            collided += got
+    assert proven > 50 and 50 < collided < 600  # both paths and both answers exercised
