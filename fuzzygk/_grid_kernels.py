@@ -48,19 +48,30 @@ def _free_sides(grid, x, y):
     return k
 
 
+@njit_helper
+def _grown(a, n, size):
+    """A new (size,) array holding ``a[:n]``."""
+    b = np.empty(size, dtype=a.dtype)
+    b[:n] = a[:n]
+    return b
+
+
 @njit
 def boundary_points_kernel(grid):
     """(N, 2) int64 (x, y) of obstacle cells with >= 2 free 4-neighbours, row-major.
 
     One pass over the grid, row by row: the free-neighbour counts of a row are summed
     without branches (outside the map adds nothing), then the row's hits are appended
-    (the write is unconditional, only the count moves).
+    (the write is unconditional, only the count moves) to a buffer that doubles when a
+    row might not fit (memory in boundary points, not in cells).
     """
     h, w = grid.shape
-    hits = np.empty(h * w, dtype=np.int64)  # flat indices; only the used part is touched
+    hits = np.empty(4 * w, dtype=np.int64)  # flat indices, grown as needed (a row at most)
     cnt = np.empty(w, dtype=np.uint8)
     k = 0
     for y in range(h):
+        if k + w > hits.shape[0]:
+            hits = _grown(hits, k, 2 * hits.shape[0] + w)
         row = grid[y]
         for x in range(w):
             cnt[x] = 0
