@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._numba import njit, njit_helper
+from ._numba import njit
 
 _INF = 1e20
 
 
-@njit_helper
+@njit
 def _dt1d(f, n, d, v, z):
     """Squared distance transform of the sampled function f[0:n] into d[0:n]."""
     k = 0
@@ -39,7 +39,7 @@ def _dt1d(f, n, d, v, z):
         d[q] = (q - v[k]) * (q - v[k]) + f[v[k]]
 
 
-@njit_helper
+@njit
 def _column_pass(grid, out):
     """``out[r, c]`` = squared distance from cell (c, r) to the nearest obstacle in column
     c, the rows -1 and H being obstacles: one sweep down and one up, row by row (the

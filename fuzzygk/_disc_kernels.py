@@ -21,14 +21,14 @@ import math
 
 import numpy as np
 
-from ._numba import njit, njit_helper
+from ._numba import njit
 
 #: A square whose centre is farther than ``r + REACH_SLACK`` from a segment cannot be within
 #: ``r`` of it (half a cell diagonal, ~0.70711, rounded up).
 REACH_SLACK = 0.7072
 
 
-@njit_helper
+@njit
 def point_box_dist(px, py, cx, cy):
     """Distance from (px, py) to the unit square centred on (cx, cy) (0 inside)."""
     dx = max(abs(px - cx) - 0.5, 0.0)
@@ -36,7 +36,7 @@ def point_box_dist(px, py, cx, cy):
     return math.sqrt(dx * dx + dy * dy)
 
 
-@njit_helper
+@njit
 def point_seg_dist(px, py, ax, ay, bx, by):
     """Distance from (px, py) to the segment ab (a point when a == b)."""
     vx = bx - ax
@@ -50,7 +50,7 @@ def point_seg_dist(px, py, ax, ay, bx, by):
     return math.sqrt(qx * qx + qy * qy)
 
 
-@njit_helper
+@njit
 def _clip(p, q, t0, t1):
     """One Liang-Barsky step; returns (t0, t1) (t0 > t1 means empty)."""
     if p == 0.0:
@@ -65,7 +65,7 @@ def _clip(p, q, t0, t1):
     return t0, t1
 
 
-@njit_helper
+@njit
 def seg_hits_box(ax, ay, bx, by, cx, cy):
     """True when segment ab meets the closed unit square centred on (cx, cy)."""
     dx = bx - ax
@@ -77,7 +77,7 @@ def seg_hits_box(ax, ay, bx, by, cx, cy):
     return t0 <= t1
 
 
-@njit_helper
+@njit
 def seg_box_dist(ax, ay, bx, by, cx, cy):
     """Distance between segment ab and the unit square centred on (cx, cy).
 
@@ -94,14 +94,14 @@ def seg_box_dist(ax, ay, bx, by, cx, cy):
     return d
 
 
-@njit_helper
+@njit
 def border_dist(ax, ay, bx, by, h, w):
     """Distance from segment ab to the outside of an (h, w) map (<= 0 when it leaves the
     map): each side's distance is linear along the segment, so the least is at an end."""
     return min(min(ax, bx) + 0.5, w - 0.5 - max(ax, bx), min(ay, by) + 0.5, h - 0.5 - max(ay, by))
 
 
-@njit_helper
+@njit
 def squares_clear_near(grid, ax, ay, bx, by, r, ux, uy, vx, vy):
     """False when an obstacle square near the piece uv of segment ab is within ``r`` of ab.
 
@@ -142,7 +142,7 @@ def segment_free_exact(grid, ax, ay, bx, by, r):
     return squares_clear_near(grid, ax, ay, bx, by, r, ax, ay, bx, by)
 
 
-@njit_helper
+@njit
 def point_free_exact(grid, x, y, r):
     """True when the disc of radius ``r`` about (x, y) is free (distance > ``r``)."""
     return segment_free_exact(grid, x, y, x, y, r)

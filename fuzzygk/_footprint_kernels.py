@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from ._numba import njit, njit_helper
+from ._numba import njit
 from ._visibility_kernels import segment_clear_kernel
 from .angles import difference
 
@@ -22,7 +22,7 @@ SQUARE_REACH = 0.7072
 PRETEST_SPACING = 0.5
 
 
-@njit_helper
+@njit
 def _leaves_map(h, w, x, y, fx, fy, hl, hw):
     """True when the rectangle (centre x, y; axis (fx, fy); half sizes hl, hw) is not
     inside the map's outer cell edges; also returns its half extents along x and y."""
@@ -69,7 +69,7 @@ def rect_collides(grid, x, y, a, length, width):
     return False
 
 
-@njit_helper
+@njit
 def _pose_collides(grid, x, y, a, length, width, far):
     """:func:`rect_collides`; only the map's edges when ``far`` (no obstacle square can
     count: the caller proved them all beyond the reach of the test)."""

@@ -41,20 +41,20 @@ import math
 import numpy as np
 
 from ._heap import heap_size, new_indexed_heap, pop, push, push_or_decrease
-from ._numba import njit, njit_helper
+from ._numba import njit
 from .angles import abs_difference, heading
 
 HALF_PI = 0.5 * math.pi
 
 
-@njit_helper
+@njit
 def turning_price(a, b, r):
     """Eq. 3, ``2 pi r |dtheta| / pi``, for the turn between headings ``a`` and ``b`` in
     [-pi, pi] (``|dtheta|`` is :func:`fuzzygk.angles.abs_difference`)."""
     return 2.0 * r * abs_difference(a, b)
 
 
-@njit_helper
+@njit
 def wrap_exact_twin(a):
     """``a`` wrapped to [-pi, pi] as ``atan2(sin a, cos a)``: the guide costs' wrap since
     they were first recorded. :func:`fuzzygk.angles.wrap` (the mod formula) rounds
@@ -64,7 +64,7 @@ def wrap_exact_twin(a):
     return math.atan2(math.sin(a), math.cos(a))
 
 
-@njit_helper
+@njit
 def first_turning_price(a, start_heading, r):
     """Eq. 3 for the first move, of heading ``a``, from ``start_heading``; 0 when the start
     heading is free (NaN: a robot at rest that turns on the spot first, see
@@ -74,13 +74,13 @@ def first_turning_price(a, start_heading, r):
     return 2.0 * r * abs(wrap_exact_twin(a - start_heading))
 
 
-@njit_helper
+@njit
 def move_cost(dist, length, a, b, r):
     """Eq. 1: the cost so far plus the step's length (eq. 2) and turning price (eq. 3)."""
     return dist + length + turning_price(a, b, r)
 
 
-@njit_helper
+@njit
 def goal_terms(nodes, goal):
     """``(togo, aim, goal)``: each node's straight-line distance to the goal and heading
     straight at it, (n,) float64 each, and the goal's index."""
@@ -93,7 +93,7 @@ def goal_terms(nodes, goal):
     return togo, aim, goal
 
 
-@njit_helper
+@njit
 def state_key(d, togo_w, aim_w, at_goal, hd, r):
     """The A* key of the state arriving at w with heading ``hd`` at cost ``d``:
     ``d + |w g| + 2 r min(|aim_w - hd|, pi / 2)``, no turning term at the goal (``togo_w``,
@@ -104,7 +104,7 @@ def state_key(d, togo_w, aim_w, at_goal, hd, r):
     return k
 
 
-@njit_helper
+@njit
 def walk_back(found, states, bound, start, start_heading, r):
     """The node sequence of the directed-edge state ``found`` (following ``pred`` back to
     the start, at most ``bound`` edges), its length and its turning price (eq. 3).
@@ -139,7 +139,7 @@ def walk_back(found, states, bound, start, start_heading, r):
     return out, length, turning
 
 
-@njit_helper
+@njit
 def csr_of_pairs(n, pairs):
     """``(ptr (n + 1,), nbr (2E,))``: the adjacency of undirected ``pairs``, rows sorted."""
     m = pairs.shape[0]
@@ -164,7 +164,7 @@ def csr_of_pairs(n, pairs):
     return ptr, nbr
 
 
-@njit_helper
+@njit
 def _nearest_collinear(nodes, ptr, nbr, i, k):
     """The node j nearest to k strictly inside the segment i -> k (cross product exactly 0)
     and joined to i; -1 when there is none."""
@@ -218,7 +218,7 @@ def collinear_redundant_kernel(nodes, pairs):
     return redundant
 
 
-@njit_helper
+@njit
 def _directed_edges(nodes, ptr, nbr):
     """``(src, dst, length, heading)`` of each directed edge of the CSR adjacency."""
     m = nbr.shape[0]
@@ -236,7 +236,7 @@ def _directed_edges(nodes, ptr, nbr):
     return src, nbr, elen, ehead
 
 
-@njit_helper
+@njit
 def _joined(n, edges):
     """(n, n) bool: ``seen[u, w]``, u and w are joined (the shortcut rule)."""
     src, dst = edges[0], edges[1]

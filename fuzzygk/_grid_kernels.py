@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 from ._disc_kernels import point_free_exact
-from ._numba import njit, njit_helper
+from ._numba import njit
 
 #: Upper bound on a cell centre's distance to the nearest obstacle square, from its clearance
 #: map value: ``center distance - 1/2 <= clearance + sqrt(1/2) - 1/2`` (see
@@ -27,14 +27,14 @@ RAY_DX = np.array([-1, 1, 0, 0], dtype=np.int64)
 RAY_DY = np.array([0, 0, -1, 1], dtype=np.int64)
 
 
-@njit_helper
+@njit
 def _free(grid, x, y):
     """True when cell (x, y) lies on the map and is free (outside counts as obstacle)."""
     h, w = grid.shape
     return 0 <= x < w and 0 <= y < h and grid[y, x] == 0
 
 
-@njit_helper
+@njit
 def _free_sides(grid, x, y):
     k = 0
     if _free(grid, x - 1, y):
@@ -48,7 +48,7 @@ def _free_sides(grid, x, y):
     return k
 
 
-@njit_helper
+@njit
 def _grown(a, n, size):
     """A new (size,) array holding ``a[:n]``."""
     b = np.empty(size, dtype=a.dtype)
@@ -145,7 +145,7 @@ def ray_markers_kernel(grid, cells, dxs, dys):
     return raw[:m].copy(), origin[:m].copy()
 
 
-@njit_helper
+@njit
 def point_clearance_lb(clearance, x, y):
     """A lower bound on the distance from the point (x, y) to the nearest obstacle square.
 
@@ -164,7 +164,7 @@ def point_clearance_lb(clearance, x, y):
     return -d
 
 
-@njit_helper
+@njit
 def point_distance_ub(grid, clearance, x, y):
     """An upper bound on the distance from (x, y) to the nearest obstacle square.
 
@@ -188,7 +188,7 @@ def point_distance_ub(grid, clearance, x, y):
     return clearance[cy, cx] + UB_SLACK + d
 
 
-@njit_helper
+@njit
 def point_fits(grid, clearance, x, y, r):
     """Exactly :func:`fuzzygk._disc_kernels.point_free_exact`: is the disc of radius ``r``
     about (x, y) farther than ``r`` from every obstacle square and the map's outside?

@@ -34,14 +34,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._numba import njit_helper
+from ._numba import njit
 
 #: Header slots of the int array.
 SIZE, CAP, RANKED_FLAG, INDEXED = 0, 1, 2, 3
 HEADER = 4
 
 
-@njit_helper
+@njit
 def _heap(cap, n_items, ranked):
     cap = max(cap, 1)
     fl = np.empty(cap + (n_items if ranked else 0))
@@ -55,38 +55,38 @@ def _heap(cap, n_items, ranked):
     return fl, it
 
 
-@njit_helper
+@njit
 def new_heap(capacity):
     """An empty heap of entries ordered by key, room for ``capacity``; it grows."""
     return _heap(capacity, 0, False)
 
 
-@njit_helper
+@njit
 def new_indexed_heap(n_items):
     """An empty indexed heap over the items ``0 .. n_items - 1``, ordered by key."""
     return _heap(n_items, n_items, False)
 
 
-@njit_helper
+@njit
 def new_ranked_heap(n_items):
     """An empty indexed heap over the items ``0 .. n_items - 1``, ordered by
     ``(key, second key, item)``."""
     return _heap(n_items, n_items, True)
 
 
-@njit_helper(inline="always")
+@njit(inline="always")
 def heap_size(fl, it):
     """The number of entries."""
     return it[SIZE]
 
 
-@njit_helper(inline="always")
+@njit(inline="always")
 def in_heap(fl, it, item):
     """Does ``item`` have an entry (indexed heaps only)?"""
     return it[HEADER + it[CAP] + item] >= 0
 
 
-@njit_helper(inline="always")
+@njit(inline="always")
 def _before(fl, it, ka, ia, kb, ib):
     """Does entry (ka, ia) come strictly before entry (kb, ib)?"""
     if ka != kb:
@@ -99,7 +99,7 @@ def _before(fl, it, ka, ia, kb, ib):
     return ia < ib
 
 
-@njit_helper
+@njit
 def _sift_up(fl, it, i, k, item):
     """Put the entry (k, item) at position ``i`` or above it."""
     cap = it[CAP]
@@ -120,7 +120,7 @@ def _sift_up(fl, it, i, k, item):
         it[pos + item] = i
 
 
-@njit_helper
+@njit
 def _sift_down(fl, it, i, k, item):
     """Put the entry (k, item) at position ``i`` or below it."""
     size = it[SIZE]
@@ -146,7 +146,7 @@ def _sift_down(fl, it, i, k, item):
         it[pos + item] = i
 
 
-@njit_helper(inline="always")
+@njit(inline="always")
 def push(fl, it, key, item, tie=0.0):
     """Add the entry (key, item) to an indexed heap (``item`` must have no entry yet),
     with the second key ``tie`` in a ranked heap."""
@@ -157,7 +157,7 @@ def push(fl, it, key, item, tie=0.0):
     _sift_up(fl, it, size, key, item)
 
 
-@njit_helper(inline="always")
+@njit(inline="always")
 def push_entry(fl, it, key, item):
     """Add the entry (key, item) to a heap of :func:`new_heap`; returns the heap, new
     arrays when it grew."""
@@ -177,13 +177,13 @@ def push_entry(fl, it, key, item):
     return fl, it
 
 
-@njit_helper(inline="always")
+@njit(inline="always")
 def decrease(fl, it, item, key):
     """Lower the key of ``item``'s entry to ``key`` (indexed heaps; the second key stays)."""
     _sift_up(fl, it, it[HEADER + it[CAP] + item], key, item)
 
 
-@njit_helper(inline="always")
+@njit(inline="always")
 def push_or_decrease(fl, it, key, item):
     """:func:`decrease` when ``item`` has an entry, else :func:`push` (unranked indexed
     heaps)."""
@@ -196,7 +196,7 @@ def push_or_decrease(fl, it, key, item):
         _sift_up(fl, it, size, key, item)
 
 
-@njit_helper(inline="always")
+@njit(inline="always")
 def pop(fl, it):
     """Remove the first entry; returns its (key, item). The heap must not be empty."""
     k0 = fl[0]

@@ -59,7 +59,7 @@ import numpy as np
 
 from ._graph_kernels import first_turning_price, goal_terms, move_cost, state_key, walk_back
 from ._heap import heap_size, new_heap, pop, push_entry
-from ._numba import njit, njit_helper
+from ._numba import njit
 from ._visibility_kernels import BLOCKED, UNKNOWN, VISIBLE, decide_pair
 from .angles import heading
 
@@ -77,7 +77,7 @@ LEN, HEAD, DIST, KEY = 0, 1, 2, 3
 SRC, DST, PRED, NEXT, CLOSED = 0, 1, 2, 3, 4
 
 
-@njit_helper
+@njit
 def _diagonal(nodes):
     """The diagonal of the nodes' bounding box."""
     x0 = x1 = nodes[0, 0]
@@ -90,7 +90,7 @@ def _diagonal(nodes):
     return math.hypot(x1 - x0, y1 - y0)
 
 
-@njit_helper
+@njit
 def detour_buckets(nodes, bucket):
     """``(lo, table, q)``: the buckets' lower edges (nb + 1,), ``lo[nb] = inf``, up to the
     largest detour there can be (twice the diagonal of the nodes' bounding box); ``q`` the
@@ -116,7 +116,7 @@ def detour_buckets(nodes, bucket):
     return lo, table, q
 
 
-@njit_helper
+@njit
 def _more_rows(a, rows):
     """``a`` (R, C) with ``rows`` rows, the first R copied (loops: no shape checks to
     compile)."""
@@ -127,7 +127,7 @@ def _more_rows(a, rows):
     return out
 
 
-@njit_helper
+@njit
 def _new_blocks(n, nb):
     """Room for 16 blocks' node orders (it grows), for n of the rest."""
     return (
@@ -142,7 +142,7 @@ def _new_blocks(n, nb):
     )
 
 
-@njit_helper
+@njit
 def _sort_block(blocks, v, nodes, togo, buckets, vis, stats):
     """Start v's block: its other nodes counting-sorted by detour bucket. Nodes at v's
     position are never joined (marked blocked). Returns the blocks (grown when full)."""
@@ -186,12 +186,12 @@ def _sort_block(blocks, v, nodes, togo, buckets, vis, stats):
     return blocks
 
 
-@njit_helper
+@njit
 def _new_pool(cap):
     return (np.empty((4, cap)), np.empty((5, cap), dtype=np.int64), np.zeros(1, dtype=np.int64))
 
 
-@njit_helper
+@njit
 def _grown_pool(pool, need):
     fl, it, count = pool
     cap = max(2 * fl.shape[1], need)
@@ -205,7 +205,7 @@ def _grown_pool(pool, need):
     return (f2, i2, count)
 
 
-@njit_helper
+@njit
 def _build_bucket(order_b, a0, a1, v, fl, it, used, grid, clearance, nodes, vis, radius,
                   spacing, togo, stats):  # fmt: skip
     """Add the states (v -> w) for the visible nodes ``w = order_b[a0:a1]`` (a bucket of
@@ -237,7 +237,7 @@ def _build_bucket(order_b, a0, a1, v, fl, it, used, grid, clearance, nodes, vis,
     return used, xmin
 
 
-@njit_helper
+@njit
 def _search(sight, cost, buckets, blocks, pool, stats):
     """The passes: expand a state or a continuation, pop the next (module docstring).
     Returns ``(found, pool)``, ``found`` the state into the goal or -1. One long function

@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 
 from ._footprint_kernels import step_collides
-from ._numba import njit, njit_helper
+from ._numba import njit
 
 #: The turns held while braking, as modes of :func:`brake_level`: the step's own turn,
 #: straight, and the full turn limit on the step's side.
@@ -24,14 +24,14 @@ BRAKE_MODES = 3
 DRIVE_OFF_SHARES = (0.0, 0.5, -0.5, 1.0, -1.0)
 
 
-@njit_helper
+@njit
 def turn_limit(speed, limits):
     """:meth:`fuzzygk.robot.Robot.turn_limit` from a limits tuple."""
     s = min(max(speed / limits[2], 0.0), 1.0)
     return limits[4] * (1.0 - (1.0 - limits[5]) * s)
 
 
-@njit_helper
+@njit
 def step_clear(grid, clearance, x, y, a, turn, speed, limits, sweep):
     """True when turning by ``turn`` then driving ``speed`` keeps the swept footprint clear
     (``sweep`` = (max_move, max_rotation) of the sub-poses; ``clearance`` only speeds it)."""
@@ -52,7 +52,7 @@ def step_clear(grid, clearance, x, y, a, turn, speed, limits, sweep):
     )
 
 
-@njit_helper
+@njit
 def can_drive_off(grid, clearance, x, y, a, limits, sweep):
     """True when a robot stopped at (x, y, a) can get going again without reversing: its
     disc of half the diagonal fits (it can turn on the spot to any heading: the cell's
@@ -71,7 +71,7 @@ def can_drive_off(grid, clearance, x, y, a, limits, sweep):
     return False
 
 
-@njit_helper
+@njit
 def _brake_turn(mode, turn, lim):
     """The turn held at one braking step: the step's own (mode 0), none (1), or the full
     limit on the step's side (2), within the limit ``lim``."""

@@ -48,7 +48,7 @@ import numpy as np
 
 from ._disc_kernels import border_dist, squares_clear_near
 from ._grid_kernels import BOUND_EPS, point_clearance_lb, point_distance_ub, point_fits
-from ._numba import njit, njit_helper
+from ._numba import njit
 
 #: Largest spacing between the points where :func:`segment_clear_kernel` may fail a sample.
 SAMPLE_SPACING = 0.5
@@ -66,7 +66,7 @@ VISIBLE = 1
 BLOCKED = 2
 
 
-@njit_helper
+@njit
 def _at(px, py, dx, dy, length, s):
     """The point at arc length ``s`` of the segment p -> p + (dx, dy); that end from its
     length on."""
@@ -76,7 +76,7 @@ def _at(px, py, dx, dy, length, s):
     return px + t * dx, py + t * dy
 
 
-@njit_helper
+@njit
 def _piece_refuted(grid, clearance, seg, proven, end, radius, half):
     """Upper bounds at most ``half`` apart over [proven, end]: True when one refutes."""
     px, py, _, _, dx, dy, length = seg
@@ -89,7 +89,7 @@ def _piece_refuted(grid, clearance, seg, proven, end, radius, half):
     return False
 
 
-@njit_helper
+@njit
 def _piece_clear(grid, clearance, seg, proven, end, radius, half):
     """The near miss [proven, end]: refuted by the upper bounds, else decided square by
     square against the whole segment. True when the piece is clear."""
@@ -157,7 +157,7 @@ def segment_clear_kernel(grid, clearance, px, py, qx, qy, radius, spacing):
     return False  # not reached: each step proves at least `spacing` more
 
 
-@njit_helper
+@njit
 def decide_pair(grid, clearance, nodes, vis, radius, spacing, a, b):
     """Decide the pair (a, b) with :func:`segment_clear_kernel`, cached both ways in
     ``vis`` (n, n) uint8 of :data:`UNKNOWN` / :data:`VISIBLE` / :data:`BLOCKED`; returns

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._numba import njit, njit_helper
+from .._numba import njit
 
 STATUS_OK = 0
 STATUS_NO_RULE_FIRED = 1
@@ -29,7 +29,7 @@ STATUS_NAN_INPUT = 2
 _EPS = np.finfo(np.float64).eps
 
 
-@njit_helper
+@njit
 def evaluate_kernel(
     inputs,
     grid,
@@ -89,7 +89,7 @@ def evaluate_kernel(
 # ------------------------------------------------------------------ 1. fuzzify
 
 
-@njit_helper
+@njit
 def _fuzzify(inputs, grid, grid_start, term_start, term_table, table_start, memberships):
     """Every input term's membership degree into ``memberships``; True when an input is
     NaN (its terms are then 0)."""
@@ -115,7 +115,7 @@ def _fuzzify(inputs, grid, grid_start, term_start, term_table, table_start, memb
     return nan_input
 
 
-@njit_helper
+@njit
 def _clip_and_locate(grid, g0, n, x):
     """``x`` clipped to the universe ``grid[g0 : g0 + n]`` (``clip_to_bounds``), and the
     sample ``j`` that ``np.interp`` interpolates from: ``grid[j] <= x < grid[j + 1]``, or
@@ -142,7 +142,7 @@ def _clip_and_locate(grid, g0, n, x):
 # ------------------------------------------------------------------ 2. rules
 
 
-@njit_helper
+@njit
 def _fire_rules(memberships, rule_terms, rule_negated, rule_size, rule_consequent, strengths, cuts):
     """Rule strength = min over its clauses (NOT = 1 - mu) into ``strengths``; each output
     term's cut = max over the rules that name it, into ``cuts``."""
@@ -165,7 +165,7 @@ def _fire_rules(memberships, rule_terms, rule_negated, rule_size, rule_consequen
 # ------------------------------------------------------------------ 3. aggregate
 
 
-@njit_helper
+@njit
 def _aggregate(cuts, out_mf, out_used, aggregated):
     """The output set ``max_k min(cut_k, mf_k)`` into ``aggregated``; True when some used
     output term has a cut above 0 (a rule fired).
@@ -188,7 +188,7 @@ def _aggregate(cuts, out_mf, out_used, aggregated):
     return fired
 
 
-@njit_helper
+@njit
 def _cut_crossings(cuts, out_x, out_mf, out_used, merged):
     """The output samples joined by the points where each used term crosses its cut
     level (scikit-fuzzy's ``find_memberships``), into ``merged``; returns their count."""
@@ -216,7 +216,7 @@ def _cut_crossings(cuts, out_x, out_mf, out_used, merged):
     return m + 1
 
 
-@njit_helper
+@njit
 def _sort_unique(merged, m):
     """Sort ``merged[:m]`` and drop exact duplicates (``np.union1d``); returns the new
     count. The points are nearly sorted already: insertion sort."""
@@ -238,7 +238,7 @@ def _sort_unique(merged, m):
 # ------------------------------------------------------------------ 4. defuzzify
 
 
-@njit_helper
+@njit
 def _centroid(merged, m, cuts, out_x, out_mf, out_slope, out_used, aggregated):
     """Piecewise-linear centroid (``skfuzzy.defuzzify.centroid``) of the aggregated set
     over the joined points ``merged[:m]``.
@@ -279,7 +279,7 @@ def _centroid(merged, m, cuts, out_x, out_mf, out_slope, out_used, aggregated):
     return sum_moment_area / max(sum_area, _EPS)
 
 
-@njit_helper
+@njit
 def _trapezoid(x1, y1, x2, y2):
     """(Centroid, area) of the segment from (x1, y1) to (x2, y2) under the set, as
     ``skfuzzy.defuzzify.centroid`` takes them."""
