@@ -43,6 +43,12 @@ def clearance_map(grid: np.ndarray) -> np.ndarray:
     obstacle *square*: the centre distance minus half a cell diagonal (0 on obstacles).
 
     A disc of radius ``clearance_map(grid)[y, x]`` centred on cell ``(x, y)`` touches no
-    obstacle cell, whatever direction the obstacle lies in.
+    obstacle cell, whatever direction the obstacle lies in. Computed in one array, with the
+    same arithmetic as ``np.maximum(center_distance_map(grid) - HALF_CELL_DIAGONAL, 0.0)``.
+
+    Raises
+    ------
+    InputError
+        As :func:`center_distance_map`.
     """
-    return np.maximum(center_distance_map(grid) - HALF_CELL_DIAGONAL, 0.0)
+    return _k.distance_map(_writable_grid(grid), HALF_CELL_DIAGONAL)
