@@ -45,13 +45,16 @@ def _column_pass(grid, out):
     c, the rows -1 and H being obstacles: one sweep down and one up, row by row (the
     array's memory order), each keeping every column's last obstacle row."""
     h, w = grid.shape
-    near = np.full(w, -1, dtype=np.int64)  # sweep down: the last obstacle row above
+    near = np.empty(w, dtype=np.int64)  # sweep down: the last obstacle row above
+    for c in range(w):  # loops, not np.full / slices: less to compile
+        near[c] = -1
     for r in range(h):
         for c in range(w):
             if grid[r, c] != 0:
                 near[c] = r
             out[r, c] = float(r - near[c])
-    near[:] = h  # sweep up: the last obstacle row below
+    for c in range(w):  # sweep up: the last obstacle row below
+        near[c] = h
     for r in range(h - 1, -1, -1):
         for c in range(w):
             if grid[r, c] != 0:
@@ -72,7 +75,9 @@ def distance_map(grid, bias):
     out = np.empty((h, w))
     _column_pass(grid, out)
     wp = w + 2
-    f = np.zeros(wp)  # f[0] and f[w + 1]: the outside, obstacles
+    f = np.empty(wp)
+    f[0] = 0.0  # f[0] and f[w + 1]: the outside, obstacles
+    f[w + 1] = 0.0
     d = np.empty(wp)
     v = np.empty(wp, np.int64)
     z = np.empty(wp + 1)

@@ -12,8 +12,8 @@ import math
 
 import numpy as np
 
+from ._grid_kernels import BOUND_EPS, point_clearance_lb
 from ._numba import njit
-from ._visibility_kernels import segment_clear_kernel
 from .angles import difference
 
 #: Half the largest extent of a unit square along any direction (sqrt(2) / 2, rounded up).
@@ -70,6 +70,27 @@ def rect_collides(grid, x, y, a, length, width):
 
 
 @njit
+def _far_along(clearance, x0, y0, x1, y1, reach, spacing):
+    """True when the clearance bound proves every obstacle square farther than ``reach``
+    from every point of the segment (sphere tracing, as the certificate of
+    :func:`fuzzygk._visibility_kernels.segment_clear_kernel`: a sample with margin
+    ``e >= spacing / 2`` covers ``[s - e, s + e]``, the next is ``spacing / 2`` beyond)."""
+    dx, dy = x1 - x0, y1 - y0
+    length = math.hypot(dx, dy)
+    half = 0.5 * spacing
+    s = 0.0
+    for _ in range(int(length / spacing) + 3):
+        t = s / length if length > 0.0 else 0.0
+        e = point_clearance_lb(clearance, x0 + t * dx, y0 + t * dy) - reach - BOUND_EPS
+        if e < half:
+            return False
+        if s + e >= length:
+            return True
+        s = min(s + e + half, length)
+    return False
+
+
+@njit
 def _pose_collides(grid, x, y, a, length, width, far):
     """:func:`rect_collides`; only the map's edges when ``far`` (no obstacle square can
     count: the caller proved them all beyond the reach of the test)."""
@@ -96,9 +117,7 @@ def step_collides(grid, clearance, x0, y0, a0, x1, y1, a1, length, width, max_mo
     farther than that from the whole segment, only the map's edges are checked.
     """
     reach = math.hypot(0.5 * length + SQUARE_REACH, 0.5 * width + SQUARE_REACH)
-    far = clearance.shape[0] > 0 and segment_clear_kernel(
-        np.zeros((0, 0), dtype=np.uint8), clearance, x0, y0, x1, y1, reach, PRETEST_SPACING
-    )
+    far = clearance.shape[0] > 0 and _far_along(clearance, x0, y0, x1, y1, reach, PRETEST_SPACING)
     da = difference(a1, a0)
     n_rot = int(math.ceil(abs(da) / max_rot))
     for k in range(n_rot + 1):

@@ -50,9 +50,10 @@ def _free_sides(grid, x, y):
 
 @njit
 def _grown(a, n, size):
-    """A new (size,) array holding ``a[:n]``."""
-    b = np.empty(size, dtype=a.dtype)
-    b[:n] = a[:n]
+    """A new (size,) int64 array holding ``a[:n]`` (a loop: no slicing to compile)."""
+    b = np.empty(size, dtype=np.int64)
+    for i in range(n):
+        b[i] = a[i]
     return b
 
 

@@ -156,6 +156,20 @@ def test_bad_grids_are_input_errors():
         clearance_map(np.zeros((0, 4)))
 
 
+def naive_far(g, x0, y0, x1, y1, reach, n=64):
+    """Every obstacle square (and the ring outside the map) is farther than ``reach`` from
+    n + 1 points of the segment (the distance from a point to a unit square, exactly)."""
+    ys, xs = np.nonzero(np.pad(g, 1, constant_values=1))
+    xs, ys = xs - 1.0, ys - 1.0
+    for t in np.linspace(0.0, 1.0, n + 1):
+        px, py = x0 + t * (x1 - x0), y0 + t * (y1 - y0)
+        ddx = np.maximum(np.abs(px - xs) - 0.5, 0.0)
+        ddy = np.maximum(np.abs(py - ys) - 0.5, 0.0)
+        if np.hypot(ddx, ddy).min() <= reach:
+            return False
+    return True
+
+
 def test_clearance_pretest_of_the_swept_check_never_changes_the_answer():
     """With a clearance map the swept check first tries to prove every obstacle square out
     of reach along the step; the answer equals the check without the map (every sub-pose's
@@ -179,7 +193,9 @@ def test_clearance_pretest_of_the_swept_check_never_changes_the_answer():
             got = on.step_collides(x, y, a, x1, y1, a1)
             assert got == fp.step_collides(g, (x, y, a), (x1, y1, a1), L, W)
             reach = math.hypot(L / 2 + fk.SQUARE_REACH, W / 2 + fk.SQUARE_REACH)
-            empty = np.zeros((0, 0), np.uint8)
-            proven += fk.segment_clear_kernel(empty, c, x, y, x1, y1, reach, 0.5)
+            far = fk._far_along(c, x, y, x1, y1, reach, fk.PRETEST_SPACING)
+            proven += far
+            if far:  # the pre-test's claim itself: no obstacle square within reach
+                assert naive_far(g, x, y, x1, y1, reach)
             collided += got
     assert proven > 50 and 50 < collided < 600  # both paths and both answers exercised
