@@ -161,3 +161,48 @@ def test_bad_grids_are_input_errors():
         fp.FootprintOnGrid(np.zeros((3, 3)), 0, 1)
     with pytest.raises(InputError, match="non-empty 2-D"):
         clearance_map(np.zeros((0, 4)))
+
+
+def naive_far(g, x0, y0, x1, y1, reach, n=64):
+    """Every obstacle square (and the ring outside the map) is farther than ``reach`` from
+    n + 1 points of the segment (the distance from a point to a unit square, exactly)."""
+    ys, xs = np.nonzero(np.pad(g, 1, constant_values=1))
+    xs, ys = xs - 1.0, ys - 1.0
+    for t in np.linspace(0.0, 1.0, n + 1):
+        px, py = x0 + t * (x1 - x0), y0 + t * (y1 - y0)
+        ddx = np.maximum(np.abs(px - xs) - 0.5, 0.0)
+        ddy = np.maximum(np.abs(py - ys) - 0.5, 0.0)
+        if np.hypot(ddx, ddy).min() <= reach:
+            return False
+    return True
+
+
+def test_clearance_pretest_of_the_swept_check_never_changes_the_answer():
+    """With a clearance map the swept check first tries to prove every obstacle square out
+    of reach along the step; the answer equals the check without the map (every sub-pose's
+    rectangle tested), on open maps where the pre-test often succeeds and beside walls
+    where it fails, for robots from 1 to 12 cells."""
+    from fuzzygk import _footprint_kernels as fk
+
+    rng = np.random.default_rng(11)
+    proven = collided = 0
+    for trial in range(12):
+        g = random_grid(rng, h=60, w=70, n_blocks=2 + trial % 4)
+        if trial % 3 == 0:
+            g[30, 10:60] = 1  # a long wall to slide along
+        c = clearance_map(g)
+        for _ in range(60):
+            L, W = rng.uniform(1, 12), rng.uniform(1, 12)
+            on = fp.FootprintOnGrid(g, L, W, clearance=c)
+            x, y, a = rng.uniform(0, 70), rng.uniform(0, 60), rng.uniform(-3.2, 3.2)
+            d, turn = rng.uniform(0, 8), rng.uniform(-1.5, 1.5)
+            x1, y1, a1 = x + d * math.sin(a + turn), y + d * math.cos(a + turn), a + turn
+            got = on.step_collides(x, y, a, x1, y1, a1)
+            assert got == fp.step_collides(g, (x, y, a), (x1, y1, a1), L, W)
+            reach = math.hypot(L / 2 + fk.SQUARE_REACH, W / 2 + fk.SQUARE_REACH)
+            far = fk._far_along(c, x, y, x1, y1, reach, fk.PRETEST_SPACING)
+            proven += far
+            if far:  # the pre-test's claim itself: no obstacle square within reach
+                assert naive_far(g, x, y, x1, y1, reach)
+            collided += got
+    assert proven > 50 and 50 < collided < 600  # both paths and both answers exercised
