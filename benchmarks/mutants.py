@@ -608,8 +608,8 @@ SENSORS = (
     Mutant(
         "rect-map-edge",
         "fuzzygk/_footprint_kernels.py",
-        "if x - ex < -0.5 or",
-        "if x - ex < -1.5 or",
+        "out = x - ex < -0.5 or",
+        "out = x - ex < -1.5 or",
         "footprint may stick a cell out of the map's left edge",
         _SENSORS,
     ),

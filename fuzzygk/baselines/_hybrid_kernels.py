@@ -31,6 +31,10 @@ from .._numba import njit
 from ._dubins import dubins_disc_lower_bound
 from ._field_kernels import GRID_OVERESTIMATE, GRID_SLACK, cell_of, field_value
 
+#: A (0, 0) clearance for :func:`step_collides`: the exact check without its clearance
+#: pre-test (this kernel certifies clear steps with its own disc test first).
+_NO_PRETEST = np.zeros((0, 0))
+
 _TWO_PI = 2.0 * math.pi
 #: Node columns of the kernel's node table.
 X, Y, A, V, G, F = range(6)
@@ -199,7 +203,18 @@ def step_clear(grid, clear, cfg, x0, y0, a0, x1, y1, a1):
         if clear[r, c] - math.hypot(mx - c, my - r) > need:
             return True
     return not step_collides(
-        grid, x0, y0, a0, x1, y1, a1, cfg.length, cfg.width, cfg.sweep_move, cfg.sweep_rot
+        grid,
+        _NO_PRETEST,
+        x0,
+        y0,
+        a0,
+        x1,
+        y1,
+        a1,
+        cfg.length,
+        cfg.width,
+        cfg.sweep_move,
+        cfg.sweep_rot,
     )
 
 

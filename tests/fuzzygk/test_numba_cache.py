@@ -1,0 +1,54 @@
+"""The numba cache folder follows every kernel source (fuzzygk/_numba.py): numba itself keys
+a kernel's cache on its own file only, so a changed helper inlined from another module
+would load stale code."""
+
+from __future__ import annotations
+
+import os
+import time
+
+from fuzzygk import _numba
+
+
+def _tree(tmp_path):
+    (tmp_path / "pkg").mkdir()
+    (tmp_path / "pkg" / "_kernel.py").write_text("from ._numba import njit\n@njit\ndef f(): ...\n")
+    (tmp_path / "pkg" / "_heap.py").write_text("@njit\ndef push(): return 1\n")
+    (tmp_path / "pkg" / "cli.py").write_text("print('plain Python')\n")
+    return tmp_path / "pkg"
+
+
+def test_a_change_to_any_numba_module_gives_another_cache_folder(tmp_path):
+    root = _tree(tmp_path)
+    first = _numba.source_digest(root)
+    assert first == _numba.source_digest(root) and len(first) == 16
+    (root / "cli.py").write_text("print('changed, but plain Python')\n")
+    assert _numba.source_digest(root) == first  # no recompiling for a plain module
+    (root / "_heap.py").write_text("@njit\ndef push(): return 2\n")  # a helper changes
+    assert _numba.source_digest(root) != first
+
+
+def test_old_cache_folders_are_pruned_but_recent_ones_kept(tmp_path):
+    root, base = _tree(tmp_path), tmp_path / "cache"
+    base.mkdir()
+    old = time.time() - 2 * _numba.KEEP_SECONDS
+    for k in range(5):
+        d = base / f"old{k}"
+        d.mkdir()
+        os.utime(d, (old - k, old - k))
+    (base / "recent").mkdir()
+    here = _numba.cache_dir(root, base)
+    assert here == base / _numba.source_digest(root)
+    left = sorted(p.name for p in base.iterdir())
+    # the newest KEEP_CACHES - 1 others beside the current one, and any used lately
+    assert left == ["old0", "recent"]
+
+
+def test_the_package_cache_follows_its_sources_unless_numba_cache_dir_is_set():
+    import numba
+
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        assert numba.config.CACHE_DIR == os.environ["NUMBA_CACHE_DIR"]
+    else:
+        digest = _numba.source_digest(__import__("pathlib").Path(_numba.__file__).parent)
+        assert numba.config.CACHE_DIR.endswith(digest)
