@@ -164,6 +164,7 @@ def kill_my_worker_once(marker: str, fn, *args):
 @pytest.fixture(scope="module")
 def client():
     import distributed
+
     with (
         distributed.LocalCluster(
             n_workers=2,
