@@ -44,7 +44,7 @@ from fuzzygk.errors import InputError
 
 #: Robot parameters copied into every row (from the recording's config).
 ROBOT_KEYS = ("max_speed", "max_acceleration", "max_rotation", "turn_at_max_speed")
-#: Tables of :func:`analyze`, in print order.
+#: Tables of :func:`analyze`, in print order (and the files ``--out`` writes).
 TABLES = (
     "runs",
     "rules",
@@ -448,18 +448,6 @@ def analyze(lf, threshold: float = 0.05, texts: dict[str, str] | None = None):
 # -- writing -----------------------------------------------------------------------------
 #: Formats of the written tables, by suffix (any case).
 TABLE_FORMATS = ("parquet", "csv")
-#: The tables :func:`analyze` returns, in order (the files ``--out`` writes).
-TABLE_NAMES = (
-    "runs",
-    "rules",
-    "rules_by_run",
-    "rules_by_mode",
-    "rules_by_segment",
-    "memberships",
-    "quiet_steps",
-    "margin_summary",
-    "margins",
-)
 
 
 def tables_layout(out: str | os.PathLike, fmt: str | None = None) -> tuple[Path, str, bool]:
@@ -500,7 +488,7 @@ def check_tables_out(out, fmt, inputs) -> None:
     from recorders.outputs import check_outputs
 
     o, fmt, folder = tables_layout(out, fmt)
-    files = _table_targets(o, fmt, folder, TABLE_NAMES)
+    files = _table_targets(o, fmt, folder, TABLES)
     given = {f"--out ({t})": p for t, p in files.items()}
     check_outputs(given, {f"the recording {p}": p for p in inputs})
 

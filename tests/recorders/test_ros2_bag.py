@@ -38,6 +38,18 @@ def env1_map_bag(tmp_path_factory):
     return env1_bag(tmp_path_factory.mktemp("ros2") / "env1_map.mcap")
 
 
+def _env1_scenario(bag):
+    """(scenario, occupancy) of env1 from its map bag: ENV1_M and ENV1_REST as arguments."""
+    return bag_scenario(
+        bag,
+        (10.5, 489.5),
+        (490.5, 9.5),
+        start_heading_deg=-30,
+        start_speed=4,
+        robot_overrides={"goal_radius": 20},
+    )
+
+
 def _cli_table(capsys, *argv) -> list[dict]:
     assert cli.main(["plan", *map(str, argv), "--json"]) == 0
     return json.loads(capsys.readouterr().out)["table"]
@@ -50,14 +62,7 @@ def test_a_bag_of_env1_plans_the_steps_of_env1_yaml(env1_map_bag, capsys):
     from_bag = _cli_table(capsys, env1_map_bag, *ENV1_M, *ENV1_REST)
     assert len(from_bag) == len(from_png) > 20
     assert from_bag == from_png
-    scn, _ = bag_scenario(
-        env1_map_bag,
-        (10.5, 489.5),
-        (490.5, 9.5),
-        start_heading_deg=-30,
-        start_speed=4,
-        robot_overrides={"goal_radius": 20},
-    )
+    scn, _ = _env1_scenario(env1_map_bag)
     want, got = plan(MAPS / "env1.yaml").table, plan(scn).table
     for name, col in want.columns().items():
         if col.dtype.kind == "f":
@@ -69,14 +74,7 @@ def test_a_bag_of_env1_plans_the_steps_of_env1_yaml(env1_map_bag, capsys):
 @pytest.fixture(scope="module")
 def env1_written(env1_map_bag, tmp_path_factory):
     """(plan result, the bag folder written from env1's map bag)."""
-    scn, occ = bag_scenario(
-        env1_map_bag,
-        (10.5, 489.5),
-        (490.5, 9.5),
-        start_heading_deg=-30,
-        start_speed=4,
-        robot_overrides={"goal_radius": 20},
-    )
+    scn, occ = _env1_scenario(env1_map_bag)
     res = plan(scn)
     out = write_plan_bag(tmp_path_factory.mktemp("out") / "env1_plan", res, occupancy=occ)
     return res, out
