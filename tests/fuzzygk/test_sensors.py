@@ -39,38 +39,36 @@ def empty():
     return np.zeros((60, 60), np.uint8)
 
 
-def test_a_block_on_the_left_diagonal():
+# One block on one front diagonal, and its mirror image in y = 30: (block rows, the side it
+# is on, the other side, the other side's distance to the map's edge in units of sqrt 2).
+# Left, rows 15-19: the square x in [34.5, 39.5], y in [14.5, 19.5].
+# - FL, FR, F: straight ahead from (25, 27) and (25, 33): rows 27 and 33 miss the block, so
+#   both rays run to the map's edge x = 59.5: 59.5 - 25 = 34.5
+# - LFN from (25, 27) along (1, -1)/sqrt 2: x = 34.5 after s = 9.5 (y = 17.5, in the block;
+#   y = 19.5 came at s = 7.5, where x = 32.5 is not), t = 9.5 sqrt 2
+# - LFE from (29, 27): y = 19.5 after s = 7.5 (x = 36.5, in the block; x = 34.5 came at
+#   s = 5.5, where y = 21.5 is not), t = 7.5 sqrt 2: one step ahead, nearer than LFN
+# - RFN from (25, 33) along (1, 1)/sqrt 2 leaves the block behind: the edge y = 59.5 after
+#   s = 26.5 (x = 51.5 < 59.5). RFE from (29, 33): y = 59.5 after s = 26.5 as well
+# Right, rows 41-45: x in [34.5, 39.5], y in [40.5, 45.5].
+# - RFN from (25, 33) along (1, 1)/sqrt 2: x = 34.5 after s = 9.5 (y = 42.5, in the block)
+# - RFE from (29, 33): y = 40.5 after s = 7.5 (x = 36.5, in the block)
+# - LFN from (25, 27) along (1, -1)/sqrt 2: the edge y = -0.5 after s = 27.5 (x = 52.5);
+#   LFE from (29, 27): the same edge after s = 27.5 (x = 56.5)
+@pytest.mark.parametrize(
+    "rows, near, far, edge",
+    [(slice(15, 20), "L", "R", 26.5), (slice(41, 46), "R", "L", 27.5)],
+    ids=["left", "right"],
+)
+def test_a_block_on_one_front_diagonal(rows, near, far, edge):
     g = empty()
-    g[15:20, 35:40] = 1  # the square x in [34.5, 39.5], y in [14.5, 19.5]
+    g[rows, 35:40] = 1
     d = distances(g)
-    # straight ahead from (25, 27) and (25, 33): rows 27 and 33 miss the block (rows 15-19),
-    # so both rays run to the map's edge x = 59.5: 59.5 - 25 = 34.5
     assert (d.FL, d.FR, d.F) == pytest.approx((34.5, 34.5, 34.5), abs=1e-12)
-    # LFN from (25, 27) along (1, -1)/sqrt 2: x = 34.5 after s = 9.5 (y = 17.5, in the block;
-    # y = 19.5 came at s = 7.5, where x = 32.5 is not), t = 9.5 sqrt 2
-    assert d.LFN == pytest.approx(9.5 * R2, abs=1e-12)
-    # LFE from (29, 27): y = 19.5 after s = 7.5 (x = 36.5, in the block; x = 34.5 came at
-    # s = 5.5, where y = 21.5 is not), t = 7.5 sqrt 2: one step ahead, nearer than LFN
-    assert d.LFE == pytest.approx(7.5 * R2, abs=1e-12)
-    # RFN from (25, 33) along (1, 1)/sqrt 2 leaves the block behind: the edge y = 59.5 after
-    # s = 26.5 (x = 51.5 < 59.5). RFE from (29, 33): y = 59.5 after s = 26.5 as well
-    assert d.RFN == pytest.approx(26.5 * R2, abs=1e-12)
-    assert d.RFE == pytest.approx(26.5 * R2, abs=1e-12)
-
-
-def test_a_block_on_the_right_diagonal():
-    g = empty()
-    g[41:46, 35:40] = 1  # x in [34.5, 39.5], y in [40.5, 45.5]: the mirror image in y = 30
-    d = distances(g)
-    assert (d.FL, d.FR) == pytest.approx((34.5, 34.5), abs=1e-12)
-    # RFN from (25, 33) along (1, 1)/sqrt 2: x = 34.5 after s = 9.5 (y = 42.5, in the block)
-    assert d.RFN == pytest.approx(9.5 * R2, abs=1e-12)
-    # RFE from (29, 33): y = 40.5 after s = 7.5 (x = 36.5, in the block)
-    assert d.RFE == pytest.approx(7.5 * R2, abs=1e-12)
-    # LFN from (25, 27) along (1, -1)/sqrt 2: the edge y = -0.5 after s = 27.5 (x = 52.5);
-    # LFE from (29, 27): the same edge after s = 27.5 (x = 56.5)
-    assert d.LFN == pytest.approx(27.5 * R2, abs=1e-12)
-    assert d.LFE == pytest.approx(27.5 * R2, abs=1e-12)
+    assert getattr(d, near + "FN") == pytest.approx(9.5 * R2, abs=1e-12)
+    assert getattr(d, near + "FE") == pytest.approx(7.5 * R2, abs=1e-12)
+    assert getattr(d, far + "FN") == pytest.approx(edge * R2, abs=1e-12)
+    assert getattr(d, far + "FE") == pytest.approx(edge * R2, abs=1e-12)
 
 
 def test_the_step_ahead_is_the_current_speed():
