@@ -13,6 +13,7 @@ file check says whether a file the user had is still as it was.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -113,7 +114,7 @@ class Runner:
         return rc, line, check, dt
 
 
-def _rewrite(src: Path, dst: Path, change) -> None:
+def rewrite_steps(src: Path, dst: Path, change) -> Path:
     """Copy an MCAP, passing each /planner/steps payload through ``change``."""
     from mcap.reader import make_reader
     from mcap.writer import Writer
@@ -133,9 +134,10 @@ def _rewrite(src: Path, dst: Path, change) -> None:
             data = change(msg.data) if channel.topic == "/planner/steps" else msg.data
             w.add_message(channels[channel.id], msg.log_time, data, msg.publish_time)
         w.finish()
+    return dst
 
 
-def _foreign_mcap(dst: Path) -> None:
+def foreign_mcap(dst: Path) -> Path:
     """Another program's MCAP: one JSON topic, no planner topics."""
     from mcap.writer import Writer
 
@@ -146,9 +148,10 @@ def _foreign_mcap(dst: Path) -> None:
         cid = w.register_channel("/other", "json", sid)
         w.add_message(cid, 0, b'{"a": 1}', 0)
         w.finish()
+    return dst
 
 
-def _drop_step(data: bytes) -> bytes:
+def drop_step(data: bytes) -> bytes:
     d = json.loads(data)
     d.pop("step", None)
     return json.dumps(d).encode()
@@ -162,9 +165,9 @@ def setup(run: Runner) -> None:
     if not (w / "run.mcap").is_file():
         sys.exit(f"setup failed: {rc}")
     shutil.copy(w / "run.mcap", w / "keep.mcap")
-    _foreign_mcap(w / "foreign.mcap")
-    _rewrite(w / "run.mcap", w / "nostep.mcap", _drop_step)
-    _rewrite(w / "run.mcap", w / "badjson.mcap", lambda d: b"{not json")
+    foreign_mcap(w / "foreign.mcap")
+    rewrite_steps(w / "run.mcap", w / "nostep.mcap", drop_step)
+    rewrite_steps(w / "run.mcap", w / "badjson.mcap", lambda d: b"{not json")
     (w / "empty.mcap").write_bytes(b"")
     (w / "adir").mkdir()
     (w / "afile").write_text("x")
@@ -224,6 +227,8 @@ def _big_png(path: Path) -> None:
     np.zeros(1)
 
 
+#: A quick sweep: A* on env1.
+BENCH_ENV1 = ("bench", "s/env1.yaml", "--planners", "astar", "--no-progress")
 PARAMS = "from fuzzygk.params import PlannerParams; "
 ROBOT = (
     "import numpy as np; from fuzzygk.robot import Robot; "
@@ -240,6 +245,8 @@ STRICT = (
 def cases(r: Runner):
     """(number, label, callable returning (rc, line, check, seconds))."""
     plan = ("plan", "s/env2.yaml", "--rows", "0")
+    arena = ("bench", "--movingai", "mai/arena2.map")
+    capped = dict(timeout=60, limit_gb=4)  # the 4 GB limit of the bombs
     yield (
         "1a",
         "plan --mcap <the scenario>",
@@ -286,15 +293,7 @@ def cases(r: Runner):
     yield (
         "3g",
         "bench s/env1.yaml --out /proc/b.parquet",
-        lambda: r.cli(
-            "bench",
-            "s/env1.yaml",
-            "--planners",
-            "astar",
-            "--no-progress",
-            "--out",
-            "/proc/b.parquet",
-        ),
+        lambda: r.cli(*BENCH_ENV1, "--out", "/proc/b.parquet"),
     )
     yield (
         "4",
@@ -317,27 +316,10 @@ def cases(r: Runner):
         "report nostep.mcap",
         lambda: r.cli("report", "nostep.mcap", "--out", "rep6", made=["rep6/path.png"]),
     )
-    yield (
-        "7",
-        "bench, Ctrl-C after 5 s",
-        lambda: r.cli(
-            "bench", "--planners", "fuzzygk,prm", "--seeds", "200", "--no-progress", sigint_after=5
-        ),
-    )
-    yield (
-        "7b",
-        "bench, Ctrl-C after 3 s",
-        lambda: r.cli(
-            "bench", "--planners", "fuzzygk,prm", "--seeds", "200", "--no-progress", sigint_after=3
-        ),
-    )
-    yield (
-        "7c",
-        "bench, Ctrl-C after 9 s",
-        lambda: r.cli(
-            "bench", "--planners", "fuzzygk,prm", "--seeds", "200", "--no-progress", sigint_after=9
-        ),
-    )
+    long_bench = ("bench", "--planners", "fuzzygk,prm", "--seeds", "200", "--no-progress")
+    for num, after in (("7", 5), ("7b", 3), ("7c", 9)):
+        ctrl_c = functools.partial(r.cli, *long_bench, sigint_after=after)
+        yield num, f"bench, Ctrl-C after {after} s", ctrl_c
     wall = ["wall.npy", "--start", "5", "20", "--goal", "35", "20", "--length", "2"]
     wall += ["--width", "2", "--max-speed", "1", "--max-acceleration", "1", "--json"]
     yield (
@@ -350,7 +332,7 @@ def cases(r: Runner):
     yield (
         "9a",
         "plan s/bomb.yaml (YAML alias bomb)",
-        lambda: r.cli("plan", "s/bomb.yaml", "--rows", "0", timeout=60, limit_gb=4),
+        lambda: r.cli("plan", "s/bomb.yaml", "--rows", "0", **capped),
     )
     yield (
         "9b",
@@ -363,22 +345,13 @@ def cases(r: Runner):
         "9c",
         "bench --movingai arena2 --scale 100000",
         lambda: r.cli(
-            "bench",
-            "--movingai",
-            "mai/arena2.map",
-            "--scale",
-            "100000",
-            "--planners",
-            "astar",
-            "--no-progress",
-            timeout=60,
-            limit_gb=4,
+            *arena, "--scale", "100000", "--planners", "astar", "--no-progress", **capped
         ),
     )
     yield (
         "9d",
         "plan s/bigimg.yaml (image over Pillow's limit)",
-        lambda: r.cli("plan", "s/bigimg.yaml", "--rows", "0", timeout=60, limit_gb=4),
+        lambda: r.cli("plan", "s/bigimg.yaml", "--rows", "0", **capped),
     )
     yield "10a", "plan --table t.xlsx", lambda: r.cli(*plan, "--table", "t.xlsx", made=["t.xlsx"])
     yield "10b", "plan --table t.PARQUET", lambda: _table_kind(r, "t.PARQUET")
@@ -414,39 +387,16 @@ def cases(r: Runner):
         "Robot(length='10')",
         lambda: r.py(ROBOT + "Robot(length='10', **KW); print('accepted')"),
     )
+    two_astar = ("--planners", "astar", "--no-progress", "--count", "2")
     yield (
         "12a",
         "bench --movingai arena2, 40 x 40 robot (no usable scenario)",
-        lambda: r.cli(
-            "bench",
-            "--movingai",
-            "mai/arena2.map",
-            "--robot-length",
-            "40",
-            "--robot-width",
-            "40",
-            "--planners",
-            "astar",
-            "--no-progress",
-            "--count",
-            "2",
-        ),
+        lambda: r.cli(*arena, "--robot-length", "40", "--robot-width", "40", *two_astar),
     )
     yield (
         "12b",
         "bench --movingai arena2 --scen wrong.scen",
-        lambda: r.cli(
-            "bench",
-            "--movingai",
-            "mai/arena2.map",
-            "--scen",
-            "mai/wrong.scen",
-            "--planners",
-            "astar",
-            "--no-progress",
-            "--count",
-            "2",
-        ),
+        lambda: r.cli(*arena, "--scen", "mai/wrong.scen", *two_astar),
     )
     yield (
         "13a",
@@ -491,9 +441,7 @@ def _table_kind(r: Runner, name: str):
 
 
 def _bench_kind(r: Runner, name: str):
-    rc, line, check, dt = r.cli(
-        "bench", "s/env1.yaml", "--planners", "astar", "--no-progress", "--out", name
-    )
+    rc, line, check, dt = r.cli(*BENCH_ENV1, "--out", name)
     p = r.work / name
     if p.is_file():
         line = f"wrote {'Parquet' if p.read_bytes()[:4] == b'PAR1' else 'CSV'} to {name}"

@@ -7,6 +7,7 @@ Each test runs the real command (:func:`fuzzygk.cli.main`, in this process) on r
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 import re
@@ -19,6 +20,14 @@ import pytest
 from fuzzygk import cli, exitcodes
 from fuzzygk.errors import InputError, OutputError
 from tests.conftest import MAPS, REPO
+
+#: benchmarks/hostile_cases.py, the reproductions of issue 11: its damaged recordings are
+#: the ones these tests read.
+_SPEC = importlib.util.spec_from_file_location(
+    "hostile_cases", REPO / "benchmarks" / "hostile_cases.py"
+)
+HOSTILE_CASES = importlib.util.module_from_spec(_SPEC)
+_SPEC.loader.exec_module(HOSTILE_CASES)
 
 COMMANDS = ("guide", "plan", "bench", "tune", "replay", "analyze", "report", "explain")
 
@@ -111,28 +120,35 @@ def test_errors_map_to_their_codes(monkeypatch, capsys):
         assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
 
 
-def test_ctrl_c_inside_a_kernel_is_an_interrupt(monkeypatch, capsys):
-    """Ctrl-C in a numba kernel surfaces as a SystemError whose context is the
-    KeyboardInterrupt: it is an interrupt (130), not a crash."""
+def _raised_on_ctrl_c(error: Exception):
+    """A command whose Ctrl-C surfaces as ``error`` (its context the KeyboardInterrupt)."""
 
     def cmd(args):
         try:
             raise KeyboardInterrupt
         except KeyboardInterrupt:
-            raise SystemError("<built-in function x> returned a result with an exception set")  # noqa: B904
+            raise error  # noqa: B904
 
-    monkeypatch.setattr(cli, "cmd_guide", cmd)
+    return cmd
+
+
+@pytest.mark.parametrize(
+    "error",
+    [
+        SystemError("<built-in function x> returned a result with an exception set"),
+        RuntimeError("no compiled object yet for <Library 'rrt_kernel'>"),
+    ],
+    ids=["in-kernel", "compiling"],
+)
+def test_ctrl_c_inside_a_kernel_is_an_interrupt(error, monkeypatch, capsys):
+    """Ctrl-C in a numba kernel surfaces as a SystemError (or, while it compiles, a
+    RuntimeError) whose context is the KeyboardInterrupt: it is an interrupt (130), not a
+    crash."""
+    monkeypatch.setattr(cli, "cmd_guide", _raised_on_ctrl_c(error))
     assert run(capsys, "guide", MAPS / "env1.yaml")[::2] == (130, "fuzzygk: interrupted\n")
 
-    def compiling(args):
-        try:
-            raise KeyboardInterrupt
-        except KeyboardInterrupt:
-            raise RuntimeError("no compiled object yet for <Library 'rrt_kernel'>")  # noqa: B904
 
-    monkeypatch.setattr(cli, "cmd_guide", compiling)
-    assert run(capsys, "guide", MAPS / "env1.yaml")[::2] == (130, "fuzzygk: interrupted\n")
-
+def test_a_system_error_without_ctrl_c_is_a_bug(monkeypatch):
     def other(args):
         raise SystemError("a real bug")
 
@@ -303,59 +319,23 @@ def test_bench_checks_its_outputs_before_running(scen, tmp_path, monkeypatch, ca
 
 
 # -- reading commands on recordings with nothing usable (cases 4, 5, 6, 13) ---------------------
-def _foreign(path: Path) -> Path:
-    from mcap.writer import Writer
-
-    with open(path, "wb") as f:
-        w = Writer(f)
-        w.start()
-        cid = w.register_channel("/other", "json", w.register_schema("O", "jsonschema", b"{}"))
-        w.add_message(cid, 0, b'{"a": 1}', 0)
-        w.finish()
-    return path
-
-
-def _rewritten(src: Path, dst: Path, change) -> Path:
-    """``src`` copied with each /planner/steps payload passed through ``change``."""
-    from mcap.reader import make_reader
-    from mcap.writer import Writer
-
-    with open(src, "rb") as f, open(dst, "wb") as g:
-        w = Writer(g)
-        w.start()
-        sids, cids = {}, {}
-        for schema, ch, msg in make_reader(f).iter_messages():
-            if schema.id not in sids:
-                sids[schema.id] = w.register_schema(schema.name, schema.encoding, schema.data)
-            if ch.id not in cids:
-                cids[ch.id] = w.register_channel(
-                    ch.topic, ch.message_encoding, sids[schema.id], ch.metadata
-                )
-            data = change(msg.data) if ch.topic == "/planner/steps" else msg.data
-            w.add_message(cids[ch.id], msg.log_time, data, msg.publish_time)
-        w.finish()
-    return dst
-
-
-def _no_step(data: bytes) -> bytes:
-    d = json.loads(data)
-    del d["step"]
-    return json.dumps(d).encode()
-
-
 @pytest.fixture
 def unusable(recording, tmp_path) -> dict[str, tuple[Path, str]]:
     """name -> (file, what the message says)."""
+    hc = HOSTILE_CASES
     empty = tmp_path / "empty.mcap"
     empty.write_bytes(b"")
     return {
-        "foreign": (_foreign(tmp_path / "foreign.mcap"), "not a fuzzygk recording"),
+        "foreign": (
+            hc.foreign_mcap(tmp_path / "foreign.mcap"),
+            "not a fuzzygk recording",
+        ),
         "nostep": (
-            _rewritten(recording, tmp_path / "nostep.mcap", _no_step),
+            hc.rewrite_steps(recording, tmp_path / "nostep.mcap", hc.drop_step),
             "no whole-number 'step'",
         ),
         "badjson": (
-            _rewritten(recording, tmp_path / "bad.mcap", lambda d: b"{not json"),
+            hc.rewrite_steps(recording, tmp_path / "bad.mcap", lambda d: b"{not json"),
             "cannot decode JSON",
         ),
         "empty": (empty, "empty file (0 bytes)"),

@@ -4,15 +4,18 @@ or 2; a real recording cut at every chunk boundary, or with bytes flipped, is ei
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
-import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from fuzzygk import cli
+from tests import test_hostile as hand_cases
+
+#: The fixtures of the hand cases: a copy of the tiny scenario, a recording of its plan.
+scen = hand_cases.scen
+recording = hand_cases.recording
 
 #: Values a user might put anywhere in a scenario file.
 VALUES = st.recursive(
@@ -42,13 +45,6 @@ def _exit_code(capsys, *argv) -> int:
     out, err = capsys.readouterr()
     assert "Traceback" not in err
     return code
-
-
-@pytest.fixture
-def scen(tiny_yaml, tmp_path) -> Path:
-    for f in tiny_yaml.parent.iterdir():
-        shutil.copy(f, tmp_path / f.name)
-    return tmp_path / "tiny.yaml"
 
 
 def _mutated(doc: dict, data) -> dict:
@@ -88,17 +84,6 @@ def test_mangled_scenario_text_never_crashes(scen, tiny_yaml, cut, junk, capsys)
 
 
 # -- recordings -------------------------------------------------------------------------------
-@pytest.fixture(scope="module")
-def recording(tiny_yaml, tmp_path_factory) -> Path:
-    from fuzzygk.planner import plan
-    from recorders.mcap_recorder import McapRecorder
-
-    path = tmp_path_factory.mktemp("fuzzrec") / "tiny.mcap"
-    with McapRecorder(path, timings=False, chunk_size=2048) as rec:
-        assert plan(tiny_yaml, recorder=rec).success
-    return path
-
-
 def _chunk_boundaries(path: Path) -> list[int]:
     from mcap.reader import make_reader
 
