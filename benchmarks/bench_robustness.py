@@ -45,9 +45,14 @@ MAPS = (
 )
 
 
+def map_names(spec: str | None, default=MAPS) -> list[str]:
+    """The map names of a ``--maps a,b`` (``default`` without one)."""
+    return list(default) if not spec else [m.strip() for m in spec.split(",") if m.strip()]
+
+
 def bench_argv(args) -> list[str]:
     """The ``fuzzygk bench`` arguments of this benchmark."""
-    names = MAPS if not args.maps else [m.strip() for m in args.maps.split(",") if m.strip()]
+    names = map_names(args.maps)
     argv = ["bench", "--robustness", "--scale", "auto", "--count", str(args.count)]
     argv += ["--start-heading", "random", "--start-speed", "0"]
     argv += ["--heading-seed", str(args.seed)]

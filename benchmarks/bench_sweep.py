@@ -37,29 +37,20 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
+sys.path.insert(0, str(REPO / "benchmarks"))  # the robustness benchmark's maps
 
-MOVINGAI = REPO / "data" / "movingai"
-MAPS = (
-    "Berlin_1_256",
-    "arena2",
-    "den312d",
-    "room-64-64-8",
-    "maze-128-128-2",
-    "room-32-32-4",
-    "warehouse-10-20-10-2-1",
-    "random-32-32-10",
-)
+from bench_robustness import MAPS as ROBUSTNESS_MAPS  # noqa: E402
+from bench_robustness import MOVINGAI, map_names  # noqa: E402
+
+#: The robustness benchmark's maps but orz900d.
+MAPS = tuple(m for m in ROBUSTNESS_MAPS if m != "orz900d")
 
 
 def bench_argv(args) -> list[str]:
     argv = ["bench", "--scale", "auto", "--count", str(args.count), "--no-progress"]
-    for name in _maps(args):
+    for name in map_names(args.maps, MAPS):
         argv += ["--movingai", str(MOVINGAI / f"{name}.map")]
     return argv
-
-
-def _maps(args) -> list[str]:
-    return list(MAPS) if not args.maps else [m.strip() for m in args.maps.split(",")]
 
 
 def _load() -> str:
@@ -118,7 +109,7 @@ def _tasks(args):
     r = dict(MOVINGAI_ROBOT)
     robot = Robot(max_rotation=math.radians(r.pop("max_rotation_deg")), **r)
     scenarios = []
-    for name in _maps(args):
+    for name in map_names(args.maps, MAPS):
         m = MOVINGAI / f"{name}.map"
         k = scale_of("auto", load_map(m).grid, robot)
         sel = movingai_scenarios(m, m.with_suffix(".scen"), scale=k, robot=robot, count=args.count)
