@@ -503,9 +503,12 @@ INSTALL_HINTS = MappingProxyType(
 class _Subcommand(argparse.ArgumentParser):
     """A subcommand parser; given ``module``, its arguments and its ``run`` come from that
     module, imported the first time the subcommand is parsed (so that ``fuzzygk plan``
-    imports neither the viewer nor the comparison)."""
+    imports neither the viewer nor the comparison). Every subcommand's help ends with the
+    exit codes (:data:`EPILOG`) unless it is given another epilog."""
 
     def __init__(self, *args, module: str | None = None, **kwargs):
+        kwargs.setdefault("epilog", EPILOG)
+        kwargs.setdefault("formatter_class", RAW)
         super().__init__(*args, **kwargs)
         self._module = module
 
@@ -530,12 +533,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sub = ap.add_subparsers(dest="command", required=True, parser_class=_Subcommand)
 
-    p = sub.add_parser(
-        "guide",
-        help="search space and Dijkstra guide sequence (paper sec. 3)",
-        epilog=EPILOG,
-        formatter_class=RAW,
-    )
+    p = sub.add_parser("guide", help="search space and Dijkstra guide sequence (paper sec. 3)")
     _add_scenario_args(p)
     p.add_argument(
         "--full-graph",
@@ -547,12 +545,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_ros2_args(p)
     p.set_defaults(func=cmd_guide)
 
-    p = sub.add_parser(
-        "plan",
-        help="the full Fuzzy-GK plan: the paper's Table 1",
-        epilog=EPILOG,
-        formatter_class=RAW,
-    )
+    p = sub.add_parser("plan", help="the full Fuzzy-GK plan: the paper's Table 1")
     _add_scenario_args(p)
     _add_robot_args(p)
     p.add_argument(
@@ -580,14 +573,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_plan)
 
     for name, (module, helptext) in SUBCOMMANDS.items():
-        sub.add_parser(
-            name,
-            help=helptext,
-            description=helptext,
-            module=module,
-            epilog=EPILOG,
-            formatter_class=RAW,
-        )
+        sub.add_parser(name, help=helptext, description=helptext, module=module)
     return ap
 
 
