@@ -365,27 +365,31 @@ def cases(r: Runner):
         "analyze run.mcap --out an.txt",
         lambda: r.cli("analyze", "run.mcap", "--out", "an.txt", made=["an.txt"]),
     )
+
+    def accepted(setup, call):  # the call's InputError, else "accepted"
+        return r.py(setup + call + "; print('accepted')")
+
     yield "11a", "plan --max-steps 0", lambda: r.cli(*plan, "--max-steps", "0")
     yield "11b", "plan --max-steps -1", lambda: r.cli(*plan, "--max-steps", "-1")
     yield (
         "11c",
         "PlannerParams(sensor_range=nan)",
-        lambda: r.py(PARAMS + "PlannerParams(sensor_range=float('nan')); print('accepted')"),
+        lambda: accepted(PARAMS, "PlannerParams(sensor_range=float('nan'))"),
     )
     yield (
         "11d",
         "PlannerParams(max_steps='10')",
-        lambda: r.py(PARAMS + "PlannerParams(max_steps='10'); print('accepted')"),
+        lambda: accepted(PARAMS, "PlannerParams(max_steps='10')"),
     )
     yield (
         "11e",
         "Robot(length=np.int64(10))",
-        lambda: r.py(ROBOT + "Robot(length=np.int64(10), **KW); print('accepted')"),
+        lambda: accepted(ROBOT, "Robot(length=np.int64(10), **KW)"),
     )
     yield (
         "11f",
         "Robot(length='10')",
-        lambda: r.py(ROBOT + "Robot(length='10', **KW); print('accepted')"),
+        lambda: accepted(ROBOT, "Robot(length='10', **KW)"),
     )
     two_astar = ("--planners", "astar", "--no-progress", "--count", "2")
     yield (
