@@ -202,19 +202,9 @@ def step_clear(grid, clear, cfg, x0, y0, a0, x1, y1, a1):
         need = cfg.half_diagonal + 0.5 * math.hypot(x1 - x0, y1 - y0)
         if clear[r, c] - math.hypot(mx - c, my - r) > need:
             return True
+    f = cfg
     return not step_collides(
-        grid,
-        _NO_PRETEST,
-        x0,
-        y0,
-        a0,
-        x1,
-        y1,
-        a1,
-        cfg.length,
-        cfg.width,
-        cfg.sweep_move,
-        cfg.sweep_rot,
+        grid, _NO_PRETEST, x0, y0, a0, x1, y1, a1, f.length, f.width, f.sweep_move, f.sweep_rot
     )
 
 
