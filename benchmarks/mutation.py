@@ -173,7 +173,10 @@ def pytest_command(tests, full: bool) -> list[str]:
 
 def run_pytest(copy: Path, tests, timeout: float, full: bool = False):
     """(returncode or None on timeout, output)."""
-    env = {**os.environ, "PYTHONPATH": str(copy), "CI": "true"}
+    # numba's cache beside the sources (__pycache__, which this runner manages), not the
+    # digest-named folder of fuzzygk/_numba.py: a mutant there would recompile everything
+    env = {**os.environ, "PYTHONPATH": str(copy), "CI": "true", "FUZZYGK_NUMBA_CACHE": "in-tree"}
+    env.pop("NUMBA_CACHE_DIR", None)
     try:
         out = subprocess.run(
             pytest_command(tests, full),

@@ -6,7 +6,7 @@ kernel that inlined the old helper would load from the cache unchanged. Unless
 ``NUMBA_CACHE_DIR`` is set, the cache is therefore kept in a folder named by a digest of
 every numba source file of the package (:func:`cache_dir`): any change to any kernel's
 code gives a fresh cache; the three most recent such folders, and any used within a day,
-are kept.
+are kept. ``FUZZYGK_NUMBA_CACHE=in-tree`` keeps numba's own default (``__pycache__``).
 """
 
 from __future__ import annotations
@@ -65,6 +65,8 @@ def cache_dir(root: Path, base: Path) -> Path:
 def _configure_cache() -> None:
     if os.environ.get("NUMBA_CACHE_DIR"):
         return  # the user's choice (numba reads it itself)
+    if os.environ.get("FUZZYGK_NUMBA_CACHE") == "in-tree":
+        return  # numba's own default, __pycache__ beside the sources (benchmarks/mutation.py)
     xdg = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
     try:
         folder = cache_dir(Path(__file__).resolve().parent, Path(xdg) / "fuzzygk-numba")

@@ -49,6 +49,8 @@ def test_the_package_cache_follows_its_sources_unless_numba_cache_dir_is_set():
 
     if os.environ.get("NUMBA_CACHE_DIR"):
         assert numba.config.CACHE_DIR == os.environ["NUMBA_CACHE_DIR"]
+    elif os.environ.get("FUZZYGK_NUMBA_CACHE") == "in-tree":
+        assert not numba.config.CACHE_DIR  # numba's default: __pycache__ beside the sources
     else:
         digest = _numba.source_digest(__import__("pathlib").Path(_numba.__file__).parent)
         assert numba.config.CACHE_DIR.endswith(digest)
