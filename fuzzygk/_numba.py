@@ -62,20 +62,26 @@ def cache_dir(root: Path, base: Path) -> Path:
     return here
 
 
-def _configure_cache() -> None:
+def _configure_cache() -> bool:
+    """Point numba at the digest folder; True when that folder is new (empty): the kernels
+    will be compiled, not loaded."""
     if os.environ.get("NUMBA_CACHE_DIR"):
-        return  # the user's choice (numba reads it itself)
+        return False  # the user's choice (numba reads it itself)
     if os.environ.get("FUZZYGK_NUMBA_CACHE") == "in-tree":
-        return  # numba's own default, __pycache__ beside the sources (benchmarks/mutation.py)
+        return False  # numba's own default, __pycache__ beside the sources (mutation.py)
     xdg = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
     try:
         folder = cache_dir(Path(__file__).resolve().parent, Path(xdg) / "fuzzygk-numba")
         folder.mkdir(parents=True, exist_ok=True)
+        new = not any(folder.iterdir())
     except OSError:
-        return  # no writable home: numba's default, beside the sources
+        return False  # no writable home: numba's default, beside the sources
     numba.config.CACHE_DIR = str(folder)
+    return new
 
 
-_configure_cache()
+#: True when this process starts with an empty kernel cache (the first run of this version
+#: of the kernels): ``fuzzygk`` says so before it compiles them.
+CACHE_IS_NEW = _configure_cache()
 
 njit = functools.partial(numba.njit, **NJIT_OPTIONS)

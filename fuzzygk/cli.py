@@ -628,10 +628,29 @@ def _interrupted() -> int:
     return exitcodes.INTERRUPTED
 
 
+#: The commands that plan, and so run the numba kernels.
+_COMPILING = ("plan", "guide", "bench", "tune")
+
+
+def _say_if_compiling() -> None:
+    """One line on stderr when the kernel cache is empty: the first run of this version
+    compiles the kernels (about 20 s here), later runs load them."""
+    from . import _numba
+
+    if _numba.CACHE_IS_NEW:
+        print(
+            "fuzzygk: first run of this version: compiling the numba kernels once (about 20 s); "
+            f"they are cached in {_numba.numba.config.CACHE_DIR}",
+            file=sys.stderr,
+        )
+
+
 def main(argv=None) -> int:
     """Run one command; the exit code is one of :data:`fuzzygk.exitcodes.EXIT_CODES`."""
     try:
         args = build_parser().parse_args(argv)
+        if getattr(args, "command", None) in _COMPILING:
+            _say_if_compiling()
         return int(args.func(args) or 0)
     except OutputError as exc:
         print(f"fuzzygk: error: {exc}", file=sys.stderr)

@@ -54,3 +54,22 @@ def test_the_package_cache_follows_its_sources_unless_numba_cache_dir_is_set():
     else:
         digest = _numba.source_digest(__import__("pathlib").Path(_numba.__file__).parent)
         assert numba.config.CACHE_DIR.endswith(digest)
+
+
+def test_the_first_run_of_a_version_says_it_compiles_the_kernels(monkeypatch, capsys):
+    from pathlib import Path
+
+    from fuzzygk import cli
+
+    env1 = str(Path(__file__).resolve().parents[2] / "maps" / "env1.yaml")
+    monkeypatch.setattr(_numba, "CACHE_IS_NEW", True)
+    assert cli.main(["guide", env1]) == 0
+    err = capsys.readouterr().err
+    assert "compiling the numba kernels once" in err
+    monkeypatch.setattr(_numba, "CACHE_IS_NEW", False)
+    assert cli.main(["guide", env1]) == 0
+    assert "compiling" not in capsys.readouterr().err
+    # a command that runs no kernel (it reads a recording) says nothing of it
+    monkeypatch.setattr(_numba, "CACHE_IS_NEW", True)
+    assert cli.main(["analyze", "no-such-run.mcap"]) == 2
+    assert "compiling" not in capsys.readouterr().err
