@@ -628,16 +628,21 @@ def _interrupted() -> int:
     return exitcodes.INTERRUPTED
 
 
+def _is_terminal(stream) -> bool:
+    return bool(getattr(stream, "isatty", lambda: False)())
+
+
 #: The commands that plan, and so run the numba kernels.
 _COMPILING = ("plan", "guide", "bench", "tune")
 
 
 def _say_if_compiling() -> None:
-    """One line on stderr when the kernel cache is empty: the first run of this version
-    compiles the kernels (about 20 s here), later runs load them."""
+    """One line on stderr, when it is a terminal and the kernel cache is empty: the first run
+    of this version compiles the kernels (about 20 s here), later runs load them. Not for a
+    script reading stderr (nor for tests)."""
     from . import _numba
 
-    if _numba.CACHE_IS_NEW:
+    if _numba.CACHE_IS_NEW and _is_terminal(sys.stderr):
         print(
             "fuzzygk: first run of this version: compiling the numba kernels once (about 20 s); "
             f"they are cached in {_numba.numba.config.CACHE_DIR}",

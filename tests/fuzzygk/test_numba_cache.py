@@ -63,6 +63,10 @@ def test_the_first_run_of_a_version_says_it_compiles_the_kernels(monkeypatch, ca
 
     env1 = str(Path(__file__).resolve().parents[2] / "maps" / "env1.yaml")
     monkeypatch.setattr(_numba, "CACHE_IS_NEW", True)
+    # said to a person at a terminal only; a script reading stderr gets none of it
+    assert cli.main(["guide", env1]) == 0
+    assert "compiling" not in capsys.readouterr().err
+    monkeypatch.setattr(cli, "_is_terminal", lambda stream: True)
     assert cli.main(["guide", env1]) == 0
     err = capsys.readouterr().err
     assert "compiling the numba kernels once" in err
