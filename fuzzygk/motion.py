@@ -258,7 +258,7 @@ class StepChoice(NamedTuple):
 def choose_step(stop, robot, pose, turn_prop, deviation, front, goal_dist, options):
     """The next step from ``pose`` = (x, y, heading, speed) for the fuzzy turn ``turn_prop``.
 
-    ``options`` = (governor turns, spot-turn rate, corner speed cap[, settling]); when
+    ``options`` = (governor turns, spot-turn rate, corner speed cap, settling); when
     settling (:meth:`GuideFollower.settling`) the robot brakes straight ahead. A robot at rest
     facing away from its target turns on the spot (:func:`spot_turn`). Otherwise the speed
     law gives the speed and the turn is clipped to the turn limit at that speed; when that
@@ -270,7 +270,7 @@ def choose_step(stop, robot, pose, turn_prop, deviation, front, goal_dist, optio
         None when no collision-free step within the limits exists (boxed in).
     """
     x, y, a, v = pose
-    n_turns, spot_rate, cap, *settle = options
+    n_turns, spot_rate, cap, settle = options
     law = speed_law(robot, v, turn_prop, front, goal_dist, cap)
     spot = spot_turn(robot, deviation, spot_rate) if v <= 0.0 else None
     if spot is not None:
@@ -278,7 +278,7 @@ def choose_step(stop, robot, pose, turn_prop, deviation, front, goal_dist, optio
     else:
         lim = robot.turn_limit(law.speed)
         turn, v_next, how, bound = min(max(turn_prop, -lim), lim), law.speed, "", law.bound
-        if settle and settle[0]:
+        if settle:
             turn, how = 0.0, "settling at a held corner: straight"
     x1, y1, a1 = advance(x, y, a, turn, v_next)
     ok = step_clear(stop.footprint, x, y, a, turn, v_next)

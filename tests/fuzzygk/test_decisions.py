@@ -249,7 +249,7 @@ SPOT = PlannerParams().spot_turn_share * PAPER.max_rotation  # 0.5 * 60 deg = 30
 
 
 def options(cap=math.inf):
-    return (TURNS, SPOT, cap)
+    return (TURNS, SPOT, cap, False)
 
 
 def step_from(stop, robot, v, turn, deviation=0.0, cap=math.inf, heading=0.0):

@@ -77,7 +77,9 @@ def test_spot_turn_only_when_the_deviation_exceeds_what_driving_off_can_correct(
 
 def test_a_robot_at_rest_facing_away_turns_on_the_spot_toward_its_target():
     stop = stop_check(walled())
-    c = choose_step(stop, ROBOT, (30.0, 30.0, 0.0, 0.0), 0.3, 2.5, 50.0, 100.0, (12, 0.5, 1e9))
+    c = choose_step(
+        stop, ROBOT, (30.0, 30.0, 0.0, 0.0), 0.3, 2.5, 50.0, 100.0, (12, 0.5, 1e9, False)
+    )
     assert (c.speed, c.turn, c.governor, c.speed_bound) == (0.0, 0.5, "turn on the spot", "spot")
     assert (c.x, c.y, c.heading) == (30.0, 30.0, 0.5)
 
@@ -89,7 +91,7 @@ def test_a_robot_at_rest_whose_turn_on_the_spot_collides_drives_off_instead():
     g[18:23, 1:59] = 0
     stop = stop_check(g)
     c = choose_step(
-        stop, ROBOT, (30.0, 20.0, math.pi / 2, 0.0), 0.0, 3.0, 50.0, 100.0, (12, 0.5, 1e9)
+        stop, ROBOT, (30.0, 20.0, math.pi / 2, 0.0), 0.0, 3.0, 50.0, 100.0, (12, 0.5, 1e9, False)
     )
     assert c.speed > 0 and c.governor.startswith("governor: turn on the spot collided")
 
