@@ -3,67 +3,20 @@
 lists what it finds instead of stopping at the first, so the robustness benchmark can count
 violations over hundreds of plans.
 
-For each step ``k`` (rows 2..) of a :class:`fuzzygk.planner.StepTable`, with ``v`` its speed
-and ``v0`` the speed before it:
-
-* ``speed``: ``0 <= v <= max_speed``;
-* ``acceleration``: ``|v - v0| <= max_acceleration``;
-* ``turn``: ``|turn| <= robot.turn_limit(v)``, the limit at the new speed;
-* ``kinematics``: the pose follows the model of Table 1: heading ``+= turn``, then position
-  ``+= v (sin, cos)(heading)``;
-* ``footprint``: the swept footprint of the step (turn in place, then straight:
-  :meth:`fuzzygk.footprint.FootprintOnGrid.step_collides`) is clear and on the map.
-
-A tolerance of :data:`TOLERANCE` absorbs rounding on the limits (the planner's turns sit
-exactly on the limit when clipped).
+The rules are :func:`fuzzygk.baselines.drive.step_violations`' (the same for every
+planner's steps), applied to a :class:`fuzzygk.planner.StepTable` with its own ``turn``
+column: the heading must follow it, and the violations carry the table's step numbers.
+A tolerance absorbs rounding on the limits (the planner's turns sit exactly on the limit
+when clipped).
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-
+from fuzzygk.baselines import drive
+from fuzzygk.baselines.drive import LIMITS, MODEL_TOLERANCE, Steps, Violation
 from fuzzygk.footprint import FootprintOnGrid
 
-#: Slack on the limits (speed, acceleration: cells per step; turn: radians).
-TOLERANCE = 1e-9
-#: Slack on the kinematic model's position (cells) and heading (radians).
-MODEL_TOLERANCE = 1e-6
-#: The limits, in the order they are checked.
-LIMITS = ("speed", "acceleration", "turn", "kinematics", "footprint")
-
-
-@dataclass(frozen=True)
-class Violation:
-    """One step outside one limit.
-
-    Attributes
-    ----------
-    step : int
-        The step's number (``table.step``).
-    limit : str
-        One of :data:`LIMITS`.
-    value, bound : float
-        What the step did and what the limit allows (for ``kinematics``: the position or
-        heading error and its tolerance; for ``footprint``: 1 and 0).
-    """
-
-    step: int
-    limit: str
-    value: float
-    bound: float
-
-    def __str__(self) -> str:
-        return f"step {self.step}: {self.limit} {self.value:.6g} > {self.bound:.6g}"
-
-
-def _model_error(t, k: int) -> tuple[float, float]:
-    """(position error, heading error) of step ``k`` against the kinematic model."""
-    a = float(t.angle[k - 1] + t.turn[k])
-    v = float(t.speed[k])
-    ex = float(t.x[k]) - (float(t.x[k - 1]) + v * math.sin(a))
-    ey = float(t.y[k]) - (float(t.y[k - 1]) + v * math.cos(a))
-    return math.hypot(ex, ey), abs(math.remainder(a - float(t.angle[k]), 2.0 * math.pi))
+__all__ = ["LIMITS", "MODEL_TOLERANCE", "Violation", "step_violations", "violation_counts"]
 
 
 def step_violations(result, footprint: FootprintOnGrid | None = None) -> list[Violation]:
@@ -84,24 +37,8 @@ def step_violations(result, footprint: FootprintOnGrid | None = None) -> list[Vi
     t, robot = result.table, result.scenario.robot
     if footprint is None:
         footprint = FootprintOnGrid(result.scenario.map.grid, robot.length, robot.width)
-    out = []
-    for k in range(1, len(t)):
-        step, v, v0 = int(t.step[k]), float(t.speed[k]), float(t.speed[k - 1])
-        if not -TOLERANCE <= v <= robot.max_speed + TOLERANCE:
-            out.append(Violation(step, "speed", v, robot.max_speed))
-        if abs(v - v0) > robot.max_acceleration + TOLERANCE:
-            out.append(Violation(step, "acceleration", abs(v - v0), robot.max_acceleration))
-        limit = robot.turn_limit(v)
-        if abs(float(t.turn[k])) > limit + TOLERANCE:
-            out.append(Violation(step, "turn", abs(float(t.turn[k])), limit))
-        pos, head = _model_error(t, k)
-        if pos > MODEL_TOLERANCE or head > MODEL_TOLERANCE:
-            out.append(Violation(step, "kinematics", max(pos, head), MODEL_TOLERANCE))
-        pose0 = (float(t.x[k - 1]), float(t.y[k - 1]), float(t.angle[k - 1]))
-        pose1 = (float(t.x[k]), float(t.y[k]), float(t.angle[k]))
-        if footprint.step_collides(*pose0, *pose1):
-            out.append(Violation(step, "footprint", 1.0, 0.0))
-    return out
+    steps = Steps(t.x, t.y, t.angle, t.speed)
+    return drive.step_violations(steps, robot, footprint, turn=t.turn, numbers=t.step)
 
 
 def violation_counts(violations) -> dict[str, int]:

@@ -2,11 +2,10 @@
 those steps: the one yardstick of the comparison (paper sec. 5, Table 2).
 
 The kinematic model is Fuzzy-GK's (:mod:`fuzzygk.motion`): a step turns the heading by
-``turn``, then drives ``speed`` cells along the new heading. A step keeps the robot's limits
-when ``0 < speed <= max_speed``, ``|speed - previous speed| <= max_acceleration``,
-``|turn| <= robot.turn_limit(speed)`` (the speed after the turn), and the footprint swept
-over it (turn in place, then straight: :meth:`fuzzygk.footprint.FootprintOnGrid.step_collides`)
-touches no obstacle. :func:`check_steps` counts the steps that break each of these.
+``turn``, then drives ``speed`` cells along the new heading. :func:`step_violations` holds
+the one set of rules a step must keep (speed, acceleration, the turn limit at the new speed,
+the model, the swept footprint), for every planner's steps: :func:`check_steps` counts its
+findings for Table 2, ``comparison.checker`` lists them for a fuzzy plan's step table.
 
 Planners that return waypoints are driven by :func:`drive_path`: the robot follows the
 polyline at the robot's speeds, every step ending on the polyline (its chord is the step),
@@ -106,6 +105,99 @@ class Steps:
         return np.column_stack([self.x, self.y, self.angle, self.speed])
 
 
+#: The limits a step may break, in the order :func:`step_violations` checks them.
+LIMITS = ("speed", "acceleration", "turn", "model", "footprint")
+
+
+@dataclass(frozen=True)
+class Violation:
+    """One step outside one limit.
+
+    Attributes
+    ----------
+    step : int
+        The step's number (its row, or the number the caller gives the row).
+    limit : str
+        One of :data:`LIMITS`.
+    value, bound : float
+        What the step did and what the limit allows (for ``model``: the larger of the
+        position and heading errors and their tolerance; for ``footprint``: 1 and 0).
+    """
+
+    step: int
+    limit: str
+    value: float
+    bound: float
+
+    def __str__(self) -> str:
+        return f"step {self.step}: {self.limit} {self.value:.6g} > {self.bound:.6g}"
+
+
+def step_violations(steps: Steps, robot, footprint, turn=None, numbers=None) -> list[Violation]:
+    """Every step outside a limit: the one set of rules for every planner's steps.
+
+    For each row ``k >= 1``, with ``v`` its speed and ``v0`` the speed before it:
+
+    * ``speed``: ``0 <= v <= max_speed`` for a robot that turns in place (it may stop and
+      turn on the spot, ``robot.turn_in_place``), ``0 < v <= max_speed`` for one that
+      cannot (a car that stops cannot turn, so a stop would leave it stuck);
+    * ``acceleration``: ``|v - v0| <= max_acceleration``;
+    * ``turn``: ``|turn| <= robot.turn_limit(v)``, the limit at the new speed;
+    * ``model``: heading ``+= turn``, then position ``+= v (sin, cos)(heading)``;
+    * ``footprint``: the swept footprint (turn in place, then straight:
+      :meth:`fuzzygk.footprint.FootprintOnGrid.step_collides`) is clear and on the map.
+
+    Parameters
+    ----------
+    steps : Steps
+    robot : fuzzygk.robot.Robot
+    footprint : fuzzygk.footprint.FootprintOnGrid
+        The robot's rectangle on the map.
+    turn : (K,) array_like of float, optional
+        Each step's turn, where the steps carry their own (a step table's column); the
+        heading must then follow it. Default: the wrapped change of heading.
+    numbers : (K,) array_like of int, optional
+        The steps' numbers in the violations (default: the row).
+
+    Returns
+    -------
+    list of Violation
+        In step order, then :data:`LIMITS` order; empty when every step keeps every limit.
+    """
+    turn = steps.turn if turn is None else np.asarray(turn, dtype=np.float64)
+    out = []
+    for k in range(1, len(steps)):
+        n = k if numbers is None else int(numbers[k])
+        out += [Violation(n, *p) for p in _step_problems(robot, footprint, steps, turn, k)]
+    return out
+
+
+def _step_problems(robot, footprint, steps, turn, k) -> list[tuple[str, float, float]]:
+    x, y, a, v = steps.x, steps.y, steps.angle, float(steps.speed[k])
+    out = []
+    low_ok = v >= 0.0 if robot.turn_in_place else v > 0.0
+    if not (low_ok and v <= robot.max_speed + SPEED_TOLERANCE):
+        out.append(("speed", v, robot.max_speed))
+    dv = abs(v - float(steps.speed[k - 1]))
+    if dv > robot.max_acceleration + SPEED_TOLERANCE:
+        out.append(("acceleration", dv, robot.max_acceleration))
+    limit = robot.turn_limit(v)
+    if abs(float(turn[k])) > limit + TURN_TOLERANCE:
+        out.append(("turn", abs(float(turn[k])), limit))
+    heading = float(a[k - 1]) + float(turn[k])
+    pos = math.hypot(
+        float(x[k - 1]) + v * math.sin(heading) - float(x[k]),
+        float(y[k - 1]) + v * math.cos(heading) - float(y[k]),
+    )
+    error = max(pos, abs(math.remainder(heading - float(a[k]), 2.0 * math.pi)))
+    if error > MODEL_TOLERANCE:
+        out.append(("model", error, MODEL_TOLERANCE))
+    pose0 = (float(x[k - 1]), float(y[k - 1]), float(a[k - 1]))
+    if footprint.step_collides(*pose0, float(x[k]), float(y[k]), float(a[k])):
+        out.append(("footprint", 1.0, 0.0))
+    return out
+
+
 @dataclass(frozen=True)
 class StepCheck:
     """How many steps break each limit, and the first break in words ("" when none)."""
@@ -125,7 +217,7 @@ class StepCheck:
 
 
 def check_steps(steps: Steps, robot, footprint) -> StepCheck:
-    """The exact checks of Fuzzy-GK's steps, on any planner's steps.
+    """The counts of :func:`step_violations`, for the comparison's rows.
 
     Parameters
     ----------
@@ -140,46 +232,28 @@ def check_steps(steps: Steps, robot, footprint) -> StepCheck:
         Per kind (speed, acceleration, turn, step model, swept footprint) the number of steps
         that break it; ``first`` names the first one (step number, what and by how much).
     """
-    counts = dict.fromkeys(("speed", "acceleration", "turn", "model", "footprint"), 0)
-    first = ""
-    x, y, a, v = steps.x, steps.y, steps.angle, steps.speed
-    for k in range(1, len(steps)):
-        problems = _step_problems(robot, footprint, x, y, a, v, k)
-        for kind, text in problems:
-            counts[kind] += 1
-            if not first:
-                first = f"step {k} at ({x[k]:.1f}, {y[k]:.1f}): {text}"
+    found = step_violations(steps, robot, footprint)
+    counts = {kind: sum(v.limit == kind for v in found) for kind in LIMITS}
+    first = _in_words(found[0], steps, robot) if found else ""
     return StepCheck(max(len(steps) - 1, 0), first=first, **counts)
 
 
-def _step_problems(robot, footprint, x, y, a, v, k) -> list[tuple[str, str]]:
-    out = []
-    # a robot that turns in place may stop (and turn on the spot); any other keeps moving
-    low_ok = v[k] >= 0.0 if robot.turn_in_place else v[k] > 0.0
-    if not (low_ok and v[k] <= robot.max_speed + SPEED_TOLERANCE):
+def _in_words(v: Violation, steps: Steps, robot) -> str:
+    k = v.step
+    where = f"step {k} at ({steps.x[k]:.1f}, {steps.y[k]:.1f}): "
+    if v.limit == "speed":
         low = "[0" if robot.turn_in_place else "(0"
-        out.append(("speed", f"speed {v[k]:.3f} outside {low}, {robot.max_speed:g}]"))
-    dv = abs(v[k] - v[k - 1])
-    if dv > robot.max_acceleration + SPEED_TOLERANCE:
-        out.append(("acceleration", f"speed change {dv:.3f} > {robot.max_acceleration:g}"))
-    turn, limit = abs(wrap(a[k] - a[k - 1])), robot.turn_limit(float(v[k]))
-    if turn > limit + TURN_TOLERANCE:
-        out.append(
-            (
-                "turn",
-                f"turn {math.degrees(turn):.1f} deg over the limit {math.degrees(limit):.1f} "
-                f"deg at speed {v[k]:.2f}",
-            )
+        return where + f"speed {v.value:.3f} outside {low}, {v.bound:g}]"
+    if v.limit == "acceleration":
+        return where + f"speed change {v.value:.3f} > {v.bound:g}"
+    if v.limit == "turn":
+        return where + (
+            f"turn {math.degrees(v.value):.1f} deg over the limit {math.degrees(v.bound):.1f} "
+            f"deg at speed {steps.speed[k]:.2f}"
         )
-    ex = x[k - 1] + v[k] * math.sin(a[k]) - x[k]
-    ey = y[k - 1] + v[k] * math.cos(a[k]) - y[k]
-    if math.hypot(ex, ey) > MODEL_TOLERANCE:
-        out.append(("model", f"position off the step model by {math.hypot(ex, ey):.2g}"))
-    if footprint.step_collides(
-        float(x[k - 1]), float(y[k - 1]), float(a[k - 1]), float(x[k]), float(y[k]), float(a[k])
-    ):
-        out.append(("footprint", "the swept footprint touches an obstacle"))
-    return out
+    if v.limit == "model":
+        return where + f"position off the step model by {v.value:.2g}"
+    return where + "the swept footprint touches an obstacle"
 
 
 def _polyline(path) -> tuple[np.ndarray, np.ndarray]:

@@ -40,7 +40,7 @@ def test_speed_over_the_maximum_is_found(env1):
     k = int(np.argmax(full[1:] & full[:-1])) + 1  # a step at full speed after one at full speed
     speed[k] += 0.5  # the pose no longer follows the speed either
     found = limits_at(step_violations(with_columns(env1, speed=speed)))
-    assert found == [(k + 1, "speed"), (k + 1, "kinematics")]
+    assert found == [(k + 1, "speed"), (k + 1, "model")]
 
 
 def test_a_change_of_speed_over_the_acceleration_limit_is_found(env1):
@@ -48,7 +48,7 @@ def test_a_change_of_speed_over_the_acceleration_limit_is_found(env1):
     assert speed[:2].tolist() == [4.0, 7.0]  # Table 1: 4, 7, 10 at max acceleration 3
     speed[1] += 0.5
     found = limits_at(step_violations(with_columns(env1, speed=speed)))
-    assert found == [(2, "acceleration"), (2, "kinematics")]
+    assert found == [(2, "acceleration"), (2, "model")]
 
 
 def test_a_turn_over_the_limit_at_the_new_speed_is_found(env1):
@@ -69,7 +69,7 @@ def test_a_jump_off_the_kinematic_model_is_found(env1):
     x = env1.table.x.copy()
     x[20] += 0.01
     found = limits_at(step_violations(with_columns(env1, x=x)))
-    assert (21, "kinematics") in found and (22, "kinematics") in found
+    assert (21, "model") in found and (22, "model") in found
 
 
 def test_a_step_through_an_obstacle_is_found(env1):
@@ -83,3 +83,15 @@ def test_a_step_through_an_obstacle_is_found(env1):
     assert (k + 1, "footprint") in limits_at(found)
     assert violation_counts(found)["footprint"] >= 1
     assert str(found[0]).startswith(f"step {found[0].step}: ")
+
+
+def test_a_stop_is_a_speed_violation_only_for_a_robot_that_cannot_turn_in_place(env1):
+    t = env1.table
+    k = 5
+    speed, x, y = t.speed.copy(), t.x.copy(), t.y.copy()
+    speed[k], x[k], y[k] = 0.0, x[k - 1], y[k - 1]  # a stop where it stood
+    stopped = with_columns(env1, speed=speed, x=x, y=y)
+    assert (k + 1, "speed") not in limits_at(step_violations(stopped))
+    car = replace(env1.scenario.robot, turn_in_place=False)
+    as_car = replace(stopped, scenario=replace(env1.scenario, robot=car))
+    assert (k + 1, "speed") in limits_at(step_violations(as_car))
