@@ -221,10 +221,8 @@ def check_steps(steps: Steps, robot, footprint) -> StepCheck:
 
     Parameters
     ----------
-    steps : Steps
-    robot : fuzzygk.robot.Robot
-    footprint : fuzzygk.footprint.FootprintOnGrid
-        The robot's rectangle on the map.
+    steps, robot, footprint
+        As for :func:`step_violations`.
 
     Returns
     -------
