@@ -196,84 +196,63 @@ def draw_shapes(shapes) -> np.ndarray:
 
 
 def env1() -> np.ndarray:
+    """Environment 1 of the paper (section 4, figure 4, Table 1): a 500 x 500 map of
+    ordinary axis-aligned rectangular obstacles; the robot only needs simple obstacle
+    avoidance. Start (10, 10) heading 60 degrees at speed 4, goal (490, 490) with a goal
+    region of radius 20, robot 10 x 10, max speed 10, max acceleration 3, max rotation 60
+    degrees, all as in the paper. The rectangles are our own layout (the paper gives none);
+    the region ahead of the start is open, as Table 1 runs straight at full speed for its
+    first 20 steps."""
     return union(rect(*r) for r in ENV1_RECTS)
 
 
 def env2() -> np.ndarray:
+    """Environment 2 of the paper (section 4, figure 8, Table 2): encircling loops built of
+    lines; three concentric square rings around the centre, each with one opening on a
+    different side (top, bottom, left), so the robot must circle out several times. Start at
+    the loops' centre (250, 250), goal (490, 490), as in the paper; robot as in environment
+    1. Ring sizes and openings are ours."""
     return union(square_ring(250, 250, half, t, gaps) for half, t, gaps in ENV2_RINGS)
 
 
 def env3() -> np.ndarray:
+    """Environment 3 of the paper (section 4, figure 10): dense curved-edged obstacles
+    (discs, ellipses, blobs) and a local-optimum region: a C-shaped obstacle on the straight
+    line from start to goal, opening toward the start, which a greedy planner heading at the
+    goal walks into. Start (10, 10), goal (490, 490), robot 6 x 6, max speed 6, max
+    acceleration 2, max rotation 60 degrees, as in the paper; the shapes are ours."""
     return arc_band(*ENV3_POCKET) | draw_shapes(ENV3_SHAPES)
 
 
 def mk() -> np.ndarray:
+    """In the style of the map of Montana and Keshari (2019) that the paper re-plans in
+    section 4 (figure 11): a cluttered field of assorted rectangles and polygons, start in
+    the top-left region, goal in the bottom-right. Robot as in environment 1. The paper does
+    not reproduce the map's coordinates; this layout is ours."""
     return draw_shapes(MK_SHAPES)
 
 
+ROBOT_10_GOAL_20 = {**ROBOT_10, "goal_radius": 20}
+
+
+def scenario_spec(draw, start, heading_deg, speed, goal=(490, 490), robot=ROBOT_10_GOAL_20):
+    """One map's scenario: drawn by ``draw``, whose docstring is the description."""
+    return {
+        "draw": draw,
+        "description": " ".join(draw.__doc__.split()),
+        "start": list(start),
+        "goal": list(goal),
+        "start_heading_deg": heading_deg,
+        "start_speed": speed,
+        "robot": robot,
+    }
+
+
 MAPS = {
-    "env1": {
-        "draw": env1,
-        "description": (
-            "Environment 1 of the paper (section 4, figure 4, Table 1): a 500 x 500 map of "
-            "ordinary axis-aligned rectangular obstacles; the robot only needs simple "
-            "obstacle avoidance. Start (10, 10) heading 60 degrees at speed 4, goal "
-            "(490, 490) with a goal region of radius 20, robot 10 x 10, max speed 10, max "
-            "acceleration 3, max rotation 60 degrees, all as in the paper. The rectangles are "
-            "our own layout (the paper gives none); the region ahead of the start is open, "
-            "as Table 1 runs straight at full speed for its first 20 steps."
-        ),
-        "start": [10, 10],
-        "goal": [490, 490],
-        "start_heading_deg": 60,
-        "start_speed": 4,
-        "robot": {**ROBOT_10, "goal_radius": 20},
-    },
-    "env2": {
-        "draw": env2,
-        "description": (
-            "Environment 2 of the paper (section 4, figure 8, Table 2): encircling loops "
-            "built of lines; three concentric square rings around the centre, each with one "
-            "opening on a different side (top, bottom, left), so the robot must circle out "
-            "several times. Start at the loops' centre (250, 250), goal (490, 490), as in the "
-            "paper; robot as in environment 1. Ring sizes and openings are ours."
-        ),
-        "start": [250, 250],
-        "goal": [490, 490],
-        "start_heading_deg": 0,
-        "start_speed": 4,
-        "robot": {**ROBOT_10, "goal_radius": 20},
-    },
-    "env3": {
-        "draw": env3,
-        "description": (
-            "Environment 3 of the paper (section 4, figure 10): dense curved-edged obstacles "
-            "(discs, ellipses, blobs) and a local-optimum region: a C-shaped obstacle on the "
-            "straight line from start to goal, opening toward the start, which a greedy "
-            "planner heading at the goal walks into. Start (10, 10), goal (490, 490), robot "
-            "6 x 6, max speed 6, max acceleration 2, max rotation 60 degrees, as in the "
-            "paper; the shapes are ours."
-        ),
-        "start": [10, 10],
-        "goal": [490, 490],
-        "start_heading_deg": 45,
-        "start_speed": 2,
-        "robot": ROBOT_6,
-    },
-    "mk": {
-        "draw": mk,
-        "description": (
-            "In the style of the map of Montana and Keshari (2019) that the paper re-plans in "
-            "section 4 (figure 11): a cluttered field of assorted rectangles and polygons, "
-            "start in the top-left region, goal in the bottom-right. Robot as in environment "
-            "1. The paper does not reproduce the map's coordinates; this layout is ours."
-        ),
-        "start": [40, 40],
-        "goal": [460, 460],
-        "start_heading_deg": 45,
-        "start_speed": 4,
-        "robot": {**ROBOT_10, "goal_radius": 20},
-    },
+    "env1": scenario_spec(env1, (10, 10), heading_deg=60, speed=4),
+    "env2": scenario_spec(env2, (250, 250), heading_deg=0, speed=4),
+    "env3": scenario_spec(env3, (10, 10), heading_deg=45, speed=2, robot=ROBOT_6),
+    "mk": scenario_spec(mk, (40, 40), heading_deg=45, speed=4, goal=(460, 460)),
 }
 
 
