@@ -292,78 +292,55 @@ def _ompl(name: str, summary: str) -> Planner:
     )
 
 
-def _ompl_kino(name: str, summary: str, honours: Honours, module: str) -> Planner:
+def _ompl_kino(name: str, summary: str, module: str) -> Planner:
+    """OMPL's Dubins planners (``module`` "geometric": the footprint's disc and the turning
+    radius) or control planners ("control": the step model as propagator, every limit)."""
+    control = module == "control"
     return Planner(
         name,
         functools.partial(run_ompl_kinodynamic, planner=name),
         summary,
         seeded=True,
-        honours=honours,
-        shape="rectangle" if module == "control" else "disc",
+        honours=KINEMATIC if control else Honours.FOOTPRINT | Honours.TURN_LIMIT,
+        shape="rectangle" if control else "disc",
         requires=("ompl.base", f"ompl.{module}"),
         extra="peers",
-        own_steps=module == "control",
+        own_steps=control,
     )
 
 
+def _own_steps(name: str, run, summary: str) -> Planner:
+    """A planner of the robot's own steps, every limit kept by construction."""
+    return Planner(
+        name, run, summary, honours=KINEMATIC, shape="rectangle", default=True, own_steps=True
+    )
+
+
+def _disc(name: str, planner, summary: str, *, seeded: bool = True, default: bool = True):
+    """A planner ``planner(grid, start, goal, radius[, seed=])`` for the robot's disc."""
+    run = functools.partial(run_disc, planner=planner)
+    return Planner(name, run, summary, seeded=seeded, default=default)
+
+
+_DUBINS = "in DubinsStateSpace (min. turning radius), whole budget"
+_PROPAGATOR = "the step model as propagator (first solution)"
 _ENTRIES = (
-    Planner(
-        "fuzzygk",
-        run_fuzzy,
-        "Fuzzy-GK: guide sequence + fuzzy controller (the paper)",
-        honours=KINEMATIC,
-        shape="rectangle",
-        default=True,
-        own_steps=True,
-    ),
-    Planner(
+    _own_steps("fuzzygk", run_fuzzy, "Fuzzy-GK: guide sequence + fuzzy controller (the paper)"),
+    _own_steps(
         "reactive",
         functools.partial(run_fuzzy, use_guide=False),
         "the same fuzzy controller steering at the goal alone (no guide)",
-        honours=KINEMATIC,
-        shape="rectangle",
-        default=True,
-        own_steps=True,
     ),
-    Planner(
+    _own_steps(
         "hybrid-astar",
         run_hybrid,
         "Hybrid A* over the robot's steps, 2-D + Dubins heuristic, analytic shot",
-        honours=KINEMATIC,
-        shape="rectangle",
-        default=True,
-        own_steps=True,
     ),
-    _ompl_kino(
-        "ompl-dubins-rrtstar",
-        "OMPL RRT* in DubinsStateSpace (min. turning radius), whole budget",
-        Honours.FOOTPRINT | Honours.TURN_LIMIT,
-        "geometric",
-    ),
-    _ompl_kino(
-        "ompl-dubins-bitstar",
-        "OMPL BIT* in DubinsStateSpace (min. turning radius), whole budget",
-        Honours.FOOTPRINT | Honours.TURN_LIMIT,
-        "geometric",
-    ),
-    _ompl_kino(
-        "ompl-control-rrt",
-        "OMPL control RRT, the step model as propagator (first solution)",
-        KINEMATIC,
-        "control",
-    ),
-    _ompl_kino(
-        "ompl-control-kpiece",
-        "OMPL control KPIECE1, the step model as propagator (first solution)",
-        KINEMATIC,
-        "control",
-    ),
-    _ompl_kino(
-        "ompl-control-est",
-        "OMPL control EST, the step model as propagator (first solution)",
-        KINEMATIC,
-        "control",
-    ),
+    _ompl_kino("ompl-dubins-rrtstar", f"OMPL RRT* {_DUBINS}", "geometric"),
+    _ompl_kino("ompl-dubins-bitstar", f"OMPL BIT* {_DUBINS}", "geometric"),
+    _ompl_kino("ompl-control-rrt", f"OMPL control RRT, {_PROPAGATOR}", "control"),
+    _ompl_kino("ompl-control-kpiece", f"OMPL control KPIECE1, {_PROPAGATOR}", "control"),
+    _ompl_kino("ompl-control-est", f"OMPL control EST, {_PROPAGATOR}", "control"),
     Planner(
         "mk-fuzzy-prm",
         run_mk,
@@ -371,33 +348,18 @@ _ENTRIES = (
         seeded=True,
         default=True,
     ),
-    Planner(
-        "astar",
-        functools.partial(run_disc, planner=astar),
-        "A*, 8-connected, on the map inflated by the disc",
-        default=True,
-    ),
-    Planner(
-        "prm",
-        functools.partial(run_disc, planner=prm),
-        "PRM (600 samples, k = 10) with Dijkstra",
-        seeded=True,
-        default=True,
-    ),
-    Planner(
-        "rrt",
-        functools.partial(run_disc, planner=rrt),
-        "RRT (step 15, goal bias 0.05)",
-        seeded=True,
-        default=True,
-    ),
+    _disc("astar", astar, "A*, 8-connected, on the map inflated by the disc", seeded=False),
+    _disc("prm", prm, "PRM (600 samples, k = 10) with Dijkstra"),
+    _disc("rrt", rrt, "RRT (step 15, goal bias 0.05)"),
     _ompl("ompl-rrtconnect", "OMPL RRTConnect (first solution)"),
     _ompl("ompl-prm", "OMPL PRM"),
     _ompl("ompl-rrtstar", "OMPL RRT* (whole budget)"),
-    Planner(
+    _disc(
         "csgraph",
-        functools.partial(run_disc, planner=peers.csgraph_plan),
+        peers.csgraph_plan,
         "scipy.sparse.csgraph Dijkstra on A*'s grid graph",
+        seeded=False,
+        default=False,
     ),
 )
 
