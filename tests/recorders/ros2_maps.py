@@ -12,41 +12,27 @@ from pathlib import Path
 
 import numpy as np
 
-OCCUPANCY_GRID_MSGDEF = """\
-std_msgs/Header header
-MapMetaData info
-int8[] data
-================================================================================
-MSG: std_msgs/Header
-builtin_interfaces/Time stamp
-string frame_id
-================================================================================
-MSG: builtin_interfaces/Time
-int32 sec
-uint32 nanosec
-================================================================================
-MSG: nav_msgs/MapMetaData
-builtin_interfaces/Time map_load_time
-float32 resolution
-uint32 width
-uint32 height
-geometry_msgs/Pose origin
-================================================================================
-MSG: geometry_msgs/Pose
-Point position
-Quaternion orientation
-================================================================================
-MSG: geometry_msgs/Point
-float64 x
-float64 y
-float64 z
-================================================================================
-MSG: geometry_msgs/Quaternion
-float64 x
-float64 y
-float64 z
-float64 w
-"""
+
+def ros2msg(main: str, *dependencies: tuple[str, str]) -> str:
+    """A ``ros2msg`` definition: ``main``'s fields, then each dependency ``(type, fields)``
+    after a line of 80 ``=`` and ``MSG: type`` (each fields text one line per field)."""
+    deps = "".join(f"{'=' * 80}\nMSG: {name}\n{text}" for name, text in dependencies)
+    return main + deps
+
+
+OCCUPANCY_GRID_MSGDEF = ros2msg(
+    "std_msgs/Header header\nMapMetaData info\nint8[] data\n",
+    ("std_msgs/Header", "builtin_interfaces/Time stamp\nstring frame_id\n"),
+    ("builtin_interfaces/Time", "int32 sec\nuint32 nanosec\n"),
+    (
+        "nav_msgs/MapMetaData",
+        "builtin_interfaces/Time map_load_time\nfloat32 resolution\nuint32 width\n"
+        "uint32 height\ngeometry_msgs/Pose origin\n",
+    ),
+    ("geometry_msgs/Pose", "Point position\nQuaternion orientation\n"),
+    ("geometry_msgs/Point", "float64 x\nfloat64 y\nfloat64 z\n"),
+    ("geometry_msgs/Quaternion", "float64 x\nfloat64 y\nfloat64 z\nfloat64 w\n"),
+)
 
 STRING_MSGDEF = "string data\n"
 
