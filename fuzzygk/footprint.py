@@ -42,21 +42,15 @@ def step_collides(grid, pose0, pose1, length, width) -> bool:
     then drive straight to pose1. Poses are (x, y, heading)."""
     x0, y0, a0 = map(float, pose0)
     x1, y1, a1 = map(float, pose1)
-    return bool(
-        _k.step_collides(
-            check_grid(grid),
-            np.zeros((0, 0)),  # no clearance map: no pre-test
-            x0,
-            y0,
-            a0,
-            x1,
-            y1,
-            a1,
-            float(length),
-            float(width),
-            SWEEP_MAX_MOVE,
-            SWEEP_MAX_ROTATION,
-        )
+    no_pre_test = np.zeros((0, 0))  # no clearance map
+    pose = (x0, y0, a0, x1, y1, a1)
+    return bool(_sweep(check_grid(grid), no_pre_test, pose, float(length), float(width)))
+
+
+def _sweep(grid, pre_test, poses, length: float, width: float) -> bool:
+    """The swept check at the module's sub-pose spacing; ``poses`` = (x0, y0, a0, x1, y1, a1)."""
+    return _k.step_collides(
+        grid, pre_test, *poses, length, width, SWEEP_MAX_MOVE, SWEEP_MAX_ROTATION
     )
 
 
@@ -174,19 +168,8 @@ class FootprintOnGrid:
 
     def step_collides(self, x0: float, y0: float, a0: float, x1, y1, a1) -> bool:
         """:func:`step_collides` from pose (x0, y0, a0) to pose (x1, y1, a1)."""
-        return _k.step_collides(
-            self.grid,
-            self._sweep_clearance,
-            x0,
-            y0,
-            a0,
-            x1,
-            y1,
-            a1,
-            self.length,
-            self.width,
-            SWEEP_MAX_MOVE,
-            SWEEP_MAX_ROTATION,
+        return _sweep(
+            self.grid, self._sweep_clearance, (x0, y0, a0, x1, y1, a1), self.length, self.width
         )
 
     def clearance(self, x: float, y: float, heading: float, cap: float = 1e9) -> float:
