@@ -85,19 +85,26 @@ def _refuse_ros2_flags(args) -> None:
         )
 
 
+def add_json_and_plot_args(p, figure: str) -> None:
+    """``--json`` (JSON instead of text) and ``--plot FILE`` (``figure``, in one of
+    :data:`FIGURE_FORMATS` by the file's suffix): the options of every command that prints
+    a result and may draw it."""
+    p.add_argument("--json", action="store_true", help="print JSON instead of text")
+    p.add_argument(
+        "--plot",
+        type=Path,
+        metavar="FILE",
+        help=f"write {figure}: .png (150 dpi), .pdf or .svg, by the file's suffix",
+    )
+
+
 def _add_scenario_args(p):
     p.add_argument(
         "scenario", help="scenario YAML (maps/env1.yaml), or a map file with --start/--goal"
     )
     p.add_argument("--start", nargs=2, type=float, metavar=("X", "Y"))
     p.add_argument("--goal", nargs=2, type=float, metavar=("X", "Y"))
-    p.add_argument("--json", action="store_true", help="print JSON instead of text")
-    p.add_argument(
-        "--plot",
-        type=Path,
-        metavar="FILE",
-        help="write a figure: .png (150 dpi), .pdf or .svg, by the file's suffix",
-    )
+    add_json_and_plot_args(p, "a figure")
     p.add_argument("--zoom", action="store_true", help="zoom the --plot map to the path")
     p.add_argument(
         "--max-cells",

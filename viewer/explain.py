@@ -20,19 +20,14 @@ from pathlib import Path
 
 import numpy as np
 
+from fuzzygk.cli import add_json_and_plot_args
 from fuzzygk.errors import InputError
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("mcap", type=Path, help="the MCAP recording (fuzzygk plan --mcap)")
     p.add_argument("--step", type=int, required=True, help="the step, 1-based as in Table 1")
-    p.add_argument("--json", action="store_true", help="print JSON instead of text")
-    p.add_argument(
-        "--plot",
-        type=Path,
-        metavar="FILE",
-        help="write the rule-viewer figure (.png, .pdf or .svg; 150 dpi)",
-    )
+    add_json_and_plot_args(p, "the rule-viewer figure")
     p.add_argument(
         "--threshold",
         type=float,
