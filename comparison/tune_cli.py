@@ -134,16 +134,11 @@ def _client(args):
 def _tune(args, train, validation, client):
     from .tune import tune
 
+    same = ("rule_base", "trials", "seed", "storage", "study_name", "out", "fraction")
     return tune(
         train,
         validation,
-        rule_base=args.rule_base,
-        trials=args.trials,
-        seed=args.seed,
-        storage=args.storage,
-        study_name=args.study_name,
-        out=args.out,
-        fraction=args.fraction,
+        **{name: getattr(args, name) for name in same},  # tune's options, as the CLI's
         variables=[v.strip() for v in args.inputs.split(",")] if args.inputs else None,
         progress=not args.no_progress,
         client=client,

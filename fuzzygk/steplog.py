@@ -149,27 +149,18 @@ class StepLog:
         return table, trace, success, reason
 
 
+#: The step record's fields that are the row's, by the same name.
+_ROW_FIELDS = tuple(f for f in StepRecord.__dataclass_fields__ if f in StepRow._fields)
+
+
 def _step_record(row: StepRow, clearance: float, arrays) -> StepRecord:
     inputs, memberships, strengths, aggregated = arrays
     return StepRecord(
-        step=row.step,
-        x=row.x,
-        y=row.y,
-        angle=row.angle,
-        speed=row.speed,
-        price=row.price,
-        turn=row.turn,
+        **{f: getattr(row, f) for f in _ROW_FIELDS},
         target=(row.target_x, row.target_y),
-        mode=row.mode,
-        guide_index=row.guide_index,
         clearance=clearance,
         inputs=inputs,
         memberships=memberships,
         strengths=strengths,
         aggregated=aggregated,
-        crisp=row.crisp,
-        fired=row.fired,
-        fallback=row.fallback,
-        speed_target=row.speed_target,
-        speed_bound=row.speed_bound,
     )
