@@ -40,7 +40,7 @@ import math
 
 import numpy as np
 
-from ._heap import heap_size, new_indexed_heap, pop, push, push_or_decrease
+from ._heap import new_indexed_heap, pop_settled, push, push_or_decrease
 from ._numba import njit
 from .angles import abs_difference, heading
 
@@ -282,10 +282,9 @@ def guide_kernel(nodes, ptr, nbr, start, goal, start_heading, r):
     found = -1
     expanded = 0
     for _ in range(m):  # each state is popped at most once
-        if heap_size(hf, hi) == 0:
+        e = pop_settled(hf, hi, done)
+        if e < 0:
             break
-        _, e = pop(hf, hi)
-        done[e] = True
         expanded += 1
         if nbr[e] == goal:
             found = e

@@ -205,3 +205,14 @@ def pop(fl, it):
     if size > 0:
         _sift_down(fl, it, 0, fl[size], it[HEADER + size])
     return k0, item0
+
+
+@njit(inline="always")
+def pop_settled(fl, it, settled):
+    """The head of a search that settles each item once: remove the first entry, mark its
+    item in ``settled`` (bool, one per item) and return the item; -1 when the heap is empty."""
+    if it[SIZE] == 0:
+        return -1
+    _, item = pop(fl, it)
+    settled[item] = True
+    return item

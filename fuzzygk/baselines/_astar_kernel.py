@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from .._heap import decrease, heap_size, in_heap, new_ranked_heap, pop, push
+from .._heap import decrease, in_heap, new_ranked_heap, pop_settled, push
 from .._numba import njit
 
 SQRT2 = math.sqrt(2.0)
@@ -111,10 +111,9 @@ def astar_kernel(usable, sx, sy, gx, gy, dx_moves, dy_moves):
     expanded = 0
     found = False
     for _ in range(n):  # each node is expanded at most once
-        if heap_size(hf, hi) == 0:
+        u = pop_settled(hf, hi, closed)
+        if u < 0:
             break
-        _, u = pop(hf, hi)
-        closed[u] = True
         expanded += 1
         if u == goal:
             found = True

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import heapq
 
+import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -113,3 +114,14 @@ def test_unranked_indexed_push_or_decrease():
     hp.push_or_decrease(*heap, 3.0, 0)  # decreases item 0
     assert hp.heap_size(*heap) == 2
     assert [hp.pop(*heap) for _ in range(2)] == [(3.0, 0), (4.0, 1)]
+
+
+def test_pop_settled_marks_each_item_it_pops_and_says_when_the_heap_is_empty():
+    heap = hp.new_indexed_heap(4)
+    settled = np.zeros(4, dtype=np.bool_)
+    for key, item in ((2.0, 3), (1.0, 0), (3.0, 2)):
+        hp.push(*heap, key, item)
+    assert hp.pop_settled(*heap, settled) == 0
+    assert settled.tolist() == [True, False, False, False]
+    assert [hp.pop_settled(*heap, settled) for _ in range(3)] == [3, 2, -1]
+    assert settled.tolist() == [True, False, True, True]
