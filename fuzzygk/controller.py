@@ -16,6 +16,7 @@ names; :func:`bind_inputs` checks a rule base against it (any order, no other na
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -25,6 +26,7 @@ import numpy as np
 
 from . import angles
 from .errors import InputError
+from .footprint import ObstacleDistances
 from .fuzzy import STATUS_NO_RULE_FIRED, STATUS_OK, FuzzySystem
 from .motion import DIAGONAL_WEIGHT
 
@@ -38,39 +40,45 @@ __all__ = [
     "Measure",
     "Proposal",
     "Readings",
+    "SENSORS",
     "TurnController",
     "bind_inputs",
     "measure",
 ]
 
 
-class Readings(NamedTuple):
+#: The obstacle distances, in the order the sensors write them (F comes before them).
+SENSORS = tuple(f.name for f in dataclasses.fields(ObstacleDistances))
+
+
+class Readings(
+    NamedTuple(
+        "Readings",
+        [
+            ("F", float),
+            *((name, float) for name in SENSORS),
+            ("heading_deviation", float),
+            ("target_distance", float),
+            ("previous_turn", float),
+            ("goal_distance", float),
+            ("pace", float),
+        ],
+    )
+):
     """What the robot measures at one step, in cells and radians (paper section 4).
 
-    FL, FR are from the left and right front corners straight ahead; LFN, RFN from the
-    same corners 45 degrees to the left and right; LFE, RFE the same after one step
-    forward at the current speed (:func:`fuzzygk.footprint.obstacle_distances`).
+    F is the forward distance, min(FL, FR); the fields after it are the obstacle distances
+    of :class:`fuzzygk.footprint.ObstacleDistances` (:data:`SENSORS`): FL, FR from the left
+    and right front corners straight ahead; LFN, RFN from the same corners 45 degrees to
+    the left and right; LFE, RFE the same after one step forward at the current speed.
+    Then ``heading_deviation``, ``wrap(bearing to the temporary target - heading)``
+    (positive = target to the left); ``target_distance`` to the temporary target;
+    ``previous_turn``, the previous step's turn; ``goal_distance`` along the guide sequence
+    (straight, once the goal is in sight); ``pace``, ``max(speed, cruise_floor)``: the
+    obstacle distances are divided by it (steps to reach the obstacle at the current pace).
     """
 
-    #: The forward distance, min(FL, FR).
-    F: float
-    FL: float
-    FR: float
-    LFN: float
-    RFN: float
-    LFE: float
-    RFE: float
-    #: ``wrap(bearing to the temporary target - heading)``; positive = target to the left.
-    heading_deviation: float
-    #: Distance to the temporary target.
-    target_distance: float
-    #: The previous step's turn.
-    previous_turn: float
-    #: Distance to the goal along the guide sequence (straight, once it is in sight).
-    goal_distance: float
-    #: ``max(speed, cruise_floor)``: the obstacle distances are divided by it (steps to
-    #: reach the obstacle at the current pace).
-    pace: float
+    __slots__ = ()
 
     @property
     def front(self) -> float:
@@ -155,22 +163,12 @@ def measure(footprint, pose, target, context, max_range: float, out) -> Readings
     tx, ty = target
     previous_turn, goal_distance, floor = context
     footprint.sense(x, y, a, v, max_range, out)
-    fl, fr, lfn, rfn, lfe, rfe = out.tolist()
+    sensed = out.tolist()  # in SENSORS order, FL and FR first
     deviation = _difference(_bearing(x, y, tx, ty), a)
     distance = math.hypot(tx - x, ty - y)
+    forward = min(sensed[0], sensed[1])
     return Readings(
-        min(fl, fr),
-        fl,
-        fr,
-        lfn,
-        rfn,
-        lfe,
-        rfe,
-        deviation,
-        distance,
-        previous_turn,
-        goal_distance,
-        max(v, floor),
+        forward, *sensed, deviation, distance, previous_turn, goal_distance, max(v, floor)
     )
 
 
