@@ -5,21 +5,15 @@ from __future__ import annotations
 
 import base64
 import html
-import math
 
-#: Columns of the comparison table: (header, summary key or callable, unit).
-COLUMNS = (
-    ("steps", "steps", ""),
-    ("path length", "path_length", "cells"),
-    ("min clearance", "min_clearance", "cells"),
-    ("max |turn|", "max_abs_turn", "deg"),
-    ("max |speed change|", "max_abs_speed_change", "cells/step"),
-)
+#: The summary fields in the comparison table, labelled, with units and scaled as the
+#: report's summary shows them (:data:`viewer.report.SUMMARY`).
+COLUMNS = ("steps", "path_length", "min_clearance", "max_abs_turn", "max_abs_speed_change")
 
 
 def _row(rec, name: str) -> str:
     from .figures import is_reactive, summary_of
-    from .report import number
+    from .report import SUMMARY, number
 
     s = summary_of(rec)
     planner = "reactive fuzzy" if is_reactive(rec) else "Fuzzy-GK"
@@ -35,10 +29,11 @@ def _row(rec, name: str) -> str:
         f'<td class="text">{planner}</td>',
         outcome,
     ]
-    for _, key, unit in COLUMNS:
+    for key in COLUMNS:
         v = s.get(key)
-        if key == "max_abs_turn" and isinstance(v, float):
-            v = math.degrees(v)
+        _, unit, scale = SUMMARY[key]
+        if scale is not None and isinstance(v, float):
+            v = scale(v)
         cells.append(f"<td>{html.escape(number(v, unit))}</td>")
     return "<tr>" + "".join(cells) + "</tr>"
 
@@ -56,11 +51,10 @@ def comparison_html(recs: list, names: list[str], dpi: int = 150, zoom: bool = F
     import matplotlib.pyplot as plt
 
     from .figures import paths_figure
-    from .report import _CSS, _png
+    from .report import _CSS, SUMMARY, _png
 
-    head = "".join(
-        f"<th>{h}</th>" for h in ("run", "scenario", "planner", "outcome", *(c[0] for c in COLUMNS))
-    )
+    labels = (SUMMARY[key][0] for key in COLUMNS)
+    head = "".join(f"<th>{h}</th>" for h in ("run", "scenario", "planner", "outcome", *labels))
     rows = "".join(_row(r, n) for r, n in zip(recs, names, strict=True))
     parts = [
         "<!DOCTYPE html><html><head><meta charset='utf-8'>",
