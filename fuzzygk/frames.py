@@ -33,10 +33,9 @@ import numpy as np
 from .angles import wrap, wrap_array
 from .checks import check_grid, check_number, check_positive
 from .errors import InputError
+from .maps import MAPSERVER_DEFAULTS
 
 __all__ = [
-    "FREE_THRESH",
-    "OCCUPIED_THRESH",
     "MapFrame",
     "cells_to_metres",
     "metres_to_cells",
@@ -48,10 +47,6 @@ __all__ = [
     "occupancy_to_grid",
     "grid_to_occupancy",
 ]
-
-#: map_server's default thresholds (nav2 map_server, ``map_io``).
-OCCUPIED_THRESH = 0.65
-FREE_THRESH = 0.196
 
 
 @dataclass(frozen=True)
@@ -177,7 +172,12 @@ def quaternion_to_yaw(x: float, y: float, z: float, w: float, *, source=None) ->
 
 
 def occupancy_to_grid(
-    data, width: int, height: int, *, free_thresh: float = FREE_THRESH, source=None
+    data,
+    width: int,
+    height: int,
+    *,
+    free_thresh: float = MAPSERVER_DEFAULTS["free_thresh"],
+    source=None,
 ):
     """Our ``(H, W) uint8`` grid (1 = obstacle, row 0 at the top) of OccupancyGrid data.
 

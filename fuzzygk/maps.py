@@ -22,6 +22,7 @@ import os
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -40,8 +41,10 @@ YAML_SUFFIXES = (".yaml", ".yml")
 MOVINGAI_PASSABLE = ".GS"
 MOVINGAI_BLOCKED = "@OTW"
 
-#: ROS map_server defaults for optional keys.
-MAPSERVER_DEFAULTS = {"negate": 0, "occupied_thresh": 0.65, "free_thresh": 0.196, "mode": "trinary"}
+#: ROS map_server defaults for optional keys (nav2 map_server, ``map_io``). Read-only.
+MAPSERVER_DEFAULTS = MappingProxyType(
+    {"negate": 0, "occupied_thresh": 0.65, "free_thresh": 0.196, "mode": "trinary"}
+)
 MAPSERVER_KEYS = (
     "image",
     "resolution",
@@ -278,8 +281,12 @@ def _mapserver_keys(doc: dict[str, Any], source: str):
         negate = bool(negate)
     else:
         raise MapError(f"negate must be 0 or 1, got {negate!r}", source=source, field="negate")
-    occ_t = _number(doc.get("occupied_thresh", 0.65), "occupied_thresh", source)
-    free_t = _number(doc.get("free_thresh", 0.196), "free_thresh", source)
+    occ_t = _number(
+        doc.get("occupied_thresh", MAPSERVER_DEFAULTS["occupied_thresh"]), "occupied_thresh", source
+    )
+    free_t = _number(
+        doc.get("free_thresh", MAPSERVER_DEFAULTS["free_thresh"]), "free_thresh", source
+    )
     if not 0.0 <= free_t <= occ_t <= 1.0:
         raise MapError(
             f"thresholds must satisfy 0 <= free_thresh ({free_t}) <= occupied_thresh "

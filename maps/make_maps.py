@@ -29,6 +29,7 @@ from scipy import ndimage
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))
 
+from fuzzygk.maps import MAPSERVER_DEFAULTS  # noqa: E402
 from fuzzygk.robot import Robot  # noqa: E402
 from fuzzygk.scenario import footprint_path_exists  # noqa: E402
 
@@ -304,8 +305,8 @@ def scenario_yaml(name: str, spec: dict) -> str:
         "resolution": 1.0,
         "origin": [0.0, 0.0, 0.0],
         "negate": 0,
-        "occupied_thresh": 0.65,
-        "free_thresh": 0.196,
+        "occupied_thresh": MAPSERVER_DEFAULTS["occupied_thresh"],
+        "free_thresh": MAPSERVER_DEFAULTS["free_thresh"],
         "start": spec["start"],
         "goal": spec["goal"],
         "start_heading_deg": spec["start_heading_deg"],
