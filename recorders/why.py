@@ -33,6 +33,7 @@ __all__ = [
     "markdown",
     "membership",
     "speed_reason",
+    "turn_sentence",
 ]
 
 #: StepRecord.speed_bound -> what it means, in words.
@@ -270,16 +271,22 @@ def headline(w: StepWhy) -> str:
     )
 
 
+def turn_sentence(w: StepWhy) -> str:
+    """The turn taken and the fuzzy turn it came from: the turn line of both explanations
+    (this module's Markdown, ``fuzzygk explain``'s text)."""
+    src = "a rule fired" if w.fired else "no rule fired"
+    return (
+        f"{w.turn_deg:+.1f} deg taken; fuzzy turn {w.crisp_deg:+.1f} deg "
+        f"(centroid {w.crisp:+.3f} x max rotation; {src})"
+    )
+
+
 def markdown(w: StepWhy, max_rules: int = 8) -> str:
     """The explanation as a short Markdown document (the Rerun ``why`` panel)."""
     lines = [f"**{headline(w)}**", ""]
     if w.mode == "start":
         return "\n".join(lines)
-    src = "fuzzy" if w.fired else "no rule fired"
-    lines.append(
-        f"- fuzzy turn {w.crisp:+.3f} x max rotation = {w.crisp_deg:+.1f} deg ({src});"
-        f" taken {w.turn_deg:+.1f} deg"
-    )
+    lines.append(f"- turn {turn_sentence(w)}")
     lines.append(f"- speed set by {w.speed_reason}")
     if w.governor:
         lines.append(f"- **governor**: {w.governor_reason}, it chose another step")

@@ -106,7 +106,7 @@ def text_plot(w, width: int = 61, height: int = 8) -> list[str]:
 
 def format_text(rec, w) -> str:
     """The explanation as text (fits 100 columns)."""
-    from recorders.why import MODE_TEXT, headline
+    from recorders.why import MODE_TEXT, headline, turn_sentence
 
     name = rec.config.get("scenario_name") or rec.path.stem
     lines = [f"{name}: {headline(w)}", ""]
@@ -116,11 +116,7 @@ def format_text(rec, w) -> str:
     )
     if w.mode == "start":
         return "\n".join(lines)
-    src = "a rule fired" if w.fired else "NO rule fired"
-    lines.append(
-        f"turn      {w.turn_deg:+.1f} deg taken; fuzzy turn {w.crisp_deg:+.1f} deg "
-        f"(centroid {w.crisp:+.3f} x max rotation; {src})"
-    )
+    lines.append(f"turn      {turn_sentence(w)}")
     lines.append(
         f"speed     {w.speed:.2f} cells/step (asked for {w.speed_target:.2f}), "
         f"set by {w.speed_reason}"
