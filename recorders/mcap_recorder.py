@@ -36,7 +36,8 @@ from fuzzygk.errors import OutputError
 
 from . import codec
 from ._json import dumps
-from .codec import STEP_NS, Attachment, EncodeState, Message, Metadata
+from .codec import STEP_NS
+from .codec.base import Attachment, EncodeState, Message, Metadata
 from .outputs import commit_partial, partial_path, why
 from .sink import Sink
 

@@ -52,7 +52,8 @@ from fuzzygk.angles import unwrap
 from . import rerun_scene as scene
 from ._json import dumps
 from .blueprint import default_blueprint
-from .codec import Codec, RunLayout, describe_error, sanitize, summary_text
+from .codec import Codec, describe_error, sanitize, summary_text
+from .codec.base import RunLayout
 from .footprint import footprint_corners
 from .outputs import commit_partial, partial_path
 from .sink import Sink

@@ -8,7 +8,7 @@ the MCAP log and how it comes back:
   the topic's JSON Schema (``schema()``), its payload (``payload()``) and the decoding of
   a message row (``from_row()``);
 * ``encode(record, state)``: every MCAP item the record is written as, in write order
-  (:class:`Message`, :class:`Metadata`, :class:`Attachment`), visual topics included;
+  (:mod:`.base`'s ``Message``, ``Metadata``, ``Attachment``), visual topics included;
 * ``decode(recording)``: the records rebuilt from a file read back with
   :func:`recorders.mcap_reader.read_recording`.
 
@@ -39,12 +39,8 @@ from .base import (
     STEP_NS,
     STEP_PREFIXES,
     VERSION_KEY,
-    Attachment,
     Codec,
     EncodeState,
-    Message,
-    Metadata,
-    RunLayout,
     channel_metadata,
     describe_error,
     error_message,
@@ -84,13 +80,10 @@ __all__ = [
     "SCENARIO_ATTACHMENT",
     "STEP_PREFIXES",
     "LEVEL_NAMES",
-    # what a record is written as, and the encoding's state
+    # the base class and the encoding's state (the items a record is written as, and the
+    # run's layout, are recorders.codec.base's)
     "Codec",
     "EncodeState",
-    "Message",
-    "Metadata",
-    "Attachment",
-    "RunLayout",
     "channel_metadata",
     "status_metadata",
     "error_message",

@@ -299,7 +299,7 @@ def test_every_message_validates_against_its_schema(records, steps, evs, times):
     state, cache = codec.EncodeState(), {}
     for r in [*steps, *records, *evs, *times]:
         for item in codec.codec_of(r).encode(r, state):
-            if isinstance(item, codec.Message):
+            if isinstance(item, codec.base.Message):
                 obj = json.loads(dumps(item.payload))  # NaN is null, as in the file
                 _validator(item.topic, state, cache).validate(obj)
 
@@ -319,7 +319,7 @@ def test_step_keys_are_named_after_the_rule_base_and_unique(tiny_plan):
         "output": {"universe": [-1, 1]},
     }
     config = dataclasses.replace(tiny_plan[0], rule_base=rule_base)
-    layout = codec.RunLayout.of(config)
+    layout = codec.base.RunLayout.of(config)
     assert layout.universe == (-1.0, 1.0)
     assert layout.step_keys(2, 2, 2) == (
         ["in_a", "in_a_b"],
@@ -328,7 +328,7 @@ def test_step_keys_are_named_after_the_rule_base_and_unique(tiny_plan):
     )
     # a group the rule base does not match is keyed by position
     assert layout.step_keys(3, 2, 0) == (["in_0", "in_1", "in_2"], ["mu_a_b_c", "mu_a_b_c_2"], [])
-    assert codec.RunLayout.of(None).step_keys(1, 0, 1) == (["in_0"], [], ["rule_0"])
+    assert codec.base.RunLayout.of(None).step_keys(1, 0, 1) == (["in_0"], [], ["rule_0"])
 
 
 def test_a_negative_zero_map_origin_round_trips(mcap_path):
