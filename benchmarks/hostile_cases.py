@@ -245,77 +245,52 @@ STRICT = (
 def cases(r: Runner):
     """(number, label, callable returning (rc, line, check, seconds))."""
     plan = ("plan", "s/env2.yaml", "--rows", "0")
-    arena = ("bench", "--movingai", "mai/arena2.map")
     capped = dict(timeout=60, limit_gb=4)  # the 4 GB limit of the bombs
-    yield (
-        "1a",
-        "plan --mcap <the scenario>",
-        lambda: r.cli(*plan, "--mcap", "s/env2.yaml", keep=["s/env2.yaml"]),
-    )
-    yield (
-        "1b",
-        "plan --plot <the map image>",
-        lambda: r.cli(*plan, "--plot", "s/env2.png", keep=["s/env2.png"]),
-    )
-    yield (
-        "1c",
-        "replay run.mcap --rrd run.mcap",
-        lambda: r.cli("replay", "run.mcap", "--rrd", "run.mcap", keep=["run.mcap"]),
-    )
-    yield (
+
+    def cli(num, label, command, *more, note="", **kw):
+        """A case that is one fuzzygk command: the words of ``command`` ("plan --x ..."
+        plans env2 without printing rows), then ``more``; labelled ``label``, or when that
+        is None by ``command`` as written (``note`` after it in parentheses)."""
+        words = command.split()
+        args = (*plan, *words[1:]) if command.startswith("plan --") else tuple(words)
+        if label is None:
+            label = command + (f" ({note})" if note else "")
+        return num, label, functools.partial(r.cli, *args, *more, **kw)
+
+    yield cli("1a", "plan --mcap <the scenario>", "plan --mcap s/env2.yaml", keep=["s/env2.yaml"])
+    yield cli("1b", "plan --plot <the map image>", "plan --plot s/env2.png", keep=["s/env2.png"])
+    yield cli("1c", None, "replay run.mcap --rrd run.mcap", keep=["run.mcap"])
+    yield cli(
         "2",
-        "plan --mcap keep.mcap --rrd afile/y.rrd (a file in the way)",
-        lambda: r.cli(*plan, "--mcap", "keep.mcap", "--rrd", "afile/y.rrd", keep=["keep.mcap"]),
+        None,
+        "plan --mcap keep.mcap --rrd afile/y.rrd",
+        note="a file in the way",
+        keep=["keep.mcap"],
     )
-    yield (
-        "2b",
-        "plan --mcap keep.mcap --rrd nodir/y.rrd",
-        lambda: r.cli(*plan, "--mcap", "keep.mcap", "--rrd", "nodir/y.rrd"),
-    )
-    yield "3a", "plan --mcap nodir/x.mcap", lambda: r.cli(*plan, "--mcap", "nodir/x.mcap")
-    yield "3b", "plan --rrd nodir/x.rrd", lambda: r.cli(*plan, "--rrd", "nodir/x.rrd")
-    yield (
-        "3c",
-        "plan --mcap /proc/x.mcap (unwritable folder)",
-        lambda: r.cli(*plan, "--mcap", "/proc/x.mcap"),
-    )
-    yield "3d", "plan --table adir (a folder)", lambda: r.cli(*plan, "--table", "adir")
-    yield (
-        "3e",
-        "report run.mcap --out afile (a file)",
-        lambda: r.cli("report", "run.mcap", "--out", "afile", keep=["afile"]),
-    )
-    yield (
-        "3f",
-        "report run.mcap --dpi 0",
-        lambda: r.cli("report", "run.mcap", "--out", "rep0", "--dpi", "0"),
-    )
-    yield (
+    yield cli("2b", None, "plan --mcap keep.mcap --rrd nodir/y.rrd")
+    yield cli("3a", None, "plan --mcap nodir/x.mcap")
+    yield cli("3b", None, "plan --rrd nodir/x.rrd")
+    yield cli("3c", None, "plan --mcap /proc/x.mcap", note="unwritable folder")
+    yield cli("3d", None, "plan --table adir", note="a folder")
+    yield cli("3e", None, "report run.mcap --out afile", note="a file", keep=["afile"])
+    yield cli("3f", "report run.mcap --dpi 0", "report run.mcap --out rep0 --dpi 0")
+    yield cli(
         "3g",
         "bench s/env1.yaml --out /proc/b.parquet",
-        lambda: r.cli(*BENCH_ENV1, "--out", "/proc/b.parquet"),
+        " ".join(BENCH_ENV1),
+        "--out",
+        "/proc/b.parquet",
     )
-    yield (
+    yield cli(
         "4",
         "report foreign.mcap (no steps)",
-        lambda: r.cli("report", "foreign.mcap", "--out", "rep4", made=["rep4/path.png"]),
+        "report foreign.mcap --out rep4",
+        made=["rep4/path.png"],
     )
-    yield (
-        "5",
-        "replay foreign.mcap --rrd out.rrd",
-        lambda: r.cli("replay", "foreign.mcap", "--rrd", "out.rrd", made=["out.rrd"]),
-    )
-    yield "6a", "analyze nostep.mcap (no `step`)", lambda: r.cli("analyze", "nostep.mcap")
-    yield (
-        "6b",
-        "replay badjson.mcap --rrd o6.rrd",
-        lambda: r.cli("replay", "badjson.mcap", "--rrd", "o6.rrd"),
-    )
-    yield (
-        "6c",
-        "report nostep.mcap",
-        lambda: r.cli("report", "nostep.mcap", "--out", "rep6", made=["rep6/path.png"]),
-    )
+    yield cli("5", None, "replay foreign.mcap --rrd out.rrd", made=["out.rrd"])
+    yield cli("6a", None, "analyze nostep.mcap", note="no `step`")
+    yield cli("6b", None, "replay badjson.mcap --rrd o6.rrd")
+    yield cli("6c", "report nostep.mcap", "report nostep.mcap --out rep6", made=["rep6/path.png"])
     long_bench = ("bench", "--planners", "fuzzygk,prm", "--seeds", "200", "--no-progress")
     for num, after in (("7", 5), ("7b", 3), ("7c", 9)):
         ctrl_c = functools.partial(r.cli, *long_bench, sigint_after=after)
@@ -329,48 +304,40 @@ def cases(r: Runner):
     )
     yield "8b", "guide unreachable --json | strict parser", lambda: _piped(r, ["guide", *wall])
     yield "8c", "plan unreachable --json | strict parser", lambda: _piped(r, ["plan", *wall])
-    yield (
-        "9a",
-        "plan s/bomb.yaml (YAML alias bomb)",
-        lambda: r.cli("plan", "s/bomb.yaml", "--rows", "0", **capped),
-    )
-    yield (
+    yield cli("9a", "plan s/bomb.yaml (YAML alias bomb)", "plan s/bomb.yaml --rows 0", **capped)
+    yield cli(
         "9b",
         "report run.mcap --dpi 3000 (4 GB limit)",
-        lambda: r.cli(
-            "report", "run.mcap", "--out", "rep9", "--dpi", "3000", timeout=90, limit_gb=4
-        ),
+        "report run.mcap --out rep9 --dpi 3000",
+        timeout=90,
+        limit_gb=4,
     )
-    yield (
+    yield cli(
         "9c",
         "bench --movingai arena2 --scale 100000",
-        lambda: r.cli(
-            *arena, "--scale", "100000", "--planners", "astar", "--no-progress", **capped
-        ),
+        "bench --movingai mai/arena2.map --scale 100000 --planners astar --no-progress",
+        **capped,
     )
-    yield (
+    yield cli(
         "9d",
         "plan s/bigimg.yaml (image over Pillow's limit)",
-        lambda: r.cli("plan", "s/bigimg.yaml", "--rows", "0", **capped),
+        "plan s/bigimg.yaml --rows 0",
+        **capped,
     )
-    yield "10a", "plan --table t.xlsx", lambda: r.cli(*plan, "--table", "t.xlsx", made=["t.xlsx"])
+    yield cli("10a", None, "plan --table t.xlsx", made=["t.xlsx"])
     yield "10b", "plan --table t.PARQUET", lambda: _table_kind(r, "t.PARQUET")
     yield (
         "10c",
         "bench --out b.csv",
         lambda: _bench_kind(r, "b.csv"),
     )
-    yield (
-        "10d",
-        "analyze run.mcap --out an.txt",
-        lambda: r.cli("analyze", "run.mcap", "--out", "an.txt", made=["an.txt"]),
-    )
+    yield cli("10d", None, "analyze run.mcap --out an.txt", made=["an.txt"])
 
     def accepted(setup, call):  # the call's InputError, else "accepted"
         return r.py(setup + call + "; print('accepted')")
 
-    yield "11a", "plan --max-steps 0", lambda: r.cli(*plan, "--max-steps", "0")
-    yield "11b", "plan --max-steps -1", lambda: r.cli(*plan, "--max-steps", "-1")
+    yield cli("11a", None, "plan --max-steps 0")
+    yield cli("11b", None, "plan --max-steps -1")
     yield (
         "11c",
         "PlannerParams(sensor_range=nan)",
@@ -392,38 +359,33 @@ def cases(r: Runner):
         lambda: accepted(ROBOT, "Robot(length='10', **KW)"),
     )
     two_astar = ("--planners", "astar", "--no-progress", "--count", "2")
-    yield (
+    yield cli(
         "12a",
         "bench --movingai arena2, 40 x 40 robot (no usable scenario)",
-        lambda: r.cli(*arena, "--robot-length", "40", "--robot-width", "40", *two_astar),
+        "bench --movingai mai/arena2.map --robot-length 40 --robot-width 40",
+        *two_astar,
     )
-    yield (
+    yield cli(
         "12b",
         "bench --movingai arena2 --scen wrong.scen",
-        lambda: r.cli(*arena, "--scen", "mai/wrong.scen", *two_astar),
+        "bench --movingai mai/arena2.map --scen mai/wrong.scen",
+        *two_astar,
     )
-    yield (
-        "13a",
-        "bench --movingai missing.map",
-        lambda: r.cli("bench", "--movingai", "missing.map", "--planners", "astar"),
+    yield cli(
+        "13a", "bench --movingai missing.map", "bench --movingai missing.map --planners astar"
     )
-    yield "13b", "plan --max-rotation 360", lambda: r.cli(*plan, "--max-rotation", "360")
-    yield (
-        "13c",
-        "plan (occupied_thresh 0.1 < free_thresh)",
-        lambda: r.cli("plan", "s/lowocc.yaml", "--rows", "0"),
-    )
-    yield "13d", "analyze empty.mcap (0 bytes)", lambda: r.cli("analyze", "empty.mcap")
-    yield (
+    yield cli("13b", None, "plan --max-rotation 360")
+    yield cli("13c", "plan (occupied_thresh 0.1 < free_thresh)", "plan s/lowocc.yaml --rows 0")
+    yield cli("13d", None, "analyze empty.mcap", note="0 bytes")
+    yield cli(
         "13e",
         "report run.mcap --threshold nan",
-        lambda: r.cli(
-            "report", "run.mcap", "--out", "rep13", "--threshold", "nan", made=["rep13/path.png"]
-        ),
+        "report run.mcap --out rep13 --threshold nan",
+        made=["rep13/path.png"],
     )
     slow = ["free.npy", "--start", "5", "5", "--goal", "35", "35", "--length", "2", "--width"]
     slow += ["2", "--max-speed", "0.01", "--max-acceleration", "0.01", "--rows", "0"]
-    yield "13f", "plan, max speed 0.01 (stall test)", lambda: r.cli("plan", *slow, timeout=300)
+    yield cli("13f", "plan, max speed 0.01 (stall test)", "plan", *slow, timeout=300)
 
 
 def _piped(r: Runner, args):
