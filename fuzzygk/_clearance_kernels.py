@@ -40,27 +40,50 @@ def _dt1d(f, n, d, v, z):
 
 
 @njit
-def _column_pass(grid, out):
-    """``out[r, c]`` = squared distance from cell (c, r) to the nearest obstacle in column
-    c, the rows -1 and H being obstacles: one sweep down and one up, row by row (the
-    array's memory order), each keeping every column's last obstacle row."""
-    h, w = grid.shape
-    near = np.empty(w, dtype=np.int64)  # sweep down: the last obstacle row above
-    for c in range(w):  # loops, not np.full / slices: less to compile
-        near[c] = -1
+def column_pass(grid, out, c0, c1):
+    """``out[r, c]`` for the columns ``c0 <= c < c1`` = squared distance from cell (c, r)
+    to the nearest obstacle in column c, the rows -1 and H being obstacles: one sweep down
+    and one up, row by row (the array's memory order), each keeping every column's last
+    obstacle row. Columns are independent: blocks of them may run on threads at once."""
+    h = grid.shape[0]
+    near = np.empty(c1 - c0, dtype=np.int64)  # sweep down: the last obstacle row above
+    for c in range(c0, c1):  # loops, not np.full / slices: less to compile
+        near[c - c0] = -1
     for r in range(h):
-        for c in range(w):
+        for c in range(c0, c1):
             if grid[r, c] != 0:
-                near[c] = r
-            out[r, c] = float(r - near[c])
-    for c in range(w):  # sweep up: the last obstacle row below
-        near[c] = h
+                near[c - c0] = r
+            out[r, c] = float(r - near[c - c0])
+    for c in range(c0, c1):  # sweep up: the last obstacle row below
+        near[c - c0] = h
     for r in range(h - 1, -1, -1):
-        for c in range(w):
+        for c in range(c0, c1):
             if grid[r, c] != 0:
-                near[c] = r
-            d = min(out[r, c], float(near[c] - r))
+                near[c - c0] = r
+            d = min(out[r, c], float(near[c - c0] - r))
             out[r, c] = d * d
+
+
+@njit
+def row_pass(out, bias, r0, r1):
+    """Rows ``r0 <= r < r1`` of ``out`` (the column pass's squared distances) in place:
+    ``max(e - bias, 0)``, e the distance to the nearest obstacle centre, by the lower
+    envelope of parabolas along each row, the outside columns as obstacles. Rows are
+    independent: blocks of them may run on threads at once."""
+    w = out.shape[1]
+    wp = w + 2
+    f = np.empty(wp)
+    f[0] = 0.0  # f[0] and f[w + 1]: the outside, obstacles
+    f[w + 1] = 0.0
+    d = np.empty(wp)
+    v = np.empty(wp, np.int64)
+    z = np.empty(wp + 1)
+    for r in range(r0, r1):
+        for c in range(w):
+            f[c + 1] = out[r, c]
+        _dt1d(f, wp, d, v, z)
+        for c in range(w):
+            out[r, c] = max(np.sqrt(d[c + 1]) - bias, 0.0)
 
 
 @njit
@@ -73,18 +96,6 @@ def distance_map(grid, bias):
     envelope of parabolas) row by row in place, with the outside columns as obstacles."""
     h, w = grid.shape
     out = np.empty((h, w))
-    _column_pass(grid, out)
-    wp = w + 2
-    f = np.empty(wp)
-    f[0] = 0.0  # f[0] and f[w + 1]: the outside, obstacles
-    f[w + 1] = 0.0
-    d = np.empty(wp)
-    v = np.empty(wp, np.int64)
-    z = np.empty(wp + 1)
-    for r in range(h):
-        for c in range(w):
-            f[c + 1] = out[r, c]
-        _dt1d(f, wp, d, v, z)
-        for c in range(w):
-            out[r, c] = max(np.sqrt(d[c + 1]) - bias, 0.0)
+    column_pass(grid, out, 0, w)
+    row_pass(out, bias, 0, h)
     return out

@@ -7,6 +7,8 @@ Cells are unit squares centred on integer coordinates: cell ``(x, y)`` covers
 from __future__ import annotations
 
 import math
+import os
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -15,6 +17,46 @@ from .checks import check_grid
 
 #: Distance from a cell's centre to any point of its square is at most this.
 HALF_CELL_DIAGONAL = math.sqrt(0.5)
+#: Maps of at least this many cells have their distance transform split into blocks of
+#: columns, then of rows, on up to :data:`MAX_THREADS` threads (the kernels release the
+#: GIL); smaller maps are done in one call (a thread costs more than it saves there).
+THREADED_CELLS = 1 << 20
+MAX_THREADS = 4
+
+
+def _threads(cells: int) -> int:
+    """Threads for a distance transform of ``cells`` cells: 1 below
+    :data:`THREADED_CELLS`, else the CPUs this process may use (at most
+    :data:`MAX_THREADS`)."""
+    if cells < THREADED_CELLS:
+        return 1
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        cpus = os.cpu_count() or 1
+    return max(1, min(MAX_THREADS, cpus))
+
+
+def _blocks(n: int, parts: int) -> list[tuple[int, int]]:
+    """``[0, n)`` cut into ``parts`` nearly equal consecutive ranges."""
+    edges = [n * i // parts for i in range(parts + 1)]
+    return [(a, b) for a, b in zip(edges, edges[1:]) if b > a]
+
+
+def _distance_map(grid: np.ndarray, bias: float) -> np.ndarray:
+    """``_k.distance_map(grid, bias)``, the same numbers, on :func:`_threads` threads for a
+    large map: the column pass in blocks of columns, then the row pass in blocks of rows."""
+    h, w = grid.shape
+    n = _threads(h * w)
+    if n == 1:
+        return _k.distance_map(grid, bias)
+    out = np.empty((h, w))
+    with ThreadPoolExecutor(n) as pool:
+        for f in [pool.submit(_k.column_pass, grid, out, a, b) for a, b in _blocks(w, n)]:
+            f.result()
+        for f in [pool.submit(_k.row_pass, out, bias, a, b) for a, b in _blocks(h, n)]:
+            f.result()
+    return out
 
 
 def _writable_grid(grid) -> np.ndarray:
@@ -35,7 +77,7 @@ def center_distance_map(grid: np.ndarray) -> np.ndarray:
     InputError
         ``grid`` is not a non-empty 2-D array of numbers (:func:`fuzzygk.checks.check_grid`).
     """
-    return _k.distance_map(_writable_grid(grid), 0.0)
+    return _distance_map(_writable_grid(grid), 0.0)
 
 
 def clearance_map(grid: np.ndarray) -> np.ndarray:
@@ -51,4 +93,4 @@ def clearance_map(grid: np.ndarray) -> np.ndarray:
     InputError
         As :func:`center_distance_map`.
     """
-    return _k.distance_map(_writable_grid(grid), HALF_CELL_DIAGONAL)
+    return _distance_map(_writable_grid(grid), HALF_CELL_DIAGONAL)

@@ -3,9 +3,12 @@
 import math
 
 import numpy as np
+import pytest
 from scipy import ndimage
 
+from fuzzygk import clearance
 from fuzzygk.clearance import HALF_CELL_DIAGONAL, center_distance_map, clearance_map
+from fuzzygk.maps import load_map
 
 
 def scipy_center_distance(grid):
@@ -59,3 +62,29 @@ def test_read_only_and_bool_grids_give_the_same_map():
     ro.flags.writeable = False
     assert np.array_equal(clearance_map(ro), want)
     assert np.array_equal(clearance_map(g), want)
+
+
+@pytest.mark.parametrize("threads", [2, 3, 4])
+def test_threaded_blocks_give_the_one_call_numbers(movingai, monkeypatch, threads):
+    """A map above THREADED_CELLS is cut into blocks of columns, then rows, on threads: the
+    same numbers, to the bit, as one kernel call and as scipy (odd sizes: blocks unequal)."""
+    g = np.ascontiguousarray(load_map(movingai / "Berlin_1_256.map", upscale=5).grid)
+    g = g[:1023, :1031].copy()  # 1.05 M cells, odd sides
+    assert g.size >= clearance.THREADED_CELLS
+    monkeypatch.setattr(clearance, "_threads", lambda cells: threads)
+    assert clearance._blocks(1031, threads)[-1][1] == 1031
+    want = clearance._k.distance_map(g, clearance.HALF_CELL_DIAGONAL)
+    np.testing.assert_array_equal(clearance.clearance_map(g), want)
+    np.testing.assert_allclose(
+        clearance.center_distance_map(g), scipy_center_distance(g), rtol=0, atol=1e-9
+    )
+
+
+def test_thread_count_rule(monkeypatch):
+    assert clearance._threads(clearance.THREADED_CELLS - 1) == 1
+    monkeypatch.setattr(clearance.os, "sched_getaffinity", lambda pid: {0, 1, 2, 3, 4, 5, 6, 7})
+    assert clearance._threads(clearance.THREADED_CELLS) == clearance.MAX_THREADS
+    monkeypatch.setattr(clearance.os, "sched_getaffinity", lambda pid: {0, 1})
+    assert clearance._threads(1 << 24) == 2
+    assert clearance._blocks(10, 3) == [(0, 3), (3, 6), (6, 10)]
+    assert clearance._blocks(2, 4) == [(0, 1), (1, 2)]
