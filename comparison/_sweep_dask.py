@@ -7,7 +7,6 @@ as tasks of their own (once per key); results are taken as they complete, on the
 from __future__ import annotations
 
 import contextlib
-import itertools
 import logging
 from collections.abc import Callable, Iterator, Sequence
 
@@ -26,6 +25,10 @@ WARM_UP_PLUGIN = "fuzzygk-warm-up"
 #: task; on a busy machine each hand-over can wait for a time slice of the OS.
 #: Completions between two counts of the workers' threads (:func:`run_dask`).
 RECOUNT = 64
+#: Tasks beyond the submitted window whose Shared values are submitted already
+#: (:func:`_prefetch`), and the priority they get (runs have 0).
+LOOKAHEAD = 16
+PREFETCH_PRIORITY = 1
 QUIET_WORKERS = {
     "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
     "distributed.worker.profile.enabled": False,
@@ -84,14 +87,48 @@ def warm_up_workers(client, warm_ups: Sequence[Shared]) -> list:
     ]
 
 
-def _future(client, value, futures: dict):
+def _future(client, value, futures: dict, priority: int = 0):
     """The future of a Shared value (submitted once per key), or ``value`` itself."""
     if not isinstance(value, Shared):
         return value
     if value.key not in futures:
-        args = tuple(_future(client, a, futures) for a in value.args)
-        futures[value.key] = client.submit(value.fn, *args, key=value.key, pure=False)
+        args = tuple(_future(client, a, futures, priority) for a in value.args)
+        futures[value.key] = client.submit(
+            value.fn, *args, key=value.key, pure=False, priority=priority
+        )
     return futures[value.key]
+
+
+def _shared_keys(value, out: set) -> set:
+    """The keys of ``value`` and of the Shared values it is computed from."""
+    if isinstance(value, Shared):
+        out.add(value.key)
+        for a in value.args:
+            _shared_keys(a, out)
+    return out
+
+
+def _uses(task: Task) -> set:
+    """The keys of every Shared value ``task`` needs (its warm-up's included)."""
+    out: set = set()
+    for a in task.args:
+        _shared_keys(a, out)
+    if task.warm_up is not None:
+        for a in task.warm_up.args:
+            _shared_keys(a, out)
+    return out
+
+
+def _prefetch(client, tasks: Sequence[Task], shared: dict) -> None:
+    """Submit the Shared values ``tasks`` will need, ahead of them and before the runs
+    queued now (a higher priority): a worker computes the next scenario's context while
+    the other still runs this one's, instead of both waiting for it."""
+    for t in tasks:
+        for a in t.args:
+            _future(client, a, shared, priority=PREFETCH_PRIORITY)
+        if t.warm_up is not None:
+            for a in t.warm_up.args:
+                _future(client, a, shared, priority=PREFETCH_PRIORITY)
 
 
 def _submit(client, tasks: Sequence[Task], shared: dict) -> list:
@@ -123,21 +160,39 @@ def run_dask(client, tasks: Sequence[Task], on_row: Callable[[Task, dict], None]
     go): a worker's queue stays short, so little is in flight when it dies and the
     scheduler need not move queued tasks between workers; the scheduler holds a window of
     the sweep, not all of it; a batch is one graph (the scheduler's cost per graph is
-    several milliseconds).
+    several milliseconds). The Shared values of the next :data:`LOOKAHEAD` tasks are
+    submitted ahead of them (:func:`_prefetch`), and each is released once the last task
+    that needs it is done, so the cluster holds the values of a window, not of the sweep.
     """
     client.register_plugin(WarmUp(), name=WARM_UP_PLUGIN)
     shared: dict = {}
     by_key = {t.key: t for t in tasks}
-    queue = iter(tasks)
+    uses = {t.key: _uses(t) for t in tasks}
+    left: dict[str, int] = {}
+    for keys in uses.values():
+        for k in keys:
+            left[k] = left.get(k, 0) + 1
+    tasks = list(tasks)
+    pos = 0
     running = as_completed(with_results=True)
     live: dict = {}
 
     def top_up(window: int) -> None:
+        nonlocal pos
         if len(live) > window // 2:
             return
-        for f in _submit(client, list(itertools.islice(queue, window - len(live))), shared):
+        batch = tasks[pos : pos + window - len(live)]
+        pos += len(batch)
+        for f in _submit(client, batch, shared):
             live[f.key] = f
             running.add(f)
+        _prefetch(client, tasks[pos : pos + LOOKAHEAD], shared)
+
+    def done_with(key: str) -> None:
+        for k in uses.pop(key, ()):
+            left[k] -= 1
+            if left[k] == 0 and k in shared:
+                shared.pop(k).release()
 
     window = _window(client)
     top_up(window)
@@ -148,6 +203,7 @@ def run_dask(client, tasks: Sequence[Task], on_row: Callable[[Task, dict], None]
             if future.key not in seen:
                 seen.add(future.key)
                 on_row(by_key[future.key], row)
+                done_with(future.key)
             future.release()
             if i % RECOUNT == 0:
                 window = _window(client)

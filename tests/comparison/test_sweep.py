@@ -231,3 +231,37 @@ def test_tune_on_dask_plans_the_same_rows_and_scores(client, movingai, options):
     args = ["tune", "--movingai", str(movingai / "room-32-32-4.map"), "--count", "1"]
     args += ["--validation-count", "1", "--no-shipped", "--trials", "1", "--no-progress"]
     assert main(args + ["--scheduler", client.scheduler.address]) == 0
+
+
+def group_value(g: int) -> list:
+    return [g] * 1000
+
+
+def group_row(value: list, i: int) -> dict:
+    return {"group": value[0], "i": i}
+
+
+def test_shared_values_are_released_once_their_last_run_is_done(client):
+    """Twenty groups of three runs, each group sharing one value: the client holds the
+    values of the runs in flight and ahead (window and look-ahead), not all twenty, and
+    every run gets its own group's value."""
+    from comparison import _sweep_dask
+
+    groups, per = 20, 3
+    tasks = []
+    for g in range(groups):
+        value = sweep.Shared(f"grp-{g}", group_value, (g,))
+        for i in range(per):
+            n = len(tasks)
+            tasks.append(sweep.Task(f"run-{n}", n, group_row, (value, i), {}))
+    held, rows = [], {}
+
+    def on_row(task, row):
+        rows[task.key] = row
+        held.append(sum(1 for k in client.futures if str(k).startswith("grp-")))
+
+    _sweep_dask.run_dask(client, tasks, on_row)
+    assert rows == {t.key: {"group": t.index // per, "i": t.index % per} for t in tasks}
+    ahead = _sweep_dask._window(client) + _sweep_dask.LOOKAHEAD
+    assert max(held) <= ahead // per + 2 < groups
+    assert not any(str(k).startswith("grp-") for k in client.futures)
