@@ -25,6 +25,12 @@ WARM_UP_PLUGIN = "fuzzygk-warm-up"
 #: task; on a busy machine each hand-over can wait for a time slice of the OS.
 #: Completions between two counts of the workers' threads (:func:`run_dask`).
 RECOUNT = 64
+#: Tasks kept submitted per worker thread (:func:`_window`); refilled when half are done.
+#: Each submission is one graph, and the scheduler's cost is mostly per graph: with 16
+#: (batches of about 8 a thread) 600 trivial tasks on 2 workers cost 2.3 ms of cpu each
+#: (client, scheduler and workers), with 4 (batches of 2) 3.7 ms; more gains little
+#: (64: 2.0 ms) and leaves more to rerun when a worker dies.
+PER_THREAD = 16
 #: Tasks beyond the submitted window whose Shared values are submitted already
 #: (:func:`_prefetch`), and the priority they get (runs have 0).
 LOOKAHEAD = 16
@@ -147,17 +153,18 @@ def _submit(client, tasks: Sequence[Task], shared: dict) -> list:
 
 
 def _window(client) -> int:
-    """How many tasks to keep submitted: four per worker thread (at least eight)."""
-    return max(8, 4 * sum(client.nthreads().values()))
+    """How many tasks to keep submitted: :data:`PER_THREAD` per worker thread (at least
+    that many)."""
+    return PER_THREAD * max(1, sum(client.nthreads().values()))
 
 
 def run_dask(client, tasks: Sequence[Task], on_row: Callable[[Task, dict], None]) -> None:
     """Run ``tasks`` on ``client``'s cluster; ``on_row`` is called here, once per key, as
     they complete.
 
-    Tasks are submitted as others complete, in batches, about four per worker thread at a
-    time (the threads recounted every :data:`RECOUNT` completions, as workers come and
-    go): a worker's queue stays short, so little is in flight when it dies and the
+    Tasks are submitted as others complete, in batches, up to :data:`PER_THREAD` per
+    worker thread at a time (the threads recounted every :data:`RECOUNT` completions, as
+    workers come and go): a worker's queue stays short, so little is in flight when it dies and the
     scheduler need not move queued tasks between workers; the scheduler holds a window of
     the sweep, not all of it; a batch is one graph (the scheduler's cost per graph is
     several milliseconds). The Shared values of the next :data:`LOOKAHEAD` tasks are

@@ -242,12 +242,12 @@ def group_row(value: list, i: int) -> dict:
 
 
 def test_shared_values_are_released_once_their_last_run_is_done(client):
-    """Twenty groups of three runs, each group sharing one value: the client holds the
-    values of the runs in flight and ahead (window and look-ahead), not all twenty, and
+    """Forty groups of three runs, each group sharing one value: the client holds the
+    values of the runs in flight and ahead (window and look-ahead), not all forty, and
     every run gets its own group's value."""
     from comparison import _sweep_dask
 
-    groups, per = 20, 3
+    groups, per = 40, 3
     tasks = []
     for g in range(groups):
         value = sweep.Shared(f"grp-{g}", group_value, (g,))
