@@ -1,13 +1,16 @@
 """First run and warm run of ``fuzzygk plan maps/env1.yaml`` as a whole process.
 
-    python benchmarks/bench_first_run.py [--repeat 5] [--breakdown]
+    python benchmarks/bench_first_run.py [--repeat 5] [--breakdown] [--host]
 
-(i) the first run with ``NUMBA_CACHE_DIR`` pointed at an empty folder (every kernel compiles),
-(ii) the warm run (median of ``--repeat`` runs with that cache filled), both as wall time
-and as CPU time (user + system; steadier than wall time when other processes share the
-cores). With ``--breakdown``, instead: the compile time of each kernel (numba's compile
-events, exclusive of the kernels it calls), the kernels called from Python, and each
-stage's time in a first-run process.
+(i) the first runs with ``NUMBA_CACHE_DIR`` pointed at an empty folder (the shipped
+pre-compiled kernels are unpacked into it, ``fuzzygk/_numba.py``; what they do not cover
+compiles), (ii) the warm run with that cache filled, both as wall time and as CPU time (user
++ system; steadier than wall time when other processes share the cores), medians of
+``--repeat`` runs. ``--host`` sets ``FUZZYGK_NUMBA_CPU=host``: code for this machine's CPU,
+the shipped kernels not used, so the first run compiles every kernel (one first run only:
+it takes some 20 s). With ``--breakdown``, instead: the compile time of each kernel (numba's
+compile events, exclusive of the kernels it calls), the kernels called from Python, and
+each stage's time in a first-run process.
 
 Targets (issue 14): first run <= 5 s, warm run <= 0.7 s.
 """
@@ -30,8 +33,12 @@ SCENARIO = ROOT / "maps" / "env1.yaml"
 CMD = [sys.executable, "-m", "fuzzygk.cli", "plan", str(SCENARIO), "--rows", "0"]
 
 
-def _env(cache_dir):
+def _env(cache_dir, host=False):
     env = dict(os.environ, NUMBA_CACHE_DIR=str(cache_dir))
+    for name in ("FUZZYGK_NUMBA_CPU", "FUZZYGK_NUMBA_CACHE", "NUMBA_CPU_NAME"):
+        env.pop(name, None)
+    if host:
+        env["FUZZYGK_NUMBA_CPU"] = "host"
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH")]))
     return env
 
@@ -62,6 +69,8 @@ def _breakdown_child() -> None:
         t_import = time.perf_counter() - t0
         res = plan(load_scenario(SCENARIO))
     total = time.perf_counter() - t0
+    from fuzzygk import _numba
+
     stack, own, top = [], {}, set()
     for ts, ev in rec.buffer:
         name = ev.data["dispatcher"].py_func.__module__.rsplit(".", 1)[-1]
@@ -82,17 +91,21 @@ def _breakdown_child() -> None:
         "stages": dict(res.summary.stage_seconds),
         "compile": own,
         "entry": sorted(top),
+        "cpu": _numba.numba.config.CPU_NAME or "host",
+        "compiling": _numba.CACHE_IS_NEW,
     }
     print(json.dumps(out))
 
 
-def _breakdown() -> None:
+def _breakdown(host: bool) -> None:
     with tempfile.TemporaryDirectory() as cache:
         cmd = [sys.executable, __file__, "--child"]
-        wall, cpu, out = _run(cmd, _env(cache))
+        wall, cpu, out = _run(cmd, _env(cache, host))
     data = json.loads(out.strip().splitlines()[-1])
     print(f"first-run process (in-process breakdown): wall {wall:.2f} s, cpu {cpu:.2f} s")
     print(f"  imports {data['import']:.2f} s, import + plan {data['total']:.2f} s")
+    shipped = "not used (compiling)" if data["compiling"] else "unpacked"
+    print(f"  code for CPU {data['cpu']}, shipped kernels {shipped}")
     stages = ", ".join(f"{k} {v:.2f}" for k, v in data["stages"].items())
     print(f"  stages (s, compile included): {stages}")
     comp = sorted(data["compile"].items(), key=lambda kv: -kv[1])
@@ -109,20 +122,31 @@ def main() -> None:
     ap.add_argument(
         "--breakdown", action="store_true", help="instead: per-kernel compile and stage times"
     )
+    ap.add_argument(
+        "--host", action="store_true", help="code for this CPU, no shipped kernels (all compile)"
+    )
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
         return _breakdown_child()
     if args.breakdown:
-        return _breakdown()
-    with tempfile.TemporaryDirectory() as cache:
-        wall, cpu, _ = _run(CMD, _env(cache))
-        print(f"first run (empty NUMBA_CACHE_DIR): wall {wall:.2f} s, cpu {cpu:.2f} s")
-        runs = [_run(CMD, _env(cache))[:2] for _ in range(args.repeat)]
+        return _breakdown(args.host)
+    first, warm = [], []
+    for _ in range(1 if args.host else args.repeat):
+        with tempfile.TemporaryDirectory() as cache:
+            first.append(_run(CMD, _env(cache, args.host))[:2])
+            if not warm:
+                warm = [_run(CMD, _env(cache, args.host))[:2] for _ in range(args.repeat)]
+    what = "every kernel compiles" if args.host else "shipped kernels"
+    _report(f"first run (empty NUMBA_CACHE_DIR, {what})", first)
+    _report("warm run", warm)
+
+
+def _report(label, runs) -> None:
     walls, cpus = zip(*runs)
     print(
-        f"warm run: median wall {statistics.median(walls):.2f} s (min {min(walls):.2f}), "
-        f"median cpu {statistics.median(cpus):.2f} s over {args.repeat} runs"
+        f"{label}: median wall {statistics.median(walls):.2f} s (min {min(walls):.2f}), "
+        f"median cpu {statistics.median(cpus):.2f} s over {len(runs)} runs"
     )
 
 

@@ -44,16 +44,26 @@ def test_old_cache_folders_are_pruned_but_recent_ones_kept(tmp_path):
     assert left == ["old0", "recent"]
 
 
-def test_the_package_cache_follows_its_sources_unless_numba_cache_dir_is_set():
+def test_the_package_cache_follows_its_sources_also_under_numba_cache_dir():
+    from pathlib import Path
+
     import numba
 
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        assert numba.config.CACHE_DIR == os.environ["NUMBA_CACHE_DIR"]
-    elif os.environ.get("FUZZYGK_NUMBA_CACHE") == "in-tree":
+    digest = _numba.source_digest(Path(_numba.__file__).parent)
+    if os.environ.get("FUZZYGK_NUMBA_CACHE") == "in-tree":
         assert not numba.config.CACHE_DIR  # numba's default: __pycache__ beside the sources
+        assert _numba.CACHE_FOLDER is None
+    elif os.environ.get("NUMBA_CACHE_DIR"):
+        assert numba.config.CACHE_DIR == os.environ["NUMBA_CACHE_DIR"]  # the user's, kept
+        assert _numba.CACHE_FOLDER == Path(os.environ["NUMBA_CACHE_DIR"]) / "fuzzygk" / digest
     else:
-        digest = _numba.source_digest(__import__("pathlib").Path(_numba.__file__).parent)
-        assert numba.config.CACHE_DIR.endswith(digest)
+        assert numba.config.CACHE_DIR == str(_numba.CACHE_FOLDER)
+        assert _numba.CACHE_FOLDER.name == digest
+    if _numba.CACHE_FOLDER is not None:  # the package's kernels are found there
+        from fuzzygk.angles import wrap
+
+        wrap(1.0)
+        assert wrap._cache.cache_path == str(_numba.CACHE_FOLDER / "fuzzygk")
 
 
 def test_the_first_run_of_a_version_says_it_compiles_the_kernels(monkeypatch, capsys):
