@@ -21,8 +21,9 @@ install of the same sources. When the manifest matches this process (digest, Pyt
 numba, llvmlite, target triple), numba is told to generate code for that CPU (unless the
 user set ``NUMBA_CPU_NAME``, or ``FUZZYGK_NUMBA_CPU=host`` asks for code for this machine's
 CPU and no shipped kernels), and an empty digest folder is first filled from the archive;
-numba then loads those kernels and compiles only what they do not cover. On any mismatch
-nothing of this happens: the kernels compile for the host CPU, as without an archive.
+numba then loads those kernels and compiles only what they do not cover. The CPU choice is
+numba's, so it holds for any other numba code of the process too. On any mismatch nothing
+of this happens: the kernels compile for the host CPU, as without an archive.
 """
 
 from __future__ import annotations
@@ -54,9 +55,10 @@ PACKAGE = Path(__file__).resolve().parent
 #: The shipped kernels: ``kernels.tar.xz`` and its manifest ``kernels.json``.
 SHIPPED = PACKAGE / "_precompiled"
 #: The CPU the shipped kernels are compiled for (numba's ``NUMBA_CPU_NAME``), so their index
-#: key is the same on every machine that runs them: x86-64-v2 (SSE4.2, POPCNT: any x86-64
-#: CPU since 2009) plans as fast as code for this machine's own CPU, plain x86-64
-#: (``generic``) about 9 % slower on a 2048 x 2048 map (no SSE4.1 rounding for ``floor``).
+#: key is the same on every machine that runs them: with x86-64-v2 (SSE4.2, POPCNT: any
+#: x86-64 CPU since 2009) a plan is 3-7 % slower than with code for this machine's own CPU
+#: on the shipped maps and as fast on a 2048 x 2048 map; plain x86-64 (``generic``) is 9 %
+#: slower there (no SSE4.1 rounding for ``floor``); x86-64-v3 leaves out CPUs without AVX2.
 SHIPPED_CPU = "x86-64-v2"
 #: The features (LLVM's names) a CPU needs to run code for each CPU name the shipped
 #: kernels may be built for.
@@ -237,7 +239,7 @@ def package_locator(root: Path, folder: Path, stamp: str) -> type:
 
 def skip_blas_probe() -> None:
     """Load numba's array functions without their probe for a BLAS, which imports
-    ``scipy.linalg`` (about 0.2 s of a warm ``fuzzygk plan``, a third of it). Without the
+    ``scipy.linalg`` (about 0.2 s, a quarter of a warm ``fuzzygk plan``). Without the
     probe numba's ``np.correlate`` and ``np.convolve`` sum with a plain loop instead of
     BLAS's dot; no kernel of the package calls them, and ``np.dot``, ``@`` and ``np.linalg``
     in numba code still find the BLAS (they import it when they compile). For the
