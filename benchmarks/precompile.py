@@ -8,7 +8,8 @@ The old archive removed, a child process with an empty cache (``NUMBA_CACHE_DIR`
 temporary folder) and code for :data:`fuzzygk._numba.SHIPPED_CPU` (``FUZZYGK_NUMBA_CPU``)
 runs the workloads below, which compile every kernel they call;
 then the package's kernels (``<digest>/fuzzygk/``) are packed, in sorted order with zeroed
-times and owners (the same kernels give the same archive), as xz, with the manifest:
+times and owners, as xz (numba's pickled kernels hold unique ids and the build's source
+paths, for error messages, so two builds differ byte for byte), with the manifest:
 :func:`fuzzygk._numba.build_tag`, the files' count and sizes and the workloads.
 
 The workloads: every golden case (``tests.golden``: the shipped scenarios, the reactive
