@@ -195,7 +195,7 @@ def spot_turn(robot, deviation: float, rate: float) -> float | None:
     return math.copysign(min(abs(deviation), rate), deviation)
 
 
-def governor(stop, robot, pose, v_next, turn_prop, n_turns, move=False):
+def governor(stop, robot, pose, v_next, turn_prop, n_turns, move=False, keep=None):
     """A (turn, speed) within the limits whose step is clear, nearest the fuzzy proposal,
     or None.
 
@@ -206,7 +206,9 @@ def governor(stop, robot, pose, v_next, turn_prop, n_turns, move=False):
     which it can at least stop, then the first that is merely clear. ``move``: the robot is
     at rest and its own step would leave it there (or turn it on the spot into a wall):
     the speeds run from ``v + max_acceleration`` down, and standing still is the last
-    resort.
+    resort. ``keep``: a test of the pose after the step, (x, y) -> bool (the robot still
+    sees the guide, :meth:`GuideFollower.sees_guide`); a step that passes it is taken
+    before any that fails it at the same :class:`StopCheck` level.
     """
     x, y, a, v = pose
     low = 0.0 if robot.turn_in_place else robot.cruise_floor
@@ -226,10 +228,12 @@ def governor(stop, robot, pose, v_next, turn_prop, n_turns, move=False):
                 continue
             x1, y1, a1 = advance(x, y, a, t, s)
             level = stop.level(x1, y1, a1, s, t)
+            if level == 2 and keep is not None and not keep(x1, y1):
+                level = 1.75  # safe, but it leaves the guide: only if no step keeps it
             if level == 2 and not (move and s <= 0.0 and t == 0.0):
                 return t, float(s)
             fallback.setdefault(level if level < 2 else 1.5, (t, float(s)))
-    for level in (1.5, 1, 0):
+    for level in (1.75, 1.5, 1, 0):
         if level in fallback:
             return fallback[level]
     return None
@@ -255,7 +259,7 @@ class StepChoice(NamedTuple):
     speed_bound: str = ""
 
 
-def choose_step(stop, robot, pose, turn_prop, deviation, front, goal_dist, options):
+def choose_step(stop, robot, pose, turn_prop, deviation, front, goal_dist, options, keep=None):
     """The next step from ``pose`` = (x, y, heading, speed) for the fuzzy turn ``turn_prop``.
 
     ``options`` = (governor turns, spot-turn rate, corner speed cap, settling); when
@@ -263,6 +267,11 @@ def choose_step(stop, robot, pose, turn_prop, deviation, front, goal_dist, optio
     facing away from its target turns on the spot (:func:`spot_turn`). Otherwise the speed
     law gives the speed and the turn is clipped to the turn limit at that speed; when that
     step collides or fails the :class:`StopCheck`, the :func:`governor` picks another.
+    ``keep`` ((x, y) -> bool, optional): the guide stays in sight after the step
+    (:meth:`GuideFollower.sees_guide`); a step that loses it is replaced by the governor's
+    nearest one that keeps it, when there is one (the fuzzy controller dodges an obstacle
+    by its ranges alone and may take the side away from the guide, into a pocket the
+    robot can only leave across its own path).
 
     Returns
     -------
@@ -283,13 +292,21 @@ def choose_step(stop, robot, pose, turn_prop, deviation, front, goal_dist, optio
     x1, y1, a1 = advance(x, y, a, turn, v_next)
     ok = step_clear(stop.footprint, x, y, a, turn, v_next)
     standing = robot.turn_in_place and v <= 0.0 and v_next <= 0.0 and abs(turn) < 1e-2
-    if ok and not standing and stop.level(x1, y1, a1, v_next, turn) == 2:
+    safe = ok and not standing and stop.level(x1, y1, a1, v_next, turn) == 2
+    if safe and (keep is None or settle or keep(x1, y1)):
+        return StepChoice(turn, v_next, x1, y1, a1, law.target, how, bound)
+    if safe:  # safe, but it loses the guide: the nearest safe step that keeps it, if any
+        alt = governor(stop, robot, pose, v_next, turn_prop, n_turns, keep=keep)
+        if alt is not None and keep(*advance(x, y, a, *alt)[:2]):
+            x1, y1, a1 = advance(x, y, a, *alt)
+            why = "governor: fuzzy step lost sight of the guide"
+            return StepChoice(*alt, x1, y1, a1, law.target, why, "governor")
         return StepChoice(turn, v_next, x1, y1, a1, law.target, how, bound)
     # at rest (standing, or a turn on the spot that collides) the governor may also drive
     # off, toward the target
     at_rest = robot.turn_in_place and v <= 0.0 and v_next <= 0.0
     target_turn = deviation if at_rest else turn_prop
-    alt = governor(stop, robot, pose, v_next, target_turn, n_turns, move=at_rest)
+    alt = governor(stop, robot, pose, v_next, target_turn, n_turns, move=at_rest, keep=keep)
     if alt is None:
         return None
     if standing:

@@ -268,9 +268,10 @@ def _follow(fp: FootprintOnGrid, scn: Scenario, controller, p: ResolvedParams, g
         proposal = controller.propose(readings)
         goal_dist = math.hypot(goal[0] - x, goal[1] - y) - goal_r
         options = (p.governor_turns, spot_rate, follower.speed_cap(x, y), follower.settling(x, y))
+        keep = follower.sees_guide if follower.sees_guide(x, y) else None
         choice = choose_step(
             stop, robot, pose, proposal.turn, readings.heading_deviation, readings.front,
-            goal_dist, options,
+            goal_dist, options, keep,
         )  # fmt: skip
         if choice is None:
             return log.finish(False, _boxed_in(step))

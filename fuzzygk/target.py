@@ -138,6 +138,18 @@ class GuideFollower:
         gx, gy = self.g[self.i]
         return not self.ray.clear(x, y, gx, gy)
 
+    def sees_guide(self, x, y, ahead: int = 5) -> bool:
+        """True when the robot at (x, y) sees (a thin line) the next guide point or one of
+        the ``ahead`` after it, or the target is locked on the goal: it is in the guide's
+        corridor, or round a corner of it that :meth:`rejoin` skips. The planner prefers
+        steps that keep this true (:func:`fuzzygk.motion.choose_step`)."""
+        if self.locked or not self.use_guide:
+            return True
+        for j in range(self.i, min(self.i + 1 + ahead, self.n)):
+            if self.ray.clear(x, y, self.g[j][0], self.g[j][1]):
+                return True
+        return False
+
     def rejoin(self, x, y, ahead: int = 5) -> bool:
         """Skip to the first of the next ``ahead`` guide points after the next one that the
         robot at (x, y) can see (it passed the next one out of sight, e.g. round a
