@@ -66,6 +66,7 @@ import numpy as np
 
 from . import _graph_kernels as gr
 from . import _lazy_kernels as lz
+from . import _pull_kernels as pk
 from . import _visibility_kernels as vk
 from . import angles
 from .errors import InputError
@@ -79,6 +80,7 @@ __all__ = [
     "guide_sequence",
     "graph_nodes",
     "lazy_guide",
+    "pull_guide",
     "turning_price",
     "heading",
     "START_INDEX",
@@ -88,6 +90,9 @@ __all__ = [
 
 START_INDEX = 0
 GOAL_INDEX = 1
+#: Passes of :func:`pull_guide` over the guide points, and halvings of each point's move.
+PULL_PASSES = 4
+PULL_HALVINGS = 6
 
 
 def heading(p, q) -> float:
@@ -333,3 +338,77 @@ def _start_heading(start_heading) -> float:
             f"start_heading = {start_heading!r} must be finite or None", field="start_heading"
         )
     return h
+
+
+def pull_guide(
+    guide: GuideSequence, clearance, grid, robot: Robot, start_heading=None, room=None
+) -> GuideSequence:
+    """The guide sequence string-pulled: each inner point slides toward the straight line
+    between its neighbours as far as its legs stay as clear as before, and is dropped
+    when its neighbours see each other that clearly.
+
+    The markers are sparse (one per ray between obstacles), so the cheapest sequence of
+    them may zigzag through a row of doors although a straighter line through the doors
+    is open. A point ``p`` between ``a`` and ``b`` moves toward its nearest point on the
+    segment ``ab`` (the length ``|a - p| + |p - b|`` falls all the way: it is convex along
+    the move), halving the move until it is allowed; ``PULL_PASSES`` passes of
+    ``PULL_HALVINGS`` halvings. A move is allowed when both new legs are clear for the
+    search's disc of ``width / 2`` and for the disc of the old legs' clearance (the least
+    clearance lower bound along the nearer leg at points :data:`SAMPLE_SPACING` apart,
+    :func:`fuzzygk._pull_kernels.leg_clearance`), and the point's own disc is clear for
+    ``half_diagonal`` (the robot can turn on the spot there, as on a marker) and for its
+    old clearance up to ``room``: the pull shortens the guide but never narrows its
+    corridor, and a guide point that was roomy (not a narrow corner of
+    :class:`fuzzygk.target.GuideFollower`) stays so. Exact tests throughout
+    (:func:`fuzzygk._pull_kernels.pull_kernel`).
+
+    Parameters
+    ----------
+    guide : GuideSequence
+        From :func:`lazy_guide` or :func:`guide_sequence`.
+    clearance, grid : (H, W) arrays
+        :func:`fuzzygk.clearance.clearance_map` and its occupancy grid (exact tests).
+    robot : Robot
+    start_heading : float or None
+        For the turning price of the first leg (None: free), as in the search.
+    room : float, optional
+        The clearance a guide point keeps, as far as it had it: the planner's
+        ``narrow_clearance`` (default: two diagonals, its default).
+
+    Returns
+    -------
+    GuideSequence
+        The same start and goal; ``node_indices`` -1 where a point left its node;
+        ``length``, ``turning_cost`` and ``cost`` (eqs. 1-4) of the pulled points.
+    """
+    if not guide.found or len(guide.points) < 3:
+        return guide
+    c = _clearance(clearance)
+    if grid is None:
+        raise InputError("pull_guide needs the occupancy grid (exact tests)", field="grid")
+    g = _optional_grid(grid, c.shape)
+    if not g.flags.writeable:  # numba takes a slow path for read-only arrays
+        g = g.copy()
+    pts = np.ascontiguousarray(np.asarray(guide.points, dtype=np.float64).reshape(-1, 2))
+    nodes = np.ascontiguousarray(np.asarray(guide.node_indices, dtype=np.int64))
+    room = 2.0 * robot.diagonal if room is None else float(room)
+    radii = (0.5 * robot.width, robot.half_diagonal, room)
+    new, new_nodes = pk.pull_kernel(
+        g, c, pts, nodes, radii, SAMPLE_SPACING, PULL_PASSES, PULL_HALVINGS
+    )
+    if new.shape == pts.shape and np.array_equal(new, pts):
+        return guide  # nothing to pull: the search's record, its costs as they were
+    return _costed_guide(new, new_nodes, start_heading, robot)
+
+
+def _costed_guide(points, node_indices, start_heading, robot: Robot) -> GuideSequence:
+    """A GuideSequence of ``points`` with the length and turning price of eqs. 1-4."""
+    d = np.diff(points, axis=0)
+    length = float(np.hypot(d[:, 0], d[:, 1]).sum())
+    heads = [heading(points[k], points[k + 1]) for k in range(len(points) - 1)]
+    turns = [heads[k + 1] - heads[k] for k in range(len(heads) - 1)]
+    if start_heading is not None:
+        turns.append(heads[0] - float(start_heading))
+    r = float(robot.min_turning_radius)
+    turning = float(sum(turning_price(t, r) for t in turns))
+    return GuideSequence(points, node_indices, length + turning, length, turning, found=True)

@@ -154,7 +154,8 @@ def plan(
     if emit:
         _emit_config(emit, scn, params, controller.fis, grid)
     timings: dict[str, float] = {}
-    search, clr, guide = _guide_stages(grid, scn, params.use_guide, emit, timings)
+    room = params.resolved(scn.robot, 0.0, extent).narrow_clearance
+    search, clr, guide = _guide_stages(grid, scn, (params.use_guide, room), emit, timings)
     p = params.resolved(scn.robot, _budget_length(guide, params.use_guide, extent), extent)
     if emit:
         emit(Event(step=1, level="info", message=f"step budget: {p.max_steps} steps"))
@@ -190,13 +191,14 @@ def _check_plan_args(params, fuzzy, robot) -> tuple[PlannerParams, TurnControlle
     return params, TurnController(fis, robot)
 
 
-def _guide_stages(grid, scn: Scenario, use_guide: bool, emit, timings: dict):
-    """(SearchSpace or None, clearance map, guide sequence). Without the guide (the
-    reactive planner) only the clearance is computed and the guide is start -> goal."""
+def _guide_stages(grid, scn: Scenario, how, emit, timings: dict):
+    """(SearchSpace or None, clearance map, guide sequence); ``how`` = (use_guide, the
+    clearance a pulled guide point keeps). Without the guide (the reactive planner) only
+    the clearance is computed and the guide is start -> goal."""
+    use_guide, room = how
     if use_guide:
-        search = build_search_space(
-            grid, scn.robot, scn.start, scn.goal, _guide_start_heading(scn), emit=emit
-        )
+        h = _guide_start_heading(scn)
+        search = build_search_space(grid, scn.robot, scn.start, scn.goal, h, emit=emit, room=room)
         timings.update(search.timings)
         return search, search.clearance, search.guide
     t0 = time.perf_counter()
@@ -333,7 +335,7 @@ class _Progress:
         heading = None if robot.turn_in_place and v <= 0.0 else a
         guide = replan_guide(
             self.fp.grid, self.fp.clearance_map, robot, self.search.markers.points,
-            (x, y), goal, heading,
+            (x, y), goal, heading, self.p.narrow_clearance,
         )  # fmt: skip
         if not guide.found or len(guide.points) < 2:
             return follower, target

@@ -7,7 +7,8 @@
     markers          fuzzygk.search_space.markers          ray midpoints that fit, merged
     graph            fuzzygk.guide.graph_nodes             start, goal, markers (the nodes)
     guide            fuzzygk.guide.lazy_guide              A* over (previous, current),
-                                                           testing visibility on demand
+                                                           testing visibility on demand,
+                     fuzzygk.guide.pull_guide              then string-pulled
 
 :func:`build_search_space` runs them in this order and hands each record (and a
 :class:`~fuzzygk.records.StageTiming` after each stage) to ``emit``.
@@ -41,7 +42,7 @@ from .checks import check_clearance, check_grid, check_number, check_point
 from .clearance import clearance_map
 from .docstrings import shared_parameters
 from .errors import InputError
-from .guide import graph_nodes, guide_sequence, lazy_guide, search_graph
+from .guide import graph_nodes, guide_sequence, lazy_guide, pull_guide, search_graph
 from .records import BoundaryPoints, GuideSequence, Markers, SearchGraph, StageTiming
 from .robot import Robot
 from .search_space import boundary_points, markers
@@ -84,6 +85,7 @@ def build_search_space(
     clearance: np.ndarray | None = None,
     emit: Callable[[object], None] | None = None,
     full_graph: bool = False,
+    room: float | None = None,
 ) -> SearchSpace:
     """Run the search-space stages: clearance, boundary points, markers, graph, guide.
 
@@ -103,6 +105,9 @@ def build_search_space(
     full_graph : bool
         Test every pair of nodes and record the complete visibility graph (slow on maps
         with many markers); by default only the pairs the guide search needs.
+    room : float, optional
+        The clearance a guide point keeps in the string-pull, as far as it had it
+        (:func:`fuzzygk.guide.pull_guide`; the planner passes its ``narrow_clearance``).
 
     Returns
     -------
@@ -123,7 +128,7 @@ def build_search_space(
     clock = _StageClock(emit)
     c, boundary, mk = _grid_stages(g, robot, clearance, clock)
     run = _guide_on_full_graph if full_graph else _guide_lazily
-    graph, guide = run(g, c, robot, s, q, mk.points, h, clock)
+    graph, guide = run(g, c, robot, (s, q, h, room), mk.points, clock)
     return SearchSpace(
         boundary=boundary, markers=mk, graph=graph, guide=guide, timings=clock.timings, clearance=c
     )
@@ -160,33 +165,39 @@ def _grid_stages(g, robot, clearance, clock):
     return c, boundary, mk
 
 
-def _guide_on_full_graph(g, c, robot, s, q, marker_points, h, clock):
-    """graph: every pair of nodes tested; guide: searched on that complete graph."""
+def _guide_on_full_graph(g, c, robot, task, marker_points, clock):
+    """graph: every pair of nodes tested; guide: searched on that complete graph, pulled.
+    ``task`` = (start, goal, start heading, room)."""
+    s, q, h, room = task
     t0 = time.perf_counter()
     graph = search_graph(c, robot, s, q, marker_points, grid=g)
     clock.done("graph", t0, graph)
     t0 = time.perf_counter()
-    guide = guide_sequence(graph, h)
+    guide = pull_guide(guide_sequence(graph, h), c, g, robot, h, room)
     clock.done("guide", t0, guide)
     return graph, guide
 
 
-def _guide_lazily(g, c, robot, s, q, marker_points, h, clock):
-    """graph: only the node array; guide: the lazy search, segment tests included."""
+def _guide_lazily(g, c, robot, task, marker_points, clock):
+    """graph: only the node array; guide: the lazy search, segment tests included, then
+    the pull. ``task`` = (start, goal, start heading, room)."""
+    s, q, h, room = task
     t0 = time.perf_counter()
     nodes = graph_nodes(s, q, marker_points)
     t_nodes = time.perf_counter() - t0
     t0 = time.perf_counter()
     graph, guide, _ = lazy_guide(c, robot, nodes, h, grid=g)
+    guide = pull_guide(guide, c, g, robot, h, room)
     t_search = time.perf_counter() - t0
     clock.done("graph", t0, graph, seconds=t_nodes)
     clock.done("guide", t0, guide, seconds=t_search)
     return graph, guide
 
 
-def replan_guide(grid, clearance, robot: Robot, markers, start, goal, start_heading):
+def replan_guide(grid, clearance, robot: Robot, markers, start, goal, start_heading, room=None):
     """The guide sequence searched again from ``start`` (the robot's pose) over the same
-    markers: the lazy search of the ``guide`` stage (:func:`fuzzygk.guide.lazy_guide`).
+    markers: the lazy search of the ``guide`` stage (:func:`fuzzygk.guide.lazy_guide`),
+    string-pulled (:func:`fuzzygk.guide.pull_guide`).
 
     Parameters
     ----------
@@ -197,6 +208,8 @@ def replan_guide(grid, clearance, robot: Robot, markers, start, goal, start_head
     start, goal : (x, y)
     start_heading : float or None
         None: free (a robot at rest that turns on the spot).
+    room : float, optional
+        As in :func:`build_search_space`.
 
     Returns
     -------
@@ -205,4 +218,4 @@ def replan_guide(grid, clearance, robot: Robot, markers, start, goal, start_head
     """
     nodes = graph_nodes(start, goal, markers)
     _, guide, _ = lazy_guide(clearance, robot, nodes, start_heading, grid=grid)
-    return guide
+    return pull_guide(guide, clearance, grid, robot, start_heading, room)

@@ -83,6 +83,7 @@ class GuideFollower:
         self.robot = robot
         self.sight = LineOfSight(clearance, grid, 0.5 * robot.width)
         self.ray = LineOfSight(clearance, grid, 0.0)  # seeing, not driving: a thin line
+        self._sight = ((math.nan, math.nan, -1), False)  # the last thin-line answer
         self.p = params
         self.use_guide = params.use_guide
         self.locked = False
@@ -92,11 +93,12 @@ class GuideFollower:
         self.total = self.cum[-1]
         self.s = 0.0  # arc length of the robot's nearest point, never decreasing
         self.off = 0.0  # the robot's distance from the guide
-        self.fixed = _narrow_corners(guide, clearance, params).tolist()
+        turns = _corner_turns(guide, _corner_reach(params))
+        self.fixed = _narrow_corners(guide, clearance, params, turns).tolist()
         self.hold: int | None = None  # the fixed guide point the target is held on
         self.heading = 0.0  # the robot's, at the last target()
         self.released = 0  # the last fixed guide point let go of
-        self.corner_speed = _corner_speeds(guide, self.fixed, robot)
+        self.corner_speed = _corner_speeds(guide, self.fixed, robot, turns)
 
     def remaining(self, x, y) -> float:
         """Distance to the goal along the guide, from the robot's nearest point, plus the
@@ -135,8 +137,14 @@ class GuideFollower:
         crosses an obstacle): it has left the guide's corridor (the re-plan's trigger)."""
         if self.locked or not self.use_guide:
             return False
-        gx, gy = self.g[self.i]
-        return not self.ray.clear(x, y, gx, gy)
+        return not self._sees(x, y, self.i)
+
+    def _sees(self, x, y, j) -> bool:
+        """A thin line from (x, y) to guide point ``j`` is clear; the last answer is kept,
+        since :meth:`lost` and :meth:`sees_guide` ask the same once a step."""
+        if self._sight[0] != (x, y, j):
+            self._sight = ((x, y, j), self.ray.clear(x, y, self.g[j][0], self.g[j][1]))
+        return self._sight[1]
 
     def sees_guide(self, x, y, ahead: int = 5) -> bool:
         """True when the robot at (x, y) sees (a thin line) the next guide point or one of
@@ -145,7 +153,9 @@ class GuideFollower:
         steps that keep this true (:func:`fuzzygk.motion.choose_step`)."""
         if self.locked or not self.use_guide:
             return True
-        for j in range(self.i, min(self.i + 1 + ahead, self.n)):
+        if self._sees(x, y, self.i):
+            return True
+        for j in range(self.i + 1, min(self.i + 1 + ahead, self.n)):
             if self.ray.clear(x, y, self.g[j][0], self.g[j][1]):
                 return True
         return False
@@ -264,19 +274,51 @@ class GuideFollower:
         return j
 
 
-def _narrow_corners(guide: np.ndarray, clearance, params) -> np.ndarray:
+def _narrow_corners(guide: np.ndarray, clearance, params, turns=None) -> np.ndarray:
     """(K,) bool: guide points where the sequence turns by more than
-    ``fixed_corner_deg`` and the clearance (at the point's cell) is under
+    ``fixed_corner_deg`` (``turns``, default :func:`_corner_turns` over
+    :func:`_corner_reach`) and the clearance (at the point's cell) is under
     ``narrow_clearance``: narrow, large-angle turns, where the target is held."""
     n = len(guide)
     fixed = np.zeros(n, bool)
     lim = math.radians(params.fixed_corner_deg)
+    turns = _corner_turns(guide, _corner_reach(params)) if turns is None else turns
     for i in range(1, n - 1):
         cx, cy = nearest_cell(guide[i][0], guide[i][1], clearance.shape)
-        fixed[i] = (
-            abs(_corner_angle(guide, i)) > lim and clearance[cy, cx] < params.narrow_clearance
-        )
+        fixed[i] = abs(turns[i]) > lim and clearance[cy, cx] < params.narrow_clearance
     return fixed
+
+
+def _corner_reach(params) -> float:
+    """How close guide points are to count as one corner: ``max(switch_radius,
+    lookahead)``, the least reach of the temporary target past the robot (so the
+    controller steers round them as one) or of the robot's arrival at a point."""
+    return max(params.switch_radius, params.lookahead)
+
+
+def _corner_turns(guide, radius: float) -> list[float]:
+    """Per guide point, the turn the robot makes there, radians: :func:`_corner_angle`,
+    except that a run of guide points less than ``radius`` apart (:func:`_corner_reach`)
+    is one corner, whose whole turn, from the leg into its first point to the leg out of
+    its last, counts at its first point (the others keep their own). A sharp turn split
+    over two close points (as the markers or the string-pull of the guide,
+    :func:`fuzzygk.guide.pull_guide`, may leave it) is still a sharp corner, and the robot
+    slows for all of it. Start and goal: 0."""
+    n = len(guide)
+    turns = [0.0] * n
+    for i in range(1, n - 1):
+        turns[i] = _corner_angle(guide, i)
+    i = 1
+    while i < n - 1:
+        k = i
+        while k + 1 < n - 1 and math.dist(guide[k], guide[k + 1]) < radius:
+            k += 1
+        if k > i:
+            turns[i] = _difference(
+                _bearing(*guide[k], *guide[k + 1]), _bearing(*guide[i - 1], *guide[i])
+            )
+        i = k + 1
+    return turns
 
 
 def _corner_angle(guide, i) -> float:
@@ -286,16 +328,17 @@ def _corner_angle(guide, i) -> float:
     return _difference(a1, a0)
 
 
-def _corner_speeds(guide: np.ndarray, fixed, robot) -> list[float]:
+def _corner_speeds(guide: np.ndarray, fixed, robot, turns=None) -> list[float]:
     """Per guide point, the speed to pass it at: 0 at a narrow, large-angle point where a
     robot that turns in place stops to turn; else ``max_speed cos^2(theta / 2)`` for a
-    turn of ``theta``, at least the cruise floor (full speed straight on, the cruise floor
-    for a right angle or more at ``max_speed`` = 2 floors); the goal and the start: inf."""
+    turn of ``theta`` (``turns``, default :func:`_corner_angle`), at least the cruise floor
+    (full speed straight on, the cruise floor for a right angle or more at ``max_speed`` =
+    2 floors); the goal and the start: inf."""
     speeds = [math.inf] * len(guide)
     for i in range(1, len(guide) - 1):
         if fixed[i] and robot.turn_in_place:
             speeds[i] = 0.0
             continue
-        c = math.cos(0.5 * _corner_angle(guide, i))
+        c = math.cos(0.5 * (_corner_angle(guide, i) if turns is None else turns[i]))
         speeds[i] = max(robot.cruise_floor, robot.max_speed * c * c)
     return speeds
