@@ -5,18 +5,21 @@ plain reference the tests compare against is ``tests/naive_guide.py``.
 
 Each pass visits the inner guide points in order. A point ``p`` between ``a`` and ``b``
 (the neighbours as they are by then) is kept when ``|ap| + |pb| - |ab|`` is under
-``spacing`` (less than a sample to gain). Else, with ``need`` the clearance of the nearer
-of ``p``'s legs (:func:`leg_clearance`: the least clearance lower bound at points
-``spacing`` apart), a leg is *allowed* when its own :func:`leg_clearance` is at least
-``need`` and it is clear for the disc of ``small_r``
-(:func:`~fuzzygk._visibility_kernels.segment_clear_kernel`, exact); the point is
+``spacing`` (less than a sample to gain). Each leg has a *floor*: the
+:func:`leg_clearance` (the least clearance lower bound at points ``spacing`` apart) of
+the search's leg it stands for, the lesser of two when a point between them was dropped;
+each point the clearance it had (its lower bound) up to ``room``. Floors are set once,
+before the first pass, so no pass can narrow what an earlier one left. A leg is
+*allowed* when its :func:`leg_clearance` is at least its floor and it is clear for the
+disc of ``small_r`` (:func:`~fuzzygk._visibility_kernels.segment_clear_kernel`, exact).
+The point is
 
-* dropped, when the leg ``ab`` is allowed;
+* dropped, when the leg ``ab`` is allowed (for the lesser of the two floors);
 * else moved toward its nearest point on ``ab``, by the largest share found by
   ``halvings`` halvings for which both new legs are allowed (they run no nearer the
-  obstacles than the old ones) and the point's own disc of the larger of ``big_r`` and
-  ``min(clearance lower bound at p, room)`` is clear: it keeps room to turn on the spot,
-  and a point that had ``room`` keeps it.
+  obstacles than the search's) and the point's own disc of the larger of ``big_r`` and
+  its floor is clear: it keeps room to turn on the spot, and a point that had ``room``
+  keeps it.
 """
 
 from __future__ import annotations
@@ -60,22 +63,21 @@ def _leg_ok(grid, clearance, ax, ay, bx, by, need, small_r, spacing):
 
 
 @njit
-def pull_point(grid, clearance, a, p, b, radii, spacing, halvings):
+def pull_point(grid, clearance, a, p, b, floors, radii, spacing, halvings):
     """(what, x, y): :data:`DROPPED`, :data:`MOVED` to (x, y) or :data:`KEPT` for the
-    point ``p`` between ``a`` and ``b`` ((2,) arrays); ``radii`` = (small_r, big_r, room),
-    see the module docstring."""
-    small_r, big_r, room = radii
+    point ``p`` between ``a`` and ``b`` ((2,) arrays); ``floors`` = (the floor of the leg
+    a -> p, of the leg p -> b, the clearance p keeps), ``radii`` = (small_r, big_r); see
+    the module docstring."""
+    small_r, big_r = radii
+    need_in, need_out, keep = floors
     ap = math.hypot(p[0] - a[0], p[1] - a[1])
     pb = math.hypot(b[0] - p[0], b[1] - p[1])
     if ap + pb - math.hypot(b[0] - a[0], b[1] - a[1]) < spacing:
         return KEPT, p[0], p[1]  # already as good as straight: less than a sample to gain
-    need = min(
-        leg_clearance(clearance, a[0], a[1], p[0], p[1], spacing),
-        leg_clearance(clearance, p[0], p[1], b[0], b[1], spacing),
-    )
+    need = min(need_in, need_out)
     if _leg_ok(grid, clearance, a[0], a[1], b[0], b[1], need, small_r, spacing):
         return DROPPED, p[0], p[1]
-    fit = max(big_r, min(point_clearance_lb(clearance, p[0], p[1]), room))
+    fit = max(big_r, keep)
     dx, dy = b[0] - a[0], b[1] - a[1]
     l2 = dx * dx + dy * dy
     t = 0.0
@@ -88,8 +90,8 @@ def pull_point(grid, clearance, a, p, b, radii, spacing, halvings):
         qx, qy = p[0] + m * mx, p[1] + m * my
         if (
             segment_clear_kernel(grid, clearance, qx, qy, qx, qy, fit, spacing)
-            and _leg_ok(grid, clearance, a[0], a[1], qx, qy, need, small_r, spacing)
-            and _leg_ok(grid, clearance, qx, qy, b[0], b[1], need, small_r, spacing)
+            and _leg_ok(grid, clearance, a[0], a[1], qx, qy, need_in, small_r, spacing)
+            and _leg_ok(grid, clearance, qx, qy, b[0], b[1], need_out, small_r, spacing)
         ):
             lo = m
         else:
@@ -104,9 +106,20 @@ def pull_kernel(grid, clearance, points, nodes, radii, spacing, passes, halvings
     """The pulled guide: ((M, 2) float64 points, (M,) int64 node indices, -1 where a point
     moved), from ``points`` (K, 2) and their ``nodes`` (K,); start and goal stay.
     ``radii`` = (small_r, big_r, room), see the module docstring."""
+    small_r, big_r, room = radii
     pts = points.copy()
     idx = nodes.copy()
     m = pts.shape[0]
+    # each leg's floor: the clearance of the search's leg (merged legs: the lesser);
+    # each point's: the clearance it had, up to room
+    floor = np.empty(max(m - 1, 0), dtype=np.float64)
+    for k in range(m - 1):
+        floor[k] = leg_clearance(
+            clearance, pts[k, 0], pts[k, 1], pts[k + 1, 0], pts[k + 1, 1], spacing
+        )
+    keep = np.empty(m, dtype=np.float64)
+    for k in range(m):
+        keep[k] = min(point_clearance_lb(clearance, pts[k, 0], pts[k, 1]), room)
     # a point kept while it and its neighbours stay where they are is kept again: only
     # points next to a change (or moved themselves) are visited in the next pass
     dirty = np.ones(m, dtype=np.bool_)
@@ -118,12 +131,16 @@ def pull_kernel(grid, clearance, points, nodes, radii, spacing, passes, halvings
                 i += 1
                 continue
             what, x, y = pull_point(
-                grid, clearance, pts[i - 1], pts[i], pts[i + 1], radii, spacing, halvings
-            )
+                grid, clearance, pts[i - 1], pts[i], pts[i + 1],
+                (floor[i - 1], floor[i], keep[i]), (small_r, big_r), spacing, halvings,
+            )  # fmt: skip
             dirty[i] = what == MOVED
             if what == DROPPED:
+                floor[i - 1] = min(floor[i - 1], floor[i])
+                floor[i : m - 2] = floor[i + 1 : m - 1].copy()
                 pts[i : m - 1] = pts[i + 1 : m].copy()
                 idx[i : m - 1] = idx[i + 1 : m].copy()
+                keep[i : m - 1] = keep[i + 1 : m].copy()
                 dirty[i : m - 1] = dirty[i + 1 : m].copy()
                 m -= 1
                 dirty[i - 1] = dirty[i] = True

@@ -353,13 +353,15 @@ def pull_guide(
     segment ``ab`` (the length ``|a - p| + |p - b|`` falls all the way: it is convex along
     the move), halving the move until it is allowed; ``PULL_PASSES`` passes of
     ``PULL_HALVINGS`` halvings. A move is allowed when both new legs are clear for the
-    search's disc of ``width / 2`` and for the disc of the old legs' clearance (the least
-    clearance lower bound along the nearer leg at points :data:`SAMPLE_SPACING` apart,
-    :func:`fuzzygk._pull_kernels.leg_clearance`), and the point's own disc is clear for
-    ``half_diagonal`` (the robot can turn on the spot there, as on a marker) and for its
-    old clearance up to ``room``: the pull shortens the guide but never narrows its
-    corridor, and a guide point that was roomy (not a narrow corner of
-    :class:`fuzzygk.target.GuideFollower`) stays so. Exact tests throughout
+    search's disc of ``width / 2`` (exact) and run no nearer the obstacles than the
+    nearer of the old legs (the least clearance lower bound,
+    :func:`fuzzygk.search_space.point_clearance`, at points :data:`SAMPLE_SPACING` apart
+    along each: :func:`fuzzygk._pull_kernels.leg_clearance`), and the point's own disc is
+    clear (exact) for ``half_diagonal`` (the robot can turn on the spot there, as on a
+    marker) and for its old clearance up to ``room``. A point is dropped when the leg
+    between its neighbours is allowed. So the pull shortens the guide but does not narrow
+    its corridor, and a guide point that was roomy (not a narrow corner of
+    :class:`fuzzygk.target.GuideFollower`) stays so
     (:func:`fuzzygk._pull_kernels.pull_kernel`).
 
     Parameters

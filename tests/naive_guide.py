@@ -17,20 +17,20 @@ def leg_clearance(clearance, a, b):
     return float(point_clearance(clearance, np.array(pts)).min())
 
 
-def pulled_point(grid, clearance, robot, room, a, p, b, halvings):
-    """("dropped" | "moved" | "kept", point)."""
+def pulled_point(grid, clearance, robot, floors, a, p, b, halvings):
+    """("dropped" | "moved" | "kept", point); ``floors`` = (leg a p, leg p b, point)."""
+    need_in, need_out, keep = floors
     if math.dist(a, p) + math.dist(p, b) - math.dist(a, b) < SAMPLE_SPACING:
         return "kept", p
-    need = min(leg_clearance(clearance, a, p), leg_clearance(clearance, p, b))
 
-    def allowed(u, v):
+    def allowed(u, v, need):
         return leg_clearance(clearance, u, v) >= need and segment_clear(
             clearance, u, v, robot.width / 2, grid
         )
 
-    if allowed(a, b):
+    if allowed(a, b, min(need_in, need_out)):
         return "dropped", p
-    fit = max(robot.half_diagonal, min(float(point_clearance(clearance, [p])[0]), room))
+    fit = max(robot.half_diagonal, keep)
     ab = np.subtract(b, a)
     t = float(np.clip(np.dot(np.subtract(p, a), ab) / np.dot(ab, ab), 0.0, 1.0))
     move = np.add(a, t * ab) - np.asarray(p)
@@ -38,7 +38,8 @@ def pulled_point(grid, clearance, robot, room, a, p, b, halvings):
     for _ in range(halvings):
         m = (lo + hi) / 2
         q = (p[0] + m * move[0], p[1] + m * move[1])
-        if segment_clear(clearance, q, q, fit, grid) and allowed(a, q) and allowed(q, b):
+        fits = segment_clear(clearance, q, q, fit, grid)
+        if fits and allowed(a, q, need_in) and allowed(q, b, need_out):
             lo = m
         else:
             hi = m
@@ -51,14 +52,18 @@ def pull(grid, clearance, robot, room, points, nodes, passes, halvings):
     """(points, node indices) of the pulled guide."""
     pts = [tuple(map(float, q)) for q in points]
     idx = [int(i) for i in nodes]
+    floor = [leg_clearance(clearance, u, v) for u, v in zip(pts, pts[1:])]
+    keep = [min(float(point_clearance(clearance, [q])[0]), room) for q in pts]
     for _ in range(passes):
         moved, i = False, 1
         while i < len(pts) - 1:
+            floors = (floor[i - 1], floor[i], keep[i])
             what, q = pulled_point(
-                grid, clearance, robot, room, pts[i - 1], pts[i], pts[i + 1], halvings
+                grid, clearance, robot, floors, pts[i - 1], pts[i], pts[i + 1], halvings
             )
             if what == "dropped":
-                del pts[i], idx[i]
+                floor[i - 1] = min(floor[i - 1], floor[i])
+                del pts[i], idx[i], keep[i], floor[i]
                 moved = True
                 continue
             if what == "moved":

@@ -36,7 +36,14 @@ from fuzzygk.robot import Robot
 from fuzzygk.scenario import make_scenario
 from fuzzygk.search_space import default_merge_radius, marker_fits
 from fuzzygk.stages import build_search_space
-from fuzzygk.target import GuideFollower, Target, _corner_angle, _corner_speeds
+from fuzzygk.target import (
+    GuideFollower,
+    Target,
+    _corner_angle,
+    _corner_reach,
+    _corner_speeds,
+    _corner_turns,
+)
 
 PAPER = Robot()
 DEG = math.radians
@@ -752,6 +759,29 @@ def test_a_narrow_sharp_corner_fixes_the_target(corner_deg, clearance, fixed):
     p = PlannerParams().resolved(SMALL, 40.0, 120.0)
     f = GuideFollower(guide, np.full(g.shape, clearance), g, SMALL, p)
     assert f.fixed == [False, fixed, False]
+
+
+def test_a_sharp_turn_split_over_close_guide_points_is_one_corner():
+    # SMALL: switch radius 10, lookahead 12 -> guide points under 12 apart are one corner.
+    # A right angle (+y to +x) split into two 45 deg points 6 apart: the first carries the
+    # whole 90 deg (so a narrow one is held, and the speed is 5 cos^2 45 = 2.5), the second
+    # its own 45; 13 apart they are two corners of 45 deg (5 cos^2 22.5 = 4.27), none held
+    p = PlannerParams().resolved(SMALL, 100.0, 200.0)
+    assert _corner_reach(p) == 12.0
+    g = np.zeros((80, 80), np.uint8)
+    narrow = np.full(g.shape, 15.0)  # under 2 diagonals (20)
+    for gap, first in ((6.0, 90.0), (13.0, 45.0)):
+        d = gap / math.sqrt(2.0)
+        guide = np.array([[20.0, 10.0], [20.0, 40.0], [20.0 + d, 40.0 + d], [60.0, 40.0 + d]])
+        turns = _corner_turns(guide, _corner_reach(p))
+        assert [math.degrees(t) for t in turns] == pytest.approx([0.0, first, 45.0, 0.0])
+        f = GuideFollower(guide, narrow, g, SMALL, p)
+        assert f.fixed == [False, first > 75.0, False, False]
+        roomy = GuideFollower(guide, np.full(g.shape, 30.0), g, SMALL, p)
+        assert roomy.fixed == [False] * 4
+        half = 0.5 * DEG(first)
+        assert roomy.corner_speed[1] == pytest.approx(max(2.0, 5.0 * math.cos(half) ** 2))
+        assert roomy.corner_speed[2] == pytest.approx(5.0 * math.cos(DEG(22.5)) ** 2)
 
 
 # -- step budget, stall detector, goal region: real plans on an open map ---------------------

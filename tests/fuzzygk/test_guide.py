@@ -13,13 +13,22 @@ from hypothesis import strategies as st
 
 from fuzzygk.clearance import clearance_map
 from fuzzygk.errors import InputError
-from fuzzygk.guide import graph_nodes, guide_sequence, lazy_guide, search_graph, turning_price
+from fuzzygk.guide import (
+    PULL_HALVINGS,
+    PULL_PASSES,
+    graph_nodes,
+    guide_sequence,
+    lazy_guide,
+    pull_guide,
+    search_graph,
+    turning_price,
+)
 from fuzzygk.maps import load_map
 from fuzzygk.records import BoundaryPoints, GuideSequence, Markers, SearchGraph, StageTiming
 from fuzzygk.robot import Robot
 from fuzzygk.search_space import point_clearance, segment_clear
 from fuzzygk.stages import STAGES, build_search_space
-from tests import naive
+from tests import naive, naive_guide
 from tests.conftest import MAPS, MOVINGAI
 
 
@@ -434,3 +443,125 @@ def test_lazy_guide_start_on_goal_and_bad_input():
         lazy_guide(c, robot, [(8, 5)], 0.0)
     with pytest.raises(InputError, match="bucket"):
         lazy_guide(c, robot, [(8, 5), (52, 5)], 0.0, bucket=0.0)
+
+
+# -- the string-pull of the guide ------------------------------------------------------------
+def _guide_of(points) -> GuideSequence:
+    pts = np.asarray(points, dtype=np.float64)
+    d = np.diff(pts, axis=0)
+    length = float(np.hypot(d[:, 0], d[:, 1]).sum())
+    return GuideSequence(pts, np.arange(len(pts), dtype=np.int64), length, length, 0.0, True)
+
+
+def test_pull_straightens_a_zigzag_in_open_space():
+    # a walled 100 x 100 room: the zigzag's points are dropped or pulled onto the straight
+    # line, until less than a sample spacing (0.5) of length is left to gain
+    g = np.zeros((100, 100), np.uint8)
+    g[0, :] = g[-1, :] = g[:, 0] = g[:, -1] = 1
+    c = clearance_map(g)
+    robot = Robot(length=4, width=4)
+    zig = _guide_of([(10, 50), (30, 35), (50, 65), (70, 35), (90, 50)])
+    assert zig.points.shape == (5, 2)
+    pulled = pull_guide(zig, c, g, robot)
+    assert pulled.points[0].tolist() == [10.0, 50.0] and pulled.points[-1].tolist() == [90, 50]
+    assert len(pulled.points) <= 3 and set(pulled.node_indices[1:-1].tolist()) <= {-1}
+    assert 80.0 <= pulled.length < 80.5
+    d = np.diff(pulled.points, axis=0)
+    assert pulled.length == pytest.approx(np.hypot(d[:, 0], d[:, 1]).sum())
+    # the turning price (eq. 3) of the pulled points, from a given start heading too
+    r = robot.min_turning_radius
+    heads = [heading_to(p, q) for p, q in itertools.pairwise(pulled.points)]
+    turns = [b - a for a, b in itertools.pairwise(heads)]
+    assert pulled.turning_cost == pytest.approx(sum(turning_price(t, r) for t in turns))
+    headed = pull_guide(zig, c, g, robot, start_heading=0.0)
+    first = turning_price(heads[0] - 0.0, r)  # +y to about +x: about 90 deg
+    assert headed.turning_cost == pytest.approx(pulled.turning_cost + first)
+    assert headed.cost == pytest.approx(headed.length + headed.turning_cost)
+
+
+def block_room():
+    """A walled 80 x 60 room with a block in the middle (x 30..49, y 20..39)."""
+    g = np.zeros((60, 80), np.uint8)
+    g[0, :] = g[-1, :] = g[:, 0] = g[:, -1] = 1
+    g[20:40, 30:50] = 1
+    return g
+
+
+def test_pull_moves_a_wide_detour_toward_the_obstacle_but_no_nearer_than_its_legs_ran():
+    g = block_room()
+    c = clearance_map(g)
+    robot = Robot(length=4, width=4)
+    # round the block's top hugging the room's wall: through (40, 4), 3.5 cells from it;
+    # the legs may come as near the block's corners as that
+    wide = _guide_of([(10, 30), (40, 4), (70, 30)])
+    pulled = pull_guide(wide, c, g, robot)
+    (a, p, b) = wide.points
+    q = pulled.points[1]
+    assert pulled.node_indices.tolist() == [0, -1, 2]
+    assert pulled.length < wide.length - 1.0
+    assert q[0] == 40.0 and q[1] > p[1] + 2.0  # toward the block
+    # the new legs are clear for the robot's width and run no nearer the obstacles than
+    # the old ones (the clearance lower bound along each), and the point keeps room to turn
+    old = min(naive_guide.leg_clearance(c, a, p), naive_guide.leg_clearance(c, p, b))
+    for u, v in ((a, q), (q, b)):
+        assert segment_clear(c, u, v, robot.width / 2, g)
+        assert naive_guide.leg_clearance(c, u, v) >= old
+    assert segment_clear(c, q, q, robot.half_diagonal, g)
+    # pulled again against the search's floors, the point stays: any farther and a leg
+    # would run nearer the block than the search's did
+    floors = (naive_guide.leg_clearance(c, a, p), naive_guide.leg_clearance(c, p, b), 0.0)
+    assert naive_guide.pulled_point(g, c, robot, floors, a, q, b, PULL_HALVINGS)[0] == "kept"
+
+
+def test_pull_keeps_the_room_a_corner_had():
+    # a pillar hangs from the top wall between the neighbours (x 37.5..42.5, y ..6.5);
+    # the guide point (40, 13) below it, 6.5 cells from it, slides up toward it
+    g = block_room()
+    g[0:7, 38:43] = 1
+    c = clearance_map(g)
+    robot = Robot(length=4, width=4)
+    wide = _guide_of([(10, 4), (40, 13), (70, 4)])
+    room = float(point_clearance(c, [(40, 13)])[0])  # the clearance it had (lower bound)
+    assert 6.0 < room <= 6.5
+    roomy = pull_guide(wide, c, g, robot, room=room).points[1]
+    bare = pull_guide(wide, c, g, robot, room=0.0).points[1]
+    assert segment_clear(c, roomy, roomy, room, g)  # it keeps the room it had
+    assert bare[1] < roomy[1] < 13.0  # with none to keep it slides on
+    assert segment_clear(c, bare, bare, robot.half_diagonal, g)  # but keeps room to turn
+
+
+def test_pull_leaves_a_straight_guide_and_needs_the_grid():
+    g = block_room()
+    c = clearance_map(g)
+    robot = Robot(length=4, width=4)
+    straight = _guide_of([(10, 10), (40, 10), (70, 10)])
+    assert pull_guide(straight, c, g, robot) is straight  # less than a sample to gain
+    with pytest.raises(InputError, match="grid"):
+        pull_guide(straight, c, None, robot)
+
+
+def test_pull_kernel_matches_the_plain_reference():
+    pulled = 0
+    for seed in range(8):
+        rng = np.random.default_rng(seed)
+        g = random_room(rng, int(rng.integers(40, 80)), int(rng.integers(40, 80)))
+        robot = Robot(length=2, width=1.5)
+        c = clearance_map(g)
+        space = build_search_space(g, robot, (0, 0), (0, 0), 0.0, clearance=c)
+        free = np.argwhere(c >= robot.half_diagonal + 0.5)
+        for _ in range(6):
+            (sy, sx), (gy, gx) = free[rng.choice(len(free), size=2, replace=False)]
+            nodes = graph_nodes((sx, sy), (gx, gy), space.markers.points)
+            _, guide, _ = lazy_guide(c, robot, nodes, None, grid=g)
+            if not guide.found:
+                continue
+            room = float(rng.uniform(0.0, 3.0 * robot.diagonal))
+            got = pull_guide(guide, c, g, robot, room=room)
+            want, idx = naive_guide.pull(
+                g, c, robot, room, guide.points, guide.node_indices, PULL_PASSES, PULL_HALVINGS
+            )
+            np.testing.assert_array_equal(got.points, want)
+            assert got.node_indices.tolist() == idx.tolist()
+            assert got.length <= guide.length + 1e-9
+            pulled += got is not guide
+    assert pulled >= 5, "the maps' guides were pulled"

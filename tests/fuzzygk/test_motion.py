@@ -144,3 +144,25 @@ def test_stop_check_kernel_matches_the_plain_reference(case):
     c = clearance_map(g)
     stop = stop_check(g)
     assert stop.level(x, y, a, v, turn) == naive_motion.brake_level(g, c, ROBOT, x, y, a, v, turn)
+
+
+# -- keeping the guide in sight ------------------------------------------------------------
+def test_a_safe_fuzzy_step_that_loses_the_guide_is_replaced_by_one_that_keeps_it():
+    # open space, heading +x at speed 2; the fuzzy controller turns by +0.3 rad (toward -y).
+    # Say the guide is seen only from y > 30: the governor's nearest safe step that keeps
+    # it turns the other way, and says why
+    stop = stop_check(walled())
+    pose = (30.0, 30.0, math.pi / 2, 2.0)
+    args = (stop, ROBOT, pose, 0.3, 0.0, 50.0, 100.0, (12, 0.5, 1e9, False))
+    fuzzy = choose_step(*args)
+    assert fuzzy.governor == "" and fuzzy.turn == 0.3 and fuzzy.y < 30.0
+    kept = choose_step(*args, lambda x, y: y > 30.0)
+    assert kept.governor == "governor: fuzzy step lost sight of the guide"
+    assert kept.y > 30.0 and kept.turn < 0.0
+    assert abs(kept.turn) <= ROBOT.turn_limit(kept.speed) + 1e-12
+    assert abs(kept.speed - 2.0) <= ROBOT.max_acceleration + 1e-12
+    assert stop.level(kept.x, kept.y, kept.heading, kept.speed, kept.turn) == 2
+    # when no safe step keeps the guide in sight, the fuzzy step stands
+    assert choose_step(*args, lambda x, y: False) == fuzzy
+    # and a fuzzy step that keeps it is taken as it is
+    assert choose_step(*args, lambda x, y: True) == fuzzy

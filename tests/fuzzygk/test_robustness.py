@@ -232,3 +232,66 @@ def test_a_held_corner_is_settled_straight_so_the_path_does_not_curl_across_itse
     assert t.speed[settling[-1]] == 0.0  # it stops there, then turns on the spot
     assert t.fallback[settling[-1] + 1] == "turn on the spot"
     assert len(self_crossings(np.column_stack([t.x, t.y]))) == 0
+
+
+def test_the_pulled_guide_runs_straight_through_a_row_of_doors():
+    """room-64-64-8 x8, entry 466, from rest at -132.5 deg: the markers are sparse, so the
+    cheapest sequence of them zigzags through the doors (1.38 x the optimum) and the robot
+    followed it, 1.32 x the footprint-aware optimum (227.82 cells, the robustness
+    benchmark's string-pulled A* for the half-diagonal disc). The string-pulled guide is
+    shorter and the path well within 1.3 of the optimum (under 1.2)."""
+
+    optimum = 227.82405982215838
+    scn = _room_case("room-64-64-8", 466, -132.46916549876556)
+    res = plan(scn)
+    assert res.success, res.reason
+    assert_every_step_within_limits(res)
+    t = res.table
+    rest = math.hypot(t.x[-1] - scn.goal[0], t.y[-1] - scn.goal[1])
+    assert (res.path_length + rest) / optimum < 1.2
+    assert -1 in res.search.guide.node_indices.tolist()  # points were pulled off markers
+    # the search's own guide, unpulled, is longer
+    space = build_search_space(
+        np.asarray(scn.map.grid, np.uint8), scn.robot, scn.start, scn.goal, None
+    )
+    assert space.guide.length == res.search.guide.length
+    nodes = graph_nodes(scn.start, scn.goal, space.markers.points)
+    _, raw, _ = lazy_guide(
+        space.clearance, scn.robot, nodes, None, grid=np.asarray(scn.map.grid, np.uint8)
+    )
+    assert raw.length > 1.35 * optimum > res.search.guide.length
+
+
+def test_the_robot_keeps_the_guide_in_sight_rather_than_dodge_into_a_pocket(monkeypatch):
+    """random-32-32-10 x4, entry 178, from rest at 67.8 deg, on the search's own guide
+    (not pulled): it grazes a block (x 35.5..39.5, y 19.5..23.5) 2.1 cells off, the robot
+    drifts 1.3 cells to the block's side, and the fuzzy controller dodged it on the side
+    away from the guide, into a pocket it could leave only across its own path. Steps
+    that keep the next guide points in sight come first (the governor's nearest safe
+    one), so it passes the block on the guide's side."""
+    import fuzzygk.guide
+    from comparison.metrics import self_crossings
+
+    monkeypatch.setattr(fuzzygk.guide, "PULL_PASSES", 0)
+    res = plan(_room_case("random-32-32-10", 178, 67.82102914842079, k=4))
+    assert res.success, res.reason
+    assert_every_step_within_limits(res)
+    t = res.table
+    assert -1 not in res.search.guide.node_indices.tolist()  # the search's guide
+    assert len(self_crossings(np.column_stack([t.x, t.y]))) == 0
+    assert res.steps < 45  # straight on, not into the pocket and back (56 steps)
+
+
+def test_sees_guide_is_a_thin_line_to_the_next_guide_points():
+    # a wall x 39.5..44.5, y -0.5..19.5 (open below): from (20, 10) the guide point
+    # (60, 10) is behind it, the one after it (60, 45) in sight; from (30, 5) neither
+    g = np.zeros((60, 80), np.uint8)
+    g[0:20, 40:45] = 1
+    c = clearance_map(g)
+    p = PlannerParams().resolved(ROBOT, 100.0, 140.0)
+    f = GuideFollower(np.array([(20.0, 45.0), (60.0, 10.0), (60.0, 45.0)]), c, g, ROBOT, p)
+    assert f.i == 1
+    assert f.sees_guide(20.0, 45.0) and not f.lost(20.0, 45.0)
+    assert f.lost(20.0, 10.0) and f.sees_guide(20.0, 10.0)  # (60, 45) seen under the wall
+    assert not f.sees_guide(20.0, 10.0, ahead=0)
+    assert f.lost(30.0, 5.0) and not f.sees_guide(30.0, 5.0)
