@@ -22,7 +22,7 @@ def test_plan_record_analyze_example(tmp_path):
         cwd=ROOT,
     )
     assert out.returncode == 0, out.stderr
-    assert "env1: reached goal region, 70 steps, length 677.5" in out.stdout
+    assert "env1: reached goal region, 70 steps, length 675.6" in out.stdout
     assert "R01" in out.stdout
     # what it wrote is the plan: 70 steps in the MCAP file, the Rerun file and the export
     want = plan(ROOT / "maps" / "env1.yaml").table

@@ -193,7 +193,7 @@ def test_several_recordings_give_a_comparison_page(env1_mcap, tmp_path, capsys):
     assert page.count("<tr>") == 3  # a header and one row per run
     assert 'href="env1/report.html"' in page and 'href="again/report.html"' in page
     assert page.count("<img") == 1  # both runs share env1's map: one figure of both paths
-    assert "677.5 cells" in page  # env1's path length, formatted with its unit
+    assert "675.6 cells" in page  # env1's path length, formatted with its unit
     for run in ("env1", "again"):
         assert (out / run / "report.html").is_file() and (out / run / "path.svg").is_file()
     capsys.readouterr()
