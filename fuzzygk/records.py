@@ -104,7 +104,7 @@ class GuideSequence:
 
     kind: ClassVar[str] = "guide"
     points: np.ndarray  #: (G, 2) float64 of (x, y); first = start, last = goal
-    node_indices: np.ndarray  #: (G,) int64 into SearchGraph.nodes
+    node_indices: np.ndarray  #: (G,) int64 into SearchGraph.nodes; -1: pulled off its node
     cost: float  #: total of eq. 1 along the sequence
     length: float  #: total Euclidean length
     turning_cost: float  #: total turning price
