@@ -17,12 +17,6 @@ from .sweep import Shared, Task, _resolve
 
 #: Name of the worker plugin that warms a worker's planners up (:class:`WarmUp`).
 WARM_UP_PLUGIN = "fuzzygk-warm-up"
-#: Dask settings of the LocalCluster's workers. Dask sets glibc's MALLOC_TRIM_THRESHOLD_
-#: (to hand memory back to the OS sooner), which also fixes malloc's mmap threshold at
-#: 128 KiB: every array of a plan above it is then mapped and zeroed afresh (page faults)
-#: instead of reused; a plan makes many such arrays. Dask's statistical profiler (every
-#: 10 ms) and the event loop's health check (every 20 ms) take the GIL from the running
-#: task; on a busy machine each hand-over can wait for a time slice of the OS.
 #: Completions between two counts of the workers' threads (:func:`run_dask`).
 RECOUNT = 64
 #: Tasks kept submitted per worker thread (:func:`_window`); refilled when half are done.
@@ -35,8 +29,17 @@ PER_THREAD = 16
 #: (:func:`_prefetch`), and the priority they get (runs have 0).
 LOOKAHEAD = 16
 PREFETCH_PRIORITY = 1
+#: Dask settings of the LocalCluster's workers. Dask sets glibc's MALLOC_TRIM_THRESHOLD_
+#: (to hand memory back to the OS sooner), which also fixes malloc's mmap threshold at
+#: 128 KiB: every array of a plan above it is then mapped and zeroed afresh (page faults)
+#: instead of reused; a plan makes many such arrays. Dask's statistical profiler (every
+#: 10 ms) and the event loop's health check (every 20 ms) take the GIL from the running
+#: task; on a busy machine each hand-over can wait for a time slice of the OS.
 QUIET_WORKERS = {
     "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+    # one thread a worker for the distance transforms too (fuzzygk.clearance): the
+    # workers already use every core
+    "distributed.nanny.pre-spawn-environ.FUZZYGK_THREADS": "1",
     "distributed.worker.profile.enabled": False,
     "distributed.admin.tick.interval": "500ms",
     "distributed.admin.system-monitor.interval": "2s",

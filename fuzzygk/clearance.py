@@ -14,6 +14,7 @@ import numpy as np
 
 from . import _clearance_kernels as _k
 from .checks import check_grid
+from .errors import InputError
 
 #: Distance from a cell's centre to any point of its square is at most this.
 HALF_CELL_DIAGONAL = math.sqrt(0.5)
@@ -22,18 +23,34 @@ HALF_CELL_DIAGONAL = math.sqrt(0.5)
 #: GIL); smaller maps are done in one call (a thread costs more than it saves there).
 THREADED_CELLS = 1 << 20
 MAX_THREADS = 4
+#: Environment variable that caps those threads (e.g. 1 in each worker of a sweep).
+THREADS_ENV = "FUZZYGK_THREADS"
 
 
 def _threads(cells: int) -> int:
     """Threads for a distance transform of ``cells`` cells: 1 below
-    :data:`THREADED_CELLS`, else the CPUs this process may use (at most
-    :data:`MAX_THREADS`)."""
+    :data:`THREADED_CELLS`, else the CPUs this process may use, at most
+    :data:`MAX_THREADS` and at most ``FUZZYGK_THREADS`` when that is set (a process that
+    shares the cores with others of its kind, such as a Dask worker of a sweep, sets 1).
+
+    Raises
+    ------
+    InputError
+        ``FUZZYGK_THREADS`` is set but not a whole number >= 1.
+    """
     if cells < THREADED_CELLS:
         return 1
     try:
         cpus = len(os.sched_getaffinity(0))
     except AttributeError:  # not on Linux
         cpus = os.cpu_count() or 1
+    limit = os.environ.get(THREADS_ENV)
+    if limit is not None:
+        if not limit.strip().isdigit() or int(limit) < 1:
+            raise InputError(
+                f"{THREADS_ENV}={limit!r} must be a whole number >= 1", field=THREADS_ENV
+            )
+        cpus = min(cpus, int(limit))
     return max(1, min(MAX_THREADS, cpus))
 
 

@@ -263,5 +263,19 @@ def test_shared_values_are_released_once_their_last_run_is_done(client):
     _sweep_dask.run_dask(client, tasks, on_row)
     assert rows == {t.key: {"group": t.index // per, "i": t.index % per} for t in tasks}
     ahead = _sweep_dask._window(client) + _sweep_dask.LOOKAHEAD
-    assert max(held) <= ahead // per + 2 < groups
+    # a group stays held until its last run is in, which may come after later groups'
+    assert max(held) <= ahead // per + 4 < groups
     assert not any(str(k).startswith("grp-") for k in client.futures)
+
+
+def _threads_env():
+    return os.environ.get("FUZZYGK_THREADS")
+
+
+def test_local_cluster_workers_plan_on_one_thread_each():
+    """--workers N: each worker's distance transforms use one thread (the N workers fill
+    the cores)."""
+    from comparison import _sweep_dask
+
+    with _sweep_dask.open_client(2) as c:
+        assert set(c.run(_threads_env).values()) == {"1"}

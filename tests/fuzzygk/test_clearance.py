@@ -8,6 +8,7 @@ from scipy import ndimage
 
 from fuzzygk import clearance
 from fuzzygk.clearance import HALF_CELL_DIAGONAL, center_distance_map, clearance_map
+from fuzzygk.errors import InputError
 from fuzzygk.maps import load_map
 
 
@@ -86,5 +87,14 @@ def test_thread_count_rule(monkeypatch):
     assert clearance._threads(clearance.THREADED_CELLS) == clearance.MAX_THREADS
     monkeypatch.setattr(clearance.os, "sched_getaffinity", lambda pid: {0, 1})
     assert clearance._threads(1 << 24) == 2
+    monkeypatch.setenv("FUZZYGK_THREADS", "1")
+    assert clearance._threads(1 << 24) == 1
+    monkeypatch.setenv("FUZZYGK_THREADS", "3")
+    assert clearance._threads(1 << 24) == 2  # never more than the CPUs
+    for bad in ("0", "two", "-1", ""):
+        monkeypatch.setenv("FUZZYGK_THREADS", bad)
+        with pytest.raises(InputError, match="FUZZYGK_THREADS"):
+            clearance._threads(1 << 24)
+    assert clearance._threads(10) == 1  # small maps never read it
     assert clearance._blocks(10, 3) == [(0, 3), (3, 6), (6, 10)]
     assert clearance._blocks(2, 4) == [(0, 1), (1, 2)]
