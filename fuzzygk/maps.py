@@ -108,25 +108,6 @@ class GridMap:
         return (self.height, self.width)
 
     @property
-    def clearance(self) -> np.ndarray:
-        """(H, W) float64, read-only: :func:`fuzzygk.clearance.clearance_map` of the grid,
-        computed on first use and kept with the map (the grid cannot change). Not pickled:
-        a copy of the map sent to another process computes it again when it needs it."""
-        c = self.__dict__.get("_clearance")
-        if c is None:
-            from .clearance import clearance_map
-
-            c = clearance_map(self.grid)
-            c.setflags(write=False)
-            object.__setattr__(self, "_clearance", c)
-        return c
-
-    def __getstate__(self) -> dict:
-        state = dict(self.__dict__)
-        state.pop("_clearance", None)
-        return state
-
-    @property
     def sha256(self) -> str:
         """Hex SHA-256 over the grid's shape, dtype and bytes (see :func:`grid_sha256`)."""
         return self._sha256

@@ -282,7 +282,7 @@ def validate_scenario(s: Scenario) -> None:
         ``start_heading``) with the numbers that are wrong.
     """
     gmap, robot = s.map, s.robot
-    clear = gmap.clearance  # computed once per map: a .scen file makes many scenarios on it
+    clear = clearance_map(gmap.grid)
     need = robot.half_diagonal
     for field, point in (("start", s.start), ("goal", s.goal)):
         x, y = point

@@ -310,24 +310,3 @@ def test_real_movingai(movingai, name):
     goals = np.array([e.goal for e in scen])
     assert not m.grid[starts[:, 1], starts[:, 0]].any()
     assert not m.grid[goals[:, 1], goals[:, 0]].any()
-
-
-def test_clearance_is_computed_once_kept_read_only_and_not_pickled(monkeypatch):
-    import pickle
-
-    from fuzzygk import clearance
-
-    g = np.zeros((6, 9), np.uint8)
-    g[2, 3] = 1
-    m = GridMap(g)
-    calls = []
-    real = clearance.clearance_map
-    monkeypatch.setattr(clearance, "clearance_map", lambda grid: calls.append(1) or real(grid))
-    c = m.clearance
-    np.testing.assert_array_equal(c, real(g))
-    assert m.clearance is c and len(calls) == 1  # kept
-    assert not c.flags.writeable
-    copy = pickle.loads(pickle.dumps(m))
-    assert "_clearance" not in copy.__dict__ and copy == m
-    np.testing.assert_array_equal(copy.clearance, c)
-    assert len(calls) == 2  # the copy computed its own
