@@ -83,7 +83,8 @@ def _scenario(size: int):
     s = size // 256
     k = size / 512
     start, goal = _endpoints()
-    gmap = load_map(BERLIN.with_suffix(".map"), upscale=s)
+    # 8192 x 8192 is over load_map's default limit (64 M cells): raise it, as --max-cells does
+    gmap = load_map(BERLIN.with_suffix(".map"), upscale=s, max_cells=size * size)
     a = (start[0] * s + (s - 1) / 2, start[1] * s + (s - 1) / 2)
     b = (goal[0] * s + (s - 1) / 2, goal[1] * s + (s - 1) / 2)
     robot = Robot(length=10 * k, width=10 * k, max_speed=10 * k, max_acceleration=3 * k)
