@@ -154,6 +154,11 @@ def test_guide_is_the_exhaustive_minimum(case):
 
 
 # -- the graph -------------------------------------------------------------------------
+def with_clearance(g):
+    """(grid, its clearance map, the 4 x 4 robot): what most cases here start from."""
+    return g, clearance_map(g), Robot(length=4, width=4)
+
+
 def corridor_map():
     """A 60 x 40 room with a wall across the middle and a gap at the bottom."""
     g = np.zeros((40, 60), dtype=np.uint8)
@@ -162,9 +167,7 @@ def corridor_map():
 
 
 def test_graph_edges_are_exactly_the_clear_pairs_and_pruning_keeps_the_optimum():
-    g = corridor_map()
-    c = clearance_map(g)
-    robot = Robot(length=4, width=4)
+    g, c, robot = with_clearance(corridor_map())
     markers = np.array([[15, 33.5], [45, 33.5], [30, 33.5], [10, 10], [50, 10], [20, 33.5]])
     start, goal = (8.0, 5.0), (52.0, 5.0)
     # without the grid: the conservative test's pairs
@@ -335,14 +338,20 @@ def random_room(rng, h, w):
     return g
 
 
-@pytest.mark.parametrize("seed", range(12))
-def test_lazy_guide_matches_the_full_graph_on_random_maps(seed):
-    rng = np.random.default_rng(seed)
-    g = random_room(rng, int(rng.integers(30, 70)), int(rng.integers(30, 70)))
+def random_space(rng, lo: int, hi: int):
+    """A random room of lo..hi cells a side, a 2 x 1.5 robot, the clearance map, the search
+    space (its markers) and the cells where the robot fits with half a cell to spare."""
+    g = random_room(rng, int(rng.integers(lo, hi)), int(rng.integers(lo, hi)))
     robot = Robot(length=2, width=1.5)
     c = clearance_map(g)
     space = build_search_space(g, robot, (0, 0), (0, 0), 0.0, clearance=c)
-    free = np.argwhere(c >= robot.half_diagonal + 0.5)
+    return g, robot, c, space, np.argwhere(c >= robot.half_diagonal + 0.5)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_lazy_guide_matches_the_full_graph_on_random_maps(seed):
+    rng = np.random.default_rng(seed)
+    g, robot, c, space, free = random_space(rng, 30, 70)
     assert len(free) >= 2, "every seed's map has room for the robot"
     for _ in range(4):
         (sy, sx), (gy, gx) = free[rng.choice(len(free), size=2, replace=False)]
@@ -488,9 +497,7 @@ def block_room():
 
 
 def test_pull_moves_a_wide_detour_toward_the_obstacle_but_no_nearer_than_its_legs_ran():
-    g = block_room()
-    c = clearance_map(g)
-    robot = Robot(length=4, width=4)
+    g, c, robot = with_clearance(block_room())
     # round the block's top hugging the room's wall: through (40, 4), 3.5 cells from it;
     # the legs may come as near the block's corners as that
     wide = _guide_of([(10, 30), (40, 4), (70, 30)])
@@ -518,8 +525,7 @@ def test_pull_keeps_the_room_a_corner_had():
     # the guide point (40, 13) below it, 6.5 cells from it, slides up toward it
     g = block_room()
     g[0:7, 38:43] = 1
-    c = clearance_map(g)
-    robot = Robot(length=4, width=4)
+    g, c, robot = with_clearance(g)
     wide = _guide_of([(10, 4), (40, 13), (70, 4)])
     room = float(point_clearance(c, [(40, 13)])[0])  # the clearance it had (lower bound)
     assert 6.0 < room <= 6.5
@@ -531,9 +537,7 @@ def test_pull_keeps_the_room_a_corner_had():
 
 
 def test_pull_leaves_a_straight_guide_and_needs_the_grid():
-    g = block_room()
-    c = clearance_map(g)
-    robot = Robot(length=4, width=4)
+    g, c, robot = with_clearance(block_room())
     straight = _guide_of([(10, 10), (40, 10), (70, 10)])
     assert pull_guide(straight, c, g, robot) is straight  # less than a sample to gain
     with pytest.raises(InputError, match="grid"):
@@ -544,11 +548,7 @@ def test_pull_kernel_matches_the_plain_reference():
     pulled = 0
     for seed in range(8):
         rng = np.random.default_rng(seed)
-        g = random_room(rng, int(rng.integers(40, 80)), int(rng.integers(40, 80)))
-        robot = Robot(length=2, width=1.5)
-        c = clearance_map(g)
-        space = build_search_space(g, robot, (0, 0), (0, 0), 0.0, clearance=c)
-        free = np.argwhere(c >= robot.half_diagonal + 0.5)
+        g, robot, c, space, free = random_space(rng, 40, 80)
         for _ in range(6):
             (sy, sx), (gy, gx) = free[rng.choice(len(free), size=2, replace=False)]
             nodes = graph_nodes((sx, sy), (gx, gy), space.markers.points)
