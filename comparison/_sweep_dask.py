@@ -38,8 +38,9 @@ PREFETCH_PRIORITY = 1
 QUIET_WORKERS = {
     "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
     # one thread a worker for the distance transforms too (fuzzygk.clearance): the
-    # workers already use every core
-    "distributed.nanny.pre-spawn-environ.FUZZYGK_THREADS": "1",
+    # workers already use every core. Set in the worker process only ("environ"; the
+    # pre-spawn ones are also left set in this process by Dask's nanny)
+    "distributed.nanny.environ.FUZZYGK_THREADS": "1",
     "distributed.worker.profile.enabled": False,
     "distributed.admin.tick.interval": "500ms",
     "distributed.admin.system-monitor.interval": "2s",

@@ -279,3 +279,4 @@ def test_local_cluster_workers_plan_on_one_thread_each():
 
     with _sweep_dask.open_client(2) as c:
         assert set(c.run(_threads_env).values()) == {"1"}
+    assert _threads_env() is None  # not left set in this process

@@ -82,6 +82,7 @@ def test_threaded_blocks_give_the_one_call_numbers(movingai, monkeypatch, thread
 
 
 def test_thread_count_rule(monkeypatch):
+    monkeypatch.delenv("FUZZYGK_THREADS", raising=False)
     assert clearance._threads(clearance.THREADED_CELLS - 1) == 1
     monkeypatch.setattr(clearance.os, "sched_getaffinity", lambda pid: {0, 1, 2, 3, 4, 5, 6, 7})
     assert clearance._threads(clearance.THREADED_CELLS) == clearance.MAX_THREADS
