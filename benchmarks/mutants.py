@@ -648,8 +648,8 @@ SENSORS = (
     Mutant(
         "clearance-map-half-cell",
         "fuzzygk/clearance.py",
-        "return _distance_map(_writable_grid(grid), HALF_CELL_DIAGONAL)",
-        "return _distance_map(_writable_grid(grid), 0.5)",
+        "return _distance_map(kernel_grid(grid), HALF_CELL_DIAGONAL)",
+        "return _distance_map(kernel_grid(grid), 0.5)",
         "clearance map low by half a cell, not half a diagonal",
         (_F + "test_clearance.py", _F + "test_scenario.py", *_SENSORS),
     ),

@@ -16,6 +16,7 @@ from .errors import InputError
 
 __all__ = [
     "check_grid",
+    "kernel_grid",
     "check_clearance",
     "check_point",
     "check_number",
@@ -60,6 +61,14 @@ def check_grid(grid, source: str | None = None) -> np.ndarray:
     if a.dtype != np.uint8 or a.max(initial=0) > 1:
         a = (a != 0).astype(np.uint8)
     return np.ascontiguousarray(a)
+
+
+def kernel_grid(grid, source: str | None = None) -> np.ndarray:
+    """:func:`check_grid`, and a writable copy of a read-only grid (a map's grid is read-
+    only): the kernels only read it, but numba's dispatcher takes a slow path for read-only
+    arrays on every call and compiles a second signature for them."""
+    g = check_grid(grid, source=source)
+    return g if g.flags.writeable else g.copy()
 
 
 def check_clearance(clearance, shape, source: str | None = None) -> np.ndarray:

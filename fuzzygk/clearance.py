@@ -13,7 +13,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 
 from . import _clearance_kernels as _k
-from .checks import check_grid
+from .checks import kernel_grid
 from .errors import InputError
 
 #: Distance from a cell's centre to any point of its square is at most this.
@@ -76,15 +76,6 @@ def _distance_map(grid: np.ndarray, bias: float) -> np.ndarray:
     return out
 
 
-def _writable_grid(grid) -> np.ndarray:
-    g = check_grid(grid)
-    if not g.flags.writeable:
-        # the kernel only reads it; a writable copy keeps one compiled signature per
-        # process (and numba's dispatcher is slower for read-only arrays)
-        g = g.copy()
-    return g
-
-
 def center_distance_map(grid: np.ndarray) -> np.ndarray:
     """(H, W) float64: Euclidean distance from each cell centre to the nearest obstacle
     cell centre (0 on obstacles); the map's outside is a ring of obstacle cells.
@@ -94,7 +85,7 @@ def center_distance_map(grid: np.ndarray) -> np.ndarray:
     InputError
         ``grid`` is not a non-empty 2-D array of numbers (:func:`fuzzygk.checks.check_grid`).
     """
-    return _distance_map(_writable_grid(grid), 0.0)
+    return _distance_map(kernel_grid(grid), 0.0)
 
 
 def clearance_map(grid: np.ndarray) -> np.ndarray:
@@ -110,4 +101,4 @@ def clearance_map(grid: np.ndarray) -> np.ndarray:
     InputError
         As :func:`center_distance_map`.
     """
-    return _distance_map(_writable_grid(grid), HALF_CELL_DIAGONAL)
+    return _distance_map(kernel_grid(grid), HALF_CELL_DIAGONAL)

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _footprint_kernels as _k
-from .checks import check_clearance, check_grid, check_positive
+from .checks import check_clearance, check_grid, check_positive, kernel_grid
 
 #: Sub-pose spacing of the swept check: translation (cells) and rotation (radians).
 SWEEP_MAX_MOVE = 0.5
@@ -146,12 +146,7 @@ class FootprintOnGrid:
     """
 
     def __init__(self, grid, length, width, clearance=None):
-        self.grid = check_grid(grid)
-        if not self.grid.flags.writeable:
-            # a copy of our own (never written): numba's dispatcher takes a slow path for
-            # read-only arrays, a fraction of a microsecond on every call (the planner
-            # hands in a writable copy of the map's read-only grid for all its stages)
-            self.grid = self.grid.copy()
+        self.grid = kernel_grid(grid)  # a copy of our own when read-only, never written
         self.length = check_positive(length, "length")
         self.width = check_positive(width, "width")
         self.clearance_map = (

@@ -389,8 +389,6 @@ def pull_guide(
     if grid is None:
         raise InputError("pull_guide needs the occupancy grid (exact tests)", field="grid")
     g = _optional_grid(grid, c.shape)
-    if not g.flags.writeable:  # numba takes a slow path for read-only arrays
-        g = g.copy()
     pts = np.ascontiguousarray(np.asarray(guide.points, dtype=np.float64).reshape(-1, 2))
     nodes = np.ascontiguousarray(np.asarray(guide.node_indices, dtype=np.int64))
     room = 2.0 * robot.diagonal if room is None else float(room)

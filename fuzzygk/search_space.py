@@ -45,7 +45,7 @@ import numpy as np
 
 from . import _grid_kernels as gk
 from . import _visibility_kernels as vk
-from .checks import check_clearance, check_grid, check_point
+from .checks import check_clearance, check_grid, check_point, kernel_grid
 from .clearance import clearance_map
 from .docstrings import shared_parameters
 from .errors import InputError
@@ -261,10 +261,11 @@ def _clearance(clearance) -> np.ndarray:
 
 
 def _optional_grid(grid, shape) -> np.ndarray:
-    """The occupancy grid for the exact kernels, or a (0, 0) array (conservative) for None."""
+    """The occupancy grid for the exact kernels (:func:`fuzzygk.checks.kernel_grid`), or a
+    (0, 0) array (conservative) for None."""
     if grid is None:
         return np.zeros((0, 0), dtype=np.uint8)
-    g = check_grid(grid)
+    g = kernel_grid(grid)
     if g.shape != tuple(shape):
         raise InputError(
             f"occupancy grid has shape {g.shape}, the clearance map {tuple(shape)}", field="grid"
@@ -334,8 +335,6 @@ class LineOfSight:
     def __init__(self, clearance, grid, radius: float):
         self.clearance = _clearance(clearance)
         self.grid = _optional_grid(grid, self.clearance.shape)
-        if not self.grid.flags.writeable:  # numba takes a slow path for read-only arrays
-            self.grid = self.grid.copy()
         self.radius = float(radius)
         if not (math.isfinite(self.radius) and self.radius >= 0):
             raise InputError(f"radius = {radius!r} must be >= 0", field="radius")

@@ -99,3 +99,18 @@ def test_thread_count_rule(monkeypatch):
     assert clearance._threads(10) == 1  # small maps never read it
     assert clearance._blocks(10, 3) == [(0, 3), (3, 6), (6, 10)]
     assert clearance._blocks(2, 4) == [(0, 1), (1, 2)]
+
+
+def test_kernel_grid_copies_only_a_read_only_grid():
+    """The grid every kernel reads (fuzzygk.checks.kernel_grid): checked, and a writable
+    copy of a read-only one (a map's grid is read-only)."""
+    from fuzzygk.checks import kernel_grid
+
+    g = np.zeros((3, 4), np.uint8)
+    g[1, 2] = 1
+    assert kernel_grid(g) is g  # already a writable 0/1 uint8 grid: no copy
+    g.setflags(write=False)
+    k = kernel_grid(g)
+    assert k is not g and k.flags.writeable and np.array_equal(k, g)
+    with pytest.raises(InputError, match="2-D"):
+        kernel_grid(np.zeros(3))
