@@ -405,8 +405,8 @@ def _costed_guide(points, node_indices, start_heading, robot: Robot) -> GuideSeq
     """A GuideSequence of ``points`` with the length and turning price of eqs. 1-4."""
     d = np.diff(points, axis=0)
     length = float(np.hypot(d[:, 0], d[:, 1]).sum())
-    heads = [heading(points[k], points[k + 1]) for k in range(len(points) - 1)]
-    turns = [heads[k + 1] - heads[k] for k in range(len(heads) - 1)]
+    heads = angles.headings(points)
+    turns = list(np.diff(heads))
     if start_heading is not None:
         turns.append(heads[0] - float(start_heading))
     r = float(robot.min_turning_radius)
