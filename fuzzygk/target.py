@@ -153,23 +153,26 @@ class GuideFollower:
         steps that keep this true (:func:`fuzzygk.motion.choose_step`)."""
         if self.locked or not self.use_guide:
             return True
-        if self._sees(x, y, self.i):
-            return True
+        return self._sees(x, y, self.i) or self._first_seen_after(x, y, ahead) is not None
+
+    def _first_seen_after(self, x, y, ahead: int) -> int | None:
+        """The first of the ``ahead`` guide points after the next one that a thin line
+        from (x, y) reaches, or None."""
         for j in range(self.i + 1, min(self.i + 1 + ahead, self.n)):
             if self.ray.clear(x, y, self.g[j][0], self.g[j][1]):
-                return True
-        return False
+                return j
+        return None
 
     def rejoin(self, x, y, ahead: int = 5) -> bool:
         """Skip to the first of the next ``ahead`` guide points after the next one that the
         robot at (x, y) can see (it passed the next one out of sight, e.g. round a
         corner); True when there is one. The cheap remedy tried before a re-plan."""
-        for j in range(self.i + 1, min(self.i + 1 + ahead, self.n)):
-            if self.ray.clear(x, y, self.g[j][0], self.g[j][1]):
-                self.i = j
-                self.s = max(self.s, self.cum[j - 1])
-                return True
-        return False
+        j = self._first_seen_after(x, y, ahead)
+        if j is None:
+            return False
+        self.i = j
+        self.s = max(self.s, self.cum[j - 1])
+        return True
 
     def in_sight(self, x, y, point) -> bool:
         """Line of sight for the robot's width from (x, y) to ``point``."""
@@ -274,15 +277,14 @@ class GuideFollower:
         return j
 
 
-def _narrow_corners(guide: np.ndarray, clearance, params, turns=None) -> np.ndarray:
+def _narrow_corners(guide: np.ndarray, clearance, params, turns) -> np.ndarray:
     """(K,) bool: guide points where the sequence turns by more than
-    ``fixed_corner_deg`` (``turns``, default :func:`_corner_turns` over
-    :func:`_corner_reach`) and the clearance (at the point's cell) is under
-    ``narrow_clearance``: narrow, large-angle turns, where the target is held."""
+    ``fixed_corner_deg`` (``turns``: :func:`_corner_turns` over :func:`_corner_reach`)
+    and the clearance (at the point's cell) is under ``narrow_clearance``: narrow,
+    large-angle turns, where the target is held."""
     n = len(guide)
     fixed = np.zeros(n, bool)
     lim = math.radians(params.fixed_corner_deg)
-    turns = _corner_turns(guide, _corner_reach(params)) if turns is None else turns
     for i in range(1, n - 1):
         cx, cy = nearest_cell(guide[i][0], guide[i][1], clearance.shape)
         fixed[i] = abs(turns[i]) > lim and clearance[cy, cx] < params.narrow_clearance
