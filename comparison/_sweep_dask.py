@@ -118,14 +118,18 @@ def _shared_keys(value, out: set) -> set:
     return out
 
 
+def _task_args(task: Task):
+    """``task``'s arguments, then its warm-up's."""
+    yield from task.args
+    if task.warm_up is not None:
+        yield from task.warm_up.args
+
+
 def _uses(task: Task) -> set:
     """The keys of every Shared value ``task`` needs (its warm-up's included)."""
     out: set = set()
-    for a in task.args:
+    for a in _task_args(task):
         _shared_keys(a, out)
-    if task.warm_up is not None:
-        for a in task.warm_up.args:
-            _shared_keys(a, out)
     return out
 
 
@@ -134,11 +138,8 @@ def _prefetch(client, tasks: Sequence[Task], shared: dict) -> None:
     queued now (a higher priority): a worker computes the next scenario's context while
     the other still runs this one's, instead of both waiting for it."""
     for t in tasks:
-        for a in t.args:
+        for a in _task_args(t):
             _future(client, a, shared, priority=PREFETCH_PRIORITY)
-        if t.warm_up is not None:
-            for a in t.warm_up.args:
-                _future(client, a, shared, priority=PREFETCH_PRIORITY)
 
 
 def _submit(client, tasks: Sequence[Task], shared: dict) -> list:
