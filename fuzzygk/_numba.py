@@ -82,11 +82,12 @@ def source_digest(root: Path) -> str:
     return h.hexdigest()[:16]
 
 
-def cache_dir(root: Path, base: Path) -> Path:
-    """``base / <digest of root's sources>``; older digest folders beyond
+def cache_dir(root: Path, base: Path, digest: str | None = None) -> Path:
+    """``base / <digest of root's sources>`` (``digest``, when the caller has it:
+    :func:`source_digest` reads every kernel source); older digest folders beyond
     :data:`KEEP_CACHES` are removed (best effort; so are the folders :func:`seed` unpacks
     into, should a process have died meanwhile)."""
-    here = base / source_digest(root)
+    here = base / (digest or source_digest(root))
     try:
         others = sorted(
             (p for p in base.iterdir() if p.is_dir() and p != here),
@@ -269,7 +270,7 @@ def _configure_cache() -> tuple[bool, Path | None]:
         return False, None  # numba's own default, __pycache__ beside the sources (mutation.py)
     digest = source_digest(PACKAGE)
     try:
-        folder = cache_dir(PACKAGE, _base())
+        folder = cache_dir(PACKAGE, _base(), digest)
         new = not folder.is_dir() or not any(folder.iterdir())
         manifest = shipped_manifest()
         cpu = choose_cpu(manifest, digest)
