@@ -42,9 +42,18 @@ def test_csgraph_failures_carry_reasons():
 
 
 def test_ompl_peer_plans_a_collision_free_path(small):
+    """OMPL is not reproducible under a seed (its generators are seeded once a process, so
+    a run depends on the tests before it), and its discrete motion check may let a path
+    graze a corner, which the exact re-check then refuses (the module notes). So: up to 5
+    runs; each is a path the exact reference finds free or that documented refusal, and
+    one of them is a path (100 of 100 in a fresh process; one CI run drew a refusal)."""
     pytest.importorskip("ompl", reason=OMPL_EXTRA)
     r = small.robot.half_diagonal
-    b = peers.ompl_plan(small.map.grid, small.start, small.goal, r, planner="ompl-rrtconnect")
+    for _ in range(5):
+        b = peers.ompl_plan(small.map.grid, small.start, small.goal, r, planner="ompl-rrtconnect")
+        if b.success:
+            break
+        assert b.reason.endswith("collides under the exact swept-disc check"), b.reason
     assert b.success, b.reason
     for p, q in zip(b.path[:-1], b.path[1:]):
         assert segment_free_reference(small.map.grid, p, q, r)
