@@ -28,7 +28,6 @@ of this happens: the kernels compile for the host CPU, as without an archive.
 
 from __future__ import annotations
 
-import functools
 import hashlib
 import json
 import os
@@ -40,6 +39,8 @@ from pathlib import Path
 
 import numba
 from numba.core import caching
+from numba.core.dispatcher import Dispatcher
+from numba.core.runtime import rtsys
 
 #: Every kernel is compiled with these options: cached on disk, no Python fallback,
 #: no fastmath (results must match the plain numpy/Python references bit for bit
@@ -238,23 +239,6 @@ def package_locator(root: Path, folder: Path, stamp: str) -> type:
     return PackageCacheLocator
 
 
-def skip_blas_probe() -> None:
-    """Load numba's array functions without their probe for a BLAS, which imports
-    ``scipy.linalg`` (about 0.2 s, a quarter of a warm ``fuzzygk plan``). Without the
-    probe numba's ``np.correlate`` and ``np.convolve`` sum with a plain loop instead of
-    BLAS's dot; no kernel of the package calls them, and ``np.dot``, ``@`` and ``np.linalg``
-    in numba code still find the BLAS (they import it when they compile). For the
-    command-line process only: a library user's numba code keeps numba's default."""
-    if "numba.np.arraymath" in sys.modules or "scipy.linalg" in sys.modules:
-        return
-    sys.modules["scipy.linalg"] = None  # the probe's import fails: "no BLAS"
-    try:
-        import numba.np.arraymath  # noqa: F401
-    finally:
-        if sys.modules.get("scipy.linalg", 0) is None:
-            del sys.modules["scipy.linalg"]
-
-
 def _base() -> Path:
     if os.environ.get("NUMBA_CACHE_DIR"):
         return Path(os.environ["NUMBA_CACHE_DIR"]) / "fuzzygk"
@@ -292,4 +276,35 @@ def _configure_cache() -> tuple[bool, Path | None]:
 #: compiles them), and the package's cache folder (None: numba's default, ``__pycache__``).
 CACHE_IS_NEW, CACHE_FOLDER = _configure_cache()
 
-njit = functools.partial(numba.njit, **NJIT_OPTIONS)
+
+def light_loads(dispatcher: Dispatcher) -> Dispatcher:
+    """Have ``dispatcher`` load its cached kernels without numba's full set-up.
+
+    Before it loads a cached kernel numba refreshes its typing and target contexts: it
+    imports and registers every implementation it could compile with (``numba.np.linalg``,
+    the random generators, typed containers, ...), some 0.15 s, a fifth of a warm
+    ``fuzzygk plan``. Loading compiled code needs none of that, only numba's runtime (NRT),
+    whose symbols the code calls; a kernel that does not load (a new signature, a changed
+    source) is compiled as before, and numba's compiler refreshes the contexts first. Only
+    the package's kernels load this way; with a numba whose cache lacks the methods used
+    here, numba's own loading is kept."""
+    cache = getattr(dispatcher, "_cache", None)
+    if not all(hasattr(cache, n) for n in ("_load_overload", "_guard_against_spurious_io_errors")):
+        return dispatcher
+
+    def load_overload(sig, target_context):
+        rtsys.initialize(target_context)
+        with cache._guard_against_spurious_io_errors():
+            return cache._load_overload(sig, target_context)
+
+    cache.load_overload = load_overload
+    return dispatcher
+
+
+def njit(*args, **options):
+    """``numba.njit`` with :data:`NJIT_OPTIONS` (``options`` added), as ``@njit`` or
+    ``@njit(inline="always")``; the kernel loads from the cache by :func:`light_loads`."""
+    made = numba.njit(*args, **{**NJIT_OPTIONS, **options})
+    if isinstance(made, Dispatcher):
+        return light_loads(made)
+    return lambda func: light_loads(made(func))

@@ -649,7 +649,6 @@ def _say_if_compiling() -> None:
     script reading stderr (nor for tests)."""
     from . import _numba
 
-    _numba.skip_blas_probe()
     if _numba.CACHE_IS_NEW and _is_terminal(sys.stderr):
         print(
             "fuzzygk: first run of this version: compiling the numba kernels once (about 20 s); "

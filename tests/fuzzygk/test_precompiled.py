@@ -175,17 +175,36 @@ def test_seeding_unpacks_into_a_new_folder_at_once_and_never_over_kernels(tmp_pa
     assert sorted(p.name for p in base.iterdir()) == ["d1", "d2", "d3"]  # nothing left aside
 
 
-def test_the_cli_loads_numba_without_importing_scipy_linalg(tmp_path):
-    got = _child(
-        "import json, sys\n"
-        "from fuzzygk import _numba\n"
-        "_numba.skip_blas_probe()\n"
-        "import numba.np.arraymath\n"
-        "before = 'scipy.linalg' in sys.modules\n"
-        "import numpy as np\n"
-        "f = _numba.numba.njit(lambda a, b: a @ b)\n"  # numba still finds the BLAS
-        "print(json.dumps([before, float(f(np.ones(3), np.ones(3)))]))",
-        tmp_path,
-        str(REPO),
-    )
-    assert got == [False, 3.0]
+#: Run in a child process: a package kernel loaded (or compiled) and called; whether numba
+#: set up its compiler for it; then numba compiling after that, and the kernel compiling a
+#: signature the cache does not hold.
+LIGHT_CHILD = """
+import json, sys
+import numpy as np
+from fuzzygk import _clearance_kernels as k
+grid = np.zeros((5, 6), dtype=np.uint8)
+grid[2, 3] = 1
+d = k.distance_map(grid, 0.25)
+full_setup = "numba.np.linalg" in sys.modules
+import numba
+from numba.typed import List
+@numba.njit
+def after(a, n):
+    out = List()
+    for i in range(n):
+        out.append(np.linalg.norm(a) + i)
+    return out
+again = k.distance_map(grid.astype(np.int32), 0.25)  # not cached: compiles
+print(json.dumps({"full_setup": full_setup, "d": d.tolist(), "again": again.tolist(),
+                  "after": list(after(np.ones(4), 2))}))
+"""
+
+
+def test_cached_kernels_load_without_the_compilers_set_up_and_compiling_still_works(tmp_path):
+    first = _child(LIGHT_CHILD, tmp_path, str(REPO))  # fills the cache (or loads the archive)
+    second = _child(LIGHT_CHILD, tmp_path, str(REPO))  # loads from it
+    assert second["full_setup"] is False  # numba's compiler registries were not loaded
+    assert second["d"] == first["d"] == first["again"] == second["again"]
+    assert first["d"][2][3] == 0.0 and first["d"][2][2] == 0.75  # a real distance map
+    assert abs(first["d"][1][2] - (2**0.5 - 0.25)) < 1e-12
+    assert second["after"] == first["after"] == [2.0, 3.0]
