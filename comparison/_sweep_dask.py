@@ -17,6 +17,8 @@ from .sweep import Shared, Task, _resolve
 
 #: Name of the worker plugin that warms a worker's planners up (:class:`WarmUp`).
 WARM_UP_PLUGIN = "fuzzygk-warm-up"
+#: Prefix of the runs' Dask keys (:func:`run_key`).
+RUN_PREFIX = "run-"
 #: Completions between two counts of the workers' threads (:func:`run_dask`).
 RECOUNT = 64
 #: Tasks kept submitted per worker thread (:func:`_window`); refilled when half are done.
@@ -154,7 +156,15 @@ def _submit(client, tasks: Sequence[Task], shared: dict) -> list:
         row = (t.fn, None if w is None else w.key, None if w is None else w.fn, warm, args)
         for col, v in zip(columns, row):
             col.append(v)
-    return client.map(_on_worker, *columns, key=[t.key for t in tasks], pure=False)
+    return client.map(_on_worker, *columns, key=[run_key(t) for t in tasks], pure=False)
+
+
+def run_key(task: Task) -> str:
+    """The Dask key of ``task``'s run: :data:`RUN_PREFIX` and its key. Dask groups tasks by
+    their key's prefix (``dask.utils.key_split``) to learn how long they take; a bare hex
+    digest is a prefix of its own, so every run would count as one of unknown length (half
+    a second), and the scheduler would place and steal them by that."""
+    return RUN_PREFIX + task.key
 
 
 def _window(client) -> int:
@@ -178,8 +188,8 @@ def run_dask(client, tasks: Sequence[Task], on_row: Callable[[Task, dict], None]
     """
     client.register_plugin(WarmUp(), name=WARM_UP_PLUGIN)
     shared: dict = {}
-    by_key = {t.key: t for t in tasks}
-    uses = {t.key: _uses(t) for t in tasks}
+    by_key = {run_key(t): t for t in tasks}
+    uses = {run_key(t): _uses(t) for t in tasks}
     left: dict[str, int] = {}
     for keys in uses.values():
         for k in keys:

@@ -280,3 +280,18 @@ def test_local_cluster_workers_plan_on_one_thread_each():
     with _sweep_dask.open_client(2) as c:
         assert set(c.run(_threads_env).values()) == {"1"}
     assert _threads_env() is None  # not left set in this process
+
+
+def test_runs_share_one_task_prefix_so_the_scheduler_learns_their_length(client):
+    """Dask learns a task's length per key prefix (``key_split``): the runs' keys (hex
+    digests, each its own prefix) are submitted under one, ``run``, so the scheduler
+    neither takes each for one of unknown length nor keeps a prefix per run."""
+    from comparison import _sweep_dask
+
+    tasks = [sweep.Task(sweep.digest(["prefix", i]), i, group_row, ([i], i), {}) for i in range(30)]
+    rows = {}
+    _sweep_dask.run_dask(client, tasks, lambda task, row: rows.setdefault(task.key, row))
+    assert rows == {t.key: {"group": t.index, "i": t.index} for t in tasks}
+    prefixes = client.run_on_scheduler(lambda dask_scheduler: set(dask_scheduler.task_prefixes))
+    assert "run" in prefixes
+    assert not any(t.key in prefixes for t in tasks)
