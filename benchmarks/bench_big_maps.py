@@ -13,19 +13,25 @@ space for it, the farthest apart; a cell (x, y) becomes ``(x * s + (s - 1) / 2, 
 (the centre of its block), as in :mod:`comparison.movingai`.
 
 Each size runs in a child process of its own (so that its peak memory is its own): one
-plan to warm up (numba's cache compiles the kernels once), then ``--repeat`` warm plans
-(1 from 4096 up), and the medians of each stage of the plan (``PlanSummary.stage_seconds``),
-the guide search's counts (states expanded, segment tests, nodes that were current), the
-peak of Python-tracked memory during one plan (``tracemalloc``, numpy arrays included;
-arrays numba allocates are not) and the child's peak resident set (``ru_maxrss``, the
-map, the scenario and everything).
+plan to warm up (numba's cache compiles the kernels once), then ``--repeat`` rounds (1 from
+4096 up) of two warm plans: one on a copy of the map (**new map**: a map no plan has seen,
+its clearance map computed in the plan's clearance stage), one on the scenario's map
+(**plan**: its clearance map, :attr:`fuzzygk.maps.GridMap.clearance`, computed once per map
+when the scenario was checked, is reused, as every later plan on a map does). Printed: the
+medians of each stage (``PlanSummary.stage_seconds``; clearance: of the new-map plans, the
+rest of the others) and of both totals, the peak of Python-tracked memory during one plan of
+each kind (``tracemalloc``, numpy arrays included; arrays numba allocates are not), the
+child's peak resident set (``ru_maxrss``, the map, the scenario and everything), and "ok"
+when both plans reached the goal with the same step table.
 
 Times are CPU seconds of the child (``time.process_time``; the planner's stage clocks are
 pointed at it), steadier than wall time when other processes share the cores and equal to it
 on an idle machine (the planner is single-threaded); ``--wall`` times wall-clock instead.
 
 Target (issue 14): a warm plan on 2048 x 2048 in at most 100 ms; clearance and boundary
-points about linear in cells, the guide search well below linear.
+points about linear in cells, the guide search well below linear. ``--diagnose SIZE``
+prints the guide search's counts instead (states expanded, segment tests, nodes that were
+current), with the segment tests timed again, visible and blocked apart.
 """
 
 from __future__ import annotations
@@ -95,31 +101,46 @@ def _scenario(size: int):
 def _child(size: int, repeat: int, wall: bool) -> None:
     if not wall:  # before fuzzygk is imported: every stage clock reads CPU time
         time.perf_counter = time.process_time
+    from dataclasses import replace
+
     from fuzzygk.planner import plan
     from fuzzygk.recorder import NULL_RECORDER
 
     t0 = time.perf_counter()
-    scn = _scenario(size)
+    scn = _scenario(size)  # checking it computes the map's clearance (GridMap.clearance)
     t_scn = time.perf_counter() - t0
+
+    def new_map():  # the same scenario on a copy of its map: no clearance computed yet
+        return replace(scn, map=replace(scn.map))
+
     res = plan(scn, recorder=NULL_RECORDER)  # warm-up
-    tracemalloc.start()
-    res = plan(scn, recorder=NULL_RECORDER)
-    peak = tracemalloc.get_traced_memory()[1]
-    tracemalloc.stop()
-    stages = {k: [] for k in (*STAGE_NAMES, "total")}
+    peaks = []
+    for s in (new_map(), scn):
+        tracemalloc.start()
+        res = plan(s, recorder=NULL_RECORDER)
+        peaks.append(tracemalloc.get_traced_memory()[1])
+        tracemalloc.stop()
+    stages = {k: [] for k in (*STAGE_NAMES, "total", "new_map")}
     for _ in range(repeat):
+        fresh = new_map()
+        t0 = time.perf_counter()
+        first = plan(fresh, recorder=NULL_RECORDER)
+        stages["new_map"].append(time.perf_counter() - t0)
+        stages["clearance"].append(first.summary.stage_seconds["clearance"])
         t0 = time.perf_counter()
         res = plan(scn, recorder=NULL_RECORDER)
         stages["total"].append(time.perf_counter() - t0)
-        for k in STAGE_NAMES:
+        for k in STAGE_NAMES[1:]:
             stages[k].append(res.summary.stage_seconds.get(k, 0.0))
     out = {k: statistics.median(v) for k, v in stages.items()}
     out.update(
         scenario=t_scn,
-        success=res.success,
+        success=res.success and first.success,
+        same=res.table.to_polars().equals(first.table.to_polars()),
         steps=res.steps,
         nodes=len(res.search.graph.nodes) if res.search else 0,
-        peak_traced=peak,
+        peak_new_map=peaks[0],
+        peak_traced=peaks[1],
         maxrss=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024,
     )
     print(json.dumps(out))
@@ -173,10 +194,10 @@ def _diagnose(size: int) -> None:
 
 
 def _row(size: int, d: dict) -> str:
-    ms = " ".join(f"{1e3 * d[k]:9.1f}" for k in (*STAGE_NAMES, "total"))
-    mb = f"{d['peak_traced'] / 2**20:8.0f} {d['maxrss'] / 2**20:8.0f}"
-    ok = "ok" if d["success"] else "FAIL"
-    return f"{size:5d} {ms} {mb} {d['nodes']:6d} {d['steps']:5d} {ok}"
+    ms = " ".join(f"{1e3 * d[k]:9.1f}" for k in (*STAGE_NAMES, "total", "new_map"))
+    mb = f"{d['peak_traced'] / 2**20:6.0f} {d['peak_new_map'] / 2**20:6.0f}"
+    ok = "ok" if d["success"] and d["same"] else "FAIL"
+    return f"{size:5d} {ms} {mb} {d['maxrss'] / 2**20:6.0f} {d['nodes']:6d} {d['steps']:5d} {ok}"
 
 
 def main() -> None:
@@ -194,9 +215,10 @@ def main() -> None:
         return _diagnose(args.diagnose)
     if args.child:
         return _child(args.child, args.repeat, args.wall)
-    head = " ".join(f"{k[:9]:>9}" for k in (*STAGE_NAMES, "total"))
+    head = " ".join(f"{k[:9]:>9}" for k in (*STAGE_NAMES, "plan", "new map"))
     clock = "wall" if args.wall else "cpu"
-    print(f" size {head}  (ms {clock}, medians)  traced MB  rss MB  nodes steps")
+    print(f"ms {clock}, medians; traced MB of a plan on the map, on a new map; peak RSS MB")
+    print(f" size {head} traced    new    rss  nodes steps")
     env = dict(
         os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])
     )

@@ -112,6 +112,26 @@ class GridMap:
         """Hex SHA-256 over the grid's shape, dtype and bytes (see :func:`grid_sha256`)."""
         return self._sha256
 
+    @property
+    def clearance(self) -> np.ndarray:
+        """(H, W) float64 :func:`fuzzygk.clearance.clearance_map` of the grid, computed the
+        first time it is asked for and kept: the grid is read-only, so every scenario and
+        plan on this map shares one (a static map's distance transform, as a costmap is
+        made once per map). Not pickled (a copy computes its own); not to be written into
+        (the kernels take it as it is)."""
+        c = self.__dict__.get("_clearance")
+        if c is None:
+            from .clearance import clearance_map
+
+            c = clearance_map(self.grid)
+            object.__setattr__(self, "_clearance", c)
+        return c
+
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        state.pop("_clearance", None)
+        return state
+
     def in_bounds(self, x: float, y: float) -> bool:
         """True when the point ``(x, y)`` lies on the map: within a cell's square, i.e.
         ``-0.5 <= x <= W - 0.5`` and ``-0.5 <= y <= H - 0.5``."""

@@ -36,7 +36,6 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__, angles
-from .clearance import clearance_map
 from .controller import TurnController, measure
 from .errors import InputError
 from .footprint import FootprintOnGrid
@@ -198,11 +197,20 @@ def _guide_stages(grid, scn: Scenario, how, emit, timings: dict):
     use_guide, room = how
     if use_guide:
         h = _guide_start_heading(scn)
-        search = build_search_space(grid, scn.robot, scn.start, scn.goal, h, emit=emit, room=room)
+        search = build_search_space(
+            grid,
+            scn.robot,
+            scn.start,
+            scn.goal,
+            h,
+            clearance=lambda: scn.map.clearance,
+            emit=emit,
+            room=room,
+        )
         timings.update(search.timings)
         return search, search.clearance, search.guide
     t0 = time.perf_counter()
-    clr = clearance_map(grid)
+    clr = scn.map.clearance
     _stage_done("clearance", t0, timings, emit)
     points = np.array([scn.start, scn.goal], dtype=np.float64)
     guide = GuideSequence(

@@ -287,7 +287,7 @@ def validate_scenario(s: Scenario, clearance: np.ndarray | None = None) -> None:
     """
     gmap, robot = s.map, s.robot
     if clearance is None:
-        clear = clearance_map(gmap.grid)
+        clear = gmap.clearance
     else:
         clear = check_clearance(clearance, gmap.shape, source=s.source)
     need = robot.half_diagonal

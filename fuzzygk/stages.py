@@ -82,7 +82,7 @@ def build_search_space(
     goal,
     start_heading: float,
     *,
-    clearance: np.ndarray | None = None,
+    clearance: np.ndarray | Callable[[], np.ndarray] | None = None,
     emit: Callable[[object], None] | None = None,
     full_graph: bool = False,
     room: float | None = None,
@@ -97,8 +97,10 @@ def build_search_space(
     start_heading : float or None
         Radians, paper convention; None: free (a robot at rest that turns on the spot
         first: the guide's first move pays no turning price).
-    clearance : (H, W) float64, optional
-        A precomputed :func:`fuzzygk.clearance.clearance_map` (its stage then takes ~0 s).
+    clearance : (H, W) float64 or callable, optional
+        A precomputed :func:`fuzzygk.clearance.clearance_map` (its stage then takes ~0 s),
+        or a function returning it, called on the clearance stage's clock (the planner
+        passes the map's, :attr:`fuzzygk.maps.GridMap.clearance`, computed once per map).
     emit : callable, optional
         Called with each record as it is produced, and with a ``StageTiming`` after each
         stage (lazy search: the graph record and its timing come when the search ends).
@@ -152,6 +154,8 @@ class _StageClock:
 def _grid_stages(g, robot, clearance, clock):
     """clearance, boundary_points, markers: (clearance map, BoundaryPoints, Markers)."""
     t0 = time.perf_counter()
+    if callable(clearance):
+        clearance = clearance()
     c = clearance_map(g) if clearance is None else check_clearance(clearance, g.shape)
     clock.done("clearance", t0)
 

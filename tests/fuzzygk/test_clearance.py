@@ -114,3 +114,34 @@ def test_kernel_grid_copies_only_a_read_only_grid():
     assert k is not g and k.flags.writeable and np.array_equal(k, g)
     with pytest.raises(InputError, match="2-D"):
         kernel_grid(np.zeros(3))
+
+
+def test_a_maps_clearance_is_computed_once_and_shared_by_its_scenarios_and_plans():
+    """GridMap.clearance: checking the scenario computes it, every plan on the map takes
+    that one (its clearance stage then costs nothing), no plan writes into it, and a pickled
+    map leaves it behind (a copy computes its own)."""
+    import pickle
+    from dataclasses import replace
+
+    from fuzzygk.planner import plan
+    from fuzzygk.scenario import load_scenario
+    from tests.conftest import MAPS
+
+    scn = load_scenario(MAPS / "env2.yaml")
+    kept = scn.map.__dict__["_clearance"]  # computed when the scenario was checked
+    assert scn.map.clearance is kept
+    np.testing.assert_array_equal(kept, clearance_map(scn.map.grid))
+    first, again = plan(scn), plan(scn)
+    assert np.shares_memory(first.search.clearance, kept)
+    assert np.shares_memory(again.search.clearance, kept)
+    assert first.table.to_polars().equals(again.table.to_polars())
+    np.testing.assert_array_equal(kept, clearance_map(scn.map.grid))  # not written into
+    copy = pickle.loads(pickle.dumps(scn.map))
+    assert copy == scn.map and "_clearance" not in copy.__dict__
+    assert len(pickle.dumps(scn.map)) < scn.map.grid.nbytes + 4096  # not its 8 bytes a cell
+    fresh = replace(scn, map=replace(scn.map))  # a map no plan has seen: the stage computes it
+    res = plan(fresh)
+    assert np.shares_memory(fresh.map.__dict__["_clearance"], res.search.clearance)
+    assert not np.shares_memory(kept, res.search.clearance)
+    assert res.summary.stage_seconds["clearance"] > 0.0
+    assert res.table.to_polars().equals(first.table.to_polars())
