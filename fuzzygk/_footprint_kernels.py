@@ -20,6 +20,11 @@ from .angles import difference
 SQUARE_REACH = 0.7072
 #: Sample spacing of the clearance pre-test of :func:`step_collides`.
 PRETEST_SPACING = 0.5
+#: What :func:`fuzzygk.clearance.clearance_map` takes off a free cell's centre distance
+#: (half a cell's diagonal), and the margin :func:`rect_collides_skipping` leaves against
+#: rounding when it turns the clearance back into a number of cells to skip.
+CENTRE_BIAS = math.sqrt(0.5)
+SKIP_EPS = 1e-9
 
 
 @njit
@@ -37,6 +42,17 @@ def _leaves_map(h, w, x, y, fx, fy, hl, hw):
 def rect_collides(grid, x, y, a, length, width):
     """True when the rectangle (centre x, y; heading a) touches an obstacle square or
     leaves the map (touching counts: the test is <=)."""
+    return rect_collides_skipping(grid, np.empty((0, 0)), x, y, a, length, width)
+
+
+@njit
+def rect_collides_skipping(grid, clearance, x, y, a, length, width):
+    """:func:`rect_collides`, the same answer, with ``clearance`` (:func:`fuzzygk.clearance.
+    clearance_map` of ``grid``; a (0, 0) array: every cell looked at) skipping free cells:
+    the cells of a row nearer a free cell's centre than its nearest obstacle centre
+    (``clearance + HALF_CELL_DIAGONAL``) are free, so the scan of the row jumps past them
+    (at least one cell a step). A footprint of side s costs about s rows of a few
+    look-ups each where it is clear, not s * s cells."""
     h, w = grid.shape
     fx, fy = math.sin(a), math.cos(a)
     lx, ly = fy, -fx
@@ -45,6 +61,7 @@ def rect_collides(grid, x, y, a, length, width):
     out, ex, ey = _leaves_map(h, w, x, y, fx, fy, hl, hw)
     if out:
         return True
+    skip = clearance.shape[0] > 0
     c0 = max(int(math.floor(x - ex - 0.5)), 0)
     c1 = min(int(math.ceil(x + ex + 0.5)), w - 1)
     r0 = max(int(math.floor(y - ey - 0.5)), 0)
@@ -55,10 +72,17 @@ def rect_collides(grid, x, y, a, length, width):
         dy = y - r
         if abs(dy) > ey + 0.5:
             continue
-        for c in range(c0, c1 + 1):
+        c = c0
+        for _ in range(c1 - c0 + 1):  # each pass moves c on by at least one
+            if c > c1:
+                break
             if grid[r, c] == 0:
+                # to the first cell not nearer than the nearest obstacle centre (a free
+                # cell's is at least 1 away, so this is at least the next cell)
+                c += int(clearance[r, c] + CENTRE_BIAS - SKIP_EPS) + 1 if skip else 1
                 continue
             dx = x - c
+            c += 1
             if abs(dx) > ex + 0.5:
                 continue
             if abs(dx * fx + dy * fy) > hl + sq_f:
@@ -91,11 +115,11 @@ def _far_along(clearance, x0, y0, x1, y1, reach, spacing):
 
 
 @njit
-def _pose_collides(grid, x, y, a, length, width, far):
-    """:func:`rect_collides`; only the map's edges when ``far`` (no obstacle square can
-    count: the caller proved them all beyond the reach of the test)."""
+def _pose_collides(grid, clearance, x, y, a, length, width, far):
+    """:func:`rect_collides_skipping`; only the map's edges when ``far`` (no obstacle
+    square can count: the caller proved them all beyond the reach of the test)."""
     if not far:
-        return rect_collides(grid, x, y, a, length, width)
+        return rect_collides_skipping(grid, clearance, x, y, a, length, width)
     h, w = grid.shape
     return _leaves_map(h, w, x, y, math.sin(a), math.cos(a), 0.5 * length, 0.5 * width)[0]
 
@@ -122,14 +146,14 @@ def step_collides(grid, clearance, x0, y0, a0, x1, y1, a1, length, width, max_mo
     n_rot = int(math.ceil(abs(da) / max_rot))
     for k in range(n_rot + 1):
         t = k / n_rot if n_rot > 0 else 0.0
-        if _pose_collides(grid, x0, y0, a0 + t * da, length, width, far):
+        if _pose_collides(grid, clearance, x0, y0, a0 + t * da, length, width, far):
             return True
     dist = math.hypot(x1 - x0, y1 - y0)
     n_mov = int(math.ceil(dist / max_move))
     for k in range(1, n_mov + 1):
         t = k / n_mov
         x, y = x0 + t * (x1 - x0), y0 + t * (y1 - y0)
-        if _pose_collides(grid, x, y, a1, length, width, far):
+        if _pose_collides(grid, clearance, x, y, a1, length, width, far):
             return True
     return False
 

@@ -37,6 +37,39 @@ def test_rect_collision_matches_separating_axis_reference():
     assert 0.2 * agree < hits < 0.9 * agree
 
 
+def test_rect_scan_skipping_free_cells_by_the_clearance_map_answers_the_same(movingai):
+    """rect_collides_skipping jumps over the cells of a row the clearance map proves free;
+    its answer equals the scan of every cell (itself the separating-axis reference's, which
+    is checked where it is quick) on random grids and beside real walls (a MovingAI map
+    upscaled 4 times), for robots of 0.5 to 40 cells."""
+    from fuzzygk import _footprint_kernels as fk
+    from fuzzygk.maps import load_map
+
+    rng = np.random.default_rng(5)
+    real = np.ascontiguousarray(load_map(movingai / "den312d.map", upscale=4).grid)
+    hits = total = 0
+    for trial in range(24):
+        if trial % 4 == 0:
+            g = real
+        elif trial % 4 == 1:  # lone obstacle cells: one in a row is often the only one hit
+            g = (rng.random((60, 80)) < 0.004).astype(np.uint8)
+        else:
+            g = random_grid(rng, h=60, w=80, n_blocks=3 + trial % 5)
+        c = clearance_map(g)
+        h, w = g.shape
+        for _ in range(200):
+            x, y = rng.uniform(-2, w + 1), rng.uniform(-2, h + 1)
+            a = rng.uniform(-math.pi, math.pi)
+            L, W = rng.uniform(0.5, 40), rng.uniform(0.5, 40)
+            want = fk.rect_collides(g, x, y, a, L, W)  # every cell looked at
+            if max(L, W) < 9 and g is not real:  # quick for the plain Python reference
+                assert want == naive.rect_collides(g, x, y, a, L, W)
+            assert fk.rect_collides_skipping(g, c, x, y, a, L, W) == want, (trial, x, y, a, L, W)
+            total += 1
+            hits += want
+    assert 0.2 * total < hits < 0.9 * total
+
+
 def test_rect_exact_cases():
     g = np.zeros((30, 30), np.uint8)
     g[10, 20] = 1  # square [19.5, 20.5] x [9.5, 10.5]
