@@ -27,7 +27,7 @@ import functools
 import importlib
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 import numpy as np
@@ -217,8 +217,13 @@ class Planner:
 
 # -- run functions ------------------------------------------------------------------------------
 def run_fuzzy(scn: Scenario, seed, options: RunOptions, *, use_guide: bool = True) -> Outcome:
-    """Fuzzy-GK (``use_guide=True``) or the reactive fuzzy planner, no recording."""
+    """Fuzzy-GK (``use_guide=True``) or the reactive fuzzy planner, no recording.
+
+    Planned on a copy of the scenario's map, with no clearance map computed for it yet
+    (:attr:`fuzzygk.maps.GridMap.clearance`): the time includes the distance transform,
+    as each other planner's includes what it computes from the grid."""
     params = PlannerParams(use_guide=use_guide)
+    scn = replace(scn, map=replace(scn.map))
     t0 = time.perf_counter()
     res = plan(scn, params=params, fuzzy=options.fuzzy)
     seconds = time.perf_counter() - t0

@@ -132,3 +132,20 @@ def test_docs_list_the_registry():
 
     legend = T.format_table(T.planners_table().drop("available"), str_lengths=200)
     assert legend in (REPO / "docs" / "comparison.md").read_text(encoding="utf-8")
+
+
+def test_fuzzy_runs_are_timed_with_their_clearance_map(monkeypatch, small):
+    """A scenario's map keeps its clearance map (computed when the scenario was checked);
+    Table 2 times Fuzzy-GK on a copy that has none, so its time includes the distance
+    transform, as the other planners' times include what they compute from the grid."""
+    from fuzzygk import clearance
+
+    scn = small
+    assert "_clearance" in scn.map.__dict__
+    calls = []
+    real = clearance._distance_map
+    monkeypatch.setattr(clearance, "_distance_map", lambda *a: calls.append(1) or real(*a))
+    for planner in ("fuzzygk", "reactive"):
+        calls.clear()
+        assert R.get(planner).run(scn, 0, R.RunOptions()).seconds > 0.0
+        assert calls == [1]
