@@ -35,7 +35,15 @@ CMD = [sys.executable, "-m", "fuzzygk.cli", "plan", str(SCENARIO), "--rows", "0"
 
 def _env(cache_dir, host=False):
     env = dict(os.environ, NUMBA_CACHE_DIR=str(cache_dir))
-    for name in ("FUZZYGK_NUMBA_CPU", "FUZZYGK_NUMBA_CACHE", "NUMBA_CPU_NAME"):
+    # Python's own cache too, as on a user's machine: the first run writes the modules'
+    # bytecode, the warm runs read it (PYTHONDONTWRITEBYTECODE, set in some sandboxes, would
+    # have every run compile the changed modules from source)
+    for name in (
+        "FUZZYGK_NUMBA_CPU",
+        "FUZZYGK_NUMBA_CACHE",
+        "NUMBA_CPU_NAME",
+        "PYTHONDONTWRITEBYTECODE",
+    ):
         env.pop(name, None)
     if host:
         env["FUZZYGK_NUMBA_CPU"] = "host"
