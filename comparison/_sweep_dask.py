@@ -31,13 +31,19 @@ PER_THREAD = 16
 #: (:func:`_prefetch`), and the priority they get (runs have 0).
 LOOKAHEAD = 16
 PREFETCH_PRIORITY = 1
-#: Dask settings of the LocalCluster's workers. Dask sets glibc's MALLOC_TRIM_THRESHOLD_
-#: (to hand memory back to the OS sooner), which also fixes malloc's mmap threshold at
-#: 128 KiB: every array of a plan above it is then mapped and zeroed afresh (page faults)
-#: instead of reused; a plan makes many such arrays. Dask's statistical profiler (every
-#: 10 ms) and the event loop's health check (every 20 ms) take the GIL from the running
-#: task; on a busy machine each hand-over can wait for a time slice of the OS.
+#: Dask settings of the LocalCluster (its scheduler, in this process, and its workers).
+#: Dask sets glibc's MALLOC_TRIM_THRESHOLD_ (to hand memory back to the OS sooner), which
+#: also fixes malloc's mmap threshold at 128 KiB: every array of a plan above it is then
+#: mapped and zeroed afresh (page faults) instead of reused; a plan makes many such arrays.
+#: Dask's statistical profiler (every 10 ms) and the event loop's health check (every
+#: 20 ms) take the GIL from the running task; on a busy machine each hand-over can wait for
+#: a time slice of the OS.
 QUIET_WORKERS = {
+    # The runs of a scenario wait for its context, so they all become ready on the worker
+    # that computed it; the scheduler then moves some to the other worker by stealing,
+    # every 100 ms by default. Every 20 ms the warm MovingAI sweep took 14.3-14.7 s on 2
+    # workers against 15.4-16.9 s (3 rounds alternated); 5 ms gained nothing more.
+    "distributed.scheduler.work-stealing-interval": "20ms",
     "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
     # one thread a worker for the distance transforms too (fuzzygk.clearance): the
     # workers already use every core. Set in the worker process only ("environ"; the
