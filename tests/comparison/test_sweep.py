@@ -272,13 +272,19 @@ def _threads_env():
     return os.environ.get("FUZZYGK_THREADS")
 
 
+def _stealing_ms(dask_scheduler):
+    return dask_scheduler.periodic_callbacks["stealing"].callback_time
+
+
 def test_local_cluster_workers_plan_on_one_thread_each():
     """--workers N: each worker's distance transforms use one thread (the N workers fill
-    the cores)."""
+    the cores), and the scheduler steals work every 20 ms (a scenario's runs become ready
+    together on the worker that computed its context)."""
     from comparison import _sweep_dask
 
     with _sweep_dask.open_client(2) as c:
         assert set(c.run(_threads_env).values()) == {"1"}
+        assert c.run_on_scheduler(_stealing_ms) == 20.0
     assert _threads_env() is None  # not left set in this process
 
 
