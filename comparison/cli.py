@@ -14,6 +14,7 @@ import argparse
 import contextlib
 import math
 import sys
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 
@@ -243,8 +244,7 @@ def run(args) -> int:
         from fuzzygk.fuzzy import FuzzySystem
 
         options = replace(options, fuzzy=FuzzySystem.from_toml())
-    with _cluster(args, planners, options) as client:
-        scenarios, notes = _collect(args)
+    with _cluster_and_scenarios(args, planners, options) as (client, scenarios, notes):
         for n in notes:
             print(n)
         if not scenarios:
@@ -294,6 +294,21 @@ def _is_sweep(args) -> bool:
             field="--time-repeats",
         )
     return sweep
+
+
+@contextlib.contextmanager
+def _cluster_and_scenarios(args, planners, options):
+    """``(client, scenarios, notes)``: :func:`_cluster` and :func:`_collect`. With Dask the
+    scenarios are chosen on a thread while the cluster starts: the workers start in
+    processes of their own, and this process mostly waits for them."""
+    if args.workers == 1 and not args.scheduler:
+        with _cluster(args, planners, options) as client:
+            yield (client, *_collect(args))
+        return
+    with ThreadPoolExecutor(1) as pool:
+        choosing = pool.submit(_collect, args)
+        with _cluster(args, planners, options) as client:
+            yield (client, *choosing.result())
 
 
 @contextlib.contextmanager

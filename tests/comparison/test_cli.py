@@ -112,3 +112,40 @@ def test_the_kinodynamic_rows_without_the_extra(monkeypatch, tmp_path, capsys):
     assert (hybrid["turns_over_limit"] == 0).all() and hybrid["drivable"].all()
     assert (hybrid["kind"] == "kinodynamic").all()
     assert df.filter(pl.col("planner") == "mk-fuzzy-prm").height == 6  # seeded: 3 maps x 2
+
+
+def test_bench_on_dask_chooses_its_scenarios_while_the_cluster_starts(monkeypatch, capsys):
+    """--workers N: the scenarios are chosen on a thread while the cluster starts (its
+    workers start in processes of their own); an error in the choice still ends the
+    command with its message and exit code, and the cluster is closed."""
+    import contextlib
+    import threading
+    import time
+
+    from comparison import cli as bench_cli
+    from comparison import sweep
+
+    seen = {}
+
+    @contextlib.contextmanager
+    def slow_cluster(workers, scheduler):
+        seen["cluster_started"] = time.perf_counter()
+        time.sleep(0.3)  # the workers starting
+        seen["cluster_up"] = time.perf_counter()
+        try:
+            yield "client"
+        finally:
+            seen["cluster_closed"] = True
+
+    def choose(args):
+        seen["thread"] = threading.current_thread() is not threading.main_thread()
+        seen["chosen"] = time.perf_counter()
+        return [], ["a note"]
+
+    monkeypatch.setattr(sweep, "open_client", slow_cluster)
+    monkeypatch.setattr(sweep, "warm_up_workers", lambda client, warm_ups: [])
+    monkeypatch.setattr(bench_cli, "_collect", choose)
+    assert main(["bench", "--workers", "2", "--no-progress"]) == 2
+    assert seen["thread"] and seen["chosen"] < seen["cluster_up"]
+    assert seen["cluster_closed"]
+    assert "no usable scenario" in capsys.readouterr().err
