@@ -15,7 +15,6 @@ from pathlib import Path
 
 import numpy as np
 
-from fuzzygk.clearance import clearance_map
 from fuzzygk.errors import InputError, ScenarioError
 from fuzzygk.maps import GridMap, load_map, load_movingai_scen
 from fuzzygk.robot import Robot
@@ -71,14 +70,13 @@ def movingai_scenarios(
     gmap = load_map(map_path, upscale=scale)
     _check_scen_size(entries, gmap.width // scale, gmap.height // scale, scen_path, map_path)
     name = Path(map_path).stem
-    clearance = clearance_map(gmap.grid)  # once per map, not once per entry tried
     chosen, invalid, tried = [], [], 0
     for bucket, i in visiting_order(entries, count):
         if len(chosen) >= count:
             break
         tried += 1
         try:
-            scn = _scenario(gmap, entries[i], robot, scale, f"{name}-b{bucket}-{i}", clearance)
+            scn = _scenario(gmap, entries[i], robot, scale, f"{name}-b{bucket}-{i}")
         except ScenarioError as exc:
             invalid.append({"line": i, "bucket": bucket, "problem": exc.problem})
             continue
@@ -136,17 +134,17 @@ def visiting_order(entries: Sequence, count: int) -> Iterator[tuple[int, int]]:
             return
 
 
-def _scenario(gmap: GridMap, entry, robot: Robot, scale: int, name: str, clearance) -> Scenario:
+def _scenario(gmap: GridMap, entry, robot: Robot, scale: int, name: str) -> Scenario:
     """The scenario of one entry on the upscaled map, heading along its optimum's first
-    segment (at the goal when there is no optimum). Raises ScenarioError."""
+    segment (at the goal when there is no optimum); checked against the map's clearance map,
+    computed once for all its entries (:attr:`fuzzygk.maps.GridMap.clearance`). Raises
+    ScenarioError."""
     k = float(scale)
     off = (k - 1.0) / 2.0
     start = (entry.start[0] * k + off, entry.start[1] * k + off)
     goal = (entry.goal[0] * k + off, entry.goal[1] * k + off)
     heading = math.atan2(goal[0] - start[0], goal[1] - start[1])
-    scn = make_scenario(
-        gmap, start, goal, robot, start_heading=heading, name=name, clearance=clearance
-    )
+    scn = make_scenario(gmap, start, goal, robot, start_heading=heading, name=name)
     opt = footprint_optimum(scn)
     if opt.found and len(opt.path) >= 2:
         (x0, y0), (x1, y1) = opt.path[0], opt.path[1]

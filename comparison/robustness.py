@@ -173,16 +173,15 @@ class _Prefilter:
     :func:`fuzzygk.scenario.validate_scenario`), are two points in one piece of the map
     inflated by the robot's half diagonal (A*'s grid). Only a yes costs the real calls."""
 
-    def __init__(self, grid, robot: Robot):
+    def __init__(self, gmap, robot: Robot):
         from scipy import ndimage
 
         from fuzzygk.baselines.astar import inflate
-        from fuzzygk.clearance import clearance_map
 
-        self.shape = grid.shape
+        self.shape = gmap.shape
         self.need = robot.half_diagonal
-        self.clear = clearance_map(grid)
-        self.labels, _ = ndimage.label(inflate(grid, robot.half_diagonal) == 0)
+        self.clear = gmap.clearance  # the map's: its scenarios and plans take the same
+        self.labels, _ = ndimage.label(inflate(gmap.grid, robot.half_diagonal) == 0)
 
     def fits(self, p) -> bool:
         cx, cy = nearest_cell(p[0], p[1], self.shape)
@@ -234,7 +233,7 @@ def movingai_cases(
     entries = load_movingai_scen(scen_path or Path(map_path).with_suffix(".scen"))
     k = scale_of(scale, load_map(map_path).grid, robot)
     gmap = load_map(map_path, upscale=k)
-    pre = _Prefilter(gmap.grid, robot)
+    pre = _Prefilter(gmap, robot)
     order = np.random.default_rng([int(seed), _crc(name)]).permutation(len(entries))
     cases, tried, unfit, unreachable = [], 0, 0, 0
     for i in order.tolist():

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from .angles import bearing
-from .checks import check_clearance, check_grid, check_number, nearest_cell, short_repr
+from .checks import check_grid, check_number, nearest_cell, short_repr
 from .clearance import clearance_map
 from .errors import InputError, ScenarioError
 from .maps import (
@@ -229,7 +229,6 @@ def make_scenario(
     start_speed: float | None = None,
     name: str = "custom",
     description: str = "",
-    clearance: np.ndarray | None = None,
 ) -> Scenario:
     """Build and validate a scenario in code.
 
@@ -244,9 +243,6 @@ def make_scenario(
         Radians, paper convention.
     start_speed : float, optional
         Default: ``robot.cruise_floor``.
-    clearance : (H, W) float64, optional
-        :func:`fuzzygk.clearance.clearance_map` of the grid, when the caller has it (one
-        map, many scenarios: a ``.scen`` file); computed when not given.
     """
     gmap = grid if isinstance(grid, GridMap) else make_gridmap(np.asarray(grid), name=name)
     robot = Robot() if robot is None else robot
@@ -266,11 +262,11 @@ def make_scenario(
         text=None,
         description=str(description),
     )
-    validate_scenario(s, clearance=clearance)
+    validate_scenario(s)
     return s
 
 
-def validate_scenario(s: Scenario, clearance: np.ndarray | None = None) -> None:
+def validate_scenario(s: Scenario) -> None:
     """Check that the robot can stand at the start and the goal, and the start speed.
 
     The disc of radius ``robot.half_diagonal`` (which holds the footprint in every
@@ -286,10 +282,7 @@ def validate_scenario(s: Scenario, clearance: np.ndarray | None = None) -> None:
         ``start_heading``) with the numbers that are wrong.
     """
     gmap, robot = s.map, s.robot
-    if clearance is None:
-        clear = gmap.clearance
-    else:
-        clear = check_clearance(clearance, gmap.shape, source=s.source)
+    clear = gmap.clearance  # computed once per map (GridMap.clearance)
     need = robot.half_diagonal
     for field, point in (("start", s.start), ("goal", s.goal)):
         x, y = point
