@@ -24,7 +24,8 @@ import numpy as np
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from fuzzygk.baselines import astar, path_quality, prm, resample, rrt  # noqa: E402
+from fuzzygk.comparison.baselines import astar, path_quality, prm, resample, rrt  # noqa: E402
+
 from fuzzygk.maps import load_map, load_movingai_scen  # noqa: E402
 
 MOVINGAI = REPO / "data" / "movingai"
@@ -119,9 +120,9 @@ def _median_ms(fn, repeats: int):
 
 
 def _kinodynamic_rows(sc, repeats: int, fis) -> None:
-    from fuzzygk.baselines.drive import drive_path
-    from fuzzygk.baselines.hybrid_astar import hybrid_astar
-    from fuzzygk.baselines.mk_fuzzy_prm import mk_fuzzy_prm
+    from fuzzygk.comparison.baselines.drive import drive_path
+    from fuzzygk.comparison.baselines.hybrid_astar import hybrid_astar
+    from fuzzygk.comparison.baselines.mk_fuzzy_prm import mk_fuzzy_prm
 
     g, rb = sc.map.grid, sc.robot
     t, h = _median_ms(
@@ -141,7 +142,8 @@ def _kinodynamic_rows(sc, repeats: int, fis) -> None:
 
 def bench_kinodynamic(repeats: int) -> None:
     """Hybrid A*, mk-fuzzy-prm (seed 0) and the driver of A*'s path, on maps/*.yaml."""
-    from fuzzygk.baselines.mk_fuzzy_prm import smoother
+    from fuzzygk.comparison.baselines.mk_fuzzy_prm import smoother
+
     from fuzzygk.scenario import load_scenario
 
     print("\n## maps/*.yaml: Hybrid A* (the robot's steps), mk-fuzzy-prm, drive_path of A*")

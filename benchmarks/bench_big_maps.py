@@ -10,7 +10,7 @@ robot and its speeds scale with the map: at 512 it is the default robot of
 stay. Start and goal: of the ``.scen`` entries
 whose start and goal fit the robot at 512 and lie in one 8-connected piece of free
 space for it, the farthest apart; a cell (x, y) becomes ``(x * s + (s - 1) / 2, ...)``
-(the centre of its block), as in :mod:`comparison.movingai`.
+(the centre of its block), as in :mod:`fuzzygk.comparison.movingai`.
 
 Each size runs in a child process of its own (so that its peak memory is its own): one
 plan to warm up (numba's cache compiles the kernels once), then ``--repeat`` rounds (1 from

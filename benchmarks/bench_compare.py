@@ -1,4 +1,4 @@
-"""Wall times of the whole ``fuzzygk bench`` comparison (comparison.harness.compare).
+"""Wall times of the whole ``fuzzygk bench`` comparison (fuzzygk.comparison.harness.compare).
 
     python benchmarks/bench_compare.py [--repeats 3] [--seeds 5] [--planners ...]
         [--movingai den312d --scale 4 --count 10]
@@ -21,10 +21,10 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 import polars as pl  # noqa: E402
+from fuzzygk.comparison.harness import compare  # noqa: E402
+from fuzzygk.comparison.movingai import movingai_scenarios  # noqa: E402
+from fuzzygk.comparison.registry import check_planners, default_names, get, runs_of  # noqa: E402
 
-from comparison.harness import compare  # noqa: E402
-from comparison.movingai import movingai_scenarios  # noqa: E402
-from comparison.registry import check_planners, default_names, get, runs_of  # noqa: E402
 from fuzzygk.robot import Robot  # noqa: E402
 from fuzzygk.scenario import load_scenario  # noqa: E402
 

@@ -21,11 +21,12 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from fuzzygk.recorders._json import BACKEND  # noqa: E402
+from fuzzygk.recorders.mcap_reader import read_topic, read_topics  # noqa: E402
+from fuzzygk.recorders.mcap_recorder import McapRecorder  # noqa: E402
+from fuzzygk.recorders.rerun_recorder import RerunRecorder  # noqa: E402
+
 from fuzzygk.recorder import TeeRecorder  # noqa: E402
-from recorders._json import BACKEND  # noqa: E402
-from recorders.mcap_reader import read_topic, read_topics  # noqa: E402
-from recorders.mcap_recorder import McapRecorder  # noqa: E402
-from recorders.rerun_recorder import RerunRecorder  # noqa: E402
 from tests.plans import records_of, stretched  # noqa: E402
 
 ENV2 = Path(__file__).resolve().parents[1] / "maps" / "env2.yaml"

@@ -19,11 +19,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from fuzzygk.recorders.mcap_recorder import McapRecorder  # noqa: E402
+from fuzzygk.recorders.rerun_recorder import RerunRecorder  # noqa: E402
+
 from fuzzygk.planner import plan  # noqa: E402
 from fuzzygk.recorder import NULL_RECORDER, MemoryRecorder, TeeRecorder  # noqa: E402
 from fuzzygk.scenario import load_scenario  # noqa: E402
-from recorders.mcap_recorder import McapRecorder  # noqa: E402
-from recorders.rerun_recorder import RerunRecorder  # noqa: E402
 
 
 def timed(scn, kind, d: Path, i: int) -> float:

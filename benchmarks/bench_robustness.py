@@ -4,7 +4,7 @@
         [--out runs.parquet] [--markdown T.md] [--failures DIR] [--maps a,b] [--no-shipped]
 
 Runs ``fuzzygk bench --robustness`` on the nine maps of ``data/movingai`` (each upscaled by
-``--scale auto``: narrow passages twice the robot's width, ``comparison.scaling``), ``N``
+``--scale auto``: narrow passages twice the robot's width, ``fuzzygk.comparison.scaling``), ``N``
 footprint-feasible entries of each map's ``.scen`` in a seeded random order, the robot of
 the issue (4 x 4, max speed 4, max acceleration 1.5, 60 deg) starting at speed 0 with a
 random heading (seeded per map and entry), plus the shipped scenarios ``maps/*.yaml`` as
@@ -27,8 +27,8 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from comparison.robustness import ISSUE_ROBOT  # noqa: E402
 from fuzzygk.cli import main as fuzzygk_main  # noqa: E402
+from fuzzygk.comparison.robustness import ISSUE_ROBOT  # noqa: E402
 
 MOVINGAI = REPO / "data" / "movingai"
 #: The nine maps, in the order of data/movingai/README.md.

@@ -12,7 +12,7 @@ is printed beside them: on a shared machine the figures move with it):
   fresh process, alternated; wall time, CPU time (user + system of the process and its
   children) and the speed-up (serial wall / parallel wall). The parallel figure includes
   starting the cluster and each worker's imports and warm-up.
-* **warm**: the runs of the same sweep alone (:func:`comparison.sweep.sweep`), in this
+* **warm**: the runs of the same sweep alone (:func:`fuzzygk.comparison.sweep.sweep`), in this
   process (warmed up) and on a LocalCluster of N workers already started and warmed;
   then each worker's resident memory (RSS) after the sweep, and the client's.
 * **control**: the same runs without Dask, in one process, then every other run in each
@@ -97,11 +97,12 @@ def command(args) -> None:
 def _tasks(args):
     import math
 
-    from comparison.cli import MOVINGAI_ROBOT
-    from comparison.movingai import movingai_scenarios
-    from comparison.registry import RunOptions, default_names
-    from comparison.scaling import scale_of
-    from comparison.sweep import bench_tasks
+    from fuzzygk.cli.bench import MOVINGAI_ROBOT
+    from fuzzygk.comparison.movingai import movingai_scenarios
+    from fuzzygk.comparison.registry import RunOptions, default_names
+    from fuzzygk.comparison.scaling import scale_of
+    from fuzzygk.comparison.sweep import bench_tasks
+
     from fuzzygk.fuzzy import FuzzySystem
     from fuzzygk.maps import load_map
     from fuzzygk.robot import Robot
@@ -141,8 +142,8 @@ def _timed(on, fn, *args, **kwargs) -> tuple[float, float, list[float]]:
 
 
 def warm(args, client) -> None:
-    from comparison.harness import row_schema
-    from comparison.sweep import sweep
+    from fuzzygk.comparison.harness import row_schema
+    from fuzzygk.comparison.sweep import sweep
 
     tasks = _tasks(args)
     schema = row_schema()
@@ -188,8 +189,8 @@ def _half(args, part: int | None) -> subprocess.Popen:
         "import sys, time, resource, argparse\n"
         f"sys.path[:0] = [{str(REPO)!r}, {str(REPO / 'benchmarks')!r}]\n"
         "import bench_sweep as b\n"
-        "from comparison.harness import row_schema\n"
-        "from comparison.sweep import sweep\n"
+        "from fuzzygk.comparison.harness import row_schema\n"
+        "from fuzzygk.comparison.sweep import sweep\n"
         f"args = argparse.Namespace(maps={args.maps!r}, count={args.count})\n"
         "tasks = b._tasks(args)\n"
         "sweep(tasks[:13], row_schema())\n"
@@ -224,8 +225,7 @@ def trivial_row(i: int) -> dict:
 
 def overhead(args, client) -> None:
     import polars as pl
-
-    from comparison.sweep import Task, digest, sweep
+    from fuzzygk.comparison.sweep import Task, digest, sweep
 
     schema = {"planner": pl.String, "value": pl.Float64}
     n = args.trivial
@@ -273,7 +273,7 @@ def main() -> None:
     if "control" not in skip:
         control(args)
     if {"warm", "overhead"} - skip:
-        from comparison._sweep_dask import open_client
+        from fuzzygk.comparison._sweep_dask import open_client
 
         with open_client(args.workers) as client:
             if "warm" not in skip:

@@ -4,12 +4,12 @@
 
 * replay: a ``--steps``-step recording (the real plan of maps/env2.yaml with its steps
   repeated, :func:`tests.plans.stretched`, fed through McapRecorder) replayed to an .rrd
-  with :func:`viewer.replay.replay` (read the MCAP, rebuild the records, RerunRecorder).
+  with :func:`fuzzygk.viewer.replay.replay` (read the MCAP, rebuild the records, RerunRecorder).
   Target: < 1 s for 1000 steps.
 * analysis: ``--runs`` recordings (real plans of every ``maps/*.yaml`` scenario, copied
   round-robin under distinct names) exported to Parquet once with
-  :func:`viewer.analysis.export_parquet`, then every table of
-  :func:`viewer.analysis.analyze` over ``pl.scan_parquet(glob)``. Target: < 5 s.
+  :func:`fuzzygk.viewer.analysis.export_parquet`, then every table of
+  :func:`fuzzygk.viewer.analysis.analyze` over ``pl.scan_parquet(glob)``. Target: < 5 s.
 
 Each figure is the median of ``--repeats`` warm runs (one untimed run first).
 """
@@ -29,10 +29,9 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 import polars as pl  # noqa: E402
-
-from recorders.mcap_recorder import McapRecorder  # noqa: E402
-from viewer import analysis  # noqa: E402
-from viewer.replay import replay  # noqa: E402
+from fuzzygk.recorders.mcap_recorder import McapRecorder  # noqa: E402
+from fuzzygk.viewer import analysis  # noqa: E402
+from fuzzygk.viewer.replay import replay  # noqa: E402
 
 
 def median_time(fn, repeats: int) -> float:

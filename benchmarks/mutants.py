@@ -902,7 +902,7 @@ VIEWER = (
 BASELINES = (
     Mutant(
         "octile-inadmissible",
-        "fuzzygk/baselines/_astar_kernel.py",
+        "comparison/baselines/_astar_kernel.py",
         "    dy = abs(y - gy)\n    return max(dx, dy) + (SQRT2 - 1.0) * min(dx, dy)",
         "    dy = abs(y - gy)\n    return max(dx, dy) + SQRT2 * min(dx, dy)",
         "A*'s octile heuristic overestimating",
@@ -910,7 +910,7 @@ BASELINES = (
     ),
     Mutant(
         "diagonal-cost-one",
-        "fuzzygk/baselines/_astar_kernel.py",
+        "comparison/baselines/_astar_kernel.py",
         "ng = g[u] + (SQRT2 if diagonal else 1.0)",
         "ng = g[u] + (1.0 if diagonal else 1.0)",
         "A*'s diagonal moves cost 1",
@@ -918,7 +918,7 @@ BASELINES = (
     ),
     Mutant(
         "inflate-band-strict",
-        "fuzzygk/baselines/astar.py",
+        "comparison/baselines/astar.py",
         "blocked = center_distance_map(grid) - 0.5 <= radius",
         "blocked = center_distance_map(grid) - 0.5 < radius",
         "inflation's sure-blocked bound strict",
@@ -930,7 +930,7 @@ BASELINES = (
     ),
     Mutant(
         "rrt-no-steer",
-        "fuzzygk/baselines/_rrt_kernel.py",
+        "comparison/baselines/_rrt_kernel.py",
         "return nx + (qx - nx) * (step / d), ny + (qy - ny) * (step / d)",
         "return nx + (qx - nx) * (step / d) * 0.5, ny + (qy - ny) * (step / d)",
         "RRT's kernel steers half a step in x",
@@ -938,7 +938,7 @@ BASELINES = (
     ),
     Mutant(
         "quality-turn-limit-old-speed",
-        "fuzzygk/baselines/quality.py",
+        "comparison/baselines/quality.py",
         "limits = np.array([robot.turn_limit(float(v)) for v in speeds[1:]])",
         "limits = np.array([robot.turn_limit(float(v)) for v in speeds[:-1]])",
         "path quality takes the turn limit at the speed before the turn",

@@ -20,8 +20,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 import polars as pl  # noqa: E402
-
-from comparison import registry  # noqa: E402
+from fuzzygk.comparison import registry  # noqa: E402
 
 MARKERS = "o s ^ D v P X * h < > p d 8 H".split()
 

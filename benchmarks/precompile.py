@@ -68,9 +68,9 @@ def _child() -> None:
     """Run the workloads (in the child, with the cache set up by the parent)."""
     sys.path.insert(0, str(REPO))
     import numba
+    from fuzzygk.cli import main
 
     from fuzzygk import _numba
-    from fuzzygk.cli import main
     from tests import golden
 
     assert _numba.CACHE_IS_NEW, "the child's cache is not empty"

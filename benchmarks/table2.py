@@ -27,9 +27,8 @@ sys.path.insert(0, str(REPO / "benchmarks"))
 
 import plot_comparison  # noqa: E402
 import polars as pl  # noqa: E402
-
-from comparison import registry, tables  # noqa: E402
 from fuzzygk.cli import main as fuzzygk_main  # noqa: E402
+from fuzzygk.comparison import registry, tables  # noqa: E402
 
 #: The MovingAI maps of the comparison and the scale each is run at (docs/comparison.md
 #: says why these scales).

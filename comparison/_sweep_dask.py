@@ -1,6 +1,6 @@
-"""The Dask side of :mod:`comparison.sweep` (imported only when a sweep runs on Dask).
+"""The Dask side of :mod:`fuzzygk.comparison.sweep` (imported only when a sweep runs on Dask).
 
-Tasks are submitted under their keys, the :class:`~comparison.sweep.Shared` values they use
+Tasks are submitted under their keys, the :class:`~fuzzygk.comparison.sweep.Shared` values they use
 as tasks of their own (once per key); results are taken as they complete, on the client.
 """
 

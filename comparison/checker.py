@@ -3,7 +3,7 @@
 lists what it finds instead of stopping at the first, so the robustness benchmark can count
 violations over hundreds of plans.
 
-The rules are :func:`fuzzygk.baselines.drive.step_violations`' (the same for every
+The rules are :func:`fuzzygk.comparison.baselines.drive.step_violations`' (the same for every
 planner's steps), applied to a :class:`fuzzygk.planner.StepTable` with its own ``turn``
 column: the heading must follow it, and the violations carry the table's step numbers.
 A tolerance absorbs rounding on the limits (the planner's turns sit exactly on the limit
@@ -12,8 +12,9 @@ when clipped).
 
 from __future__ import annotations
 
-from fuzzygk.baselines import drive
-from fuzzygk.baselines.drive import LIMITS, MODEL_TOLERANCE, Steps, Violation
+from fuzzygk.comparison.baselines import drive
+from fuzzygk.comparison.baselines.drive import LIMITS, MODEL_TOLERANCE, Steps, Violation
+
 from fuzzygk.footprint import FootprintOnGrid
 
 __all__ = ["LIMITS", "MODEL_TOLERANCE", "Violation", "step_violations", "violation_counts"]

@@ -4,27 +4,27 @@ PRM) and planners that ignore its kinematics (A*, PRM, RRT, csgraph, OMPL's geom
 planners), on the same scenarios.
 
 One row per scenario, planner and seed (:func:`compare`), aggregated per scenario and
-planner like Table 2 (:func:`comparison.tables.aggregate`). The planners are those of
-:data:`comparison.registry.PLANNERS`, and every one plans for the same robot: the
+planner like Table 2 (:func:`fuzzygk.comparison.tables.aggregate`). The planners are those of
+:data:`fuzzygk.comparison.registry.PLANNERS`, and every one plans for the same robot: the
 fuzzy planners, Hybrid A* and OMPL's control planners for its rectangle, the others for
 the disc of radius ``robot.half_diagonal``, which holds the rectangle in every orientation.
 
 The reference ``optimum_length`` of each scenario is the footprint-aware optimum
-(:func:`comparison.optimum.footprint_optimum`: A* for the disc, string-pulled with the exact
+(:func:`fuzzygk.comparison.optimum.footprint_optimum`: A* for the disc, string-pulled with the exact
 swept-disc test).
 
 **One step table for every planner** (:func:`step_measures`): a planner that plans the
 robot's steps (``Outcome.steps``) is measured on them; a planner's waypoints are first
-driven at the robot's speeds (:func:`fuzzygk.baselines.drive.drive_path`: along the
+driven at the robot's speeds (:func:`fuzzygk.comparison.baselines.drive.drive_path`: along the
 polyline from the scenario's start pose, within the speed and acceleration limits, slowing
 for folds, never re-planning). Over the steps (the first turn, from the start heading,
 included): ``n_steps``; ``path_length``, the length driven; ``max`` and ``mean``
 |turn| (degrees); ``share_over_turn_limit``, the share of steps whose turn exceeds
-``robot.turn_limit(speed)`` (:data:`fuzzygk.baselines.drive.TURN_TOLERANCE` radians of
+``robot.turn_limit(speed)`` (:data:`fuzzygk.comparison.baselines.drive.TURN_TOLERANCE` radians of
 tolerance); ``min_clearance``, the least distance from the centre's polyline (sampled every
 :data:`CLEARANCE_SPACING` cells) to an obstacle square (a lower bound,
-:func:`fuzzygk.baselines.path_clearance`). ``drivable``: every step keeps every limit and
-the swept footprint (:func:`fuzzygk.baselines.drive.check_steps`); ``drive_problem``: the
+:func:`fuzzygk.comparison.baselines.path_clearance`). ``drivable``: every step keeps every limit and
+the swept footprint (:func:`fuzzygk.comparison.baselines.drive.check_steps`); ``drive_problem``: the
 first break. A kinodynamic planner (one whose registry entry honours the turn limit) whose
 steps break any check has failed the run, with that reason.
 
@@ -45,9 +45,9 @@ from collections.abc import Callable, Sequence
 from dataclasses import replace
 
 import numpy as np
+from fuzzygk.comparison.baselines import path_clearance, path_quality, polyline_length, resample
+from fuzzygk.comparison.baselines.drive import Steps, check_steps, drive_path
 
-from fuzzygk.baselines import path_clearance, path_quality, polyline_length, resample
-from fuzzygk.baselines.drive import Steps, check_steps, drive_path
 from fuzzygk.checks import check_count
 from fuzzygk.footprint import FootprintOnGrid
 from fuzzygk.robot import Robot
@@ -231,11 +231,11 @@ def run_planner(
     ----------
     scn : Scenario
     planner : str
-        A name in :data:`comparison.registry.PLANNERS`.
+        A name in :data:`fuzzygk.comparison.registry.PLANNERS`.
     seed : int, optional
         For a seeded planner (default 0); ignored (recorded as None) for the others.
     optimum : Optimum, optional
-        Default: computed with :func:`comparison.optimum.footprint_optimum`.
+        Default: computed with :func:`fuzzygk.comparison.optimum.footprint_optimum`.
     options : RunOptions, optional
         The fuzzy rule base, OMPL's budget and simplification.
     time_repeats : int
@@ -293,7 +293,7 @@ def compare(
     ----------
     scenarios : sequence of Scenario
     planners : sequence of str, optional
-        Names from :data:`comparison.registry.PLANNERS`, all available (default: the
+        Names from :data:`fuzzygk.comparison.registry.PLANNERS`, all available (default: the
         registry's default planners).
     seeds : int
         Runs (seeds ``0 .. seeds - 1``) of each seeded planner; >= 1.
@@ -313,8 +313,8 @@ def compare(
         One row per run, columns :data:`ROW_COLUMNS`.
     """
     import polars as pl
+    from fuzzygk.comparison.baselines.mk_fuzzy_prm import smoother
 
-    from fuzzygk.baselines.mk_fuzzy_prm import smoother
     from fuzzygk.fuzzy import FuzzySystem
 
     planners = check_planners(default_names() if planners is None else planners)

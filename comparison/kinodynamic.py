@@ -4,7 +4,8 @@ control planners that drive the robot's own step model.
 * :func:`ompl_dubins_plan`: RRT* or BIT* (OMPL's geometric planners) in OMPL's
   ``DubinsStateSpace`` (forward-only curves of arcs and straights, Dubins 1957) with the
   robot's minimum turning radius times :data:`DUBINS_MARGIN`, a state valid when the disc
-  of the robot's half diagonal about it is clear (:class:`fuzzygk.baselines.DiscChecker`),
+  of the robot's half diagonal about it is clear
+  (:class:`fuzzygk.comparison.baselines.DiscChecker`),
   motions checked every :data:`OMPL_MOTION_SPACING` cells. The start state is the
   scenario's start pose; the goal is the goal point with :data:`GOAL_HEADINGS` headings
   (``ob.GoalStates``; BIT* needs a goal it can sample), reached within the goal region's
@@ -24,7 +25,7 @@ control planners that drive the robot's own step model.
   the goal region (a ``GoalRegion`` on the position). KPIECE1 projects onto (x, y) with
   cells of the robot's width. The solution's states, one per step, are the steps.
 
-OMPL is not reproducible under a seed (see :mod:`comparison.peers`); the budget is wall
+OMPL is not reproducible under a seed (see :mod:`fuzzygk.comparison.peers`); the budget is wall
 time, and every callback is Python, which limits how many states OMPL checks per second.
 """
 
@@ -35,10 +36,10 @@ import time
 from types import MappingProxyType
 
 import numpy as np
+from fuzzygk.comparison.baselines import DiscChecker, failure, success
+from fuzzygk.comparison.baselines.drive import Steps, StepsResult
 
 from fuzzygk.angles import wrap
-from fuzzygk.baselines import DiscChecker, failure, success
-from fuzzygk.baselines.drive import Steps, StepsResult
 from fuzzygk.checks import check_positive, check_seed
 from fuzzygk.errors import InputError
 from fuzzygk.footprint import FootprintOnGrid
@@ -99,7 +100,7 @@ def ompl_dubins_plan(
 
     Returns
     -------
-    fuzzygk.baselines.BaselineResult
+    fuzzygk.comparison.baselines.BaselineResult
         ``path`` the Dubins curve sampled every :data:`DUBINS_SAMPLE_SPACING` cells; a path
         that fails the exact swept-disc check is a failure saying so.
     """

@@ -15,7 +15,7 @@ pose, each further row one step):
   where the change of speed changes sign (faster, then slower, or the other way round);
 * **ratio** (:func:`plan_measures`): (path length + the straight rest from the last step
   to the goal) / the footprint-aware string-pulled optimum
-  (:func:`comparison.optimum.footprint_optimum`), for a successful plan; a **detour** is a
+  (:func:`fuzzygk.comparison.optimum.footprint_optimum`), for a successful plan; a **detour** is a
   ratio over :data:`DETOUR_RATIO`.
 """
 

@@ -59,7 +59,7 @@ def movingai_scenarios(
     ``invalid`` and the next is tried; at most every entry of the file is tried.
 
     MovingAI entries give no heading. The robot starts facing along its route: the first
-    segment of the footprint-aware optimum (:func:`comparison.optimum.footprint_optimum`),
+    segment of the footprint-aware optimum (:func:`fuzzygk.comparison.optimum.footprint_optimum`),
     or at the goal when there is none. Heading at the goal put some robots nose-first
     against a wall with the route behind them, a U-turn no planner without reversing can
     make in a narrow corridor. The start speed is the robot's cruise floor.

@@ -1,10 +1,10 @@
 """The footprint-aware optimum of a scenario, the reference of the comparison's ratios.
 
-A* on the map inflated by the robot's half diagonal (:func:`fuzzygk.baselines.astar`) is
+A* on the map inflated by the robot's half diagonal (:func:`fuzzygk.comparison.baselines.astar`) is
 8-connected, so up to ~8 % longer than the shortest any-angle path. Its path, with the true
 start and goal attached to the snapped cells (:func:`attach_ends`), is shortened by greedy
 line-of-sight string pulling (:func:`string_pull`) with the exact swept-disc test of the
-baselines at the same radius (:class:`fuzzygk.baselines.DiscChecker`). The result is a
+baselines at the same radius (:class:`fuzzygk.comparison.baselines.DiscChecker`). The result is a
 collision-free path for the disc, no longer than A*'s and no shorter than the straight
 line: the ``optimum_length`` of the scenario (:func:`footprint_optimum`).
 
@@ -20,8 +20,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from fuzzygk.comparison.baselines import DiscChecker, astar, polyline_length
 
-from fuzzygk.baselines import DiscChecker, astar, polyline_length
 from fuzzygk.errors import InputError
 from fuzzygk.scenario import Scenario
 
@@ -68,7 +68,8 @@ def string_pull(path, grid, radius: float, clearance=None) -> np.ndarray:
 
     From each kept point the path runs straight to the farthest later point reached before
     the first one the swept disc cannot reach in a straight line (the exact swept-disc test,
-    :meth:`fuzzygk.baselines.DiscChecker.segment_free`); the next point is always reachable
+    :meth:`fuzzygk.comparison.baselines.DiscChecker.segment_free`); the next point is always
+    reachable
     along the original segment.
 
     Parameters

@@ -2,14 +2,15 @@
 scipy's ``csgraph`` Dijkstra on the grid graph.
 
 * :func:`csgraph_plan`: Dijkstra (:func:`scipy.sparse.csgraph.dijkstra`) on the 8-connected
-  grid graph of the map inflated by the footprint disc (:func:`fuzzygk.baselines.inflate`),
-  the same moves and costs as :func:`fuzzygk.baselines.astar` (1 and sqrt(2), no corner
+  grid graph of the map inflated by the footprint disc
+  (:func:`fuzzygk.comparison.baselines.inflate`),
+  the same moves and costs as :func:`fuzzygk.comparison.baselines.astar` (1 and sqrt(2), no corner
   cutting). Its length equals A*'s: both are optimal on the same graph. The graph is built
   with numpy for each call (its time is included).
 * :func:`ompl_plan`: OMPL's geometric planners (``pip install ompl``; the extra
   ``fuzzygk[peers]``) in the R^2 state space ``[-0.5, W - 0.5] x [-0.5, H - 0.5]``, a state
   valid when the disc of ``radius`` about it touches no obstacle square (the exact check of
-  the baselines, :class:`fuzzygk.baselines.DiscChecker`). Motions are checked by OMPL's
+  the baselines, :class:`fuzzygk.comparison.baselines.DiscChecker`). Motions are checked by OMPL's
   discrete motion validator at states :data:`OMPL_MOTION_SPACING` cells apart, so a motion
   may graze a corner between two checked states by a few hundredths of a cell; the returned
   path is re-checked with the exact swept-disc test and a path failing it is reported as a
@@ -33,10 +34,7 @@ import time
 from types import MappingProxyType
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
-
-from fuzzygk.baselines import (
+from fuzzygk.comparison.baselines import (
     BaselineResult,
     DiscChecker,
     disc_problem,
@@ -45,6 +43,9 @@ from fuzzygk.baselines import (
     success,
     walk_back,
 )
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
 from fuzzygk.checks import check_grid, check_point, check_positive, check_seed, nearest_cell
 from fuzzygk.docstrings import shared_parameters
 from fuzzygk.errors import InputError

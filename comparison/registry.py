@@ -14,8 +14,9 @@ Adding a planner is one entry: a function ``run(scenario, seed, options) -> Outc
 
 A planner that returns the robot's own steps (``Outcome.steps``: the fuzzy planners, Hybrid
 A*, OMPL's control planners) is measured on them; one that returns waypoints is first driven
-along them at the robot's speeds (:func:`fuzzygk.baselines.drive.drive_path`). Every row of
-Table 2 then measures the same steps the same way (:mod:`comparison.harness`). A planner
+along them at the robot's speeds (:func:`fuzzygk.comparison.baselines.drive.drive_path`). Every row
+of
+Table 2 then measures the same steps the same way (:mod:`fuzzygk.comparison.harness`). A planner
 whose ``honours`` include the turn limit (a *kinodynamic* planner) fails a run whose steps
 break any of the exact checks.
 """
@@ -31,11 +32,11 @@ from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 import numpy as np
+from fuzzygk.comparison.baselines import astar, prm, rrt
+from fuzzygk.comparison.baselines.drive import Steps
+from fuzzygk.comparison.baselines.hybrid_astar import HybridParams, hybrid_astar
+from fuzzygk.comparison.baselines.mk_fuzzy_prm import mk_fuzzy_prm
 
-from fuzzygk.baselines import astar, prm, rrt
-from fuzzygk.baselines.drive import Steps
-from fuzzygk.baselines.hybrid_astar import HybridParams, hybrid_astar
-from fuzzygk.baselines.mk_fuzzy_prm import mk_fuzzy_prm
 from fuzzygk.errors import InputError
 from fuzzygk.fuzzy import FuzzySystem
 from fuzzygk.planner import PlannerParams, plan
@@ -126,8 +127,8 @@ class Outcome:
 
     @classmethod
     def of(cls, result) -> Outcome:
-        """From a :class:`fuzzygk.baselines.BaselineResult` or a
-        :class:`fuzzygk.baselines.drive.StepsResult`."""
+        """From a :class:`fuzzygk.comparison.baselines.BaselineResult` or a
+        :class:`fuzzygk.comparison.baselines.drive.StepsResult`."""
         steps = getattr(result, "steps", None) if result.success else None
         return cls(result.success, result.reason, result.seconds, result.path, steps)
 
@@ -233,7 +234,8 @@ def run_fuzzy(scn: Scenario, seed, options: RunOptions, *, use_guide: bool = Tru
 
 
 def run_hybrid(scn: Scenario, seed, options: RunOptions) -> Outcome:
-    """Hybrid A* (:func:`fuzzygk.baselines.hybrid_astar`) from the scenario's start pose."""
+    """Hybrid A* (:func:`fuzzygk.comparison.baselines.hybrid_astar`) from the scenario's start
+    pose."""
     res = hybrid_astar(
         scn.map.grid,
         scn.start,
@@ -247,7 +249,8 @@ def run_hybrid(scn: Scenario, seed, options: RunOptions) -> Outcome:
 
 
 def run_mk(scn: Scenario, seed, options: RunOptions) -> Outcome:
-    """Montana and Keshari's fuzzy PRM, reconstructed (:mod:`fuzzygk.baselines.mk_fuzzy_prm`)."""
+    """Montana and Keshari's fuzzy PRM, reconstructed
+    (:mod:`fuzzygk.comparison.baselines.mk_fuzzy_prm`)."""
     r = scn.robot
     res = mk_fuzzy_prm(
         scn.map.grid, scn.start, scn.goal, r.half_diagonal, r.width, seed=seed, fis=options.mk_fuzzy
@@ -256,7 +259,7 @@ def run_mk(scn: Scenario, seed, options: RunOptions) -> Outcome:
 
 
 def run_ompl_kinodynamic(scn: Scenario, seed, options: RunOptions, *, planner: str) -> Outcome:
-    """One of OMPL's Dubins or control planners (:mod:`comparison.kinodynamic`)."""
+    """One of OMPL's Dubins or control planners (:mod:`fuzzygk.comparison.kinodynamic`)."""
     if planner in kinodynamic.DUBINS_PLANNERS:
         res = kinodynamic.ompl_dubins_plan(scn, planner, seed, options.ompl_time)
     else:
@@ -272,7 +275,7 @@ def run_disc(scn: Scenario, seed, options: RunOptions, *, planner) -> Outcome:
 
 
 def run_ompl(scn: Scenario, seed, options: RunOptions, *, planner: str) -> Outcome:
-    """One of OMPL's geometric planners (:func:`comparison.peers.ompl_plan`)."""
+    """One of OMPL's geometric planners (:func:`fuzzygk.comparison.peers.ompl_plan`)."""
     b = peers.ompl_plan(
         scn.map.grid,
         scn.start,

@@ -1,5 +1,5 @@
 """The robustness benchmark's tables, its targets and its score, from the rows of
-:func:`comparison.robustness.run_cases`.
+:func:`fuzzygk.comparison.robustness.run_cases`.
 
 * :func:`summarize`: one line per map or shipped scenario, then ``MovingAI``, ``shipped``
   and ``all``: success and failure kinds; the ratio's median, p95
@@ -307,7 +307,9 @@ def markdown(rows, notes: Sequence[str] = (), command: str | None = None) -> str
             f"- {'met' if t.met else '**not met**'}: {t.name}: {t.value}" for t in targets(rows)
         )
     )
-    parts.append(f"Score (lower is better, `comparison.robust_report.score`): {score(rows):.3f}")
+    parts.append(
+        f"Score (lower is better, `fuzzygk.comparison.robust_report.score`): {score(rows):.3f}"
+    )
     fails = failure_lines(rows)
     parts.append("Failures:\n\n" + ("\n".join(f"- {f}" for f in fails) if fails else "none"))
     return "\n\n".join(parts) + "\n"

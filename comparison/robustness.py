@@ -1,18 +1,18 @@
 """The robustness benchmark of issue 10: Fuzzy-GK on real maps from any start.
 
 Every case is one scenario planned once (no seeds: Fuzzy-GK is deterministic) and measured
-on its own steps (:mod:`comparison.metrics`), checked step by step against the robot's
-limits (:mod:`comparison.checker`), and, when it fails, explained
-(:mod:`comparison.explain`). The tables and the targets are in
-:mod:`comparison.robust_report`; ``fuzzygk bench --robustness`` and
+on its own steps (:mod:`fuzzygk.comparison.metrics`), checked step by step against the robot's
+limits (:mod:`fuzzygk.comparison.checker`), and, when it fails, explained
+(:mod:`fuzzygk.comparison.explain`). The tables and the targets are in
+:mod:`fuzzygk.comparison.robust_report`; ``fuzzygk bench --robustness`` and
 ``benchmarks/bench_robustness.py`` run it.
 
 **Scenarios.** From a MovingAI ``.scen`` file (:func:`movingai_cases`): its entries in a
 seeded random order (``rng([seed, crc32(map name)])``), each on the map upscaled by
-``scale`` (``"auto"``: :func:`comparison.scaling.auto_scale`), kept when it is
+``scale`` (``"auto"``: :func:`fuzzygk.comparison.scaling.auto_scale`), kept when it is
 footprint-feasible: the start and the goal hold the robot
 (:func:`fuzzygk.scenario.make_scenario` accepts them) and the footprint-aware optimum
-exists (:func:`comparison.optimum.footprint_optimum`), until ``count`` are kept. The
+exists (:func:`fuzzygk.comparison.optimum.footprint_optimum`), until ``count`` are kept. The
 first ``n`` cases of a larger ``count`` are the cases of ``count = n``. The robot starts
 at ``start_speed`` with a heading (:func:`start_heading`) drawn from
 ``rng([seed, crc32(map name), entry])`` (``"random"``: the same entry always gets the same
@@ -174,9 +174,8 @@ class _Prefilter:
     inflated by the robot's half diagonal (A*'s grid). Only a yes costs the real calls."""
 
     def __init__(self, gmap, robot: Robot):
+        from fuzzygk.comparison.baselines.astar import inflate
         from scipy import ndimage
-
-        from fuzzygk.baselines.astar import inflate
 
         self.shape = gmap.shape
         self.need = robot.half_diagonal
@@ -327,7 +326,7 @@ def run_case(case: Case, fis, planner: str = "fuzzygk", plot_dir: Path | None = 
 
     ``fp`` is a :class:`fuzzygk.footprint.FootprintOnGrid` of the case's map for the
     checker (built when not given). With ``plot_dir`` a failed case's figure
-    (:func:`fuzzygk.plotting.plan_figure`) is written there as ``<scenario>.png``.
+    (:func:`fuzzygk.viewer.plotting.plan_figure`) is written there as ``<scenario>.png``.
     """
     from fuzzygk.planner import PlannerParams, plan
 
@@ -374,7 +373,7 @@ def run_case(case: Case, fis, planner: str = "fuzzygk", plot_dir: Path | None = 
 
 
 def _plot(res, folder: Path, explanation: str = "") -> Path:
-    """:func:`fuzzygk.plotting.plan_figure` of a failed plan, its map zoomed onto the path
+    """:func:`fuzzygk.viewer.plotting.plan_figure` of a failed plan, its map zoomed onto the path
     and the guide points around the failure (:func:`failure_view`), the explanation
     below; written as ``folder/<scenario>.png``."""
     import textwrap
@@ -383,8 +382,7 @@ def _plot(res, folder: Path, explanation: str = "") -> Path:
 
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
-
-    from fuzzygk.plotting import plan_figure
+    from fuzzygk.viewer.plotting import plan_figure
 
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"{res.scenario.name}.png"

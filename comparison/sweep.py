@@ -16,10 +16,10 @@ a scenario with its optimum, the rule base) are :class:`Shared`: on Dask each is
 own, computed once and moved to the workers that need it; when a worker dies, Dask
 reruns the tasks it held elsewhere, shared ones included (their inputs live in the task
 graph, not on the worker). Each worker warms its planners up once, untimed, before its
-first run (:mod:`comparison._sweep_dask`), as the serial comparison does.
+first run (:mod:`fuzzygk.comparison._sweep_dask`), as the serial comparison does.
 
 Tasks are submitted a few per worker thread ahead of the runs
-(:func:`comparison._sweep_dask.run_dask`), so few are in flight at any time.
+(:func:`fuzzygk.comparison._sweep_dask.run_dask`), so few are in flight at any time.
 
 **Results** are gathered by the client alone, as they complete (``as_completed``), once per
 key (a key seen before is dropped), and written by it into the dataset under ``out``::
@@ -127,7 +127,7 @@ def rule_base_digest(fis) -> str:
 
 def task_key(scn, planner: str, seed, options) -> str:
     """The key of one comparison run (see the module notes); ``options`` is a
-    :class:`comparison.registry.RunOptions` with its rule base set."""
+    :class:`fuzzygk.comparison.registry.RunOptions` with its rule base set."""
     return digest(
         {
             "kind": "bench",
@@ -151,7 +151,7 @@ def scenario_on(light, gmap):
 
 
 def optimum_of(light, gmap):
-    """:func:`comparison.optimum.footprint_optimum` of ``light`` on ``gmap``."""
+    """:func:`fuzzygk.comparison.optimum.footprint_optimum` of ``light`` on ``gmap``."""
     from .optimum import footprint_optimum
 
     return footprint_optimum(scenario_on(light, gmap))
@@ -165,7 +165,7 @@ def context_of(light, gmap, options) -> tuple:
 
 
 def bench_row(context: tuple, planner: str, seed) -> dict:
-    """:func:`comparison.harness.run_planner`'s row of one run in ``context``
+    """:func:`fuzzygk.comparison.harness.run_planner`'s row of one run in ``context``
     (:func:`context_of`)."""
     from .harness import run_planner
 
@@ -174,7 +174,7 @@ def bench_row(context: tuple, planner: str, seed) -> dict:
 
 
 def bench_warm_up(planner: str, options) -> None:
-    """One untimed run of ``planner`` (:func:`comparison.harness._warm_up`)."""
+    """One untimed run of ``planner`` (:func:`fuzzygk.comparison.harness._warm_up`)."""
     from .harness import _warm_up
 
     _warm_up([planner], options)
@@ -201,7 +201,7 @@ def bench_warm_ups(planners: Sequence[str], options) -> list[Shared]:
 
 
 def bench_tasks(scenarios: Sequence, planners: Sequence[str], seeds: int, options) -> list[Task]:
-    """The tasks of :func:`comparison.harness.compare` (same runs, same order); ``options``
+    """The tasks of :func:`fuzzygk.comparison.harness.compare` (same runs, same order); ``options``
     has its rule base set. Runs listed twice (the same key) are kept once."""
     from .registry import runs_of
 
@@ -234,7 +234,7 @@ def bench_tasks(scenarios: Sequence, planners: Sequence[str], seeds: int, option
 
 
 def robust_row(light_case, planner: str, gmap, fis) -> dict:
-    """:func:`comparison.robustness.run_case`'s row of one case, no figure."""
+    """:func:`fuzzygk.comparison.robustness.run_case`'s row of one case, no figure."""
     from .robustness import run_case
 
     scn = scenario_on(light_case.scenario, gmap)
@@ -242,7 +242,7 @@ def robust_row(light_case, planner: str, gmap, fis) -> dict:
 
 
 def robust_tasks(cases: Sequence, fis, planner: str = "fuzzygk") -> list[Task]:
-    """The tasks of :func:`comparison.robustness.run_cases` (the same rows, in order, no
+    """The tasks of :func:`fuzzygk.comparison.robustness.run_cases` (the same rows, in order, no
     warm-up: ``fuzzygk tune`` scores them, times aside). Cases listed twice are kept once."""
     rb = rule_base_digest(fis)
     shared_fis = Shared(f"rule-base-{rb}", _same, (fis,))
@@ -526,7 +526,7 @@ def warm_up_workers(client, warm_ups: Sequence[Shared]) -> list:
 
 
 def _dask():
-    """:mod:`comparison._sweep_dask` (PeerUnavailable when Dask is not installed)."""
+    """:mod:`fuzzygk.comparison._sweep_dask` (PeerUnavailable when Dask is not installed)."""
     try:
         from . import _sweep_dask
     except ModuleNotFoundError as exc:

@@ -2,7 +2,7 @@
 per planner (:func:`summary_by_planner`), the planners themselves (:func:`planners_table`,
 from the registry), and their text for the terminal and for markdown (:func:`markdown`).
 
-Every table lists planners in the order of :data:`comparison.registry.PLANNERS`.
+Every table lists planners in the order of :data:`fuzzygk.comparison.registry.PLANNERS`.
 """
 
 from __future__ import annotations
@@ -79,7 +79,7 @@ def aggregate(rows):
     Parameters
     ----------
     rows : polars.DataFrame
-        :func:`comparison.harness.compare`'s rows.
+        :func:`fuzzygk.comparison.harness.compare`'s rows.
 
     Returns
     -------

@@ -16,7 +16,7 @@ Knot values are rounded to :data:`DECIMALS` decimals before a trial is scored, s
 file written is exactly the rule base that was scored. Rule weights are not tuned: the
 rule base format has none.
 
-**The score** is :func:`comparison.robust_report.score` of the training cases planned with
+**The score** is :func:`fuzzygk.comparison.robust_report.score` of the training cases planned with
 the trial's rule base (lower is better; failures dominate). The study starts with the
 given rule base as its first trial, so the best is never worse than it on the training
 cases; :class:`TuneResult` gives both on the validation cases too.
@@ -328,7 +328,7 @@ class TuneResult:
 def evaluate(fis: FuzzySystem, cases, weights=None, client=None) -> float:
     """The robustness score of ``fis`` on ``cases`` (nan for no cases); with a
     ``distributed.Client``, the cases are planned in parallel on its cluster
-    (:func:`comparison.sweep.robust_tasks`), to the same rows."""
+    (:func:`fuzzygk.comparison.sweep.robust_tasks`), to the same rows."""
     from .robust_report import score
     from .robustness import ROW_COLUMNS, row_schema, run_cases
 
@@ -390,9 +390,10 @@ def tune(
 
     Parameters
     ----------
-    train, validation : sequence of comparison.robustness.Case
-        Scored by :func:`evaluate` (:func:`comparison.robustness.movingai_cases` with
-        ``split="train"`` / ``"validation"``, or :func:`~comparison.robustness.shipped_cases`).
+    train, validation : sequence of fuzzygk.comparison.robustness.Case
+        Scored by :func:`evaluate` (:func:`fuzzygk.comparison.robustness.movingai_cases` with
+        ``split="train"`` / ``"validation"``, or
+        :func:`~fuzzygk.comparison.robustness.shipped_cases`).
     rule_base : path, optional
         The rule base to start from (default: the packaged one).
     trials : int
@@ -408,7 +409,7 @@ def tune(
         How far a knot may move, as a share of its universe's width.
     variables : sequence of str, optional
         The inputs to tune (default: all).
-    weights : comparison.robust_report.ScoreWeights, optional
+    weights : fuzzygk.comparison.robust_report.ScoreWeights, optional
     progress : bool
         A tqdm progress bar on stderr.
     client : distributed.Client, optional

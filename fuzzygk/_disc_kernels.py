@@ -11,7 +11,7 @@ A distance of exactly ``r`` (grazing contact) is *not* free.
 
 These kernels decide that square by square, with no tolerance; they are shared by the
 search space (:mod:`fuzzygk._visibility_kernels`, :mod:`fuzzygk._grid_kernels`) and the
-baselines (:mod:`fuzzygk.baselines._collision`, which also holds the plain numpy
+baselines (:mod:`fuzzygk.comparison.baselines._collision`, which also holds the plain numpy
 reference the tests compare against).
 """
 

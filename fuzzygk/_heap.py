@@ -2,7 +2,7 @@
 
 Used by the guide searches (:func:`fuzzygk._graph_kernels.guide_kernel`,
 :func:`fuzzygk._lazy_kernels.lazy_guide_kernel`) and the A* baseline
-(:func:`fuzzygk.baselines._astar_kernel.astar_kernel`). The tests compare it with
+(:func:`fuzzygk.comparison.baselines._astar_kernel.astar_kernel`). The tests compare it with
 :mod:`heapq` and with the plain reference ``tests.naive.SiftHeap``.
 
 A heap is a pair of arrays ``(fl, it)``:

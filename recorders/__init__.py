@@ -1,16 +1,16 @@
 """Recorders: sinks for a plan's stage records (:mod:`fuzzygk.records`).
 
-* :class:`McapRecorder` writes the canonical MCAP log; :mod:`recorders.mcap_reader` reads
+* :class:`McapRecorder` writes the canonical MCAP log; :mod:`fuzzygk.recorders.mcap_reader` reads
   it back into Polars (``read_topics``, ``read_topic``, ``read_config``,
   ``read_attachments``).
 * :class:`RerunRecorder` writes a Rerun .rrd with a default blueprint; ``read_rrd`` reads
   it back.
 
-* :mod:`recorders.ros2_map` reads a map (``nav_msgs/msg/OccupancyGrid``) out of a rosbag2
-  bag, :mod:`recorders.ros2_bag` writes a plan as one (``ros2 bag play`` into RViz) and
-  :mod:`recorders.ros2_info` lists a bag's topics with a second library (``.[ros2]``).
+* :mod:`fuzzygk.recorders.ros2_map` reads a map (``nav_msgs/msg/OccupancyGrid``) out of a rosbag2
+  bag, :mod:`fuzzygk.recorders.ros2_bag` writes a plan as one (``ros2 bag play`` into RViz) and
+  :mod:`fuzzygk.recorders.ros2_info` lists a bag's topics with a second library (``.[ros2]``).
 
-* :mod:`recorders.codec` holds, for each record kind, its JSON Schema, its MCAP messages and
+* :mod:`fuzzygk.recorders.codec` holds, for each record kind, its JSON Schema, its MCAP messages and
   its decoding back into the record; both recorders and the viewer go through it.
 
 Both are context managers implementing :class:`fuzzygk.recorder.Recorder`; run them

@@ -207,7 +207,7 @@ class _Parser:
         """Schema, Channel and Message records in ``buf[start:end]`` (a chunk's contents).
 
         Messages go to ``msgs[channel_id] = (payloads, log_times)``. The record headers are
-        walked by a numba kernel (:mod:`recorders._mcap_scan`); message headers are read
+        walked by a numba kernel (:mod:`fuzzygk.recorders._mcap_scan`); message headers are read
         with numpy, all at once.
         """
         arr = np.frombuffer(buf, dtype=np.uint8)
@@ -471,7 +471,7 @@ def _handle_damage(report: McapReport, on_damage: str) -> None:
 @dataclass
 class Recording:
     """A whole log: topics as DataFrames, config, attachments, metadata and the damage
-    report. :func:`recorders.codec.decode_records` rebuilds its stage records.
+    report. :func:`fuzzygk.recorders.codec.decode_records` rebuilds its stage records.
 
     Attributes
     ----------

@@ -1,6 +1,6 @@
 """McapRecorder: every stage of a plan into one MCAP file, the canonical log.
 
-Layout (each record's topics, schemas and payloads are its codec's, :mod:`recorders.codec`):
+Layout (each record's topics, schemas and payloads are its codec's, :mod:`fuzzygk.recorders.codec`):
 
 * JSON messages (``json`` encoding) with JSON Schema channel schemas, zstd chunks; each
   channel's metadata carries ``fuzzygk.schema_version``.
@@ -11,7 +11,7 @@ Layout (each record's topics, schemas and payloads are its codec's, :mod:`record
   wall-clock data, stage timings and ``PlanSummary.stage_seconds``, go on
   ``/planner/timings`` and are left out altogether with ``timings=False``.
 * Messages are written as they arrive, into ``<path>.partial``
-  (:func:`recorders.outputs.partial_path`), renamed to ``path`` when the plan ends, so an
+  (:func:`fuzzygk.recorders.outputs.partial_path`), renamed to ``path`` when the plan ends, so an
   existing ``path`` is replaced only by a whole recording. Leaving the ``with`` block
   always finishes the file; an exception (or Ctrl-C) is logged on ``/events`` first and
   the finished, readable file stays ``<path>.partial`` (:attr:`McapRecorder.kept`). The

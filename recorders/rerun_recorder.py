@@ -1,7 +1,7 @@
 """RerunRecorder: a plan as a Rerun .rrd file with a default blueprint; and read_rrd.
 
 Entities (2-D map space, x = column, y = row, y down like the grid image; every kind of
-thing has a class of :data:`recorders.rerun_scene.CLASSES` in the root AnnotationContext,
+thing has a class of :data:`fuzzygk.recorders.rerun_scene.CLASSES` in the root AnnotationContext,
 which gives it its label and colour; sizes are in screen units):
 
 * ``map/grid`` SegmentationImage (classes 0 free, 1 obstacle), shifted by -0.5 so that
@@ -25,7 +25,7 @@ which gives it its label and colour; sizes are in screen units):
   ``fuzzy/axis`` and ``fuzzy/terms`` (static) the universe in degrees of turn and the
   output terms;
 * ``why`` per step: a Markdown document saying why the step did what it did
-  (:func:`recorders.why.markdown`); ``config``: the run configuration;
+  (:func:`fuzzygk.recorders.why.markdown`); ``config``: the run configuration;
 * ``events`` TextLog: planner events, a WARN line for each step the governor replaced or
   where no rule fired, the summary, an interrupting exception.
 

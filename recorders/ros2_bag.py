@@ -18,7 +18,7 @@ topic          type                               count   what
 /tf            tf2_msgs/msg/TFMessage             steps   map -> base_link
 =============  =================================  ======  ================================
 
-Times are those of the MCAP log (:mod:`recorders.mcap_recorder`): the one-off topics at 0,
+Times are those of the MCAP log (:mod:`fuzzygk.recorders.mcap_recorder`): the one-off topics at 0,
 step k at ``k * step_ns`` (100 ms), header stamps equal to log times, so the same plan
 always gives the same messages. ``/cmd_vel`` at step k is the step that ends at the pose of
 step k: ``linear.x = speed * resolution / dt`` (m/s), ``angular.z = turn / dt`` (rad/s).
@@ -103,7 +103,7 @@ def write_plan_bag(path, result, *, occupancy=None, step_ns: int = STEP_NS) -> P
     path : str or path-like
         The folder to create; must not exist.
     result : fuzzygk.planner.PlanResult
-    occupancy : recorders.ros2_map.OccupancyMap, optional
+    occupancy : fuzzygk.recorders.ros2_map.OccupancyMap, optional
         The map message the scenario came from: written to ``/map`` as read (unknown cells
         stay unknown) and its origin yaw used. Default: the scenario's grid as 0/100 with
         its resolution and origin.

@@ -1,10 +1,10 @@
 """``ros2 bag info`` without ROS: the topics, types, counts and frames of a rosbag2 bag.
 
 Reads with the *other* library (``mcap`` with ``mcap-ros2-support``'s decoder), not the
-``rosbags`` that :mod:`recorders.ros2_bag` writes with, and decodes every message, so its
+``rosbags`` that :mod:`fuzzygk.recorders.ros2_bag` writes with, and decodes every message, so its
 table also shows that a second implementation of CDR reads what we wrote::
 
-    python -m recorders.ros2_info out/          # a rosbag2 folder or an .mcap file
+    python -m fuzzygk.recorders.ros2_info out/          # a rosbag2 folder or an .mcap file
 """
 
 from __future__ import annotations
@@ -102,7 +102,7 @@ def format_info(path: str | os.PathLike) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m recorders.ros2_info", description=__doc__)
+    ap = argparse.ArgumentParser(prog="python -m fuzzygk.recorders.ros2_info", description=__doc__)
     ap.add_argument("bag", type=Path, help="a rosbag2 folder (MCAP storage) or an .mcap file")
     args = ap.parse_args(argv)
     print(format_info(args.bag))

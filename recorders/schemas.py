@@ -3,7 +3,7 @@
 Two kinds of channel:
 
 * analysis topics (``planner.*`` schemas, ours): flat objects whose keys Polars reads as
-  columns. Each is declared by its record's codec (:mod:`recorders.codec`) from the
+  columns. Each is declared by its record's codec (:mod:`fuzzygk.recorders.codec`) from the
   pieces here.
 * visual topics under Foxglove's well-known schema names (``foxglove.Grid``,
   ``foxglove.SceneUpdate``, ``foxglove.PoseInFrame``, ``foxglove.Log``), whose JSON

@@ -7,7 +7,7 @@ from .codec import Codec, codec_of
 
 class Sink:
     """Base of the recorders: :meth:`record` finds the record's codec in the one dispatch
-    table (:data:`recorders.codec.CODECS`, keyed by record kind) and hands both to
+    table (:data:`fuzzygk.recorders.codec.CODECS`, keyed by record kind) and hands both to
     :meth:`take`; leaving a ``with`` block logs an exception (:meth:`record_error`) and
     always finishes the file (:meth:`close`)."""
 

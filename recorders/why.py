@@ -5,7 +5,7 @@ units, each input term's membership, the rules that fired (their text and streng
 aggregated output set on its universe and its centroid, the turn taken, what set the speed
 (:attr:`fuzzygk.records.StepRecord.speed_bound`), whether the governor replaced the fuzzy
 step, and the temporary target's mode. ``fuzzygk explain`` prints them
-(:mod:`viewer.explain`); the Rerun recording shows :func:`markdown` of each step beside the
+(:mod:`fuzzygk.viewer.explain`); the Rerun recording shows :func:`markdown` of each step beside the
 map.
 
 Rule texts, term names and universes come from the rule base *recorded with the run*

@@ -66,8 +66,8 @@ def records_of(scenario, **kw) -> list:
 
 def write_mcap(path: Path, records, **kw) -> Path:
     """Write ``records`` to an MCAP file at ``path`` with no timings (``kw`` go to
-    :class:`recorders.mcap_recorder.McapRecorder`); returns ``path``."""
-    from recorders.mcap_recorder import McapRecorder
+    :class:`fuzzygk.recorders.mcap_recorder.McapRecorder`); returns ``path``."""
+    from fuzzygk.recorders.mcap_recorder import McapRecorder
 
     with McapRecorder(path, timings=False, **kw) as rec:
         for r in records:

@@ -66,8 +66,9 @@ def scen(tiny_yaml, tmp_path) -> Path:
 @pytest.fixture(scope="module")
 def recording(tiny_yaml, tmp_path_factory) -> Path:
     """A real recording of the tiny plan (small chunks: many chunk boundaries)."""
+    from fuzzygk.recorders.mcap_recorder import McapRecorder
+
     from fuzzygk.planner import plan
-    from recorders.mcap_recorder import McapRecorder
 
     path = tmp_path_factory.mktemp("rec") / "tiny.mcap"
     with McapRecorder(path, timings=False, chunk_size=2048) as rec:
@@ -269,8 +270,9 @@ def test_interrupted_plan_keeps_the_recording_as_partial(
 ):
     """Ctrl-C at step 5: exit 130, ``keep.mcap`` unchanged, the steps recorded so far in
     ``keep.mcap.partial`` (a finished, readable MCAP), and the message names it."""
+    from fuzzygk.recorders.mcap_reader import read_recording
+
     import fuzzygk.planner as planner
-    from recorders.mcap_reader import read_recording
 
     real_plan = planner.plan
 
@@ -306,7 +308,7 @@ def test_interrupted_plan_keeps_the_recording_as_partial(
 
 
 def test_bench_checks_its_outputs_before_running(scen, tmp_path, monkeypatch, capsys):
-    import comparison.harness as harness
+    import fuzzygk.comparison.harness as harness
 
     def never(*a, **k):
         raise AssertionError("bench ran before checking its outputs")
@@ -362,9 +364,8 @@ def test_reading_commands_refuse_unusable_recordings(kind, command, unusable, tm
 
 
 def test_read_topics_keeps_fields_of_a_schema_without_properties(tmp_path):
+    from fuzzygk.recorders.mcap_reader import read_topics
     from mcap.writer import Writer
-
-    from recorders.mcap_reader import read_topics
 
     path = tmp_path / "noprops.mcap"
     with open(path, "wb") as f:
@@ -585,7 +586,7 @@ def test_stall_progress_is_relative_to_the_robot_speed():
 def test_large_maps_are_drawn_from_blocks_of_cells():
     """Plotting an 8000 x 8000 map costs bytes per block, not per cell: a grid larger than
     MAX_DRAWN_SIDE is drawn from k x k blocks, obstacle when any of the block is."""
-    from fuzzygk.plotting import drawn_grid
+    from fuzzygk.viewer.plotting import drawn_grid
 
     g = np.zeros((5, 7), np.uint8)
     g[0, 6] = g[4, 0] = 1
@@ -605,7 +606,7 @@ def test_a_full_disk_is_one_line_exit_3_and_keeps_the_old_file(
     import errno
     import io
 
-    import recorders.mcap_recorder as mr
+    import fuzzygk.recorders.mcap_recorder as mr
 
     class Full(io.FileIO):
         def write(self, b):

@@ -1,11 +1,12 @@
 """The viewer: reads fuzzygk MCAP recordings, never re-runs the planner.
 
-* :mod:`viewer.replay` (``fuzzygk replay``): an MCAP recording back into Rerun, through
-  the same :class:`recorders.rerun_recorder.RerunRecorder` a live plan uses.
-* :mod:`viewer.analysis` (``fuzzygk analyze``): rule-firing statistics, membership
+* :mod:`fuzzygk.viewer.replay` (``fuzzygk replay``): an MCAP recording back into Rerun, through
+  the same :class:`fuzzygk.recorders.rerun_recorder.RerunRecorder` a live plan uses.
+* :mod:`fuzzygk.viewer.analysis` (``fuzzygk analyze``): rule-firing statistics, membership
   distributions, fallbacks and kinematic margins with Polars (lazy, over many runs;
-  the implementation is :mod:`viewer.stats`, loaded on first use).
-* :mod:`viewer.report` (``fuzzygk report``): PNG figures (:mod:`viewer.figures`) and a
+  the implementation is :mod:`fuzzygk.viewer.stats`, loaded on first use).
+* :mod:`fuzzygk.viewer.report` (``fuzzygk report``): PNG figures (:mod:`fuzzygk.viewer.figures`)
+and a
   self-contained HTML page.
 
 Each command module has ``add_arguments(parser)`` and ``run(args) -> int``; heavy

@@ -1,10 +1,10 @@
 """Open an MCAP recording and rebuild its :mod:`fuzzygk.records` stage records.
 
 Shared by replay, analysis and report. The file is read with
-:func:`recorders.mcap_reader.read_recording` (damage-tolerant: every complete chunk is
+:func:`fuzzygk.recorders.mcap_reader.read_recording` (damage-tolerant: every complete chunk is
 returned and the damage listed in a report) and the records are rebuilt by their codecs
-(:mod:`recorders.codec`), the same that wrote them. Rebuilding the records lets the replay
-hand them to :class:`recorders.rerun_recorder.RerunRecorder`, so a replayed .rrd has the
+(:mod:`fuzzygk.recorders.codec`), the same that wrote them. Rebuilding the records lets the replay
+hand them to :class:`fuzzygk.recorders.rerun_recorder.RerunRecorder`, so a replayed .rrd has the
 same entities and blueprint as a live recording by construction.
 """
 
@@ -19,10 +19,10 @@ from pathlib import Path
 
 import numpy as np
 import polars as pl
+from fuzzygk.recorders.codec import CODECS, STEP_PREFIXES, decode_records, step_ns_of
+from fuzzygk.recorders.mcap_reader import Recording
 
 from fuzzygk.errors import InputError
-from recorders.codec import CODECS, STEP_PREFIXES, decode_records, step_ns_of
-from recorders.mcap_reader import Recording
 
 #: The stages before the first step, in the planner's order.
 STATIC_KINDS = ("config", "map", "boundary_points", "markers", "graph", "guide")
@@ -30,7 +30,7 @@ STATIC_KINDS = ("config", "map", "boundary_points", "markers", "graph", "guide")
 
 @dataclass
 class Loaded(Recording):
-    """One opened recording (a :class:`recorders.mcap_reader.Recording`) with the views
+    """One opened recording (a :class:`fuzzygk.recorders.mcap_reader.Recording`) with the views
     the viewer's commands share."""
 
     @property
@@ -65,7 +65,7 @@ def open_recording(
     ----------
     on_damage : {"warn", "print", "ignore"}
         A damaged file is still read (every complete chunk); this says how to tell:
-        a :class:`recorders.mcap_reader.McapDamageWarning`, a ``warning:`` paragraph on
+        a :class:`fuzzygk.recorders.mcap_reader.McapDamageWarning`, a ``warning:`` paragraph on
         stderr (the command line), or nothing.
     steps_required : bool
         Refuse a file without usable planner steps (:func:`require_steps`): what every
@@ -74,10 +74,10 @@ def open_recording(
     Raises
     ------
     InputError
-        The file is missing or not MCAP; :class:`recorders.mcap_reader.SchemaVersionError`
+        The file is missing or not MCAP; :class:`fuzzygk.recorders.mcap_reader.SchemaVersionError`
         (an InputError) when a topic was written with a newer schema version.
     """
-    from recorders.mcap_reader import McapDamageWarning, read_recording
+    from fuzzygk.recorders.mcap_reader import McapDamageWarning, read_recording
 
     p = Path(path)
     if not p.is_file():
@@ -134,7 +134,8 @@ def static_records(rec: Recording) -> list:
 
 
 def all_records(rec: Recording, steps: range | None = None) -> list:
-    """Every record rebuilt, in the planner's order (:func:`recorders.codec.decode_records`):
+    """Every record rebuilt, in the planner's order
+    (:func:`fuzzygk.recorders.codec.decode_records`):
     static stages, then each step with its events, the timings, the summary. ``steps``
     keeps only those steps and their events."""
     return decode_records(rec, steps)

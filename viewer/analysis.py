@@ -2,17 +2,18 @@
 
 Usage: ``fuzzygk analyze run.mcap [more.mcap ...] [--threshold 0.05] [--out DIR|F.csv]``.
 
-The analysis itself lives in :mod:`viewer.stats` and every public name of it is available
-here (``viewer.analysis.export_parquet``, ``viewer.analysis.analyze``, ...), imported on
+The analysis itself lives in :mod:`fuzzygk.viewer.stats` and every public name of it is available
+here (``fuzzygk.viewer.analysis.export_parquet``, ``fuzzygk.viewer.analysis.analyze``, ...),
+imported on
 first use so that ``fuzzygk --help`` does not load Polars. Typical use over many runs::
 
-    from viewer import analysis
+    from fuzzygk.viewer import analysis
     analysis.export_parquet(mcap_paths, "exports")          # one flat per-step file each
     lf = pl.scan_parquet("exports/*.parquet")                 # lazy, any number of runs
     tables = analysis.analyze(lf, threshold=0.05)             # dict of DataFrames
     analysis.rule_stats(lf), analysis.margins(lf), ...        # or one table at a time
 
-See :mod:`viewer.stats` for the definitions (inference steps, firing, dominance, quiet
+See :mod:`fuzzygk.viewer.stats` for the definitions (inference steps, firing, dominance, quiet
 steps, margins).
 """
 
@@ -50,7 +51,7 @@ def __getattr__(name: str):
         from . import stats
 
         return getattr(stats, name)
-    raise AttributeError(f"module 'viewer.analysis' has no attribute {name!r}")
+    raise AttributeError(f"module 'fuzzygk.viewer.analysis' has no attribute {name!r}")
 
 
 #: How ``fuzzygk analyze`` explains its columns (``--help`` and README).

@@ -7,7 +7,7 @@ import base64
 import html
 
 #: The summary fields in the comparison table, labelled, with units and scaled as the
-#: report's summary shows them (:data:`viewer.report.SUMMARY`).
+#: report's summary shows them (:data:`fuzzygk.viewer.report.SUMMARY`).
 COLUMNS = ("steps", "path_length", "min_clearance", "max_abs_turn", "max_abs_speed_change")
 
 

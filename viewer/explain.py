@@ -7,7 +7,7 @@ membership, every rule that fired with its text and strength, the aggregated out
 (a small text plot; with ``--plot`` a figure of each fired rule's terms, clipped, and the
 aggregated set with its centroid), the turn, what set the speed, whether the governor
 replaced the fuzzy step and why, and the temporary target's mode. The facts come from
-:func:`recorders.why.explain_step`; the rule texts, terms and universes from the rule base
+:func:`fuzzygk.recorders.why.explain_step`; the rule texts, terms and universes from the rule base
 recorded with the run (the ``fuzzygk.config`` metadata), never from the installed
 package.
 """
@@ -19,8 +19,8 @@ import sys
 from pathlib import Path
 
 import numpy as np
-
 from fuzzygk.cli import add_json_and_plot_args
+
 from fuzzygk.errors import InputError
 
 
@@ -44,7 +44,7 @@ def load_step(path, step: int, on_damage: str = "warn"):
     InputError
         The file has no such step (the message gives the recorded range).
     """
-    from recorders.codec import decode_records
+    from fuzzygk.recorders.codec import decode_records
 
     from ._recording import open_recording
 
@@ -62,8 +62,8 @@ def load_step(path, step: int, on_damage: str = "warn"):
 
 
 def explain(path, step: int, threshold: float = 0.0, on_damage: str = "warn"):
-    """(recording, :class:`recorders.why.StepWhy`) of ``step`` of the recording ``path``."""
-    from recorders.why import explain_step
+    """(recording, :class:`fuzzygk.recorders.why.StepWhy`) of ``step`` of the recording ``path``."""
+    from fuzzygk.recorders.why import explain_step
 
     rec, s = load_step(path, step, on_damage)
     rb = rec.config.get("rule_base") or {}
@@ -106,7 +106,7 @@ def text_plot(w, width: int = 61, height: int = 8) -> list[str]:
 
 def format_text(rec, w) -> str:
     """The explanation as text (fits 100 columns)."""
-    from recorders.why import MODE_TEXT, headline, turn_sentence
+    from fuzzygk.recorders.why import MODE_TEXT, headline, turn_sentence
 
     name = rec.config.get("scenario_name") or rec.path.stem
     lines = [f"{name}: {headline(w)}", ""]
@@ -143,10 +143,11 @@ def format_text(rec, w) -> str:
 
 def run(args) -> int:
     from fuzzygk.cli import FIGURE_FORMATS, suffix_format
+
     from fuzzygk.jsonout import dumps_strict
 
     if args.plot is not None:
-        from recorders.outputs import check_outputs
+        from fuzzygk.recorders.outputs import check_outputs
 
         fmt = suffix_format(args.plot, FIGURE_FORMATS, "--plot")
         check_outputs({"--plot": args.plot}, {"the recording being read": args.mcap})
@@ -157,7 +158,7 @@ def run(args) -> int:
     else:
         print(format_text(rec, w))
     if args.plot:
-        from recorders.outputs import atomic
+        from fuzzygk.recorders.outputs import atomic
 
         from .explain_plot import rule_viewer
 

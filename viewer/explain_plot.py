@@ -11,8 +11,7 @@ rule base and the step's record.
 from __future__ import annotations
 
 import numpy as np
-
-from recorders.why import membership
+from fuzzygk.recorders.why import membership
 
 #: At most this many rules (the strongest) get a row.
 MAX_RULES = 10
@@ -56,7 +55,7 @@ def _columns(rb: dict, rules: list) -> list[str]:
 
 
 def rule_viewer(rec, w):
-    """The figure of :class:`recorders.why.StepWhy` ``w`` of recording ``rec``."""
+    """The figure of :class:`fuzzygk.recorders.why.StepWhy` ``w`` of recording ``rec``."""
     from .figures import _plt
 
     rb = rec.config.get("rule_base") or {}

@@ -1,8 +1,8 @@
 """Figures of recordings (matplotlib; returned, never shown: the report saves them).
 
-Every function of :data:`FIGURES` takes a :class:`viewer._recording.Loaded` and returns a
+Every function of :data:`FIGURES` takes a :class:`fuzzygk.viewer._recording.Loaded` and returns a
 Figure; :func:`paths_figure` draws several recordings' paths over their shared map. The
-map drawing reuses :mod:`fuzzygk.plotting` (x = column to the right, y = row downward, as
+map drawing reuses :mod:`fuzzygk.viewer.plotting` (x = column to the right, y = row downward, as
 in the paper's figures; markers sized to the map, the path drawn last). Angles are in
 degrees (the data are radians), the heading unwrapped; every axis says its unit. A failed
 run's title says so; a reactive run's path is labelled as such.
@@ -14,8 +14,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import polars as pl
-
-from fuzzygk.plotting import step_style
+from fuzzygk.viewer.plotting import step_style
 
 
 def _plt():
@@ -44,7 +43,7 @@ def is_reactive(rec) -> bool:
 
 def status_line(rec) -> str:
     """``success: 124 steps, path 1198.7 cells``, ``FAILED ...``, or that it is unfinished."""
-    from fuzzygk.plotting import outcome
+    from fuzzygk.viewer.plotting import outcome
 
     s = summary_of(rec)
     if not s:
@@ -53,7 +52,7 @@ def status_line(rec) -> str:
 
 
 def _search(static: list) -> SimpleNamespace | None:
-    """The attributes :func:`fuzzygk.plotting.draw_search` reads, from rebuilt records."""
+    """The attributes :func:`fuzzygk.viewer.plotting.draw_search` reads, from rebuilt records."""
     by = {r.kind: r for r in static}
     if not {"boundary_points", "markers", "graph", "guide"} <= set(by):
         return None
@@ -65,7 +64,7 @@ def _search(static: list) -> SimpleNamespace | None:
 def _base_map(ax, rec) -> float:
     """The map (or an empty y-down frame) and the start, goal and goal region; returns
     the map's extent in cells."""
-    from fuzzygk.plotting import draw_ends, draw_map
+    from fuzzygk.viewer.plotting import draw_ends, draw_map
 
     from ._recording import grid_of
 
@@ -86,10 +85,9 @@ def path_figure(rec, *, footprint_every: int = 5, zoom: bool = False):
     """Paper fig. 5: the path over the map with boundary points, markers, the guide
     sequence (numbered), start, goal and goal region, and a footprint every few steps;
     ``zoom``: only the path's bounding box."""
+    from fuzzygk.recorders.footprint import footprint_corners
+    from fuzzygk.viewer.plotting import COLORS, draw_path, draw_search, legend, path_label, zoom_to
     from matplotlib.collections import LineCollection
-
-    from fuzzygk.plotting import COLORS, draw_path, draw_search, legend, path_label, zoom_to
-    from recorders.footprint import footprint_corners
 
     from ._recording import static_records
 
@@ -238,7 +236,7 @@ def memberships_figure(rec):
 def paths_figure(recs: list, names: list[str], *, zoom: bool = False):
     """Several recordings of one map: the map once, each path in its own colour, labelled
     with its run name, planner and outcome."""
-    from fuzzygk.plotting import draw_path, legend, path_label, zoom_to
+    from fuzzygk.viewer.plotting import draw_path, legend, path_label, zoom_to
 
     fig, ax = _plt().subplots(figsize=(9.5, 8))
     extent = _base_map(ax, recs[0])

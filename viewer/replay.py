@@ -1,7 +1,7 @@
 """``fuzzygk replay``: an MCAP recording back into Rerun.
 
-The stage records are rebuilt from the MCAP topics (:mod:`viewer._recording`) and handed
-to :class:`recorders.rerun_recorder.RerunRecorder`, so the replay has the same entities,
+The stage records are rebuilt from the MCAP topics (:mod:`fuzzygk.viewer._recording`) and handed
+to :class:`fuzzygk.recorders.rerun_recorder.RerunRecorder`, so the replay has the same entities,
 timelines and default blueprint as a live recording of the same plan (and, for a whole
 replay, the same recording id: ``rerun rrd compare`` finds them equal).
 
@@ -101,7 +101,7 @@ def replay(
     steps : range, optional
         Only these step numbers (static stages and the summary are always written).
     on_damage : {"warn", "print", "ignore"}
-        See :func:`viewer._recording.open_recording`.
+        See :func:`fuzzygk.viewer._recording.open_recording`.
     recording_id : str, optional
         Default: the live recorder's own (derived from the run configuration).
 
@@ -110,7 +110,7 @@ def replay(
     int
         The number of steps replayed.
     """
-    from recorders.rerun_recorder import RerunRecorder
+    from fuzzygk.recorders.rerun_recorder import RerunRecorder
 
     from ._recording import open_recording
 
@@ -143,7 +143,7 @@ def has_display() -> bool:
 
 
 def run(args) -> int:
-    from recorders.rerun_recorder import RerunRecorder
+    from fuzzygk.recorders.rerun_recorder import RerunRecorder
 
     from ._recording import open_recording
 
@@ -157,7 +157,7 @@ def run(args) -> int:
         )
         return 2
     if rrd is not None:
-        from recorders.outputs import check_outputs
+        from fuzzygk.recorders.outputs import check_outputs
 
         check_outputs({"--rrd": rrd}, {"the recording being read": args.mcap})
     rec = open_recording(args.mcap, on_damage="print", steps_required=True)

@@ -2,11 +2,11 @@
 comparison page over several.
 
 ``fuzzygk report run.mcap --out DIR`` writes ``DIR/<name>.png`` (or ``.pdf``, ``.svg`` with
-``--format``) for each of :data:`viewer.figures.FIGURES` (path over the map = paper fig. 5,
+``--format``) for each of :data:`fuzzygk.viewer.figures.FIGURES` (path over the map = paper fig. 5,
 speed = fig. 6, angle = fig. 7, rule-firing heatmap, memberships over time) and
 ``DIR/report.html``: the figures embedded as base64 PNG data URIs (the page references no
 other file), the run's summary with units, the configuration, and the main tables of
-:mod:`viewer.analysis` (rules with their text).
+:mod:`fuzzygk.viewer.analysis` (rules with their text).
 
 ``fuzzygk report a.mcap b.mcap ... --out DIR`` writes each run's report into
 ``DIR/<run>/`` and ``DIR/report.html``: a table of the runs' summaries and, for each map
@@ -254,8 +254,7 @@ def report(
 
 def _report_of(rec, out: Path, threshold, dpi, fmt, zoom) -> dict[str, Path]:
     import matplotlib.pyplot as plt
-
-    from recorders.outputs import atomic, write_bytes, write_text
+    from fuzzygk.recorders.outputs import atomic, write_bytes, write_text
 
     from . import stats
     from .figures import FIGURES, path_figure
@@ -291,7 +290,7 @@ def report_many(
 ) -> dict[str, Path]:
     """Each recording's report in ``out_dir/<run>/`` and the comparison page
     ``out_dir/report.html``. Returns run name (and ``"html"``) -> page written."""
-    from recorders.outputs import write_text
+    from fuzzygk.recorders.outputs import write_text
 
     from ._recording import open_recording
     from .compare import comparison_html
@@ -329,8 +328,9 @@ def check_dpi(dpi) -> int:
 
 def _check_run(args) -> None:
     """Flag values, the recordings and the output folder, before any figure is drawn."""
+    from fuzzygk.recorders.outputs import check_outputs
+
     from fuzzygk.checks import check_positive
-    from recorders.outputs import check_outputs
 
     check_dpi(args.dpi)
     check_positive(args.threshold, "--threshold", allow_zero=True)

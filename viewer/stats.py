@@ -1,6 +1,6 @@
 """Rule firing, memberships, fallbacks and kinematic margins over step tables (Polars).
 
-The implementation behind :mod:`viewer.analysis` (which re-exports every public name here
+The implementation behind :mod:`fuzzygk.viewer.analysis` (which re-exports every public name here
 and holds the ``fuzzygk analyze`` command; it imports this module, and so Polars, only when
 used, keeping ``fuzzygk --help`` fast).
 
@@ -484,8 +484,8 @@ def _table_targets(o: Path, fmt: str, folder: bool, names) -> dict[str, Path]:
 
 def check_tables_out(out, fmt, inputs) -> None:
     """Check ``--out`` (and every file it will write) before any work: see
-    :func:`recorders.outputs.check_outputs`."""
-    from recorders.outputs import check_outputs
+    :func:`fuzzygk.recorders.outputs.check_outputs`."""
+    from fuzzygk.recorders.outputs import check_outputs
 
     o, fmt, folder = tables_layout(out, fmt)
     files = _table_targets(o, fmt, folder, TABLES)
@@ -501,7 +501,7 @@ def write_tables(tables: dict[str, pl.DataFrame], out: str | os.PathLike, fmt: s
     directory receiving ``<table>.<fmt>`` (``fmt`` default ``parquet``). Returns the paths
     written.
     """
-    from recorders.outputs import atomic
+    from fuzzygk.recorders.outputs import atomic
 
     o, fmt, folder = tables_layout(out, fmt)
     targets = _table_targets(o, fmt, folder, tables)

@@ -4,13 +4,14 @@ Each :class:`Codec` keeps, side by side (as the mcap package's ``records.py`` ke
 record's ``write`` and ``read``), what one kind of :mod:`fuzzygk.records` record becomes in
 the MCAP log and how it comes back:
 
-* ``fields``: the record's fields as message keys (:mod:`recorders.codec.fields`), which give
+* ``fields``: the record's fields as message keys (:mod:`fuzzygk.recorders.codec.fields`), which
+give
   the topic's JSON Schema (``schema()``), its payload (``payload()``) and the decoding of
   a message row (``from_row()``);
 * ``encode(record, state)``: every MCAP item the record is written as, in write order
   (:mod:`.base`'s ``Message``, ``Metadata``, ``Attachment``), visual topics included;
 * ``decode(recording)``: the records rebuilt from a file read back with
-  :func:`recorders.mcap_reader.read_recording`.
+  :func:`fuzzygk.recorders.mcap_reader.read_recording`.
 
 :data:`CODECS` (record kind -> codec, in the planner's order) is the one dispatch table:
 :func:`codec_of` serves the MCAP recorder, the Rerun recorder and the viewer. Adding a
@@ -81,7 +82,7 @@ __all__ = [
     "STEP_PREFIXES",
     "LEVEL_NAMES",
     # the base class and the encoding's state (the items a record is written as, and the
-    # run's layout, are recorders.codec.base's)
+    # run's layout, are fuzzygk.recorders.codec.base's)
     "Codec",
     "EncodeState",
     "channel_metadata",
@@ -151,7 +152,7 @@ def codec_of(record, who: object = None) -> Codec:
     """The codec of ``record`` by its kind; TypeError naming ``who`` for anything else."""
     codec = CODECS.get(getattr(record, "kind", None))
     if codec is None or not isinstance(record, codec.record):
-        name = type(who).__name__ if who is not None else "recorders.codec"
+        name = type(who).__name__ if who is not None else "fuzzygk.recorders.codec"
         raise TypeError(f"{name} cannot record {type(record).__name__}")
     return codec
 
@@ -184,7 +185,7 @@ _ORDER += ("step", "event", "timing", "summary")
 
 
 def decode_records(rec, steps: range | None = None, kinds=None) -> list:
-    """Every record rebuilt from ``rec`` (a :class:`recorders.mcap_reader.Recording`), in
+    """Every record rebuilt from ``rec`` (a :class:`fuzzygk.recorders.mcap_reader.Recording`), in
     the planner's order: by log time, then by :data:`_ORDER`.
 
     ``steps`` keeps only those steps and their events (every other record is kept);

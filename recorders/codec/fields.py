@@ -3,11 +3,11 @@
 A :class:`Field` names one attribute of a :mod:`fuzzygk.records` record, the message keys
 it is written as (with their JSON Schemas, in write order) and the two conversions:
 ``encode`` (attribute -> one JSON value per key) and ``decode`` (the keys' values, None
-where a key is missing or null, -> attribute). The codecs (:mod:`recorders.codec`) are
+where a key is missing or null, -> attribute). The codecs (:mod:`fuzzygk.recorders.codec`) are
 lists of these, so one line declares a field's schema, its encoding and its decoding.
 
 Non-finite floats are encoded as they are; the JSON encoder writes them as ``null``
-(:mod:`recorders._json`), and decoding turns ``null`` back into NaN.
+(:mod:`fuzzygk.recorders._json`), and decoding turns ``null`` back into NaN.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""comparison.checker: a real plan keeps every limit; each limit broken on purpose in a copy
+"""fuzzygk.comparison.checker: a real plan keeps every limit; each limit broken on purpose in a copy
 of its step table is found, at the step where it was broken."""
 
 from __future__ import annotations
@@ -8,8 +8,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from fuzzygk.comparison.checker import LIMITS, step_violations, violation_counts
 
-from comparison.checker import LIMITS, step_violations, violation_counts
 from fuzzygk.planner import plan
 from tests.conftest import MAPS
 

@@ -1,4 +1,5 @@
-"""The Table 2 harness (comparison.harness, comparison.tables): one row per run, the path
+"""The Table 2 harness (fuzzygk.comparison.harness, fuzzygk.comparison.tables): one row per run,
+the path
 measures, and the tables."""
 
 from __future__ import annotations
@@ -9,13 +10,13 @@ from types import MappingProxyType
 import numpy as np
 import polars as pl
 import pytest
+from fuzzygk.comparison import harness as H
+from fuzzygk.comparison import registry as R
+from fuzzygk.comparison import tables as T
+from fuzzygk.comparison.baselines import astar, path_clearance, path_quality, prm, resample, rrt
+from fuzzygk.comparison.baselines.drive import Steps
+from fuzzygk.comparison.optimum import footprint_optimum
 
-from comparison import harness as H
-from comparison import registry as R
-from comparison import tables as T
-from comparison.optimum import footprint_optimum
-from fuzzygk.baselines import astar, path_clearance, path_quality, prm, resample, rrt
-from fuzzygk.baselines.drive import Steps
 from fuzzygk.errors import InputError
 from fuzzygk.footprint import FootprintOnGrid
 from fuzzygk.robot import Robot

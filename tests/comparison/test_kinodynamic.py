@@ -1,4 +1,4 @@
-"""OMPL's kinodynamic peers (comparison.kinodynamic): Dubins RRT*/BIT* and the control
+"""OMPL's kinodynamic peers (fuzzygk.comparison.kinodynamic): Dubins RRT*/BIT* and the control
 planners on the robot's step model; their steps pass the exact checks."""
 
 from __future__ import annotations
@@ -7,11 +7,11 @@ import sys
 
 import numpy as np
 import pytest
+from fuzzygk.comparison import harness as H
+from fuzzygk.comparison import kinodynamic as KD
+from fuzzygk.comparison.baselines.drive import check_steps
+from fuzzygk.comparison.peers import PeerUnavailable
 
-from comparison import harness as H
-from comparison import kinodynamic as KD
-from comparison.peers import PeerUnavailable
-from fuzzygk.baselines.drive import check_steps
 from fuzzygk.errors import InputError
 from fuzzygk.footprint import FootprintOnGrid
 

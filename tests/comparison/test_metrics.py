@@ -1,4 +1,4 @@
-"""comparison.metrics: loops by a proper segment-crossing test, turn and speed chatter, the
+"""fuzzygk.comparison.metrics: loops by a proper segment-crossing test, turn and speed chatter, the
 ratio to the optimum; hand-made paths with known answers."""
 
 from __future__ import annotations
@@ -7,11 +7,11 @@ import math
 
 import numpy as np
 import pytest
+from fuzzygk.comparison.metrics import plan_measures, self_crossings, speed_chatter, turn_chatter
+from fuzzygk.comparison.optimum import footprint_optimum
 from hypothesis import given
 from hypothesis import strategies as st
 
-from comparison.metrics import plan_measures, self_crossings, speed_chatter, turn_chatter
-from comparison.optimum import footprint_optimum
 from fuzzygk.planner import plan
 
 

@@ -1,10 +1,10 @@
-"""Scenarios from MovingAI files (comparison.movingai)."""
+"""Scenarios from MovingAI files (fuzzygk.comparison.movingai)."""
 
 from __future__ import annotations
 
 import numpy as np
+from fuzzygk.comparison.movingai import movingai_scenarios, visiting_order
 
-from comparison.movingai import movingai_scenarios, visiting_order
 from fuzzygk.maps import load_movingai_scen
 from fuzzygk.robot import Robot
 

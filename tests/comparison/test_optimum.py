@@ -1,4 +1,4 @@
-"""The footprint-aware optimum (comparison.optimum): A* for the disc, string-pulled."""
+"""The footprint-aware optimum (fuzzygk.comparison.optimum): A* for the disc, string-pulled."""
 
 from __future__ import annotations
 
@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 import pytest
+from fuzzygk.comparison.baselines import astar
+from fuzzygk.comparison.baselines._collision import segment_free_reference
+from fuzzygk.comparison.optimum import attach_ends, footprint_optimum, string_pull
 
-from comparison.optimum import attach_ends, footprint_optimum, string_pull
-from fuzzygk.baselines import astar
-from fuzzygk.baselines._collision import segment_free_reference
 from fuzzygk.errors import InputError
 from fuzzygk.robot import Robot
 from fuzzygk.scenario import make_scenario

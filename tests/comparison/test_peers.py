@@ -1,13 +1,13 @@
-"""The optional peers (comparison.peers): scipy's csgraph Dijkstra and OMPL."""
+"""The optional peers (fuzzygk.comparison.peers): scipy's csgraph Dijkstra and OMPL."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from fuzzygk.comparison import peers
+from fuzzygk.comparison.baselines import astar
+from fuzzygk.comparison.baselines._collision import segment_free_reference
 
-from comparison import peers
-from fuzzygk.baselines import astar
-from fuzzygk.baselines._collision import segment_free_reference
 from fuzzygk.errors import InputError
 
 #: The only skip in the suite: OMPL is an optional extra.

@@ -1,4 +1,4 @@
-"""The planner registry (comparison.registry): one entry per planner, used by the harness,
+"""The planner registry (fuzzygk.comparison.registry): one entry per planner, used by the harness,
 the tables and ``fuzzygk bench``."""
 
 from __future__ import annotations
@@ -8,11 +8,11 @@ from types import MappingProxyType
 
 import numpy as np
 import pytest
+from fuzzygk.comparison import harness as H
+from fuzzygk.comparison import registry as R
+from fuzzygk.comparison import tables as T
+from fuzzygk.comparison.peers import PeerUnavailable
 
-from comparison import harness as H
-from comparison import registry as R
-from comparison import tables as T
-from comparison.peers import PeerUnavailable
 from fuzzygk.errors import InputError
 
 #: Every planner, in table order: the kinodynamic ones first.

@@ -1,13 +1,12 @@
-"""comparison.robust_report on hand-made rows: the summary's numbers, the targets, the
+"""fuzzygk.comparison.robust_report on hand-made rows: the summary's numbers, the targets, the
 score's weighted sum, and tables that fit the terminal."""
 
 from __future__ import annotations
 
 import polars as pl
 import pytest
-
-from comparison import robust_report as rr
-from comparison.robustness import ROW_COLUMNS, row_schema
+from fuzzygk.comparison import robust_report as rr
+from fuzzygk.comparison.robustness import ROW_COLUMNS, row_schema
 
 
 def make_rows(specs) -> pl.DataFrame:

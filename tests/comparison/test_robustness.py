@@ -1,4 +1,4 @@
-"""comparison.robustness: the seeded choice of footprint-feasible MovingAI cases, the start
+"""fuzzygk.comparison.robustness: the seeded choice of footprint-feasible MovingAI cases, the start
 headings, the splits, one row per plan, and failures explained."""
 
 from __future__ import annotations
@@ -9,9 +9,8 @@ from dataclasses import replace
 import numpy as np
 import polars as pl
 import pytest
-
-from comparison.explain import explain_failure, failure_kind, failure_step
-from comparison.robustness import (
+from fuzzygk.comparison.explain import explain_failure, failure_kind, failure_step
+from fuzzygk.comparison.robustness import (
     ROW_COLUMNS,
     check_heading,
     entry_split,
@@ -22,6 +21,7 @@ from comparison.robustness import (
     start_heading,
     write_parquet_atomically,
 )
+
 from fuzzygk.errors import InputError
 from fuzzygk.fuzzy import FuzzySystem
 from fuzzygk.planner import PlannerParams, plan

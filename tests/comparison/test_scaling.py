@@ -1,18 +1,18 @@
-"""comparison.scaling: the narrowest passage of hand-made maps and of the real MovingAI
+"""fuzzygk.comparison.scaling: the narrowest passage of hand-made maps and of the real MovingAI
 maps, and the scale ``--scale auto`` picks from it."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from comparison.scaling import (
+from fuzzygk.comparison.scaling import (
     auto_scale,
     narrowest_passage,
     passage_coverage,
     scale_of,
     upscaled_point,
 )
+
 from fuzzygk.maps import load_map
 from fuzzygk.robot import Robot
 

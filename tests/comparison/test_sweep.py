@@ -1,4 +1,4 @@
-"""Sweeps on Dask (comparison.sweep): keys, the dataset, resume, a worker killed mid-run."""
+"""Sweeps on Dask (fuzzygk.comparison.sweep): keys, the dataset, resume, a worker killed mid-run."""
 
 from __future__ import annotations
 
@@ -12,13 +12,13 @@ from pathlib import Path
 
 import polars as pl
 import pytest
-
-from comparison import sweep
-from comparison.cli import MOVINGAI_ROBOT
-from comparison.harness import ROW_COLUMNS, compare, row_schema
-from comparison.movingai import movingai_scenarios
-from comparison.registry import RunOptions
 from fuzzygk.cli import main
+from fuzzygk.cli.bench import MOVINGAI_ROBOT
+from fuzzygk.comparison import sweep
+from fuzzygk.comparison.harness import ROW_COLUMNS, compare, row_schema
+from fuzzygk.comparison.movingai import movingai_scenarios
+from fuzzygk.comparison.registry import RunOptions
+
 from fuzzygk.fuzzy import FuzzySystem
 from fuzzygk.robot import Robot
 from tests.conftest import MAPS, REPO
@@ -213,9 +213,10 @@ def test_bench_on_a_scheduler_resumes_from_its_dataset(tmp_path, client, movinga
 
 
 def test_tune_on_dask_plans_the_same_rows_and_scores(client, movingai, options):
-    from comparison import robustness as rb
-    from comparison.robustness import issue_robot, movingai_cases, run_cases, shipped_cases
-    from comparison.tune import tune
+    from fuzzygk.comparison import robustness as rb
+    from fuzzygk.comparison.robustness import issue_robot, movingai_cases, run_cases, shipped_cases
+    from fuzzygk.comparison.tune import tune
+
     from tests.comparison.conftest import small_scenario
 
     sel = movingai_cases(movingai / "room-32-32-4.map", robot=issue_robot(), count=2, scale=4)
@@ -245,7 +246,7 @@ def test_shared_values_are_released_once_their_last_run_is_done(client):
     """Forty groups of three runs, each group sharing one value: the client holds the
     values of the runs in flight and ahead (window and look-ahead), not all forty, and
     every run gets its own group's value."""
-    from comparison import _sweep_dask
+    from fuzzygk.comparison import _sweep_dask
 
     groups, per = 40, 3
     tasks = []
@@ -280,7 +281,7 @@ def test_local_cluster_workers_plan_on_one_thread_each():
     """--workers N: each worker's distance transforms use one thread (the N workers fill
     the cores), and the scheduler steals work every 20 ms (a scenario's runs become ready
     together on the worker that computed its context)."""
-    from comparison import _sweep_dask
+    from fuzzygk.comparison import _sweep_dask
 
     with _sweep_dask.open_client(2) as c:
         assert set(c.run(_threads_env).values()) == {"1"}
@@ -292,7 +293,7 @@ def test_runs_share_one_task_prefix_so_the_scheduler_learns_their_length(client)
     """Dask learns a task's length per key prefix (``key_split``): the runs' keys (hex
     digests, each its own prefix) are submitted under one, ``run``, so the scheduler
     neither takes each for one of unknown length nor keeps a prefix per run."""
-    from comparison import _sweep_dask
+    from fuzzygk.comparison import _sweep_dask
 
     tasks = [sweep.Task(sweep.digest(["prefix", i]), i, group_row, ([i], i), {}) for i in range(30)]
     rows = {}

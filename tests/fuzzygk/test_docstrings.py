@@ -1,10 +1,10 @@
 """fuzzygk.docstrings: the shared parameter entries land at the head of Parameters."""
 
 import pytest
+from fuzzygk.comparison.baselines import prm, rrt
+from fuzzygk.comparison.baselines.hybrid_astar import hybrid_astar
+from fuzzygk.comparison.peers import ompl_plan
 
-from comparison.peers import ompl_plan
-from fuzzygk.baselines import prm, rrt
-from fuzzygk.baselines.hybrid_astar import hybrid_astar
 from fuzzygk.docstrings import PARAMETERS, insert_parameters, shared_parameters
 
 

@@ -25,9 +25,9 @@ HEAVY = (
     "pyarrow",
     "tqdm",
     "ompl",
-    "comparison",
-    "recorders",
-    "viewer",
+    "fuzzygk.comparison",
+    "fuzzygk.recorders",
+    "fuzzygk.viewer",
 )
 
 _REPORT = """
@@ -66,7 +66,7 @@ def test_the_plan_command_loads_no_heavy_module():
 
 def test_the_report_sees_a_heavy_import():
     # the check itself can fail: importing the comparison is caught
-    assert "comparison.registry" in _loaded("import comparison.registry")
+    assert "fuzzygk.comparison.registry" in _loaded("import fuzzygk.comparison.registry")
 
 
 def test_the_core_never_imports_the_comparison():
@@ -78,4 +78,4 @@ def test_the_core_never_imports_the_comparison():
         for line in text.splitlines():
             words = line.split()
             if words[:1] in (["import"], ["from"]) and len(words) > 1:
-                assert not words[1].startswith("comparison"), (path, line)
+                assert not words[1].startswith("fuzzygk.comparison"), (path, line)

@@ -116,9 +116,10 @@ def test_env1_runs_like_table_1(results):
 
 def test_env1_path_is_close_to_the_footprint_optimum(results):
     """The shortest footprint-feasible path: A* for the robot's disc, string-pulled
-    (comparison.optimum.footprint_optimum). The plan stops on entering the goal region, so the
+    (fuzzygk.comparison.optimum.footprint_optimum). The plan stops on entering the goal region, so
+    the
     distance left to the goal is added back."""
-    from comparison.optimum import footprint_optimum
+    from fuzzygk.comparison.optimum import footprint_optimum
 
     res = results["env1"]
     scn = res.scenario

@@ -9,10 +9,10 @@ import math
 import re
 
 import numpy as np
+from fuzzygk.comparison.baselines import astar
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from fuzzygk.baselines import astar
 from fuzzygk.clearance import clearance_map
 from fuzzygk.errors import ScenarioError
 from fuzzygk.planner import NO_GUIDE, REACHED, PlannerParams, plan

@@ -218,7 +218,7 @@ def test_a_held_corner_is_settled_straight_so_the_path_does_not_curl_across_itse
     narrow corner (87, 115.5). Within the switch radius of the held corner the robot brakes
     straight ahead (turn 0, "settling"), stops, turns on the spot and drives on; steering
     onto the point at a crawl instead curled round it and crossed its own approach."""
-    from comparison.metrics import self_crossings
+    from fuzzygk.comparison.metrics import self_crossings
 
     scn = _room_case("room-32-32-4", 338, -20.065379397157336)
     res = plan(scn)
@@ -269,8 +269,9 @@ def test_the_robot_keeps_the_guide_in_sight_rather_than_dodge_into_a_pocket(monk
     away from the guide, into a pocket it could leave only across its own path. Steps
     that keep the next guide points in sight come first (the governor's nearest safe
     one), so it passes the block on the guide's side."""
+    from fuzzygk.comparison.metrics import self_crossings
+
     import fuzzygk.guide
-    from comparison.metrics import self_crossings
 
     monkeypatch.setattr(fuzzygk.guide, "PULL_PASSES", 0)
     res = plan(_room_case("random-32-32-10", 178, 67.82102914842079, k=4))

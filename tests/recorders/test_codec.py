@@ -1,4 +1,4 @@
-"""recorders.codec: decode(encode(r)) == r for every record kind, through real MCAP files.
+"""fuzzygk.recorders.codec: decode(encode(r)) == r for every record kind, through real MCAP files.
 
 Records are drawn by hypothesis: arrays of random shapes, NaN wherever the schema allows
 ``null``, unicode strings and names, nested JSON objects. Each is written with
@@ -16,6 +16,10 @@ import hypothesis.extra.numpy as hnp
 import jsonschema
 import numpy as np
 import pytest
+from fuzzygk.recorders import codec
+from fuzzygk.recorders._json import dumps
+from fuzzygk.recorders.mcap_reader import read_recording
+from fuzzygk.recorders.mcap_recorder import McapRecorder
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -31,10 +35,6 @@ from fuzzygk.records import (
     StageTiming,
     StepRecord,
 )
-from recorders import codec
-from recorders._json import dumps
-from recorders.mcap_reader import read_recording
-from recorders.mcap_recorder import McapRecorder
 from tests.same import assert_same_records
 
 EXAMPLES = settings(max_examples=40, deadline=None)

@@ -9,10 +9,10 @@ import re
 
 import numpy as np
 import pytest
+from fuzzygk.recorders import foxglove as fg
+from fuzzygk.recorders.mcap_reader import read_recording
 
 from fuzzygk.records import StepRecord
-from recorders import foxglove as fg
-from recorders.mcap_reader import read_recording
 from tests.conftest import REPO
 from tests.plans import write_mcap
 
@@ -76,7 +76,7 @@ def test_path_target_and_start_goal_scenes(tiny_plan, tiny):
 
 
 def test_long_paths_are_thinned_per_step():
-    from recorders.trail import TRAIL_POINTS, trail
+    from fuzzygk.recorders.trail import TRAIL_POINTS, trail
 
     pts = np.column_stack([np.arange(1000.0), np.zeros(1000)])
     thin = trail(pts)
@@ -88,7 +88,7 @@ def test_long_paths_are_thinned_per_step():
 
 
 def test_fallback_steps_are_warnings_and_not_planner_events(tiny_plan, tmp_path):
-    from recorders.codec import decode_records
+    from fuzzygk.recorders.codec import decode_records
 
     k = len([r for r in tiny_plan if isinstance(r, StepRecord)]) // 2
     why = "governor: fuzzy step collided"

@@ -12,12 +12,9 @@ import math
 import jsonschema
 import numpy as np
 import pytest
-from mcap.reader import make_reader
-
-from fuzzygk.records import SCHEMA_VERSION, StepRecord
-from recorders.codec import STEP_NS
-from recorders.codec import base as codec_base
-from recorders.mcap_reader import (
+from fuzzygk.recorders.codec import STEP_NS
+from fuzzygk.recorders.codec import base as codec_base
+from fuzzygk.recorders.mcap_reader import (
     JsonDecoderFactory,
     McapDamageWarning,
     SchemaVersionError,
@@ -28,7 +25,10 @@ from recorders.mcap_reader import (
     read_topic,
     read_topics,
 )
-from recorders.mcap_recorder import McapRecorder
+from fuzzygk.recorders.mcap_recorder import McapRecorder
+from mcap.reader import make_reader
+
+from fuzzygk.records import SCHEMA_VERSION, StepRecord
 from tests.conftest import FOXGLOVE_SCHEMAS
 from tests.plans import of_kind as of
 from tests.plans import retimed, unchanged_by

@@ -1,4 +1,4 @@
-"""Plans as rosbag2 bags (recorders.ros2_bag), read back by the other library.
+"""Plans as rosbag2 bags (fuzzygk.recorders.ros2_bag), read back by the other library.
 
 The bags are written through ``rosbags`` and read here with ``mcap`` and
 ``mcap-ros2-support``'s CDR decoder, message by message; the map bag of the acceptance test
@@ -12,6 +12,9 @@ import math
 
 import numpy as np
 import pytest
+from fuzzygk.recorders.ros2_bag import TOPICS, write_plan_bag  # noqa: E402
+from fuzzygk.recorders.ros2_info import format_info  # noqa: E402
+from fuzzygk.recorders.ros2_map import bag_scenario  # noqa: E402
 
 from fuzzygk import cli  # noqa: E402
 from fuzzygk.frames import (  # noqa: E402
@@ -21,9 +24,6 @@ from fuzzygk.frames import (  # noqa: E402
     heading_to_yaw,
 )
 from fuzzygk.planner import plan  # noqa: E402
-from recorders.ros2_bag import TOPICS, write_plan_bag  # noqa: E402
-from recorders.ros2_info import format_info  # noqa: E402
-from recorders.ros2_map import bag_scenario  # noqa: E402
 from tests.conftest import MAPS  # noqa: E402
 from tests.recorders.ros2_maps import env1_bag  # noqa: E402
 

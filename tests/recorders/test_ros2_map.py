@@ -1,4 +1,4 @@
-"""Maps out of rosbag2 bags (recorders.ros2_map), written by the other library."""
+"""Maps out of rosbag2 bags (fuzzygk.recorders.ros2_map), written by the other library."""
 
 from __future__ import annotations
 
@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 import pytest
+from fuzzygk.recorders.ros2_map import bag_scenario, read_occupancy_grid  # noqa: E402
 
 from fuzzygk.errors import InputError, ScenarioError  # noqa: E402
 from fuzzygk.frames import MapFrame, cells_to_metres, heading_to_yaw  # noqa: E402
-from recorders.ros2_map import bag_scenario, read_occupancy_grid  # noqa: E402
 from tests.recorders.ros2_maps import occupancy_message, write_map_mcap  # noqa: E402
 
 S = 10**9

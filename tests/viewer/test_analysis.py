@@ -1,4 +1,4 @@
-"""viewer.analysis: numbers checked by hand on a tiny hand-made recording, lazily over many
+"""fuzzygk.viewer.analysis: numbers checked by hand on a tiny hand-made recording, lazily over many
 Parquet exports, on a truncated real recording, and the schema-version error."""
 
 from __future__ import annotations
@@ -8,14 +8,14 @@ import math
 import numpy as np
 import polars as pl
 import pytest
-
 from fuzzygk.cli import main
+from fuzzygk.recorders.codec import base as codec_base
+from fuzzygk.recorders.mcap_reader import McapDamageWarning
+from fuzzygk.viewer import analysis
+
 from fuzzygk.records import SCHEMA_VERSION, MapRecord, PlanSummary, RunConfig, StepRecord
 from fuzzygk.robot import Robot
-from recorders.codec import base as codec_base
-from recorders.mcap_reader import McapDamageWarning
 from tests.plans import write_mcap
-from viewer import analysis
 
 ROBOT = {"length": 2.0, "width": 1.0, "max_speed": 10.0, "max_acceleration": 3.0}
 ROBOT |= {"max_rotation": 1.0, "turn_at_max_speed": 0.5}

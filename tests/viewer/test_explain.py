@@ -7,13 +7,13 @@ import json
 
 import numpy as np
 import pytest
+from fuzzygk.cli import main
+from fuzzygk.recorders.why import speed_reason
+from fuzzygk.viewer.explain import explain, text_plot
 from PIL import Image
 
-from fuzzygk.cli import main
 from fuzzygk.records import RunConfig, StepRecord
-from recorders.why import speed_reason
 from tests.plans import write_mcap
-from viewer.explain import explain, text_plot
 
 
 @pytest.fixture(scope="module")

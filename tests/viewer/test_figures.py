@@ -1,4 +1,4 @@
-"""The figures of ``fuzzygk plan --plot`` (fuzzygk.plotting) and of the report: degrees,
+"""The figures of ``fuzzygk plan --plot`` (fuzzygk.viewer.plotting) and of the report: degrees,
 unwrapped headings, start and goal in the legend, sizes that follow the map, the zoom."""
 
 from __future__ import annotations
@@ -11,7 +11,8 @@ import pytest
 
 matplotlib.use("Agg")
 
-from fuzzygk import plotting  # noqa: E402
+from fuzzygk.viewer import plotting  # noqa: E402
+
 from fuzzygk.angles import unwrap  # noqa: E402
 from fuzzygk.planner import plan  # noqa: E402
 

@@ -1,4 +1,4 @@
-"""viewer.replay: an MCAP recording replayed into Rerun equals the live Rerun recording."""
+"""fuzzygk.viewer.replay: an MCAP recording replayed into Rerun equals the live Rerun recording."""
 
 from __future__ import annotations
 
@@ -7,15 +7,15 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from fuzzygk.cli import main
+from fuzzygk.recorders.mcap_reader import McapDamageWarning
+from fuzzygk.recorders.mcap_recorder import McapRecorder
+from fuzzygk.recorders.rerun_recorder import RerunRecorder, read_rrd
+from fuzzygk.viewer.replay import parse_steps, replay
+
 from fuzzygk.errors import InputError
 from fuzzygk.recorder import TeeRecorder
-from recorders.mcap_reader import McapDamageWarning
-from recorders.mcap_recorder import McapRecorder
-from recorders.rerun_recorder import RerunRecorder, read_rrd
 from tests.conftest import MAPS
-from viewer.replay import parse_steps, replay
 
 ENV1 = MAPS / "env1.yaml"
 

@@ -1,4 +1,4 @@
-"""viewer.report: PNG figures and a self-contained HTML page from a real recording."""
+"""fuzzygk.viewer.report: PNG figures and a self-contained HTML page from a real recording."""
 
 from __future__ import annotations
 
@@ -8,11 +8,10 @@ import re
 
 import numpy as np
 import pytest
-from PIL import Image
-
 from fuzzygk.cli import main
-from viewer.figures import FIGURES
-from viewer.report import report
+from fuzzygk.viewer.figures import FIGURES
+from fuzzygk.viewer.report import report
+from PIL import Image
 
 
 @pytest.fixture(scope="module")
@@ -20,7 +19,7 @@ def written(env1_mcap, tmp_path_factory):
     return report(env1_mcap, tmp_path_factory.mktemp("report"), dpi=60)
 
 
-#: Figure sizes in inches (viewer.figures) at 60 dpi, before the tight crop of the save.
+#: Figure sizes in inches (fuzzygk.viewer.figures) at 60 dpi, before the tight crop of the save.
 SIZES_AT_60_DPI = {
     "path": (9.5 * 60, 8 * 60),
     "speed": (9 * 60, 3.4 * 60),
@@ -48,7 +47,7 @@ def test_report_writes_every_figure_as_a_png(written, loaded):
 
 @pytest.fixture(scope="module")
 def loaded(env1_mcap):
-    from viewer._recording import open_recording
+    from fuzzygk.viewer._recording import open_recording
 
     return open_recording(env1_mcap)
 
@@ -59,7 +58,7 @@ def _line(ax, label):
 
 
 def test_the_path_figure_draws_the_map_the_path_and_the_goal_region(loaded):
-    from viewer._recording import grid_of
+    from fuzzygk.viewer._recording import grid_of
 
     fig = FIGURES["path"][0](loaded)
     ax = fig.axes[0]
@@ -152,14 +151,15 @@ def test_numbers_are_for_people(written):
     ],
 )
 def test_number_format(value, unit, text):
-    from viewer.report import number
+    from fuzzygk.viewer.report import number
 
     assert number(value, unit) == text
 
 
 def test_failed_and_reactive_runs_say_so(tiny_yaml, tmp_path):
+    from fuzzygk.recorders.mcap_recorder import McapRecorder
+
     from fuzzygk.planner import PlannerParams, plan
-    from recorders.mcap_recorder import McapRecorder
 
     runs = {}
     for name, params in {
@@ -174,8 +174,8 @@ def test_failed_and_reactive_runs_say_so(tiny_yaml, tmp_path):
     assert "FAILURE" in page and "budget of 5 steps" in page
     page = report(runs["reactive"], tmp_path / "r", dpi=40)["html"].read_text(encoding="utf-8")
     assert "reactive fuzzy planner" in page
-    from viewer._recording import open_recording
-    from viewer.figures import path_figure, status_line
+    from fuzzygk.viewer._recording import open_recording
+    from fuzzygk.viewer.figures import path_figure, status_line
 
     rec = open_recording(runs["failed"])
     assert status_line(rec).startswith("FAILED after 5 steps")

@@ -22,7 +22,7 @@ def fake_subcommands(tmp_path, monkeypatch):
         "broken": "from fuzzygk.errors import NoSuchError",
         "needs_ompl": "import ompl",
         "runtime_pkg": "def run(args):\n    import tqdm",
-        "runtime_bug": "def run(args):\n    import viewer.no_such_module",
+        "runtime_bug": "def run(args):\n    import fuzzygk.viewer.no_such_module",
     }
     for name, body in modules.items():
         text = body + "\n\ndef add_arguments(p):\n    pass\n"
@@ -58,15 +58,15 @@ def test_a_missing_package_at_run_time(fake_subcommands, monkeypatch, capsys):
 def test_a_broken_module_of_ours_shows_its_traceback(fake_subcommands):
     with pytest.raises(ImportError, match="cannot import name 'NoSuchError'"):
         cli.main(["broken"])
-    with pytest.raises(ModuleNotFoundError, match="viewer.no_such_module"):
+    with pytest.raises(ModuleNotFoundError, match="fuzzygk.viewer.no_such_module"):
         cli.main(["runtime_bug"])
 
 
 def test_a_broken_viewer_module_is_not_reported_as_missing(monkeypatch):
     # a real subcommand whose own module fails to import: the ImportError propagates
-    monkeypatch.delitem(sys.modules, "viewer.stats", raising=False)
-    monkeypatch.setitem(sys.modules, "viewer.stats", None)
-    with pytest.raises(ModuleNotFoundError, match="viewer.stats"):
+    monkeypatch.delitem(sys.modules, "fuzzygk.viewer.stats", raising=False)
+    monkeypatch.setitem(sys.modules, "fuzzygk.viewer.stats", None)
+    with pytest.raises(ModuleNotFoundError, match="fuzzygk.viewer.stats"):
         cli.main(["analyze", str(MAPS / "env1.yaml")])
 
 
@@ -89,15 +89,25 @@ def test_missing_package_rule():
     assert cli._missing_package(ModuleNotFoundError("x", name="nope.sub")) == "nope"
     # installed third-party package with a missing submodule: a bug or a broken install
     assert cli._missing_package(ModuleNotFoundError("x", name="numpy.nope")) is None
-    for ours in ("fuzzygk.nope", "comparison.nope", "viewer.nope", "recorders.nope"):
+    for ours in (
+        "fuzzygk.nope",
+        "fuzzygk.comparison.nope",
+        "fuzzygk.viewer.nope",
+        "fuzzygk.recorders.nope",
+    ):
         assert cli._missing_package(ModuleNotFoundError("x", name=ours)) is None
-    assert cli._missing_package(ModuleNotFoundError("x", name="viewer")) is None  # installed
+    assert cli._missing_package(ModuleNotFoundError("x", name="fuzzygk")) is None  # installed
     assert cli._missing_package(ImportError("cannot import name 'x'", name="nope")) is None
     assert cli._missing_package(ModuleNotFoundError("no name")) is None
 
 
 def test_top_level_help_names_every_subcommand_without_loading_them(capsys, monkeypatch):
-    for name in ("comparison.cli", "viewer.replay", "viewer.analysis", "viewer.report"):
+    for name in (
+        "fuzzygk.cli.bench",
+        "fuzzygk.viewer.replay",
+        "fuzzygk.viewer.analysis",
+        "fuzzygk.viewer.report",
+    ):
         monkeypatch.setitem(sys.modules, name, None)  # importing one would now fail
     with pytest.raises(SystemExit) as exc:
         cli.main(["--help"])

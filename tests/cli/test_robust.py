@@ -10,11 +10,10 @@ import os
 import numpy as np
 import polars as pl
 import pytest
-
-from comparison.movingai import movingai_scenarios
-from comparison.robust_cli import start_state
-from comparison.robustness import ROW_COLUMNS, issue_robot
 from fuzzygk.cli import main
+from fuzzygk.cli.robust import start_state
+from fuzzygk.comparison.movingai import movingai_scenarios
+from fuzzygk.comparison.robustness import ROW_COLUMNS, issue_robot
 
 WALLED = """\
 name: walled
@@ -69,7 +68,7 @@ def test_robustness_report_parquet_markdown_and_failure_figures(tmp_path, moving
 
 
 def test_the_markdown_names_a_fuzzygk_command_line_only(monkeypatch):
-    from comparison.robust_cli import command_line
+    from fuzzygk.cli.robust import command_line
 
     # an installed script's absolute argv[0], built so that no path literal is in the tests
     script = os.path.join(os.sep, "usr", "bin", "fuzzygk")

@@ -5,7 +5,7 @@ The kinematic model is Fuzzy-GK's (:mod:`fuzzygk.motion`): a step turns the head
 ``turn``, then drives ``speed`` cells along the new heading. :func:`step_violations` holds
 the one set of rules a step must keep (speed, acceleration, the turn limit at the new speed,
 the model, the swept footprint), for every planner's steps: :func:`check_steps` counts its
-findings for Table 2, ``comparison.checker`` lists them for a fuzzy plan's step table.
+findings for Table 2, ``fuzzygk.comparison.checker`` lists them for a fuzzy plan's step table.
 
 Planners that return waypoints are driven by :func:`drive_path`: the robot follows the
 polyline at the robot's speeds, every step ending on the polyline (its chord is the step),
@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..angles import wrap, wrap_array
-from ..errors import InputError
+from fuzzygk.angles import wrap, wrap_array
+from fuzzygk.errors import InputError
 
 #: Tolerance of the checks on the turn limit (radians), the speed and acceleration limits
 #: (cells per step) and the step model (cells).
@@ -476,7 +476,7 @@ class _Driver:
 @dataclass(frozen=True)
 class StepsResult:
     """What a planner that plans the robot's own steps returns (Hybrid A*, OMPL's control
-    planners): a :class:`fuzzygk.baselines.BaselineResult` with the steps.
+    planners): a :class:`fuzzygk.comparison.baselines.BaselineResult` with the steps.
 
     Attributes
     ----------

@@ -1,4 +1,4 @@
-"""``fuzzygk bench`` (comparison.cli) through the ``fuzzygk`` command."""
+"""``fuzzygk bench`` (fuzzygk.cli.bench) through the ``fuzzygk`` command."""
 
 from __future__ import annotations
 
@@ -6,9 +6,9 @@ import sys
 
 import polars as pl
 import pytest
-
-from comparison.harness import ROW_COLUMNS
 from fuzzygk.cli import main
+from fuzzygk.comparison.harness import ROW_COLUMNS
+
 from tests.comparison.test_registry import ALL_PLANNERS
 from tests.conftest import MAPS
 
@@ -122,8 +122,8 @@ def test_bench_on_dask_chooses_its_scenarios_while_the_cluster_starts(monkeypatc
     import threading
     import time
 
-    from comparison import cli as bench_cli
-    from comparison import sweep
+    from fuzzygk.cli import bench as bench_cli
+    from fuzzygk.comparison import sweep
 
     seen = {}
 

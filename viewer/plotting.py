@@ -256,7 +256,7 @@ def plan_figure(result, *, zoom: bool = False):
     unwrapped) with the turns."""
     import matplotlib.pyplot as plt
 
-    from .angles import unwrap
+    from fuzzygk.angles import unwrap
 
     scn, t = result.scenario, result.table
     reactive = result.params is not None and not result.params.use_guide

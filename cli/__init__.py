@@ -16,9 +16,9 @@ import sys
 from pathlib import Path
 from types import MappingProxyType
 
-from . import exitcodes
-from .errors import FuzzyGKError, InputError, OutputError
-from .jsonout import dumps_strict
+from fuzzygk import exitcodes
+from fuzzygk.errors import FuzzyGKError, InputError, OutputError
+from fuzzygk.jsonout import dumps_strict
 
 
 def _scenario(args):
@@ -27,7 +27,7 @@ def _scenario(args):
 
 def _scenario_and_map(args):
     """(scenario, the OccupancyMap it came from, or None when not from a rosbag2 bag)."""
-    from .scenario import load_scenario
+    from fuzzygk.scenario import load_scenario
 
     overrides = {}
     for key in (
@@ -44,7 +44,7 @@ def _scenario_and_map(args):
         if val is not None:
             overrides[key] = val
     if _is_rosbag(args.scenario):
-        from recorders.ros2_map import bag_scenario
+        from fuzzygk.recorders.ros2_map import bag_scenario
 
         return bag_scenario(
             args.scenario,
@@ -183,7 +183,7 @@ def _fmt_pt(p):
 
 
 def _save(fig, path: Path):
-    from recorders.outputs import atomic
+    from fuzzygk.recorders.outputs import atomic
 
     with atomic(path, option="--plot") as tmp:
         fig.savefig(tmp, dpi=150, bbox_inches="tight", format=_figure_format(path))
@@ -224,7 +224,7 @@ def _figure_format(path: Path) -> str:
 
 
 def _inputs_of(scn, args) -> dict:
-    """What a guide or plan run reads, for :func:`recorders.outputs.check_outputs`."""
+    """What a guide or plan run reads, for :func:`fuzzygk.recorders.outputs.check_outputs`."""
     return {
         "the scenario": scn.source,
         "the scenario's map": scn.map.source,
@@ -234,20 +234,20 @@ def _inputs_of(scn, args) -> dict:
 
 def _check_outputs(scn, args, options) -> None:
     """Every output of ``options`` (``--plot`` ...) checked before any work (see
-    :func:`recorders.outputs.check_outputs`); formats checked by suffix first."""
+    :func:`fuzzygk.recorders.outputs.check_outputs`); formats checked by suffix first."""
     outputs = {f"--{o}": getattr(args, o, None) for o in options}
     if not any(p is not None for p in outputs.values()):
         return
     if args.plot is not None:
         _figure_format(args.plot)
     suffix_format(getattr(args, "table", None), TABLE_FORMATS, "--table")
-    from recorders.outputs import check_outputs
+    from fuzzygk.recorders.outputs import check_outputs
 
     check_outputs(outputs, _inputs_of(scn, args))
 
 
 def cmd_guide(args) -> int:
-    from .stages import build_search_space
+    from fuzzygk.stages import build_search_space
 
     scn = _scenario(args)
     _check_outputs(scn, args, ("plot",))
@@ -305,7 +305,7 @@ def cmd_guide(args) -> int:
             print("guide sequence  none: the goal cannot be reached with this footprint")
         print("stage times     " + ", ".join(f"{k} {v:.2f} ms" for k, v in out["stage_ms"].items()))
     if args.plot:
-        from .plotting import guide_figure
+        from fuzzygk.viewer.plotting import guide_figure
 
         _save(guide_figure(scn, s, zoom=args.zoom), args.plot)
     return 0 if g.found else 1
@@ -371,8 +371,8 @@ def _rule_base(path: Path | None):
     planner's inputs; errors are InputErrors naming the file."""
     if path is None:
         return None
-    from .controller import bind_inputs
-    from .fuzzy import FuzzySystem
+    from fuzzygk.controller import bind_inputs
+    from fuzzygk.fuzzy import FuzzySystem
 
     fis = FuzzySystem.from_toml(path)
     bind_inputs(fis)
@@ -383,11 +383,11 @@ def _open_recorders(stack, args) -> list:
     """The recorders of ``--mcap`` and ``--rrd``, entered on ``stack``."""
     recs = []
     if args.mcap:
-        from recorders.mcap_recorder import McapRecorder
+        from fuzzygk.recorders.mcap_recorder import McapRecorder
 
         recs.append(stack.enter_context(McapRecorder(args.mcap, timings=not args.no_timings)))
     if args.rrd:
-        from recorders.rerun_recorder import RerunRecorder
+        from fuzzygk.recorders.rerun_recorder import RerunRecorder
 
         recs.append(stack.enter_context(RerunRecorder(args.rrd)))
     return recs
@@ -406,7 +406,7 @@ def _tell_kept(recs) -> None:
 
 def _write_table(table, path: Path) -> None:
     """The step table as CSV or Parquet (by suffix), written atomically."""
-    from recorders.outputs import atomic
+    from fuzzygk.recorders.outputs import atomic
 
     fmt = suffix_format(path, TABLE_FORMATS, "--table")
     df = table.to_polars()  # polars only when a file is asked for (0.4 s import)
@@ -420,8 +420,8 @@ def _write_table(table, path: Path) -> None:
 def cmd_plan(args) -> int:
     from contextlib import ExitStack
 
-    from .planner import PlannerParams, plan
-    from .recorder import TeeRecorder
+    from fuzzygk.planner import PlannerParams, plan
+    from fuzzygk.recorder import TeeRecorder
 
     if args.max_steps is not None and args.max_steps < 1:
         raise InputError(f"{args.max_steps} must be a whole number >= 1", field="--max-steps")
@@ -430,7 +430,7 @@ def cmd_plan(args) -> int:
     fuzzy = _rule_base(args.rule_base)
     _check_outputs(scn, args, ("plot", "table", "mcap", "rrd"))
     if args.ros2_bag:
-        from recorders.ros2_bag import check_new_bag
+        from fuzzygk.recorders.ros2_bag import check_new_bag
 
         check_new_bag(args.ros2_bag)  # before planning: a bag is never overwritten
     recs = []
@@ -444,7 +444,7 @@ def cmd_plan(args) -> int:
         _tell_kept(recs)
         raise
     if args.ros2_bag:
-        from recorders.ros2_bag import write_plan_bag
+        from fuzzygk.recorders.ros2_bag import write_plan_bag
 
         write_plan_bag(args.ros2_bag, res, occupancy=occupancy)
     if args.table:
@@ -465,7 +465,7 @@ def cmd_plan(args) -> int:
         )
         print("stage times " + ", ".join(f"{k} {v:.2f} ms" for k, v in summ["stage_ms"].items()))
     if args.plot:
-        from .plotting import plan_figure
+        from fuzzygk.viewer.plotting import plan_figure
 
         _save(plan_figure(res, zoom=args.zoom), args.plot)
     return 0 if res.success else 1
@@ -479,17 +479,17 @@ RAW = argparse.RawDescriptionHelpFormatter
 #: ``run(args)``, help). Each module is imported only when its subcommand is parsed.
 SUBCOMMANDS = MappingProxyType(
     {
-        "bench": ("comparison.cli", "compare Fuzzy-GK with A*, PRM, RRT and reactive fuzzy"),
-        "tune": ("comparison.tune_cli", "tune the rule base's memberships with Optuna"),
-        "replay": ("viewer.replay", "replay an MCAP recording into Rerun"),
-        "analyze": ("viewer.analysis", "rule-firing statistics over recordings (Polars)"),
-        "report": ("viewer.report", "figures and an HTML page from recordings"),
-        "explain": ("viewer.explain", "why one step did what it did (a rule viewer)"),
+        "bench": ("fuzzygk.cli.bench", "compare Fuzzy-GK with A*, PRM, RRT and reactive fuzzy"),
+        "tune": ("fuzzygk.cli.tune", "tune the rule base's memberships with Optuna"),
+        "replay": ("fuzzygk.viewer.replay", "replay an MCAP recording into Rerun"),
+        "analyze": ("fuzzygk.viewer.analysis", "rule-firing statistics over recordings (Polars)"),
+        "report": ("fuzzygk.viewer.report", "figures and an HTML page from recordings"),
+        "explain": ("fuzzygk.viewer.explain", "why one step did what it did (a rule viewer)"),
     }
 )
 #: This project's top-level packages: an ImportError inside them is a bug, not a missing
 #: optional package.
-OWN_PACKAGES = frozenset({"fuzzygk", "comparison", "recorders", "viewer", "tests"})
+OWN_PACKAGES = frozenset({"fuzzygk", "tests"})
 #: How to install the packages whose import name is not their pip name, or that come with
 #: an extra.
 INSTALL_HINTS = MappingProxyType(
@@ -647,7 +647,7 @@ def _say_if_compiling() -> None:
     """One line on stderr, when it is a terminal and the kernel cache is empty: the first run
     of this version compiles the kernels (about 20 s here), later runs load them. Not for a
     script reading stderr (nor for tests)."""
-    from . import _numba
+    from fuzzygk import _numba
 
     if _numba.CACHE_IS_NEW and _is_terminal(sys.stderr):
         print(

@@ -3,7 +3,8 @@
 A disc of ``radius`` centred on a point is *free* when it touches no obstacle square (nor the
 map's outside); a straight motion is free when the disc swept along it (a capsule) is. The
 test is exact: a clearance certificate first, then disc against squares
-(:mod:`fuzzygk.baselines._collision`). :class:`DiscChecker` checks the grid and builds its
+(:mod:`fuzzygk.comparison.baselines._collision`). :class:`DiscChecker` checks the grid and builds
+its
 clearance map once, then answers many point and motion queries, as a planner's validity
 checker does (OMPL's ``StateValidityChecker`` and motion validator; the comparison's string
 pulling).
@@ -13,8 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..checks import check_clearance, check_grid, check_point, check_positive
-from ..clearance import clearance_map
+from fuzzygk.checks import check_clearance, check_grid, check_point, check_positive
+from fuzzygk.clearance import clearance_map
+
 from ._collision import segment_free, segments_free
 
 __all__ = ["DiscChecker", "disc_problem"]

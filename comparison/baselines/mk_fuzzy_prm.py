@@ -8,7 +8,8 @@ the folds". We found no public text of the method itself (searched: "Montana Kes
 PRM", "Mohanta Keshari fuzzy probabilistic roadmap"), so everything below the first step is
 our assumption, written out so that it can be checked and changed:
 
-1. **Roadmap path**: the project's PRM (:func:`fuzzygk.baselines.prm`: 600 uniform samples,
+1. **Roadmap path**: the project's PRM (:func:`fuzzygk.comparison.baselines.prm`: 600 uniform
+samples,
    k = 10 nearest neighbours, Dijkstra) for the disc of the robot's half diagonal, its true
    start and goal attached. Assumed: the same PRM as the ``prm`` baseline, so that the row
    shows what the fuzzy smoothing adds.
@@ -40,8 +41,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..checks import check_grid
-from ..fuzzy import FuzzySystem
+from fuzzygk.checks import check_grid
+from fuzzygk.fuzzy import FuzzySystem
+
 from .collision import DiscChecker
 from .prm import prm
 from .quality import path_clearance
@@ -55,9 +57,9 @@ RETRIES = 3
 
 
 def rulebase_path() -> Path:
-    """The fuzzy smoother's rule base, the packaged ``fuzzygk/baselines/mk_fuzzy_prm.toml``
+    """The fuzzy smoother's rule base, the packaged ``comparison/baselines/mk_fuzzy_prm.toml``
     (the format of ``fuzzygk/fuzzy/rulebase.toml``)."""
-    return Path(str(resources.files("fuzzygk.baselines").joinpath("mk_fuzzy_prm.toml")))
+    return Path(str(resources.files("fuzzygk.comparison.baselines").joinpath("mk_fuzzy_prm.toml")))
 
 
 def smoother() -> FuzzySystem:

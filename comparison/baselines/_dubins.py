@@ -9,7 +9,8 @@ Headings follow the paper (:mod:`fuzzygk.angles`): ``a`` points along ``(sin a, 
 formulas below use the textbook angle ``theta = pi/2 - a`` (direction ``(cos theta, sin
 theta)``), a reflection: it swaps left and right but keeps every length.
 
-Private: :func:`fuzzygk.baselines.hybrid_astar` uses them in its heuristic; the tests check
+Private: :func:`fuzzygk.comparison.baselines.hybrid_astar` uses them in its heuristic; the tests
+check
 :func:`dubins_length` against OMPL's ``DubinsStateSpace.distance`` and
 :func:`dubins_point_length` against the least :func:`dubins_length` over final headings.
 """
@@ -18,7 +19,7 @@ from __future__ import annotations
 
 import math
 
-from .._numba import njit
+from fuzzygk._numba import njit
 
 _TWO_PI = 2.0 * math.pi
 _INF = math.inf

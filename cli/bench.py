@@ -1,10 +1,10 @@
 """``fuzzygk bench``: the paper's Table 2 comparison on shipped scenarios and MovingAI maps.
 
-Command-line glue over :mod:`comparison.harness` (which computes); this module prints
+Command-line glue over :mod:`fuzzygk.comparison.harness` (which computes); this module prints
 tables, shows a progress bar on stderr and writes the per-run rows as Parquet; with
 ``--workers``, ``--scheduler`` or a dataset folder as ``--out`` the runs go through
-:mod:`comparison.sweep` (Dask, streamed, resumable). The planners
-it knows, their defaults and their help come from :mod:`comparison.registry`. ``fuzzygk``
+:mod:`fuzzygk.comparison.sweep` (Dask, streamed, resumable). The planners
+it knows, their defaults and their help come from :mod:`fuzzygk.comparison.registry`. ``fuzzygk``
 (:mod:`fuzzygk.cli`) imports this module only when ``bench`` runs.
 """
 
@@ -18,11 +18,12 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 
-from fuzzygk.errors import InputError
+from fuzzygk.cli import robust as robust_cli
+from fuzzygk.comparison import registry
+from fuzzygk.comparison.peers import OMPL_TIME_LIMIT
+from fuzzygk.comparison.registry import RunOptions, check_planners, default_names, get, runs_of
 
-from . import registry, robust_cli
-from .peers import OMPL_TIME_LIMIT
-from .registry import RunOptions, check_planners, default_names, get, runs_of
+from fuzzygk.errors import InputError
 
 #: MovingAI defaults: a 4 x 4 robot on the map upscaled by 2 (2 x 2 original cells).
 MOVINGAI_ROBOT = {
@@ -74,7 +75,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--scale",
         type=robust_cli.scale_arg,
         default=2,
-        help="upscale factor K, or auto (comparison.scaling: passages 2 robot widths; default 2)",
+        help="upscale factor K, or auto (passages 2 robot widths; default 2)",
     )
     m.add_argument("--count", type=int, default=10, help="scenarios per map (default 10)")
     m.add_argument("--robot-length", type=float, default=MOVINGAI_ROBOT["length"])
@@ -100,7 +101,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         metavar="RESULTS.parquet|RESULTS.csv|DIR",
         help="write the per-run rows: a .parquet or .csv file (by the suffix) at the end, or "
         "a path without a suffix: a Parquet dataset folder the rows stream into as runs "
-        "complete; running again skips the runs already there (comparison.sweep)",
+        "complete; running again skips the runs already there (fuzzygk.comparison.sweep)",
     )
     p.add_argument("--markdown", type=Path, metavar="TABLE.md", help="write the tables as markdown")
     p.add_argument("--ompl-time", type=float, default=OMPL_TIME_LIMIT, help="OMPL budget (s)")
@@ -144,11 +145,11 @@ def _robot(args):
 
 def _collect(args):
     """(scenarios, notes): the scenarios to run and one line per MovingAI map."""
+    from fuzzygk.comparison.movingai import movingai_scenarios
+    from fuzzygk.comparison.scaling import scale_of
+
     from fuzzygk.maps import load_map
     from fuzzygk.scenario import load_scenario
-
-    from .movingai import movingai_scenarios
-    from .scaling import scale_of
 
     files = list(args.scenarios) or ([] if args.movingai else _default_scenarios())
     if not files and not args.movingai:
@@ -214,8 +215,8 @@ def _progress_bar(total: int, enabled: bool):
 
 def run(args) -> int:
     """Run the comparison; 0 when every run could be made (plans may fail: that is data)."""
-    from . import tables
-    from .harness import compare
+    from fuzzygk.comparison import tables
+    from fuzzygk.comparison.harness import compare
 
     if args.list_planners:
         print(tables.format_table(tables.planners_table(), str_lengths=200))
@@ -283,7 +284,7 @@ def _is_file(out: Path) -> bool:
 
 
 def _is_sweep(args) -> bool:
-    """Run through :mod:`comparison.sweep`: on Dask, or into a dataset folder."""
+    """Run through :mod:`fuzzygk.comparison.sweep`: on Dask, or into a dataset folder."""
     if args.workers < 1:
         raise InputError(f"--workers {args.workers} must be >= 1", field="--workers")
     sweep = args.workers > 1 or bool(args.scheduler) or bool(args.out and not _is_file(args.out))
@@ -318,7 +319,7 @@ def _cluster(args, planners, options):
     if args.workers == 1 and not args.scheduler:
         yield None
         return
-    from . import sweep
+    from fuzzygk.comparison import sweep
 
     with sweep.open_client(args.workers, args.scheduler) as client:
         warming = sweep.warm_up_workers(client, sweep.bench_warm_ups(planners, options))
@@ -327,9 +328,9 @@ def _cluster(args, planners, options):
 
 
 def _sweep(args, scenarios, planners, options, client):
-    """The rows of Table 2's runs through :mod:`comparison.sweep` (see :func:`run`)."""
-    from . import sweep
-    from .harness import ROW_COLUMNS, row_schema
+    """The rows of Table 2's runs through :mod:`fuzzygk.comparison.sweep` (see :func:`run`)."""
+    from fuzzygk.comparison import sweep
+    from fuzzygk.comparison.harness import ROW_COLUMNS, row_schema
 
     tasks = sweep.bench_tasks(scenarios, planners, args.seeds, options)
     dataset = None if args.out is None or _is_file(args.out) else args.out
@@ -360,7 +361,7 @@ def _check_outputs(args) -> None:
     """``--out`` and ``--markdown`` checked (format by suffix, folder, not an input)
     before any run is made: a bench is not lost to an output that cannot be written."""
     from fuzzygk.cli import suffix_format
-    from recorders.outputs import check_outputs
+    from fuzzygk.recorders.outputs import check_outputs
 
     dataset = args.out is not None and not _is_file(args.out)
     suffix_format(None if dataset else args.out, OUT_FORMATS, "--out")
@@ -376,7 +377,7 @@ def _check_outputs(args) -> None:
 
 def _write_results(args, rows, markdown: str) -> None:
     from fuzzygk.cli import suffix_format
-    from recorders.outputs import atomic, write_text
+    from fuzzygk.recorders.outputs import atomic, write_text
 
     if args.out and _is_file(args.out):
         with atomic(args.out, option="--out") as tmp:

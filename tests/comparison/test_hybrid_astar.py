@@ -1,4 +1,4 @@
-"""Hybrid A* (fuzzygk.baselines.hybrid_astar): its steps pass Fuzzy-GK's checks, it finds
+"""Hybrid A* (fuzzygk.comparison.baselines.hybrid_astar): its steps pass Fuzzy-GK's checks, it finds
 the cheapest sequence of primitives an exhaustive search finds, the kernel equals its plain
 Python twin, and it is deterministic."""
 
@@ -9,11 +9,10 @@ import math
 
 import numpy as np
 import pytest
-
-from fuzzygk.baselines import _field_kernels as F
-from fuzzygk.baselines import _hybrid_kernels as K
-from fuzzygk.baselines.drive import check_steps
-from fuzzygk.baselines.hybrid_astar import (
+from fuzzygk.comparison.baselines import _field_kernels as F
+from fuzzygk.comparison.baselines import _hybrid_kernels as K
+from fuzzygk.comparison.baselines.drive import check_steps
+from fuzzygk.comparison.baselines.hybrid_astar import (
     HybridParams,
     dubins_radius,
     goal_field_state,
@@ -21,6 +20,7 @@ from fuzzygk.baselines.hybrid_astar import (
     search_config,
     speed_levels,
 )
+
 from fuzzygk.clearance import clearance_map
 from fuzzygk.errors import InputError
 from fuzzygk.footprint import FootprintOnGrid

@@ -1,4 +1,5 @@
-"""The one yardstick of Table 2 (fuzzygk.baselines.drive): the exact checks of a step table
+"""The one yardstick of Table 2 (fuzzygk.comparison.baselines.drive): the exact checks of a step
+table
 and the driving of a polyline at the robot's speeds."""
 
 from __future__ import annotations
@@ -8,8 +9,8 @@ import math
 
 import numpy as np
 import pytest
+from fuzzygk.comparison.baselines.drive import Steps, check_steps, drive_path
 
-from fuzzygk.baselines.drive import Steps, check_steps, drive_path
 from fuzzygk.errors import InputError
 from fuzzygk.footprint import FootprintOnGrid
 from fuzzygk.planner import plan

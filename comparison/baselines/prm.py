@@ -18,8 +18,9 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
-from ..checks import check_count, check_positive, check_seed
-from ..docstrings import shared_parameters
+from fuzzygk.checks import check_count, check_positive, check_seed
+from fuzzygk.docstrings import shared_parameters
+
 from .collision import DiscChecker, disc_problem
 from .result import BaselineResult, failure, success, walk_back
 

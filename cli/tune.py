@@ -1,7 +1,7 @@
-"""``fuzzygk tune``: the command-line glue of :func:`comparison.tune.tune`.
+"""``fuzzygk tune``: the command-line glue of :func:`fuzzygk.comparison.tune.tune`.
 
 The training and validation cases are those of the robustness benchmark
-(:func:`comparison.robustness.movingai_cases`): ``--count`` entries of the training split
+(:func:`fuzzygk.comparison.robustness.movingai_cases`): ``--count`` entries of the training split
 and ``--validation-count`` of the validation split of each MovingAI map (default: the nine
 of ``data/movingai`` at ``--scale auto``), the robot of issue 10 starting at speed 0 with a
 random heading; the shipped scenarios ``maps/*.yaml`` train too unless ``--no-shipped``.
@@ -16,10 +16,10 @@ import sys
 import time
 from pathlib import Path
 
-from fuzzygk.errors import InputError
+from fuzzygk.cli.robust import scale_arg
+from fuzzygk.comparison.tune import FRACTION
 
-from .robust_cli import scale_arg
-from .tune import FRACTION
+from fuzzygk.errors import InputError
 
 #: The repository's MovingAI maps and shipped scenarios (beside the package in a checkout).
 REPO = Path(__file__).resolve().parents[1]
@@ -76,7 +76,7 @@ def _maps(args) -> list[Path]:
 
 def collect(args):
     """(train, validation, notes): the cases of ``args``."""
-    from .robustness import issue_robot, movingai_cases, shipped_cases
+    from fuzzygk.comparison.robustness import issue_robot, movingai_cases, shipped_cases
 
     for flag in ("count", "validation_count", "trials"):
         if getattr(args, flag) < (1 if flag != "validation_count" else 0):
@@ -126,13 +126,13 @@ def _client(args):
         raise InputError(f"--workers {args.workers} must be >= 1", field="--workers")
     if args.workers == 1 and not args.scheduler:
         return contextlib.nullcontext()
-    from .sweep import open_client
+    from fuzzygk.comparison.sweep import open_client
 
     return open_client(args.workers, args.scheduler)
 
 
 def _tune(args, train, validation, client):
-    from .tune import tune
+    from fuzzygk.comparison.tune import tune
 
     same = ("rule_base", "trials", "seed", "storage", "study_name", "out", "fraction")
     return tune(

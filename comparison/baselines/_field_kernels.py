@@ -2,7 +2,7 @@
 A* over the grid, 16-connected; tests/fuzzygk/test_hybrid_astar.py compares it with a plain
 heapq Dijkstra.
 
-Private: :func:`fuzzygk.baselines.hybrid_astar.goal_field_state` builds the field's state
+Private: :func:`fuzzygk.comparison.baselines.hybrid_astar.goal_field_state` builds the field's state
 (:func:`field_start`); the search asks :func:`field_value` for the cells it reaches.
 """
 
@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from .._numba import njit
+from fuzzygk._numba import njit
 
 #: The 16 moves of the distance field (dx, dy): 8 neighbours and 8 knight moves.
 MOVES_DX = np.array([1, -1, 0, 0, 1, 1, -1, -1, 1, 1, -1, -1, 2, 2, -2, -2], dtype=np.int64)

@@ -1,4 +1,4 @@
-"""Montana and Keshari's fuzzy PRM, reconstructed (fuzzygk.baselines.mk_fuzzy_prm): the
+"""Montana and Keshari's fuzzy PRM, reconstructed (fuzzygk.comparison.baselines.mk_fuzzy_prm): the
 fillet geometry, the fuzzy rules' direction, and a smoothed path that stays collision-free
 and turns less than the PRM path it starts from."""
 
@@ -8,15 +8,15 @@ import math
 
 import numpy as np
 import pytest
-
-from fuzzygk.baselines import DiscChecker, prm
-from fuzzygk.baselines.mk_fuzzy_prm import (
+from fuzzygk.comparison.baselines import DiscChecker, prm
+from fuzzygk.comparison.baselines.mk_fuzzy_prm import (
     ARC_SPACING,
     fillet,
     mk_fuzzy_prm,
     smooth_path,
     smoother,
 )
+
 from fuzzygk.scenario import load_scenario
 from tests.conftest import MAPS
 

@@ -14,8 +14,8 @@ import math
 
 import numpy as np
 
-from .._heap import decrease, in_heap, new_ranked_heap, pop_settled, push
-from .._numba import njit
+from fuzzygk._heap import decrease, in_heap, new_ranked_heap, pop_settled, push
+from fuzzygk._numba import njit
 
 SQRT2 = math.sqrt(2.0)
 #: The 8 moves (dx, dy), orthogonal first.

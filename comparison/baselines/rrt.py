@@ -15,9 +15,10 @@ import time
 
 import numpy as np
 
-from ..checks import check_count, check_positive, check_seed
-from ..docstrings import shared_parameters
-from ..errors import InputError
+from fuzzygk.checks import check_count, check_positive, check_seed
+from fuzzygk.docstrings import shared_parameters
+from fuzzygk.errors import InputError
+
 from ._rrt_kernel import rrt_kernel
 from .collision import disc_problem
 from .result import BaselineResult, failure, success, walk_back

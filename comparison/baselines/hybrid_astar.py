@@ -22,7 +22,7 @@ Heuristic: the larger of
   levels u0, u1 of min(u0, u1) / (2 tan(turn_limit(u1) / 2))``), is a curve of curvature
   at most 1 / rho no longer than the steps plus one fillet's tangent length ``t`` at the
   start; so the length to the goal region is at least
-  :func:`~fuzzygk.baselines._dubins.dubins_disc_lower_bound` from the pose moved back by
+  :func:`~fuzzygk.comparison.baselines._dubins.dubins_disc_lower_bound` from the pose moved back by
   ``t`` minus ``t``.
 
 The Dubins part is a proved lower bound; the 2-D part overestimates by up to 2.7 % (1.0275)
@@ -45,7 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..checks import (
+from fuzzygk.checks import (
     check_count,
     check_grid,
     check_number,
@@ -53,10 +53,11 @@ from ..checks import (
     check_positive,
     nearest_cell,
 )
-from ..clearance import HALF_CELL_DIAGONAL, center_distance_map
-from ..docstrings import shared_parameters
-from ..errors import InputError
-from ..footprint import SWEEP_MAX_MOVE, SWEEP_MAX_ROTATION, footprint_collides
+from fuzzygk.clearance import HALF_CELL_DIAGONAL, center_distance_map
+from fuzzygk.docstrings import shared_parameters
+from fuzzygk.errors import InputError
+from fuzzygk.footprint import SWEEP_MAX_MOVE, SWEEP_MAX_ROTATION, footprint_collides
+
 from . import _field_kernels as _f
 from . import _hybrid_kernels as _k
 from .drive import Steps, StepsResult
@@ -166,7 +167,7 @@ def search_config(grid_shape, robot, goal, params: HybridParams, levels) -> _k.S
 
 def goal_field_state(grid, robot, goal, start, centre_distance=None):
     """The lazy 2-D field of the heuristic (see the module notes and
-    :func:`~fuzzygk.baselines._field_kernels.field_start`): distances to the goal region
+    :func:`~fuzzygk.comparison.baselines._field_kernels.field_start`): distances to the goal region
     over the cells where the robot's inscribed disc may stand, settled from the goal toward
     the start cell as the search asks for them.
 

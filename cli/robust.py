@@ -1,7 +1,7 @@
 """``fuzzygk bench``'s options for the start state, the rule base and the robustness
 benchmark (``--robustness``), and the command-line glue of the latter.
 
-:func:`add_arguments` is called by :func:`comparison.cli.add_arguments`; ``bench
+:func:`add_arguments` is called by :func:`fuzzygk.cli.bench.add_arguments`; ``bench
 --robustness`` runs :func:`run` instead of Table 2. Without ``--robustness``,
 ``--start-heading``, ``--start-speed`` and ``--heading-seed`` change the MovingAI scenarios
 of Table 2 (:func:`start_state`) and ``--rule-base`` the fuzzy planners' rule base.
@@ -15,9 +15,9 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-from fuzzygk.errors import InputError
+from fuzzygk.comparison.robustness import HEADINGS, check_heading
 
-from .robustness import HEADINGS, check_heading
+from fuzzygk.errors import InputError
 
 
 def heading_arg(text: str):
@@ -105,8 +105,8 @@ def rule_base(path: Path | None):
 def start_state(scenarios, args, map_name: str) -> list:
     """Table 2's MovingAI scenarios with ``--start-heading`` / ``--start-speed`` applied
     (unchanged without them). Their names end in the entry's index."""
-    from .optimum import footprint_optimum
-    from .robustness import start_heading
+    from fuzzygk.comparison.optimum import footprint_optimum
+    from fuzzygk.comparison.robustness import start_heading
 
     if args.start_heading is None and args.start_speed is None:
         return list(scenarios)
@@ -125,7 +125,7 @@ def start_state(scenarios, args, map_name: str) -> list:
 
 def _planners(text: str, default: str) -> list[str]:
     """The planners of a robustness run: fuzzygk unless ``--planners`` names others."""
-    from .robustness import PLANNERS
+    from fuzzygk.comparison.robustness import PLANNERS
 
     if text == default:
         return ["fuzzygk"]
@@ -141,7 +141,7 @@ def _planners(text: str, default: str) -> list[str]:
 
 def collect_cases(args, robot, shipped_paths) -> tuple[list, list[str]]:
     """(cases, notes): the shipped scenarios as they are, then the MovingAI cases."""
-    from .robustness import movingai_cases, shipped_cases
+    from fuzzygk.comparison.robustness import movingai_cases, shipped_cases
 
     if args.count < 1:
         raise InputError(f"--count {args.count} must be >= 1", field="--count")
@@ -190,11 +190,10 @@ def run(args, robot, shipped_paths, default_planners: str) -> int:
     import time
 
     import polars as pl
+    from fuzzygk.comparison import robust_report as rr
+    from fuzzygk.comparison.robustness import run_cases, write_parquet_atomically
 
     from fuzzygk.fuzzy import FuzzySystem
-
-    from . import robust_report as rr
-    from .robustness import run_cases, write_parquet_atomically
 
     planners = _planners(args.planners, default_planners)
     fis = rule_base(args.rule_base) or FuzzySystem.from_toml()
@@ -246,8 +245,7 @@ def _shown(path: str) -> str:
 
 def _print_report(rows, planners, note: str) -> None:
     import polars as pl
-
-    from . import robust_report as rr
+    from fuzzygk.comparison import robust_report as rr
 
     print(note)
     for p in planners:

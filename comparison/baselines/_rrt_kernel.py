@@ -9,7 +9,8 @@ import math
 
 import numpy as np
 
-from .._numba import njit
+from fuzzygk._numba import njit
+
 from ._collision import segment_free
 
 

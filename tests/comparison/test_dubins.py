@@ -1,4 +1,4 @@
-"""Dubins lengths (fuzzygk.baselines._dubins): pose to pose against OMPL's
+"""Dubins lengths (fuzzygk.comparison.baselines._dubins): pose to pose against OMPL's
 DubinsStateSpace, pose to a point against the least pose-to-pose length over final
 headings, and the lower bound into a disc against brute force."""
 
@@ -8,8 +8,7 @@ import math
 
 import numpy as np
 import pytest
-
-from fuzzygk.baselines._dubins import (
+from fuzzygk.comparison.baselines._dubins import (
     dubins_disc_lower_bound,
     dubins_length,
     dubins_point_length,

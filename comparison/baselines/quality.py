@@ -13,10 +13,10 @@ import math
 
 import numpy as np
 
-from ..angles import headings, wrap_array
-from ..checks import check_grid, check_positive
-from ..clearance import clearance_map
-from ..errors import InputError
+from fuzzygk.angles import headings, wrap_array
+from fuzzygk.checks import check_grid, check_positive
+from fuzzygk.clearance import clearance_map
+from fuzzygk.errors import InputError
 
 
 def _check_path(path, name="path") -> np.ndarray:

@@ -13,9 +13,10 @@ import time
 
 import numpy as np
 
-from ..checks import check_grid, check_point, check_positive, nearest_cell
-from ..clearance import center_distance_map, clearance_map
-from ..docstrings import shared_parameters
+from fuzzygk.checks import check_grid, check_point, check_positive, nearest_cell
+from fuzzygk.clearance import center_distance_map, clearance_map
+from fuzzygk.docstrings import shared_parameters
+
 from ._astar_kernel import MOVES_DX, MOVES_DY, astar_kernel
 from ._collision import cells_free_exact, point_clearance_reference
 from .result import BaselineResult, failure, success

@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from .._disc_kernels import (  # noqa: F401  (re-exported: the baselines' collision API)
+from fuzzygk._disc_kernels import (  # noqa: F401  (re-exported: the baselines' collision API)
     cells_free_exact,
     point_box_dist,
     point_seg_dist,
@@ -29,7 +29,7 @@ from .._disc_kernels import (  # noqa: F401  (re-exported: the baselines' collis
     seg_hits_box,
     segment_free_exact,
 )
-from .._numba import njit
+from fuzzygk._numba import njit
 
 #: Largest spacing of the certificate samples along a segment, in cells.
 SAMPLE_SPACING = 0.5

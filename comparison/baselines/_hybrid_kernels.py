@@ -12,7 +12,7 @@ when the robot's footprint swept over the step (turn in place, then straight) is
 step is its length plus ``step_cost``. The open list is a binary heap ordered by
 (f, -g, node number): deterministic.
 
-Private: the public, checked function is :func:`fuzzygk.baselines.hybrid_astar`.
+Private: the public, checked function is :func:`fuzzygk.comparison.baselines.hybrid_astar`.
 :func:`search_reference` is the same search in plain Python (heapq and dicts), which the
 tests compare the kernel with; an exhaustive uniform-cost search over the same primitives
 lives in the tests.
@@ -26,8 +26,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .._footprint_kernels import step_collides
-from .._numba import njit
+from fuzzygk._footprint_kernels import step_collides
+from fuzzygk._numba import njit
+
 from ._dubins import dubins_disc_lower_bound
 from ._field_kernels import GRID_OVERESTIMATE, GRID_SLACK, cell_of, field_value
 

@@ -8,19 +8,32 @@ import math
 
 import numpy as np
 import pytest
-
-from fuzzygk.baselines import BaselineResult, astar, inflate, path_quality, prm, resample, rrt
-from fuzzygk.baselines._astar_kernel import MOVES_DX, MOVES_DY, astar_kernel, astar_reference
-from fuzzygk.baselines._collision import (
+from fuzzygk.comparison.baselines import (
+    BaselineResult,
+    astar,
+    inflate,
+    path_quality,
+    prm,
+    resample,
+    rrt,
+)
+from fuzzygk.comparison.baselines._astar_kernel import (
+    MOVES_DX,
+    MOVES_DY,
+    astar_kernel,
+    astar_reference,
+)
+from fuzzygk.comparison.baselines._collision import (
     point_clearance_reference,
     segment_free_exact,
     segment_free_reference,
     segments_free,
 )
-from fuzzygk.baselines._rrt_kernel import rrt_kernel, rrt_reference
-from fuzzygk.baselines.astar import inflate_reference
-from fuzzygk.baselines.prm import MAX_DRAWS_PER_SAMPLE
-from fuzzygk.baselines.quality import path_clearance
+from fuzzygk.comparison.baselines._rrt_kernel import rrt_kernel, rrt_reference
+from fuzzygk.comparison.baselines.astar import inflate_reference
+from fuzzygk.comparison.baselines.prm import MAX_DRAWS_PER_SAMPLE
+from fuzzygk.comparison.baselines.quality import path_clearance
+
 from fuzzygk.clearance import clearance_map
 from fuzzygk.errors import InputError
 from fuzzygk.maps import load_map, load_movingai_scen
@@ -192,8 +205,9 @@ def test_segment_kernel_matches_reference():
 
 def test_exact_disc_kernels_exist_once():
     """The baselines use the core's exact disc kernels (fuzzygk._disc_kernels), no copy."""
+    from fuzzygk.comparison.baselines import _collision
+
     from fuzzygk import _disc_kernels
-    from fuzzygk.baselines import _collision
 
     for name in ("segment_free_exact", "cells_free_exact", "seg_box_dist", "point_box_dist"):
         assert getattr(_collision, name) is getattr(_disc_kernels, name)
