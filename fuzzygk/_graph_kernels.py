@@ -6,10 +6,10 @@ references the tests compare against are in ``tests/naive.py``. The visibility t
 
 **Costs (eqs. 1-4).** Moving to the next point w from the current point v after the
 previous point u costs ``|v w| + 2 r |dtheta|`` (:func:`move_cost`; eq. 3's
-``2 pi r |dtheta| / pi`` is :func:`turning_price`), ``dtheta`` the heading change wrapped to
-[-pi, pi] (:func:`fuzzygk.angles.abs_difference`); the first move turns from the start
-heading (:func:`first_turning_price`; it and :func:`walk_back` wrap with
-:func:`wrap_exact_twin`, which the recorded costs need).
+``2 pi r |dtheta| / pi`` is :func:`turning_price`, the one place the price is computed),
+``dtheta`` the heading change wrapped to [-pi, pi] (:func:`fuzzygk.angles.abs_difference`);
+the first move turns from the start heading (:func:`first_turning_price`; it and
+:func:`walk_back` wrap with :func:`wrap_exact_twin`, which the recorded costs need).
 
 **The search** (:func:`guide_kernel`). States are directed edges (u -> v): "at v, arrived
 from u", since the turning price of the next move depends on the previous point. It is A*
@@ -48,10 +48,12 @@ HALF_PI = 0.5 * math.pi
 
 
 @njit
-def turning_price(a, b, r):
-    """Eq. 3, ``2 pi r |dtheta| / pi``, for the turn between headings ``a`` and ``b`` in
-    [-pi, pi] (``|dtheta|`` is :func:`fuzzygk.angles.abs_difference`)."""
-    return 2.0 * r * abs_difference(a, b)
+def turning_price(dtheta, r):
+    """Eq. 3, ``2 pi r |dtheta| / pi`` (``= 2 r |dtheta|``), for a turn ``dtheta`` in
+    [-pi, pi] of a robot of minimum turning radius ``r``: every turning price of the guide
+    (the search, its lower bound, the walk-back and :func:`fuzzygk.guide.turning_price`)
+    is this function."""
+    return 2.0 * r * abs(dtheta)
 
 
 @njit
@@ -71,13 +73,13 @@ def first_turning_price(a, start_heading, r):
     :attr:`fuzzygk.robot.Robot.turn_in_place`)."""
     if start_heading != start_heading:
         return 0.0
-    return 2.0 * r * abs(wrap_exact_twin(a - start_heading))
+    return turning_price(wrap_exact_twin(a - start_heading), r)
 
 
 @njit
 def move_cost(dist, length, a, b, r):
     """Eq. 1: the cost so far plus the step's length (eq. 2) and turning price (eq. 3)."""
-    return dist + length + turning_price(a, b, r)
+    return dist + length + turning_price(abs_difference(a, b), r)
 
 
 @njit
@@ -100,7 +102,7 @@ def state_key(d, togo_w, aim_w, at_goal, hd, r):
     ``aim_w`` are w's entries of :func:`goal_terms`)."""
     k = d + togo_w
     if not at_goal:
-        k += 2.0 * r * min(abs_difference(aim_w, hd), HALF_PI)
+        k += turning_price(min(abs_difference(aim_w, hd), HALF_PI), r)
     return k
 
 
@@ -131,7 +133,7 @@ def walk_back(found, states, bound, start, start_heading, r):
         if pred[e] < 0:
             turning += first_turning_price(ehead[e], start_heading, r)
         else:
-            turning += 2.0 * r * abs(wrap_exact_twin(ehead[e] - ehead[pred[e]]))  # as recorded
+            turning += turning_price(wrap_exact_twin(ehead[e] - ehead[pred[e]]), r)  # as recorded
         if pred[e] < 0:
             break
         e = pred[e]

@@ -102,9 +102,9 @@ def heading(p, q) -> float:
 
 
 def turning_price(dtheta: float, r: float) -> float:
-    """Eq. 3: ``2 pi r |dtheta| / pi`` with ``dtheta`` wrapped to [-pi, pi)
-    (:func:`fuzzygk.angles.wrap`)."""
-    return 2.0 * math.pi * r * abs(float(angles.wrap(float(dtheta)))) / math.pi
+    """Eq. 3 (:func:`fuzzygk._graph_kernels.turning_price`) with ``dtheta`` wrapped to
+    [-pi, pi) first (:func:`fuzzygk.angles.wrap`)."""
+    return float(gr.turning_price(float(angles.wrap(float(dtheta))), float(r)))
 
 
 def search_graph(
