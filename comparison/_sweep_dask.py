@@ -13,7 +13,7 @@ from collections.abc import Callable, Iterator, Sequence
 import dask
 from distributed import Client, LocalCluster, WorkerPlugin, as_completed, get_worker
 
-from .sweep import Shared, Task, _resolve
+from ._sweep_tasks import Shared, Task, resolve
 
 #: Name of the worker plugin that warms a worker's planners up (:class:`WarmUp`).
 WARM_UP_PLUGIN = "fuzzygk-warm-up"
@@ -98,7 +98,7 @@ def warm_up_workers(client, warm_ups: Sequence[Shared]) -> list:
     """Run ``warm_ups`` (their Shared arguments computed here) on each worker now."""
     client.register_plugin(WarmUp(), name=WARM_UP_PLUGIN)
     cache: dict = {}
-    spec = [(w.key, w.fn, tuple(_resolve(a, cache) for a in w.args)) for w in warm_ups]
+    spec = [(w.key, w.fn, tuple(resolve(a, cache) for a in w.args)) for w in warm_ups]
     return [
         client.submit(_warm_up_all, spec, workers=[addr], allow_other_workers=False, pure=False)
         for addr in client.nthreads()

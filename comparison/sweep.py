@@ -46,6 +46,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+from ._sweep_tasks import Shared, Task, resolve
+
 #: Columns every dataset file starts with.
 KEY_COLUMNS = ("key", "map", "rule_base")
 #: The dataset's partitions (directories), outermost first.
@@ -57,44 +59,6 @@ FLUSH_SECONDS = 2.0
 
 
 # -- tasks --------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Shared:
-    """A value many tasks use, ``fn(*args)``, computed once per sweep under ``key`` (an
-    argument may itself be Shared)."""
-
-    key: str
-    fn: Callable
-    args: tuple = ()
-
-
-@dataclass(frozen=True)
-class Task:
-    """One run of a sweep: ``fn(*args)`` returns its row (a dict).
-
-    Attributes
-    ----------
-    key : str
-        :func:`task_key` of what the run depends on.
-    index : int
-        Its place in the sweep's order (the order of the rows returned).
-    fn : callable
-        Importable by name (it is pickled by reference onto the workers).
-    args : tuple
-        Plain values and :class:`Shared` ones.
-    columns : dict
-        ``map`` and ``rule_base``, written before the row.
-    warm_up : Shared, optional
-        Called once per worker process before its first task (a planner's untimed run).
-    """
-
-    key: str
-    index: int
-    fn: Callable
-    args: tuple
-    columns: dict
-    warm_up: Shared | None = None
-
-
 def digest(payload) -> str:
     """Hex SHA-256 of ``payload`` as canonical JSON (sorted keys, exact floats)."""
     text = json.dumps(payload, sort_keys=True, separators=(",", ":"), default=repr)
@@ -385,22 +349,13 @@ class Progress:
         self.stream.flush()
 
 
-def _resolve(value, cache: dict):
-    """A Shared value computed in this process (once per key), or ``value`` itself."""
-    if not isinstance(value, Shared):
-        return value
-    if value.key not in cache:
-        cache[value.key] = value.fn(*(_resolve(a, cache) for a in value.args))
-    return cache[value.key]
-
-
 def run_serial(tasks: Sequence[Task], on_row: Callable[[Task, dict], None]) -> None:
     """Run ``tasks`` here, in order (each warm-up once, before the first task needing it)."""
     cache: dict = {}
     for task in tasks:
         if task.warm_up is not None:
-            _resolve(task.warm_up, cache)
-        on_row(task, task.fn(*(_resolve(a, cache) for a in task.args)))
+            resolve(task.warm_up, cache)
+        on_row(task, task.fn(*(resolve(a, cache) for a in task.args)))
 
 
 @dataclass(frozen=True)
