@@ -13,12 +13,15 @@ import importlib
 import importlib.util
 import math
 import sys
+from contextlib import contextmanager
 from pathlib import Path
 from types import MappingProxyType
 
 from fuzzygk import exitcodes
 from fuzzygk.errors import FuzzyGKError, InputError, OutputError
 from fuzzygk.jsonout import dumps_strict
+
+from .formats import FIGURE_FORMATS, TABLE_FORMATS, suffix_format
 
 
 def _scenario(args):
@@ -187,36 +190,6 @@ def _save(fig, path: Path):
 
     with atomic(path, option="--plot") as tmp:
         fig.savefig(tmp, dpi=150, bbox_inches="tight", format=_figure_format(path))
-
-
-#: Figure formats of --plot, by the file's suffix (any case).
-FIGURE_FORMATS = ("png", "pdf", "svg")
-#: Step-table formats of --table, by the file's suffix (any case).
-TABLE_FORMATS = ("csv", "parquet")
-
-
-def suffix_format(path: Path | None, formats, option: str) -> str | None:
-    """The format named by ``path``'s suffix (case-insensitive), one of ``formats``.
-
-    Raises
-    ------
-    InputError
-        The suffix is none of them (a usage error: nothing is written in another format).
-    OutputError
-        ``path`` is a folder.
-    """
-    if path is None:
-        return None
-    if path.is_dir():
-        raise OutputError(path, "it is a folder; give a file name", option=option)
-    fmt = path.suffix.lower().lstrip(".")
-    if fmt not in formats:
-        raise InputError(
-            f"{path}: unknown suffix {path.suffix or '(none)'!r}; use one of "
-            + ", ".join(f".{f}" for f in formats),
-            field=option,
-        )
-    return fmt
 
 
 def _figure_format(path: Path) -> str:
@@ -639,22 +612,53 @@ def _is_terminal(stream) -> bool:
     return bool(getattr(stream, "isatty", lambda: False)())
 
 
-#: The commands that plan, and so run the numba kernels.
+#: The commands that plan, and so run the numba kernels; and about how long the first run of
+#: ``fuzzygk plan`` spends compiling them (2 cores, Python 3.11 to 3.13).
 _COMPILING = ("plan", "guide", "bench", "tune")
+_COMPILE_SECONDS = 30
 
 
-def _say_if_compiling() -> None:
-    """One line on stderr, when it is a terminal and the kernel cache is empty: the first run
-    of this version compiles the kernels (about 20 s here), later runs load them. Not for a
-    script reading stderr (nor for tests)."""
+@contextmanager
+def _say_if_compiling():
+    """While a command that plans runs, on a terminal: when the package's kernel cache is
+    empty (the first run of these kernels on this machine), a line at once saying that they
+    compile and where they are cached, then each kernel as numba compiles it (one line,
+    rewritten) and a last line with their count and time. With the kernels cached, nothing
+    (a kernel that compiles all the same is announced when it starts); nor to a script
+    reading stderr."""
     from fuzzygk import _numba
 
-    if _numba.CACHE_IS_NEW and _is_terminal(sys.stderr):
+    if not _is_terminal(sys.stderr):
+        yield
+        return
+    import time
+
+    start, count, cold = time.perf_counter(), [0], _numba.cache_is_cold()
+    where = _numba.cache_folder() or "numba's cache"
+
+    def say():
         print(
-            "fuzzygk: first run of this version: compiling the numba kernels once (about 20 s); "
-            f"they are cached in {_numba.CACHE_FOLDER}",
+            "fuzzygk: compiling the numba kernels for this machine (first run; about "
+            f"{_COMPILE_SECONDS} s); cached in {where}",
             file=sys.stderr,
+            flush=True,
         )
+
+    def progress(name):
+        if not count[0] and not cold:
+            say()
+        count[0] += 1
+        print(f"\r\x1b[K  [{count[0]}] {name}", end="", file=sys.stderr, flush=True)
+
+    if cold:
+        say()
+    try:
+        with _numba.watch_compiles(progress):
+            yield
+    finally:
+        if count[0]:
+            seconds = time.perf_counter() - start
+            print(f"\r\x1b[K  {count[0]} kernels compiled in {seconds:.0f} s", file=sys.stderr)
 
 
 def main(argv=None) -> int:
@@ -662,7 +666,8 @@ def main(argv=None) -> int:
     try:
         args = build_parser().parse_args(argv)
         if getattr(args, "command", None) in _COMPILING:
-            _say_if_compiling()
+            with _say_if_compiling():
+                return int(args.func(args) or 0)
         return int(args.func(args) or 0)
     except OutputError as exc:
         print(f"fuzzygk: error: {exc}", file=sys.stderr)

@@ -360,7 +360,7 @@ MARKDOWN_FORMATS = ("md", "markdown")
 def _check_outputs(args) -> None:
     """``--out`` and ``--markdown`` checked (format by suffix, folder, not an input)
     before any run is made: a bench is not lost to an output that cannot be written."""
-    from fuzzygk.cli import suffix_format
+    from fuzzygk.cli.formats import suffix_format
     from fuzzygk.recorders.outputs import check_outputs
 
     dataset = args.out is not None and not _is_file(args.out)
@@ -376,7 +376,7 @@ def _check_outputs(args) -> None:
 
 
 def _write_results(args, rows, markdown: str) -> None:
-    from fuzzygk.cli import suffix_format
+    from fuzzygk.cli.formats import suffix_format
     from fuzzygk.recorders.outputs import atomic, write_text
 
     if args.out and _is_file(args.out):
