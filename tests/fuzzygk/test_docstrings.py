@@ -1,5 +1,7 @@
 """fuzzygk.docstrings: the shared parameter entries land at the head of Parameters."""
 
+import inspect
+
 import pytest
 from fuzzygk.comparison.baselines import prm, rrt
 from fuzzygk.comparison.baselines.hybrid_astar import hybrid_astar
@@ -9,14 +11,15 @@ from fuzzygk.docstrings import PARAMETERS, insert_parameters, shared_parameters
 
 
 def _parameters(func):
-    """The lines of ``func``'s Parameters section, dedented by four spaces."""
-    lines = func.__doc__.split("\n")
-    i = lines.index("    Parameters")
+    """The lines of ``func``'s Parameters section, in its cleaned docstring (Python 3.13's
+    compiler strips the common indentation that earlier versions keep)."""
+    lines = inspect.cleandoc(func.__doc__).split("\n")
+    i = lines.index("Parameters")
     out = []
     for line in lines[i + 2 :]:
         if not line.strip():
             break
-        out.append(line[4:])
+        out.append(line)
     return out
 
 
