@@ -1,4 +1,4 @@
-"""One test per decision the paper leaves open (README, "Decisions the paper leaves open")
+"""One test per decision the paper leaves open (docs/design.md, "Decisions the paper leaves open")
 and per constant of the planner's parameters (fuzzygk.params.PlannerParams, the robot's
 derived quantities): each pins its number with a case computed by hand, the arithmetic in
 a comment, so that a changed number or a changed comparison fails here by name.

@@ -319,7 +319,7 @@ def test_description_of_the_packaged_rule_base(system):
     assert system.input_names == ["F", "LFN", "RFN", "LFE", "RFE", "HE", "DG", "PT"]
     assert len(system.term_names) == system.n_terms == system.compiled.n_terms
     assert system.term_names[:3] == ["F.near", "F.medium", "F.far"]
-    assert (system.n_terms, system.n_rules) == (25, 31)  # README: 25 terms, 31 rules
+    assert (system.n_terms, system.n_rules) == (25, 31)  # docs/design.md: 25 terms, 31 rules
     assert system.rule_names[0] == "R01"
     k = system.rule_names.index("R13")
     assert (

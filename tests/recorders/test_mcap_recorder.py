@@ -200,9 +200,9 @@ def test_step_schema_declares_every_key(plan, mcap_file):
 
 
 def test_a_step_is_100_ms_and_the_clock_never_goes_back(plan, tmp_path):
-    """README: log time = step x 100 ms. An event is logged at its own step's time, even one
-    of step 2 after step 5; a record without a step of its own (the summary) at the latest
-    step's so far: step 5's, not step 2's."""
+    """docs/recordings.md: log time = step x 100 ms. An event is logged at its own step's
+    time, even one of step 2 after step 5; a record without a step of its own (the summary) at
+    the latest step's so far: step 5's, not step 2's."""
     assert STEP_NS == 100_000_000
     steps, events = of(plan, "step"), of(plan, "event")
     late = dataclasses.replace(events[0], step=2)
