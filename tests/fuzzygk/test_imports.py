@@ -1,7 +1,9 @@
 """The planner core stays light: ``import fuzzygk.planner`` and ``fuzzygk plan`` load none of
-the heavy or optional packages, nor the comparison, the recorders or the viewer.
+the heavy or optional packages, nor the comparison, the recorders or the viewer, and
+``import fuzzygk`` alone loads no compiled-kernel machinery at all.
 
-Each check runs in a fresh interpreter (this test process has imported everything)."""
+Each check runs in a fresh interpreter (this test process has imported everything). Which
+module may import which is proven on the source by :mod:`tests.test_layers`."""
 
 from __future__ import annotations
 
@@ -9,7 +11,6 @@ import json
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 from tests.conftest import MAPS, REPO
 
@@ -29,6 +30,9 @@ HEAVY = (
     "fuzzygk.recorders",
     "fuzzygk.viewer",
 )
+#: What ``import fuzzygk`` alone must not load either: the numba kernels and their stack,
+#: and the command line.
+KERNELS = ("numba", "llvmlite", "scipy", "fuzzygk._numba", "fuzzygk.cli")
 
 _REPORT = """
 import json, sys
@@ -38,10 +42,10 @@ print(json.dumps(sorted(m for m in sys.modules
 """
 
 
-def _loaded(code: str) -> list[str]:
+def _loaded(code: str, heavy: tuple[str, ...] = HEAVY) -> list[str]:
     env = {**os.environ, "PYTHONPATH": str(REPO)}
     out = subprocess.run(
-        [sys.executable, "-c", code + _REPORT.format(heavy=HEAVY)],
+        [sys.executable, "-c", code + _REPORT.format(heavy=heavy)],
         capture_output=True,
         text=True,
         cwd=REPO,
@@ -69,13 +73,9 @@ def test_the_report_sees_a_heavy_import():
     assert "fuzzygk.comparison.registry" in _loaded("import fuzzygk.comparison.registry")
 
 
-def test_the_core_never_imports_the_comparison():
-    """No module of fuzzygk/ imports the comparison package (the CLI names it only as a
-    string in its subcommand table, imported when ``bench`` runs)."""
-    core = Path(REPO) / "fuzzygk"
-    for path in core.rglob("*.py"):
-        text = path.read_text(encoding="utf-8")
-        for line in text.splitlines():
-            words = line.split()
-            if words[:1] in (["import"], ["from"]) and len(words) > 1:
-                assert not words[1].startswith("fuzzygk.comparison"), (path, line)
+def test_importing_the_package_loads_no_kernel():
+    assert _loaded("import fuzzygk", HEAVY + KERNELS) == []
+
+
+def test_the_report_sees_a_kernel_import():
+    assert "numba" in _loaded("import fuzzygk.planner", KERNELS)
