@@ -5,7 +5,7 @@ On the four MovingAI maps (point robot, a few of the longest scenarios of each) 
 they exist, on the repo's scenario files ``maps/*.yaml`` (the paper's robot: footprint disc
 of radius ``robot.half_diagonal``), with the path-quality measures of the comparison table.
 
-    python benchmarks/bench_baselines.py [--scenarios 4] [--repeats 5] [--kinodynamic-only]
+    python -m benchmarks.bench_baselines [--scenarios 4] [--repeats 5] [--kinodynamic-only]
 
 A* is timed over ``repeats`` warm runs of each scenario; PRM and RRT over seeds
 ``0 .. repeats - 1`` (each a different plan), after one warm-up run that compiles the kernels.
@@ -15,18 +15,15 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
+from fuzzygk.comparison.baselines import astar, path_quality, prm, resample, rrt
+
+from fuzzygk.maps import load_map, load_movingai_scen
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
-
-from fuzzygk.comparison.baselines import astar, path_quality, prm, resample, rrt  # noqa: E402
-
-from fuzzygk.maps import load_map, load_movingai_scen  # noqa: E402
 
 MOVINGAI = REPO / "data" / "movingai"
 MOVINGAI_MAPS = ["Berlin_1_256", "arena2", "den312d", "room-64-64-8"]

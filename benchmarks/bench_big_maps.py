@@ -1,12 +1,12 @@
 """Warm Fuzzy-GK plans on one MovingAI map upscaled to 512 ... 8192 cells a side.
 
-    python benchmarks/bench_big_maps.py [--sizes 512 1024 2048 4096 8192] [--repeat 5]
-    python benchmarks/bench_big_maps.py --diagnose 2048   # where the guide search goes
+    python -m benchmarks.bench_big_maps [--sizes 512 1024 2048 4096 8192] [--repeat 5]
+    python -m benchmarks.bench_big_maps --diagnose 2048   # where the guide search goes
 
 Berlin_1_256 (256 x 256) upscaled ``s = size / 256`` times (each cell an s x s block). The
 robot and its speeds scale with the map: at 512 it is the default robot of
 :class:`fuzzygk.robot.Robot` (10 x 10 cells, max speed 10, max acceleration 3; as in
-``benchmarks/bench_guide.py``), at ``size`` all four are ``size / 512`` times that; its angles
+``benchmarks.bench_guide``), at ``size`` all four are ``size / 512`` times that; its angles
 stay. Start and goal: of the ``.scen`` entries
 whose start and goal fit the robot at 512 and lie in one 8-connected piece of free
 space for it, the farthest apart; a cell (x, y) becomes ``(x * s + (s - 1) / 2, ...)``
@@ -38,7 +38,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import resource
 import statistics
 import subprocess
@@ -208,7 +207,6 @@ def main() -> None:
     ap.add_argument("--diagnose", type=int, metavar="SIZE", help="the guide search's counts")
     ap.add_argument("--child", type=int, help=argparse.SUPPRESS)
     args = ap.parse_args()
-    sys.path.insert(0, str(ROOT))
     if args.diagnose:
         if not args.wall:
             time.perf_counter = time.process_time
@@ -219,14 +217,12 @@ def main() -> None:
     clock = "wall" if args.wall else "cpu"
     print(f"ms {clock}, medians; traced MB of a plan on the map, on a new map; peak RSS MB")
     print(f" size {head} traced    new    rss  nodes steps")
-    env = dict(
-        os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])
-    )
     for size in args.sizes:
         rep = args.repeat if size < 4096 else 1
-        cmd = [sys.executable, __file__, "--child", str(size), "--repeat", str(rep)]
+        cmd = [sys.executable, "-m", "benchmarks.bench_big_maps", "--child", str(size)]
+        cmd += ["--repeat", str(rep)]
         cmd += ["--wall"] if args.wall else []
-        done = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=ROOT)
+        done = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
         if done.returncode != 0:
             print(f"{size:5d} failed:\n{done.stderr[-2000:]}")
             continue

@@ -1,6 +1,6 @@
 """Wall times of the whole ``fuzzygk bench`` comparison (fuzzygk.comparison.harness.compare).
 
-    python benchmarks/bench_compare.py [--repeats 3] [--seeds 5] [--planners ...]
+    python -m benchmarks.bench_compare [--repeats 3] [--seeds 5] [--planners ...]
         [--movingai den312d --scale 4 --count 10]
 
 Times ``compare()`` end to end (footprint optimum, every planner and seed, the path
@@ -17,16 +17,15 @@ import sys
 import time
 from pathlib import Path
 
+import polars as pl
+from fuzzygk.comparison.harness import compare
+from fuzzygk.comparison.movingai import movingai_scenarios
+from fuzzygk.comparison.registry import check_planners, default_names, get, runs_of
+
+from fuzzygk.robot import Robot
+from fuzzygk.scenario import load_scenario
+
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
-
-import polars as pl  # noqa: E402
-from fuzzygk.comparison.harness import compare  # noqa: E402
-from fuzzygk.comparison.movingai import movingai_scenarios  # noqa: E402
-from fuzzygk.comparison.registry import check_planners, default_names, get, runs_of  # noqa: E402
-
-from fuzzygk.robot import Robot  # noqa: E402
-from fuzzygk.scenario import load_scenario  # noqa: E402
 
 MOVINGAI = REPO / "data" / "movingai"
 

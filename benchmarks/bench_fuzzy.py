@@ -1,6 +1,6 @@
 """Median time of one fuzzy evaluation: the numba kernel vs scikit-fuzzy.
 
-Run: ``python benchmarks/bench_fuzzy.py [--inputs 2000] [--skfuzzy 30]``
+Run: ``python -m benchmarks.bench_fuzzy [--inputs 2000] [--skfuzzy 30]``
 
 * ``evaluate_into``: the planner's fast path (preallocated arrays, no checks), timed
   one call at a time, so the figure includes the Python -> numba dispatch.

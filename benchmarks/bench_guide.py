@@ -3,7 +3,7 @@ Berlin_1_256 upscaled 2x.
 
 Run from the repo root::
 
-    python benchmarks/bench_guide.py [--repeat 15] [--full-graph]
+    python -m benchmarks.bench_guide [--repeat 15] [--full-graph]
 
 Each case is run once to compile the kernels (numba caches them on disk), then
 ``--repeat`` warm runs; the medians of each stage are printed with the counts of boundary
@@ -25,22 +25,20 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 from scipy import ndimage
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from fuzzygk.clearance import clearance_map
+from fuzzygk.guide import lazy_guide
+from fuzzygk.maps import load_map, load_movingai_scen
+from fuzzygk.robot import Robot
+from fuzzygk.search_space import point_clearance
+from fuzzygk.stages import STAGES, build_search_space
 
-from fuzzygk.clearance import clearance_map  # noqa: E402
-from fuzzygk.guide import lazy_guide  # noqa: E402
-from fuzzygk.maps import load_map, load_movingai_scen  # noqa: E402
-from fuzzygk.robot import Robot  # noqa: E402
-from fuzzygk.search_space import point_clearance  # noqa: E402
-from fuzzygk.stages import STAGES, build_search_space  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 BERLIN = Path(__file__).resolve().parents[1] / "data" / "movingai" / "Berlin_1_256"
 

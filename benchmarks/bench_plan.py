@@ -1,7 +1,7 @@
 """Full Fuzzy-GK plan: warm median per shipped map, and the whole-process wall time of
 ``fuzzygk plan maps/env1.yaml`` once numba's cache is warm.
 
-    python benchmarks/bench_plan.py [--repeat 15]
+    python -m benchmarks.bench_plan [--repeat 15]
 
 Targets (issue 3): 20 ms on env1, 100 ms on env2 and env3; 2 s for the whole process.
 """
@@ -15,12 +15,11 @@ import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from fuzzygk.planner import plan
+from fuzzygk.recorder import NULL_RECORDER
+from fuzzygk.scenario import load_scenario
 
-from fuzzygk.planner import plan  # noqa: E402
-from fuzzygk.recorder import NULL_RECORDER  # noqa: E402
-from fuzzygk.scenario import load_scenario  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def main() -> None:

@@ -1,6 +1,6 @@
 """Recorder overhead per plan, and MCAP read-back speed into Polars.
 
-Run: ``python benchmarks/bench_recorders.py [--repeat 5]``
+Run: ``python -m benchmarks.bench_recorders [--repeat 5]``
 
 1. The real plan of maps/env2.yaml with its steps repeated to 100, 300 and 1000 steps
    (:func:`tests.plans.stretched`), recorded by McapRecorder, RerunRecorder and both through
@@ -14,20 +14,17 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import sys
 import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from fuzzygk.recorders._json import BACKEND
+from fuzzygk.recorders.mcap_reader import read_topic, read_topics
+from fuzzygk.recorders.mcap_recorder import McapRecorder
+from fuzzygk.recorders.rerun_recorder import RerunRecorder
 
-from fuzzygk.recorders._json import BACKEND  # noqa: E402
-from fuzzygk.recorders.mcap_reader import read_topic, read_topics  # noqa: E402
-from fuzzygk.recorders.mcap_recorder import McapRecorder  # noqa: E402
-from fuzzygk.recorders.rerun_recorder import RerunRecorder  # noqa: E402
-
-from fuzzygk.recorder import TeeRecorder  # noqa: E402
-from tests.plans import records_of, stretched  # noqa: E402
+from fuzzygk.recorder import TeeRecorder
+from tests.plans import records_of, stretched
 
 ENV2 = Path(__file__).resolve().parents[1] / "maps" / "env2.yaml"
 

@@ -1,6 +1,6 @@
 """Recording overhead on real plans: env1, env2, env3 (issue 4).
 
-    python benchmarks/bench_recording_plans.py [--repeat 7]
+    python -m benchmarks.bench_recording_plans [--repeat 7]
 
 For each map, the median wall time of the whole plan with: no recorder, the NullRecorder,
 a MemoryRecorder (the cost of building the records), MCAP, Rerun, and both together.
@@ -11,20 +11,18 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import sys
 import tempfile
 import time
 from pathlib import Path
 
+from fuzzygk.recorders.mcap_recorder import McapRecorder
+from fuzzygk.recorders.rerun_recorder import RerunRecorder
+
+from fuzzygk.planner import plan
+from fuzzygk.recorder import NULL_RECORDER, MemoryRecorder, TeeRecorder
+from fuzzygk.scenario import load_scenario
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-from fuzzygk.recorders.mcap_recorder import McapRecorder  # noqa: E402
-from fuzzygk.recorders.rerun_recorder import RerunRecorder  # noqa: E402
-
-from fuzzygk.planner import plan  # noqa: E402
-from fuzzygk.recorder import NULL_RECORDER, MemoryRecorder, TeeRecorder  # noqa: E402
-from fuzzygk.scenario import load_scenario  # noqa: E402
 
 
 def timed(scn, kind, d: Path, i: int) -> float:

@@ -1,6 +1,6 @@
 """The robustness benchmark of issue 10: Fuzzy-GK on every MovingAI map from any start.
 
-    python benchmarks/bench_robustness.py [--count N] [--seed S] [--rule-base FILE]
+    python -m benchmarks.bench_robustness [--count N] [--seed S] [--rule-base FILE]
         [--out runs.parquet] [--markdown T.md] [--failures DIR] [--maps a,b] [--no-shipped]
 
 Runs ``fuzzygk bench --robustness`` on the nine maps of ``data/movingai`` (each upscaled by
@@ -24,11 +24,10 @@ import shlex
 import sys
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
+from fuzzygk.cli import main as fuzzygk_main
+from fuzzygk.comparison.robustness import ISSUE_ROBOT
 
-from fuzzygk.cli import main as fuzzygk_main  # noqa: E402
-from fuzzygk.comparison.robustness import ISSUE_ROBOT  # noqa: E402
+REPO = Path(__file__).resolve().parents[1]
 
 MOVINGAI = REPO / "data" / "movingai"
 #: The nine maps, in the order of data/movingai/README.md.
@@ -93,12 +92,18 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--markdown", type=Path, metavar="REPORT.md")
     ap.add_argument("--failures", type=Path, metavar="DIR", help="a figure of each failure")
     ap.add_argument("--no-progress", action="store_true")
+    ap.add_argument(
+        "--print-command", action="store_true", help="print the fuzzygk command and exit"
+    )
     return ap
 
 
 def main(argv=None) -> int:
     args = parser().parse_args(argv)
-    command = shlex.join(["python", "benchmarks/bench_robustness.py", *(argv or sys.argv[1:])])
+    if args.print_command:
+        print(shlex.join(["fuzzygk", *bench_argv(args)]))
+        return 0
+    command = shlex.join(["python", "-m", "benchmarks.bench_robustness", *(argv or sys.argv[1:])])
     return fuzzygk_main(bench_argv(args) + ["--command-line", command])
 
 

@@ -1,6 +1,6 @@
 """Sweeps on Dask (issue 14, item 1): speed-up, overhead per task, memory per worker.
 
-    python benchmarks/bench_sweep.py [--repeat 3] [--count 5] [--workers 2] [--maps a,b]
+    python -m benchmarks.bench_sweep [--repeat 3] [--count 5] [--workers 2] [--maps a,b]
         [--skip command,warm,overhead] [--trivial 400]
 
 Three measures, each printed as medians over ``--repeat`` runs (the machine's load average
@@ -35,12 +35,10 @@ import tempfile
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
-sys.path.insert(0, str(REPO / "benchmarks"))  # the robustness benchmark's maps
+from benchmarks.bench_robustness import MAPS as ROBUSTNESS_MAPS
+from benchmarks.bench_robustness import MOVINGAI, map_names
 
-from bench_robustness import MAPS as ROBUSTNESS_MAPS  # noqa: E402
-from bench_robustness import MOVINGAI, map_names  # noqa: E402
+REPO = Path(__file__).resolve().parents[1]
 
 #: The robustness benchmark's maps but orz900d.
 MAPS = tuple(m for m in ROBUSTNESS_MAPS if m != "orz900d")
@@ -64,13 +62,8 @@ def _child_cpu() -> float:
 
 def _command(argv: list[str]) -> tuple[float, float]:
     """(wall, cpu) seconds of ``python -m fuzzygk.cli *argv`` in a fresh process."""
-    env = dict(
-        os.environ, PYTHONPATH=os.pathsep.join([str(REPO), os.environ.get("PYTHONPATH", "")])
-    )
     cpu0, t0 = _child_cpu(), time.perf_counter()
-    subprocess.run(
-        [sys.executable, "-m", "fuzzygk.cli", *argv], env=env, check=True, capture_output=True
-    )
+    subprocess.run([sys.executable, "-m", "fuzzygk.cli", *argv], check=True, capture_output=True)
     return time.perf_counter() - t0, _child_cpu() - cpu0
 
 
@@ -187,8 +180,7 @@ def _half(args, part: int | None) -> subprocess.Popen:
     (``part`` 0 or 1; all: None), without Dask: the control."""
     code = (
         "import sys, time, resource, argparse\n"
-        f"sys.path[:0] = [{str(REPO)!r}, {str(REPO / 'benchmarks')!r}]\n"
-        "import bench_sweep as b\n"
+        "from benchmarks import bench_sweep as b\n"
         "from fuzzygk.comparison.harness import row_schema\n"
         "from fuzzygk.comparison.sweep import sweep\n"
         f"args = argparse.Namespace(maps={args.maps!r}, count={args.count})\n"
@@ -199,7 +191,9 @@ def _half(args, part: int | None) -> subprocess.Popen:
         "sweep(mine, row_schema())\n"
         "print(time.perf_counter() - t0, b._cpu() - c0)\n"
     )
-    return subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [sys.executable, "-c", code], stdout=subprocess.PIPE, text=True, cwd=REPO
+    )
 
 
 def control(args) -> None:

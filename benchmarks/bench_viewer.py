@@ -1,6 +1,6 @@
 """Median wall times of the viewer: replay into Rerun, and the lazy analysis of many runs.
 
-    python benchmarks/bench_viewer.py [--repeats 5] [--steps 1000] [--runs 100]
+    python -m benchmarks.bench_viewer [--repeats 5] [--steps 1000] [--runs 100]
 
 * replay: a ``--steps``-step recording (the real plan of maps/env2.yaml with its steps
   repeated, :func:`tests.plans.stretched`, fed through McapRecorder) replayed to an .rrd
@@ -19,19 +19,17 @@ from __future__ import annotations
 import argparse
 import shutil
 import statistics
-import sys
 import tempfile
 import time
 import warnings
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
+import polars as pl
+from fuzzygk.recorders.mcap_recorder import McapRecorder
+from fuzzygk.viewer import analysis
+from fuzzygk.viewer.replay import replay
 
-import polars as pl  # noqa: E402
-from fuzzygk.recorders.mcap_recorder import McapRecorder  # noqa: E402
-from fuzzygk.viewer import analysis  # noqa: E402
-from fuzzygk.viewer.replay import replay  # noqa: E402
+REPO = Path(__file__).resolve().parents[1]
 
 
 def median_time(fn, repeats: int) -> float:

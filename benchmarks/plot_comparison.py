@@ -1,6 +1,6 @@
 """Figure of Table 2: each planner's median length ratio against its median time per plan.
 
-    python benchmarks/plot_comparison.py RUNS.parquet [MORE.parquet ...] [--out docs/comparison.png]
+    python -m benchmarks.plot_comparison RUNS.parquet [MORE.parquet ...] [--out docs/comparison.png]
 
 Reads the per-run rows ``fuzzygk bench --out`` writes (one panel per file, titled by its
 name), over the successful runs of each planner: the median of ``ratio`` (length driven,
@@ -16,11 +16,10 @@ import argparse
 import sys
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
+import polars as pl
+from fuzzygk.comparison import registry
 
-import polars as pl  # noqa: E402
-from fuzzygk.comparison import registry  # noqa: E402
+REPO = Path(__file__).resolve().parents[1]
 
 MARKERS = "o s ^ D v P X * h < > p d 8 H".split()
 

@@ -1,12 +1,12 @@
 """Regenerate Table 2 everywhere it appears, in one command:
 
-    python benchmarks/table2.py [--seeds 5] [--ompl-time 0.5] [--count 10] [--time-repeats 3]
+    python -m benchmarks.table2 [--seeds 5] [--ompl-time 0.5] [--count 10] [--time-repeats 3]
         [--out build/table2] [--from-parquet]
 
 Runs ``fuzzygk bench`` (in this process, as the command line does) with every available
 planner on the shipped maps ``maps/*.yaml`` and on the repository's MovingAI maps
 (:data:`MOVINGAI`: each at its scale, the CLI's 4 x 4 robot), writes the per-run rows as
-Parquet under ``--out``, draws ``docs/comparison.png`` (benchmarks/plot_comparison.py) and
+Parquet under ``--out``, draws ``docs/comparison.png`` (benchmarks.plot_comparison) and
 rewrites the generated parts of ``README.md``, ``docs/readme_comparison.md`` and
 ``docs/comparison.md`` (between ``<!-- table2:NAME:start -->`` and ``<!-- table2:NAME:end -->``
 markers). Prints the wall time of each run and of the whole. OMPL's planners are left out,
@@ -21,14 +21,13 @@ import sys
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
-sys.path.insert(0, str(REPO / "benchmarks"))
+import polars as pl
+from fuzzygk.cli import main as fuzzygk_main
+from fuzzygk.comparison import registry, tables
 
-import plot_comparison  # noqa: E402
-import polars as pl  # noqa: E402
-from fuzzygk.cli import main as fuzzygk_main  # noqa: E402
-from fuzzygk.comparison import registry, tables  # noqa: E402
+from benchmarks import plot_comparison
+
+REPO = Path(__file__).resolve().parents[1]
 
 #: The MovingAI maps of the comparison and the scale each is run at (docs/comparison.md
 #: says why these scales).
@@ -247,7 +246,7 @@ def replace_block(path: Path, name: str, text: str) -> None:
 def write_docs(shipped: pl.DataFrame, movingai: pl.DataFrame, seconds: dict, args) -> None:
     """The generated parts of README.md, docs/readme_comparison.md and docs/comparison.md."""
     run = (
-        f"`python benchmarks/table2.py --seeds {args.seeds} --ompl-time {args.ompl_time:g} "
+        f"`python -m benchmarks.table2 --seeds {args.seeds} --ompl-time {args.ompl_time:g} "
         f"--count {args.count} --time-repeats {args.time_repeats}` "
         f"({sum(seconds.values()) / 60:.0f} min)"
     )

@@ -5,7 +5,7 @@ on its own steps (:mod:`fuzzygk.comparison.metrics`), checked step by step again
 limits (:mod:`fuzzygk.comparison.checker`), and, when it fails, explained
 (:mod:`fuzzygk.comparison.explain`). The tables and the targets are in
 :mod:`fuzzygk.comparison.robust_report`; ``fuzzygk bench --robustness`` and
-``benchmarks/bench_robustness.py`` run it.
+``python -m benchmarks.bench_robustness`` run it.
 
 **Scenarios.** From a MovingAI ``.scen`` file (:func:`movingai_cases`): its entries in a
 seeded random order (``rng([seed, crc32(map name)])``), each on the map upscaled by

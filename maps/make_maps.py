@@ -11,14 +11,14 @@ checked: every gap between two obstacles (or an obstacle and the map's edge) is 
 four robot diagonals wide, the start and goal are at least two diagonals from any drawn
 obstacle, and the robot's footprint disc can reach the goal region.
 
-This script is not part of the fuzzygk package; it only imports it for the checks.
+This script is not part of the fuzzygk package; it imports the installed package for the
+checks.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -26,12 +26,11 @@ from matplotlib.path import Path as PolyPath
 from PIL import Image
 from scipy import ndimage
 
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
+from fuzzygk.maps import MAPSERVER_DEFAULTS
+from fuzzygk.robot import Robot
+from fuzzygk.scenario import footprint_path_exists
 
-from fuzzygk.maps import MAPSERVER_DEFAULTS  # noqa: E402
-from fuzzygk.robot import Robot  # noqa: E402
-from fuzzygk.scenario import footprint_path_exists  # noqa: E402
+HERE = Path(__file__).resolve().parent
 
 SIZE = 500
 YY, XX = np.mgrid[0:SIZE, 0:SIZE].astype(np.float64)

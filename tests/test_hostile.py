@@ -1,4 +1,4 @@
-"""Hostile but ordinary use (issue 11): every mistake gets a clear answer and the documented
+"""Hostile but ordinary use: every mistake gets a clear answer and the documented
 exit code, and nothing a user has is lost.
 
 Each test runs the real command (:func:`fuzzygk.cli.main`, in this process) on real files in
@@ -7,7 +7,6 @@ Each test runs the real command (:func:`fuzzygk.cli.main`, in this process) on r
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import os
 import re
@@ -19,15 +18,8 @@ import pytest
 
 from fuzzygk import cli, exitcodes
 from fuzzygk.errors import InputError, OutputError
+from tests import hostile_cases as HOSTILE_CASES
 from tests.conftest import MAPS, REPO
-
-#: benchmarks/hostile_cases.py, the reproductions of issue 11: its damaged recordings are
-#: the ones these tests read.
-_SPEC = importlib.util.spec_from_file_location(
-    "hostile_cases", REPO / "benchmarks" / "hostile_cases.py"
-)
-HOSTILE_CASES = importlib.util.module_from_spec(_SPEC)
-_SPEC.loader.exec_module(HOSTILE_CASES)
 
 COMMANDS = ("guide", "plan", "bench", "tune", "replay", "analyze", "report", "explain")
 

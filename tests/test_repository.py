@@ -1,4 +1,4 @@
-"""The tests and benchmarks run from any checkout: no absolute path in them, and no skip
+"""The tests, benchmarks and tools run from any checkout: no absolute path in them, and no skip
 but for an optional extra, with its reason."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ from tests.conftest import REPO
 
 FILES = sorted(
     p
-    for folder in ("tests", "benchmarks", "examples")
+    for folder in ("tests", "benchmarks", "tools", "examples")
     for p in (REPO / folder).rglob("*.py")
     if "__pycache__" not in p.parts
 )
@@ -40,7 +40,8 @@ def test_the_files_are_found():
     names = {p.relative_to(REPO).as_posix() for p in FILES}
     assert {
         "tests/conftest.py",
-        "benchmarks/mutation.py",
+        "tools/mutation.py",
+        "benchmarks/bench_plan.py",
         "examples/plan_record_analyze.py",
     } <= names
 

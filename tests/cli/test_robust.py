@@ -6,6 +6,9 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import shlex
+import subprocess
+import sys
 
 import numpy as np
 import polars as pl
@@ -14,6 +17,8 @@ from fuzzygk.cli import main
 from fuzzygk.cli.robust import start_state
 from fuzzygk.comparison.movingai import movingai_scenarios
 from fuzzygk.comparison.robustness import ROW_COLUMNS, issue_robot
+
+from tests.conftest import REPO
 
 WALLED = """\
 name: walled
@@ -112,23 +117,30 @@ def test_start_state_of_table_2_scenarios(movingai):
     assert a.start_heading != b.start_heading and a.start_speed == sel.scenarios[0].start_speed
 
 
-def test_the_benchmark_script_runs_one_map(tmp_path, capsys):
-    import importlib.util
-
-    from tests.conftest import REPO
-
-    spec = importlib.util.spec_from_file_location(
-        "bench_robustness", REPO / "benchmarks" / "bench_robustness.py"
+def _benchmark(*argv) -> subprocess.CompletedProcess:
+    """``python -m benchmarks.bench_robustness *argv``, run from the repository root as its
+    docstring says (tests import no benchmark)."""
+    return subprocess.run(
+        [sys.executable, "-m", "benchmarks.bench_robustness", *map(str, argv)],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        check=True,
     )
-    script = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(script)
+
+
+def test_the_benchmark_script_runs_one_map(tmp_path):
     md = tmp_path / "r.md"
     argv = ["--maps", "room-32-32-4", "--count", "1", "--no-shipped", "--no-progress"]
-    assert script.main([*argv, "--markdown", str(md)]) == 0
+    out = _benchmark(*argv, "--markdown", md).stdout
     assert md.read_text().startswith(
-        "`python benchmarks/bench_robustness.py --maps room-32-32-4 --count 1 --no-shipped"
+        "`python -m benchmarks.bench_robustness --maps room-32-32-4 --count 1 --no-shipped"
     )
-    assert "room-32-32-4: 1 scenarios (scale 8, 4 x 4 robot)" in capsys.readouterr().out
-    full = script.bench_argv(script.parser().parse_args(["--no-progress"]))  # the defaults
+    assert "room-32-32-4: 1 scenarios (scale 8, 4 x 4 robot)" in out
+
+
+def test_the_benchmark_script_defaults_are_the_full_benchmark():
+    full = shlex.split(_benchmark("--no-progress", "--print-command").stdout)
+    assert full[:3] == ["fuzzygk", "bench", "--robustness"]
     assert full.count("--movingai") == 9 and "--max-acceleration" in full
     assert full[full.index("--max-acceleration") + 1] == "1.5"

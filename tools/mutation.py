@@ -1,6 +1,6 @@
 """Mutation testing: plausible one-line bugs, each of which some test must catch.
 
-Each mutant (:data:`MUTANTS` in ``benchmarks/mutants.py``) names a file, an exact snippet
+Each mutant (:data:`MUTANTS` in ``tools/mutants.py``) names a file, an exact snippet
 of it (found exactly once, or the run stops: the list is kept up to date with the code),
 its replacement, a one-line description and the fast test files that cover that module.
 For each mutant the runner writes the change into a copy of the repository (never the
@@ -8,10 +8,10 @@ working tree), runs ``pytest -x`` on those files and records the first failing t
 SURVIVED. A mutant marked ``equivalent`` (with its one-line argument) changes no
 behaviour any test could see; it is run and shown but left out of the score.
 
-    python benchmarks/mutation.py                 # every mutant, 2 workers
-    python benchmarks/mutation.py --jobs 1 --only switch-radius-min goal-half-radius
-    python benchmarks/mutation.py --full --only braking-no-sqrt   # whole suite, every failure
-    python benchmarks/mutation.py --list
+    python -m tools.mutation                 # every mutant, 2 workers
+    python -m tools.mutation --jobs 1 --only switch-radius-min goal-half-radius
+    python -m tools.mutation --full --only braking-no-sqrt   # whole suite, every failure
+    python -m tools.mutation --list
 
 Exit status 1 when fewer than 95 % of the non-equivalent mutants are killed.
 
@@ -25,6 +25,7 @@ are restored exactly, so the next mutant again starts from the unmutated cache.
 from __future__ import annotations
 
 import argparse
+import ast
 import dataclasses
 import os
 import queue
@@ -39,13 +40,20 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
+from tools.mutants import MUTANTS
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 
-from benchmarks.mutants import MUTANTS  # noqa: E402
-
-#: Our packages: the modules whose import graph decides which numba caches a mutant touches.
-PACKAGES = ("fuzzygk", "recorders", "viewer", "comparison")
+#: Our folders and the installed package each one is (pyproject's
+#: ``[tool.setuptools.package-dir]``): the modules whose import graph decides which numba
+#: caches a mutant touches.
+PACKAGE_DIRS = {
+    "fuzzygk": "fuzzygk",
+    "recorders": "fuzzygk.recorders",
+    "viewer": "fuzzygk.viewer",
+    "comparison": "fuzzygk.comparison",
+    "cli": "fuzzygk.cli",
+}
 #: Share of non-equivalent mutants that must be killed.
 REQUIRED_SCORE = 0.95
 COPY_IGNORE = shutil.ignore_patterns(".git", ".pytest_cache", ".ruff_cache", ".hypothesis")
@@ -53,7 +61,7 @@ COPY_IGNORE = shutil.ignore_patterns(".git", ".pytest_cache", ".ruff_cache", ".h
 
 @dataclass
 class Outcome:
-    mutant: object  # benchmarks.mutants.Mutant
+    mutant: object  # tools.mutants.Mutant
     #: "killed", "timeout", "survived".
     status: str
     #: The first failing test (or "collection" / "timeout"); "" when it survived.
@@ -92,38 +100,35 @@ def check_mutants(mutants, root: Path = ROOT) -> list[str]:
 
 # -- numba's cache -------------------------------------------------------------------------
 def module_of(rel: str) -> str:
-    """'fuzzygk/fuzzy/_kernel.py' -> 'fuzzygk.fuzzy._kernel'."""
-    return rel.removesuffix(".py").replace("/", ".").removesuffix(".__init__")
+    """'fuzzygk/fuzzy/_kernel.py' -> 'fuzzygk.fuzzy._kernel', 'viewer/report.py' ->
+    'fuzzygk.viewer.report'."""
+    folder, _, rest = rel.removesuffix(".py").partition("/")
+    name = ".".join([PACKAGE_DIRS.get(folder, folder), *rest.split("/")])
+    return name.removesuffix(".__init__")
 
 
 def _imports(path: Path, module: str) -> set[str]:
-    """The modules of our packages that ``path`` (module ``module``) imports."""
+    """The modules of our packages that ``path`` (module ``module``) imports, at its top or
+    inside a function (``from . import angles`` gives ``fuzzygk.angles``)."""
     out = set()
-    pkg = module.rsplit(".", 1)[0] if not path.name == "__init__.py" else module
-    text = path.read_text(encoding="utf-8")
-    for dots, name, names in re.findall(
-        r"^\s*from\s+(\.*)([\w.]*)\s+import\s+\(?([\w\s,]+)\)?", text, re.M
-    ):
-        if dots:
-            base = pkg.split(".")
-            base = base[: len(base) - (len(dots) - 1)]
-            target = ".".join(base + ([name] if name else []))
-        else:
-            target = name
-        out.add(target)
-        for n in re.split(r"[\s,]+", names.strip()):
-            if n:
-                out.add(f"{target}.{n}")  # "from . import angles"
-    for name in re.findall(r"^\s*import\s+([\w.]+)", text, re.M):
-        out.add(name)
-    return {m for m in out if m.split(".")[0] in PACKAGES}
+    pkg = module if path.name == "__init__.py" else module.rpartition(".")[0]
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), filename=str(path))):
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = pkg.split(".")[: len(pkg.split(".")) - max(node.level - 1, 0)]
+            module = [node.module] if node.module else []
+            target = ".".join(base + module) if node.level else node.module
+            out.add(target)
+            out.update(f"{target}.{a.name}" for a in node.names)
+    return {m for m in out if m.split(".")[0] == "fuzzygk"}
 
 
 def dependents(root: Path, rel: str) -> list[str]:
     """``rel`` and every module of ours that imports it, directly or not (relative paths)."""
     files = {}
-    for pkg in PACKAGES:
-        for p in (root / pkg).rglob("*.py"):
+    for folder in PACKAGE_DIRS:
+        for p in (root / folder).rglob("*.py"):
             r = p.relative_to(root).as_posix()
             files[r] = _imports(p, module_of(r))
     found = {rel}
@@ -226,11 +231,24 @@ def apply_and_run(copy: Path, m, timeout: float, full: bool) -> Outcome:
     return Outcome(m, "killed", fails[0] if fails else "collection", seconds, tuple(fails))
 
 
+def link_subpackages(copy: Path) -> None:
+    """Make ``fuzzygk.viewer`` and the other mapped folders of ``copy`` importable from
+    the copy's own ``fuzzygk/`` (a link ``fuzzygk/viewer -> ../viewer``): with
+    ``PYTHONPATH=copy`` alone, the editable install's finder would resolve them to the
+    working tree, and a mutant there would never run."""
+    for folder, package in PACKAGE_DIRS.items():
+        if folder != "fuzzygk":
+            link = copy / "fuzzygk" / package.rpartition(".")[2]
+            if not link.exists():
+                link.symlink_to(Path("..") / folder, target_is_directory=True)
+
+
 def make_copies(n: int, base: Path) -> list[Path]:
     copies = []
     for k in range(n):
         dst = base / f"repo{k}"
         shutil.copytree(ROOT, dst, symlinks=True, ignore=COPY_IGNORE)
+        link_subpackages(dst)
         copies.append(dst)
     return copies
 

@@ -1,4 +1,4 @@
-"""The mutants of ``benchmarks/mutation.py``: plausible one-line bugs across the code.
+"""The mutants of ``tools/mutation.py``: plausible one-line bugs across the code.
 
 Each is a :class:`Mutant`: the file, an exact snippet found once in it, its replacement, a
 one-line description, and the fast test files that cover that module (run with ``-x``).
@@ -39,7 +39,7 @@ _SEARCH = (_F + "test_search_space.py", _DECISIONS)
 _FUZZY = (_F + "test_fuzzy.py",)
 _CODEC = ("tests/recorders/test_mcap_recorder.py", "tests/recorders/test_codec.py")
 _VIEWER = ("tests/viewer/test_analysis.py",)
-_BASELINES = (_F + "test_baselines.py",)
+_BASELINES = ("tests/comparison/test_baselines.py",)
 
 #: The seven bugs of issue 16, first; every one changed the planned paths on the shipped
 #: maps and passed all 341 tests of the time.
@@ -175,8 +175,8 @@ ISSUE_16 = (
     Mutant(
         "standing-is-a-step",
         "fuzzygk/motion.py",
-        "if ok and not standing and stop.level(x1, y1, a1, v_next, turn) == 2:",
-        "if ok and stop.level(x1, y1, a1, v_next, turn) == 2:",
+        "safe = ok and not standing and stop.level(x1, y1, a1, v_next, turn) == 2",
+        "safe = ok and stop.level(x1, y1, a1, v_next, turn) == 2",
         "a robot at rest may stand still as its step",
         _PLANNER,
     ),
@@ -247,8 +247,8 @@ ISSUE_16 = (
     Mutant(
         "lost-for-the-disc",
         "fuzzygk/target.py",
-        "return not self.ray.clear(x, y, gx, gy)",
-        "return not self.sight.clear(x, y, gx, gy)",
+        "self._sight = ((x, y, j), self.ray.clear(x, y, self.g[j][0], self.g[j][1]))",
+        "self._sight = ((x, y, j), self.sight.clear(x, y, self.g[j][0], self.g[j][1]))",
         "lost sight when the robot's swept disc, not a thin line, is blocked",
         _PLANNER,
     ),
@@ -279,8 +279,8 @@ ISSUE_16 = (
     Mutant(
         "pace-is-the-floor",
         "fuzzygk/controller.py",
-        "        max(v, floor),\n    )",
-        "        floor,\n    )",
+        "previous_turn, goal_distance, max(v, floor)\n",
+        "previous_turn, goal_distance, floor\n",
         "obstacle inputs in steps at the cruise floor, not at the pace",
         _PLANNER,
     ),

@@ -1,9 +1,11 @@
-"""The reproductions of issue 11, run as a user would: exit code and first line of output.
+"""Hostile but ordinary use, run as a user would: exit code and first line of output.
 
-Run from a checkout (the code under test is the checkout given, default this one)::
+Test data of ``tests/test_hostile.py`` (its damaged recordings are made here), and a script
+run from the repository root (the code under test is the checkout given, default this one;
+the ``fuzzygk`` package of another checkout, its subpackages as installed)::
 
-    python benchmarks/hostile_cases.py            # this checkout
-    python benchmarks/hostile_cases.py /work/main # another checkout, e.g. main for "before"
+    python -m tests.hostile_cases                 # this checkout
+    python -m tests.hostile_cases ../other        # another checkout
 
 Each case runs ``python -m fuzzygk.cli ...`` (or a short Python snippet) with
 ``PYTHONPATH=<checkout>`` in a scratch folder holding copies of the shipped scenarios,

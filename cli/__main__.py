@@ -1,0 +1,7 @@
+"""``python -m fuzzygk.cli``: the ``fuzzygk`` command."""
+
+import sys
+
+from fuzzygk.cli import main
+
+sys.exit(main())
