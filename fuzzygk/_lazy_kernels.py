@@ -238,11 +238,52 @@ def _build_bucket(order_b, a0, a1, v, fl, it, used, grid, clearance, nodes, vis,
 
 
 @njit
+def _build_buckets(blocks, b, v, j, pool, sight, togo, lo, stats):
+    """Add v's visible states of its block ``b``'s buckets not yet built, to ``j``, to the
+    pool (:func:`_build_bucket`, the pool grown as needed); returns the pool."""
+    grid, clearance, nodes, vis, radius, spacing, _ = sight
+    _, order, bptr, vstart, vcnt, vmin, built, _ = blocks
+    for jj in range(built[b], j + 1):
+        a0, a1 = bptr[b, jj], bptr[b, jj + 1]
+        if pool[2][0] + a1 - a0 > pool[0].shape[1]:
+            pool = _grown_pool(pool, pool[2][0] + a1 - a0)
+        fl, it, count = pool
+        used, xmin = _build_bucket(
+            order[b], a0, a1, v, fl, it, count[0], grid, clearance, nodes, vis, radius,
+            spacing, togo, stats,
+        )  # fmt: skip
+        vstart[b, jj], vcnt[b, jj], count[0] = count[0], used - count[0], used
+        vmin[b, jj] = max(xmin, lo[jj])
+        built[b] = jj + 1
+    return pool
+
+
+@njit
+def _pop_next(hf, hi, fl, it, stats):
+    """Pop what the search does next: ``(e, key, closed)``, ``e`` the state to expand
+    (``closed``: popped and closed here) or the state of a continuation (-1 the start's),
+    -2 when the heap is empty, and the key it was popped with. Stale entries (closed, or
+    pushed again at a lower key) are dropped."""
+    for _ in range(heap_size(hf, hi)):
+        k, item = pop(hf, hi)
+        if item < 0:  # continuation of state -(item + 2)
+            return -(item + 2), k, False
+        if it[CLOSED, item] != 0 or k > fl[KEY, item]:
+            stats[6] += 1
+            continue  # stale entry
+        it[CLOSED, item] = 1
+        stats[0] += 1
+        return item, k, True
+    return np.int64(-2), -np.inf, False
+
+
+@njit
 def _search(sight, cost, buckets, blocks, pool, stats):
     """The passes: expand a state or a continuation, pop the next (module docstring).
-    Returns ``(found, pool)``, ``found`` the state into the goal or -1. One long function
-    on purpose: numba counts a reference per array at each call of a helper taking arrays;
-    a relaxation helper made the search 25 % slower on maps/env2."""
+    Returns ``(found, pool)``, ``found`` the state into the goal or -1. The relaxation
+    stays inline: numba counts a reference per array at each call of a helper taking
+    arrays, and a relaxation helper made the search 25 % slower on maps/env2; building the
+    buckets (:func:`_build_buckets`) and popping (:func:`_pop_next`) happen once a pass."""
     grid, clearance, nodes, vis, radius, spacing, prune_checks = sight
     (togo, aim, goal), r, start, start_heading = cost
     lo = buckets[0]
@@ -271,18 +312,9 @@ def _search(sight, cost, buckets, blocks, pool, stats):
                 hf, hi = push_entry(hf, hi, bound, -(e + 2))
                 stats[3] += 1
                 break
-            for jj in range(built[b], j + 1):  # v's visible states of the buckets to j
-                a0, a1 = bptr[b, jj], bptr[b, jj + 1]
-                if pool[2][0] + a1 - a0 > pool[0].shape[1]:
-                    pool = _grown_pool(pool, pool[2][0] + a1 - a0)
-                fl, it, count = pool
-                used, xmin = _build_bucket(
-                    blocks[1][b], a0, a1, v, fl, it, count[0], grid, clearance, nodes, vis,
-                    radius, spacing, togo, stats,
-                )  # fmt: skip
-                vstart[b, jj], vcnt[b, jj], count[0] = count[0], used - count[0], used
-                vmin[b, jj] = max(xmin, lo[jj])
-                built[b] = jj + 1
+            if built[b] <= j:
+                pool = _build_buckets(blocks, b, v, j, pool, sight, togo, lo, stats)
+                fl, it, _ = pool
             for f in range(vstart[b, j], vstart[b, j] + vcnt[b, j]):
                 w = it[DST, f]
                 stats[4] += 1
@@ -312,23 +344,9 @@ def _search(sight, cost, buckets, blocks, pool, stats):
             start_next = j
         else:
             it[NEXT, e] = j
-        e = np.int64(-2)
-        for _ in range(heap_size(hf, hi)):
-            k, item = pop(hf, hi)
-            if item < 0:  # continuation of state -(item + 2)
-                e = -(item + 2)
-                pop_key = k
-                break
-            if it[CLOSED, item] != 0 or k > fl[KEY, item]:
-                stats[6] += 1
-                continue  # stale entry
-            it[CLOSED, item] = 1
-            stats[0] += 1
-            if it[DST, item] == goal:
-                return item, pool
-            e = item
-            pop_key = k
-            break
+        e, pop_key, closed = _pop_next(hf, hi, pool[0], pool[1], stats)
+        if closed and pool[1][DST, e] == goal:
+            return e, pool
         if e == -2:
             break
     return -1, pool
