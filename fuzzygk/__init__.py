@@ -1,3 +1,57 @@
-"""fuzzygk: the Fuzzy-GK path planner, every stage recorded."""
+"""fuzzygk: the Fuzzy-GK path planner, every stage recorded.
+
+The entry point::
+
+    import fuzzygk
+
+    scenario = fuzzygk.load_scenario("maps/env1.yaml")  # or a map with start=, goal=
+    result = fuzzygk.plan(scenario)  # a PlanResult; a failed plan does not raise
+    print(result.success, result.reason, result.steps, result.path_length)
+
+``import fuzzygk`` stays light: the names below are loaded from their modules on first use
+(PEP 562), so numpy and numba are imported, and the kernels loaded, only when a name is.
+"""
+
+from __future__ import annotations
+
+import importlib
 
 __version__ = "0.1.0"
+
+#: Each public name and the module of fuzzygk that defines it.
+_NAMES = {
+    "plan": "planner",
+    "PlanResult": "planner",
+    "default_fuzzy_system": "planner",
+    "PlannerParams": "params",
+    "load_scenario": "scenario",
+    "make_scenario": "scenario",
+    "map_scenario": "scenario",
+    "Scenario": "scenario",
+    "Robot": "robot",
+    "GridMap": "maps",
+    "load_map": "maps",
+    "Recorder": "recorder",
+    "MemoryRecorder": "recorder",
+    "NullRecorder": "recorder",
+    "TeeRecorder": "recorder",
+    "FuzzyGKError": "errors",
+    "InputError": "errors",
+    "MapError": "errors",
+    "ScenarioError": "errors",
+}
+
+__all__ = ["__version__", *_NAMES]
+
+
+def __getattr__(name: str):
+    module = _NAMES.get(name)
+    if module is None:
+        raise AttributeError(f"module 'fuzzygk' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value  # the next use is a plain lookup
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_NAMES))
