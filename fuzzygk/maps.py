@@ -278,6 +278,21 @@ def mapserver_grid(
     return ~free, resolution, origin
 
 
+def mapserver_map(
+    doc: dict[str, Any], path: Path, source: str, *, max_cells: int = MAX_CELLS
+) -> GridMap:
+    """The map of the map_server description ``doc`` read from the YAML file ``path``
+    (:func:`mapserver_grid`): named after the file, its source the image it names."""
+    grid, resolution, origin = mapserver_grid(doc, path.parent, source, max_cells=max_cells)
+    return make_gridmap(
+        grid,
+        source=str(path.parent / doc["image"]),
+        resolution=resolution,
+        origin=origin,
+        name=path.stem,
+    )
+
+
 def _mapserver_keys(doc: dict[str, Any], source: str):
     """(image, resolution, (ox, oy), negate, occupied_thresh, free_thresh, mode) of a
     map_server description, each checked."""

@@ -41,7 +41,7 @@ from .maps import (
     GridMap,
     load_map,
     make_gridmap,
-    mapserver_grid,
+    mapserver_map,
     read_yaml_mapping,
 )
 from .robot import Robot
@@ -149,24 +149,21 @@ def load_scenario(
     if path.suffix.lower() not in YAML_SUFFIXES:
         return _plain_map_scenario(path, start, goal, robot_overrides, max_cells)
     doc = _read_scenario_doc(path, source)
-    gmap = _scenario_map(doc, path, source, max_cells)
-    name = _string(doc.get("name", path.stem), "name", source)
-    description = _string(doc.get("description", ""), "description", source)
+    gmap = mapserver_map(doc, path, source, max_cells=max_cells)
+    name, description = (
+        _string(doc.get(key, default), key, source)
+        for key, default in (("name", path.stem), ("description", ""))
+    )
     p_start, p_goal = _start_and_goal(doc, start, goal, source)
     robot = _robot(doc.get("robot", {}), robot_overrides, source)
     heading, speed = _start_state(doc, robot, source)
-    s = Scenario(
-        name=name,
-        map=gmap,
-        start=p_start,
-        goal=p_goal,
-        start_heading=heading,
-        start_speed=speed,
-        robot=robot,
-        source=source,
-        text=path.read_text(encoding="utf-8"),
-        description=description,
-    )
+    text = path.read_text(encoding="utf-8")
+    s = Scenario(name, gmap, p_start, p_goal, heading, speed, robot, source, text, description)
+    return _validated(s)
+
+
+def _validated(s: Scenario) -> Scenario:
+    """``s`` once :func:`validate_scenario` passes it."""
     validate_scenario(s)
     return s
 
@@ -184,18 +181,6 @@ def _read_scenario_doc(path: Path, source: str) -> dict[str, Any]:
                 field=str(key),
             )
     return doc
-
-
-def _scenario_map(doc, path: Path, source: str, max_cells: int = MAX_CELLS) -> GridMap:
-    """The map a scenario file describes with its map_server keys."""
-    grid, resolution, origin = mapserver_grid(doc, path.parent, source, max_cells=max_cells)
-    return make_gridmap(
-        grid,
-        source=str(path.parent / doc["image"]),
-        resolution=resolution,
-        origin=origin,
-        name=path.stem,
-    )
 
 
 def _start_and_goal(doc, start, goal, source: str):
@@ -250,20 +235,18 @@ def make_scenario(
         raise InputError(f"robot must be a Robot, got {type(robot).__name__}", field="robot")
     heading = check_number(start_heading, "start_heading")
     speed = robot.cruise_floor if start_speed is None else check_number(start_speed, "start_speed")
-    s = Scenario(
-        name=str(name),
-        map=gmap,
-        start=_point(start, "start", None),
-        goal=_point(goal, "goal", None),
-        start_heading=heading,
-        start_speed=speed,
-        robot=robot,
-        source=None,
-        text=None,
-        description=str(description),
+    return _validated(
+        Scenario(
+            name=str(name),
+            map=gmap,
+            start=_point(start, "start", None),
+            goal=_point(goal, "goal", None),
+            start_heading=heading,
+            start_speed=speed,
+            robot=robot,
+            description=str(description),
+        )
     )
-    validate_scenario(s)
-    return s
 
 
 def validate_scenario(s: Scenario) -> None:
@@ -417,22 +400,21 @@ def map_scenario(
     p_goal = _point(goal, "goal", source)
     if start_heading is None:
         start_heading = bearing(p_start[0], p_start[1], p_goal[0], p_goal[1])
-    s = Scenario(
-        name=gmap.name,
-        map=gmap,
-        start=p_start,
-        goal=p_goal,
-        start_heading=check_number(start_heading, "start_heading", source),
-        start_speed=robot.cruise_floor
-        if start_speed is None
-        else check_number(start_speed, "start_speed", source),
-        robot=robot,
-        source=source,
-        text=None,
-        description=description,
+    return _validated(
+        Scenario(
+            name=gmap.name,
+            map=gmap,
+            start=p_start,
+            goal=p_goal,
+            start_heading=check_number(start_heading, "start_heading", source),
+            start_speed=robot.cruise_floor
+            if start_speed is None
+            else check_number(start_speed, "start_speed", source),
+            robot=robot,
+            source=source,
+            description=description,
+        )
     )
-    validate_scenario(s)
-    return s
 
 
 def _robot(doc: Mapping[str, Any], overrides: Mapping[str, Any] | None, source: str) -> Robot:
