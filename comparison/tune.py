@@ -38,6 +38,7 @@ import hashlib
 import math
 import re
 from collections.abc import Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -342,6 +343,24 @@ def evaluate(fis: FuzzySystem, cases, weights=None, client=None) -> float:
     return score(res.rows.select(ROW_COLUMNS), weights)
 
 
+@contextmanager
+def _storage(storage):
+    """The Optuna storage of one run: for a URL one RDB storage (one engine) that every call
+    of the run shares and whose sqlite connections are closed when the run ends; None (in
+    memory) or a storage object the caller made (and closes) as they are."""
+    if not isinstance(storage, str):
+        yield storage
+        return
+    import optuna
+
+    rdb = optuna.storages.RDBStorage(storage)
+    try:
+        yield rdb
+    finally:
+        rdb.remove_session()
+        rdb.engine.dispose()
+
+
 def _study(storage, study_name: str, seed: int, digest: str):
     import optuna
 
@@ -364,7 +383,7 @@ def _study(storage, study_name: str, seed: int, digest: str):
     elif known != digest:
         raise InputError(
             f"study {study_name!r} was tuned from another rule base or other knots",
-            source=str(storage),
+            source=str(getattr(storage, "url", storage)),
             field="study_name",
         )
     return study
@@ -426,10 +445,6 @@ def tune(
         raise InputError("no training cases", field="train")
     base = FuzzySystem.from_toml(rule_base)
     found = knots(base.rulebase, fraction, variables)
-    study = _study(storage, study_name, seed, _digest(base, found))
-    before = len(study.trials)
-    if not study.trials:
-        study.enqueue_trial({k.name: k.value for k in found}, user_attrs={"baseline": True})
 
     def objective(trial):
         values = {k.name: trial.suggest_float(k.name, k.low, k.high) for k in found}
@@ -437,9 +452,14 @@ def tune(
         fis = FuzzySystem.from_text(text, source=f"trial {trial.number}")
         return evaluate(fis, train, weights, client)
 
-    _optimize(study, objective, trials, progress)
-    added = len(study.trials) - before
-    return _result(study, base, found, validation, weights, out, added, client)
+    with _storage(storage) as opened:
+        study = _study(opened, study_name, seed, _digest(base, found))
+        before = len(study.trials)
+        if not study.trials:
+            study.enqueue_trial({k.name: k.value for k in found}, user_attrs={"baseline": True})
+        _optimize(study, objective, trials, progress)
+        added = len(study.trials) - before
+        return _result(study, base, found, validation, weights, out, added, client)
 
 
 def _optimize(study, objective, trials: int, progress: bool) -> None:

@@ -100,9 +100,12 @@ def test_a_tiny_study_writes_a_rule_base_and_resumes(tmp_path):
     assert all("params = [" in line for line in changed_lines(BASE.toml_text, first.text))
     again = tune(cases, cases, trials=2, **kw)
     assert (again.trials, again.added) == (4, 2)
-    assert optuna.load_study(study_name="tiny", storage=storage).trials[2].params != (
-        optuna.load_study(study_name="tiny", storage=storage).trials[1].params
-    )
+    rdb = optuna.storages.RDBStorage(storage)
+    try:
+        trials = optuna.load_study(study_name="tiny", storage=rdb).trials
+    finally:
+        rdb.engine.dispose()  # its sqlite connections, or Python 3.13 warns of them at exit
+    assert trials[2].params != trials[1].params
     other = tmp_path / "other.toml"
     values = {k.name: k.value for k in KNOTS} | {"DG@5": 6.0}
     other.write_text(rulebase_text(BASE, KNOTS, values), encoding="utf-8")
