@@ -26,6 +26,8 @@ HEAVY = (
     "pyarrow",
     "tqdm",
     "ompl",
+    "skfuzzy",
+    "networkx",
     "fuzzygk.comparison",
     "fuzzygk.recorders",
     "fuzzygk.viewer",
