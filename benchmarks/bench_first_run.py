@@ -1,18 +1,14 @@
-"""First run and warm run of ``fuzzygk plan maps/env1.yaml`` as a whole process.
+"""First run and warm run of ``fuzzygk plan maps/env1.yaml --rows 0`` as a whole process.
 
-    python benchmarks/bench_first_run.py [--repeat 5] [--breakdown] [--host]
+    python -m benchmarks.bench_first_run [--cold 2] [--warm 3] [--breakdown]
 
-(i) the first runs with ``NUMBA_CACHE_DIR`` pointed at an empty folder (the shipped
-pre-compiled kernels are unpacked into it, ``fuzzygk/_numba.py``; what they do not cover
-compiles), (ii) the warm run with that cache filled, both as wall time and as CPU time (user
-+ system; steadier than wall time when other processes share the cores), medians of
-``--repeat`` runs. ``--host`` sets ``FUZZYGK_NUMBA_CPU=host``: code for this machine's CPU,
-the shipped kernels not used, so the first run compiles every kernel (one first run only:
-it takes some 20 s). With ``--breakdown``, instead: the compile time of each kernel (numba's
-compile events, exclusive of the kernels it calls), the kernels called from Python, and
-each stage's time in a first-run process.
-
-Targets (issue 14): first run <= 5 s, warm run <= 0.7 s.
+The first run starts with an empty numba cache (``NUMBA_CACHE_DIR`` pointed at a new
+temporary folder, so every kernel compiles); the warm run finds that folder filled. Each is
+timed as wall seconds and as CPU seconds (user + system; steadier than wall time when other
+processes share the cores), medians of ``--cold`` and ``--warm`` runs, with the load average
+before and after. Run it with the Python to measure (``/tmp/venv313/bin/python -m ...``).
+With ``--breakdown``, instead: in one first-run process, each kernel's compile seconds
+(numba's compile events, exclusive of the kernels it calls) and each stage's seconds.
 """
 
 from __future__ import annotations
@@ -20,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import platform
 import resource
 import statistics
 import subprocess
@@ -33,26 +30,18 @@ SCENARIO = ROOT / "maps" / "env1.yaml"
 CMD = [sys.executable, "-m", "fuzzygk.cli", "plan", str(SCENARIO), "--rows", "0"]
 
 
-def _env(cache_dir, host=False):
+def _env(cache_dir) -> dict:
     env = dict(os.environ, NUMBA_CACHE_DIR=str(cache_dir))
     # Python's own cache too, as on a user's machine: the first run writes the modules'
-    # bytecode, the warm runs read it (PYTHONDONTWRITEBYTECODE, set in some sandboxes, would
-    # have every run compile the changed modules from source)
-    for name in (
-        "FUZZYGK_NUMBA_CPU",
-        "FUZZYGK_NUMBA_CACHE",
-        "NUMBA_CPU_NAME",
-        "PYTHONDONTWRITEBYTECODE",
-    ):
+    # bytecode, the warm runs read it
+    for name in ("FUZZYGK_NUMBA_CACHE", "NUMBA_CPU_NAME", "NUMBA_CPU_FEATURES"):
         env.pop(name, None)
-    if host:
-        env["FUZZYGK_NUMBA_CPU"] = "host"
-    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH")]))
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     return env
 
 
-def _run(cmd, env):
-    """Wall seconds and CPU seconds (user + system) of one child process."""
+def _run(cmd, env) -> tuple[float, float, str]:
+    """Wall seconds, CPU seconds (user + system) and stdout of one child process."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     done = subprocess.run(cmd, env=env, cwd=ROOT, capture_output=True, text=True)
@@ -68,7 +57,6 @@ def _breakdown_child() -> None:
     """In a child with an empty cache: per-kernel compile seconds and per-stage seconds."""
     from numba.core import event
 
-    sys.path.insert(0, str(ROOT))
     t0 = time.perf_counter()
     with event.install_recorder("numba:compile") as rec:
         from fuzzygk.planner import plan
@@ -76,85 +64,71 @@ def _breakdown_child() -> None:
 
         t_import = time.perf_counter() - t0
         res = plan(load_scenario(SCENARIO))
-    total = time.perf_counter() - t0
-    from fuzzygk import _numba
-
-    stack, own, top = [], {}, set()
+    stack, own = [], {}
     for ts, ev in rec.buffer:
-        name = ev.data["dispatcher"].py_func.__module__.rsplit(".", 1)[-1]
-        name += "." + ev.data["dispatcher"].py_func.__name__
+        func = ev.data["dispatcher"].py_func
+        name = f"{func.__module__.removeprefix('fuzzygk.')}.{func.__qualname__}"
         if ev.is_start:
-            if not stack:
-                top.add(name)
             stack.append([name, ts, 0.0])
-        else:
-            nm, start, inner = stack.pop()
-            span = ts - start
-            own[nm] = own.get(nm, 0.0) + span - inner
-            if stack:
-                stack[-1][2] += span
-    out = {
-        "import": t_import,
-        "total": total,
-        "stages": dict(res.summary.stage_seconds),
-        "compile": own,
-        "entry": sorted(top),
-        "cpu": _numba.numba.config.CPU_NAME or "host",
-        "compiling": _numba.CACHE_IS_NEW,
-    }
-    print(json.dumps(out))
+            continue
+        name, start, inner = stack.pop()
+        own[name] = own.get(name, 0.0) + (ts - start) - inner
+        if stack:
+            stack[-1][2] += ts - start
+    stages = dict(res.summary.stage_seconds)
+    total = time.perf_counter() - t0
+    print(json.dumps({"import": t_import, "total": total, "stages": stages, "compile": own}))
 
 
-def _breakdown(host: bool) -> None:
+def _breakdown() -> None:
     with tempfile.TemporaryDirectory() as cache:
-        cmd = [sys.executable, __file__, "--child"]
-        wall, cpu, out = _run(cmd, _env(cache, host))
+        cmd = [sys.executable, "-m", "benchmarks.bench_first_run", "--child"]
+        wall, cpu, out = _run(cmd, _env(cache))
     data = json.loads(out.strip().splitlines()[-1])
-    print(f"first-run process (in-process breakdown): wall {wall:.2f} s, cpu {cpu:.2f} s")
+    print(f"first-run process: wall {wall:.2f} s, cpu {cpu:.2f} s")
     print(f"  imports {data['import']:.2f} s, import + plan {data['total']:.2f} s")
-    shipped = "not used (compiling)" if data["compiling"] else "unpacked"
-    print(f"  code for CPU {data['cpu']}, shipped kernels {shipped}")
     stages = ", ".join(f"{k} {v:.2f}" for k, v in data["stages"].items())
-    print(f"  stages (s, compile included): {stages}")
+    print(f"  stages (s, compiling included): {stages}")
     comp = sorted(data["compile"].items(), key=lambda kv: -kv[1])
-    print(f"  compile (s, own time, {len(comp)} kernels, sum {sum(v for _, v in comp):.2f}):")
-    for name, sec in comp:
-        if sec >= 0.05:
-            print(f"    {sec:6.2f}  {name}")
-    print(f"  called from Python ({len(data['entry'])}): {', '.join(data['entry'])}")
+    print(f"  compile (s, own time, {len(comp)} functions, sum {sum(v for _, v in comp):.2f}):")
+    for name, sec in comp[:20]:
+        print(f"    {sec:6.2f}  {name}")
+
+
+def _load() -> str:
+    return "/".join(f"{x:.1f}" for x in os.getloadavg())
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument(
-        "--breakdown", action="store_true", help="instead: per-kernel compile and stage times"
-    )
-    ap.add_argument(
-        "--host", action="store_true", help="code for this CPU, no shipped kernels (all compile)"
-    )
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--cold", type=int, default=2, help="first runs, each with an empty cache")
+    ap.add_argument("--warm", type=int, default=3, help="warm runs")
+    ap.add_argument("--breakdown", action="store_true", help="instead: per-kernel compile times")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
         return _breakdown_child()
     if args.breakdown:
-        return _breakdown(args.host)
-    first, warm = [], []
-    for _ in range(1 if args.host else args.repeat):
-        with tempfile.TemporaryDirectory() as cache:
-            first.append(_run(CMD, _env(cache, args.host))[:2])
-            if not warm:
-                warm = [_run(CMD, _env(cache, args.host))[:2] for _ in range(args.repeat)]
-    what = "every kernel compiles" if args.host else "shipped kernels"
-    _report(f"first run (empty NUMBA_CACHE_DIR, {what})", first)
-    _report("warm run", warm)
+        return _breakdown()
+    import numba
+
+    print(f"Python {platform.python_version()}, numba {numba.__version__}, {os.cpu_count()} CPUs")
+    print(f"load average (1/5/15 min) before: {_load()}")
+    cold, warm = [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        for k in range(max(1, args.cold)):  # the warm runs use the first one's cache
+            cold.append(_run(CMD, _env(Path(tmp) / f"cache{k}"))[:2])
+        warm = [_run(CMD, _env(Path(tmp) / "cache0"))[:2] for _ in range(args.warm)]
+    _report("first run (empty NUMBA_CACHE_DIR: every kernel compiles)", cold)
+    _report("warm run (kernels cached)", warm)
+    print(f"load average after: {_load()}")
 
 
 def _report(label, runs) -> None:
     walls, cpus = zip(*runs)
     print(
-        f"{label}: median wall {statistics.median(walls):.2f} s (min {min(walls):.2f}), "
-        f"median cpu {statistics.median(cpus):.2f} s over {len(runs)} runs"
+        f"{label}: median wall {statistics.median(walls):.2f} s (min {min(walls):.2f}, max "
+        f"{max(walls):.2f}), median cpu {statistics.median(cpus):.2f} s over {len(runs)} runs"
     )
 
 

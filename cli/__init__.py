@@ -648,7 +648,8 @@ def _say_if_compiling():
         if not count[0] and not cold:
             say()
         count[0] += 1
-        print(f"\r\x1b[K  [{count[0]}] {name}", end="", file=sys.stderr, flush=True)
+        line = f"\r\x1b[K  [{count[0]}, {time.perf_counter() - start:.0f} s] {name}"
+        print(line, end="", file=sys.stderr, flush=True)
 
     if cold:
         say()

@@ -1,13 +1,18 @@
-"""The numba cache folder follows every kernel source (fuzzygk/_numba.py): numba itself keys
-a kernel's cache on its own file only, so a changed helper inlined from another module
-would load stale code."""
+"""The package's kernel cache folder (fuzzygk/_numba.py) follows every numba source of the
+installed package: numba itself keys a kernel's cache on its own file only, so a changed
+helper inlined from another module would load stale code. The first-run notice of the
+command line (cli/__init__.py) says so when that folder is empty."""
 
 from __future__ import annotations
 
 import os
 import time
+from pathlib import Path
+
+import numba
 
 from fuzzygk import _numba
+from tests.conftest import MAPS, REPO
 
 
 def _tree(tmp_path):
@@ -18,7 +23,7 @@ def _tree(tmp_path):
     return tmp_path / "pkg"
 
 
-def test_a_change_to_any_numba_module_gives_another_cache_folder(tmp_path):
+def test_a_change_to_any_numba_module_gives_another_digest(tmp_path):
     root = _tree(tmp_path)
     first = _numba.source_digest(root)
     assert first == _numba.source_digest(root) and len(first) == 16
@@ -28,8 +33,23 @@ def test_a_change_to_any_numba_module_gives_another_cache_folder(tmp_path):
     assert _numba.source_digest(root) != first
 
 
+def test_the_digest_covers_every_folder_of_the_installed_package():
+    roots = {p.resolve() for p in _numba.package_roots()}
+    # the core's helpers, the recorders' scanner and the baselines' kernels (comparison/)
+    for kernel in (
+        "fuzzygk/_heap.py",
+        "recorders/_mcap_scan.py",
+        "comparison/baselines/_dubins.py",
+    ):
+        path = (REPO / kernel).resolve()
+        assert any(path.is_relative_to(root) for root in roots), kernel
+    # each file once, even where the folders nest (a wheel's install)
+    core = REPO / "fuzzygk"
+    assert _numba.source_digest(core) == _numba.source_digest(core, core / "fuzzy")
+
+
 def test_old_cache_folders_are_pruned_but_recent_ones_kept(tmp_path):
-    root, base = _tree(tmp_path), tmp_path / "cache"
+    base = tmp_path / "cache"
     base.mkdir()
     old = time.time() - 2 * _numba.KEEP_SECONDS
     for k in range(5):
@@ -37,53 +57,45 @@ def test_old_cache_folders_are_pruned_but_recent_ones_kept(tmp_path):
         d.mkdir()
         os.utime(d, (old - k, old - k))
     (base / "recent").mkdir()
-    here = _numba.cache_dir(root, base)
-    assert here == base / _numba.source_digest(root)
-    left = sorted(p.name for p in base.iterdir())
+    assert _numba.prune(base, base / "current") == base / "current"
     # the newest KEEP_CACHES - 1 others beside the current one, and any used lately
-    assert left == ["old0", "recent"]
+    assert sorted(p.name for p in base.iterdir()) == ["old0", "recent"]
 
 
-def test_the_package_cache_follows_its_sources_also_under_numba_cache_dir():
-    from pathlib import Path
-
-    import numba
-
-    digest = _numba.source_digest(Path(_numba.__file__).parent)
+def test_the_package_kernels_are_cached_in_the_digest_folder_and_numba_is_left_alone():
+    folder = _numba.cache_folder()
     if os.environ.get("FUZZYGK_NUMBA_CACHE") == "in-tree":
-        assert not numba.config.CACHE_DIR  # numba's default: __pycache__ beside the sources
-        assert _numba.CACHE_FOLDER is None
-    elif os.environ.get("NUMBA_CACHE_DIR"):
+        assert folder is None
+        return
+    digest = _numba.source_digest(*_numba.package_roots())
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        assert folder == Path(os.environ["NUMBA_CACHE_DIR"]) / "fuzzygk" / digest
         assert numba.config.CACHE_DIR == os.environ["NUMBA_CACHE_DIR"]  # the user's, kept
-        assert _numba.CACHE_FOLDER == Path(os.environ["NUMBA_CACHE_DIR"]) / "fuzzygk" / digest
     else:
-        assert numba.config.CACHE_DIR == str(_numba.CACHE_FOLDER)
-        assert _numba.CACHE_FOLDER.name == digest
-    if _numba.CACHE_FOLDER is not None:  # the package's kernels are found there
-        from fuzzygk.angles import wrap
+        assert folder.name == digest and folder.parent.name == "fuzzygk-numba"
+        assert not numba.config.CACHE_DIR  # numba's default for everything else
+    from fuzzygk.angles import wrap
 
-        wrap(1.0)
-        assert wrap._cache.cache_path == str(_numba.CACHE_FOLDER / "fuzzygk")
+    wrap(1.0)
+    assert wrap._cache._cache_path == str(folder / "fuzzygk")
+    assert next((folder / "fuzzygk").glob("angles.wrap-*.nbi"), None) is not None
 
 
-def test_the_first_run_of_a_version_says_it_compiles_the_kernels(monkeypatch, capsys):
-    from pathlib import Path
-
+def test_the_first_run_notice_shows_on_a_terminal_with_a_cold_cache_only(monkeypatch, capsys):
     from fuzzygk import cli
 
-    env1 = str(Path(__file__).resolve().parents[2] / "maps" / "env1.yaml")
-    monkeypatch.setattr(_numba, "CACHE_IS_NEW", True)
+    env1 = str(MAPS / "env1.yaml")
+    monkeypatch.setattr(_numba, "cache_is_cold", lambda: True)
     # said to a person at a terminal only; a script reading stderr gets none of it
     assert cli.main(["guide", env1]) == 0
     assert "compiling" not in capsys.readouterr().err
     monkeypatch.setattr(cli, "_is_terminal", lambda stream: True)
     assert cli.main(["guide", env1]) == 0
-    err = capsys.readouterr().err
-    assert "compiling the numba kernels once" in err
-    monkeypatch.setattr(_numba, "CACHE_IS_NEW", False)
-    assert cli.main(["guide", env1]) == 0
-    assert "compiling" not in capsys.readouterr().err
+    assert "compiling the numba kernels for this machine (first run" in capsys.readouterr().err
+    monkeypatch.setattr(_numba, "cache_is_cold", lambda: False)
+    assert cli.main(["guide", env1]) == 0  # the kernels are loaded: nothing compiles
+    assert capsys.readouterr().err == ""
     # a command that runs no kernel (it reads a recording) says nothing of it
-    monkeypatch.setattr(_numba, "CACHE_IS_NEW", True)
+    monkeypatch.setattr(_numba, "cache_is_cold", lambda: True)
     assert cli.main(["analyze", "no-such-run.mcap"]) == 2
     assert "compiling" not in capsys.readouterr().err

@@ -1,0 +1,165 @@
+"""numba without surprises (fuzzygk/_numba.py), each in a fresh interpreter: the first run of
+``fuzzygk plan`` says at once that it compiles and shows each kernel, a warm run is quiet; a
+user's own cached function is cached where numba puts it and numba's configuration is left
+alone; without numba's private names the package compiles with plain ``cache=True`` and
+plans the goldens. Two cold compiles in all (the first and the last test)."""
+
+from __future__ import annotations
+
+import json
+import os
+import pty
+import re
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import MAPS, REPO
+
+PLAN = [sys.executable, "-m", "fuzzygk.cli", "plan", str(MAPS / "env1.yaml"), "--rows", "0"]
+NUMBA_SETTINGS = (
+    "NUMBA_CACHE_DIR",
+    "NUMBA_CPU_NAME",
+    "NUMBA_CPU_FEATURES",
+    "NUMBA_CACHE_LOCATOR_CLASSES",
+    "FUZZYGK_NUMBA_CACHE",
+)
+
+
+@pytest.fixture(scope="module")
+def home(tmp_path_factory) -> Path:
+    """An ``XDG_CACHE_HOME`` of this module's own: empty at first, filled by the first run."""
+    return tmp_path_factory.mktemp("xdg")
+
+
+def _env(**extra) -> dict:
+    env = {k: v for k, v in os.environ.items() if k not in NUMBA_SETTINGS}
+    return {**env, **extra}
+
+
+def _on_a_terminal(cmd, env, cwd) -> tuple[int, list[tuple[float, str]]]:
+    """Run ``cmd`` with its stderr on a pseudo-terminal: its exit code and what it wrote
+    there, each piece with the seconds since the start."""
+    master, slave = pty.openpty()
+    start = time.perf_counter()
+    child = subprocess.Popen(
+        cmd, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=slave, env=env, cwd=cwd
+    )
+    os.close(slave)
+    pieces = []
+    try:
+        while chunk := os.read(master, 4096):
+            pieces.append((time.perf_counter() - start, chunk.decode(errors="replace")))
+    except OSError:  # the child closed the terminal
+        pass
+    finally:
+        os.close(master)
+    return child.wait(timeout=600), pieces
+
+
+def test_a_cold_cache_says_it_compiles_at_once_and_shows_progress_a_warm_one_is_quiet(
+    home, tmp_path
+):
+    env = _env(XDG_CACHE_HOME=str(home))
+    code, pieces = _on_a_terminal(PLAN, env, tmp_path)
+    text = "".join(p for _, p in pieces)
+    assert code == 0, text[-3000:]
+    notice = re.search(r"fuzzygk: compiling the numba kernels for this machine \(first run", text)
+    assert notice, text[:3000]
+    assert f"cached in {home / 'fuzzygk-numba'}" in text
+    progress = re.findall(r"\[(\d+), \d+ s\] ([\w.]+)", text)
+    assert len(progress) >= 10 and notice.start() < text.index("[1, ")
+    # said at once: before the first kernel compiles, long before the run ends
+    said = next(t for t, p in pieces if "compiling the numba" in p)
+    assert said < pieces[-1][0] / 2
+    names = {name for _, name in progress}
+    assert {"angles.wrap", "fuzzy._kernel.evaluate_packed"} <= names, sorted(names)
+    assert [int(n) for n, _ in progress] == list(range(1, len(progress) + 1))
+    assert f"{len(progress)} kernels compiled in" in text
+    kernels = list((home / "fuzzygk-numba").glob("*/fuzzygk/*.nbi"))
+    assert len(kernels) >= 10
+    code, pieces = _on_a_terminal(PLAN, env, tmp_path)
+    text = "".join(p for _, p in pieces)
+    assert code == 0 and "compiling" not in text and "[1, " not in text, text[-3000:]
+
+
+USER_CHILD = """
+import json, sys
+import numba
+settings = lambda: [numba.config.CACHE_DIR, numba.config.CPU_NAME, numba.config.CPU_FEATURES]
+before = settings()
+from fuzzygk import _numba
+from fuzzygk.cli import main
+assert main(sys.argv[1:]) == 0
+import usermod
+assert usermod.add_one(1) == 2
+print(json.dumps({"before": before, "after": settings(), "ours": str(_numba.cache_folder()),
+                  "user": usermod.add_one._cache._cache_path}))
+"""
+
+
+def test_a_users_own_cached_function_is_cached_where_numba_puts_it(home, tmp_path):
+    (tmp_path / "usermod.py").write_text(
+        "import numba\n\n\n@numba.njit(cache=True)\ndef add_one(x):\n    return x + 1\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", USER_CHILD, *PLAN[3:]],
+        env=_env(XDG_CACHE_HOME=str(home)),
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    got = json.loads(done.stdout.strip().splitlines()[-1])
+    assert got["after"] == got["before"] == ["", None, None]
+    # numba's own choice for a module beside which it can write: __pycache__
+    assert got["user"] == str(tmp_path / "__pycache__")
+    assert list((tmp_path / "__pycache__").glob("usermod.add_one-*.nbi"))
+    assert Path(got["ours"]).parent == home / "fuzzygk-numba"
+    assert not list(Path(got["ours"]).rglob("usermod*"))
+
+
+NO_PRIVATE_NAMES_CHILD = """
+import json, sys
+import numba.core, numba.core.caching as caching
+import numba.core.ccallback, numba.experimental  # numba's own importers of these names, first
+for name in ("_CacheLocator", "CacheImpl", "CompileResultCacheImpl", "FunctionCache"):
+    delattr(caching, name)
+# numba's event API, gone for an importer (numba's own modules hold it already)
+del numba.core.event
+sys.modules["numba.core.event"] = None
+from fuzzygk import _numba
+from tests import golden
+specs = [s for s in golden.case_specs() if s["name"] in ("env1", "mk-reactive")]
+seen = []
+with _numba.watch_compiles(seen.append):  # without numba's event API: nothing seen
+    problems = [p for spec in specs for p in golden.differences(spec, *golden.run(spec))]
+from fuzzygk.angles import wrap
+print(json.dumps({"folder": str(_numba.cache_folder()), "problems": problems, "seen": seen,
+                  "cases": len(specs), "wrap": wrap._cache._cache_path,
+                  "cache": type(wrap._cache).__module__}))
+"""
+
+
+def test_without_numbas_private_names_the_kernels_get_plain_cache_and_plan_the_goldens(
+    tmp_path,
+):
+    cache = tmp_path / "numba"
+    done = subprocess.run(
+        [sys.executable, "-c", NO_PRIVATE_NAMES_CHILD],
+        env=_env(NUMBA_CACHE_DIR=str(cache)),
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    got = json.loads(done.stdout.strip().splitlines()[-1])
+    assert got["cases"] == 2 and got["problems"] == [] and got["seen"] == []
+    assert got["folder"] == "None" and got["cache"] == "numba.core.caching"
+    # numba's plain cache=True under NUMBA_CACHE_DIR: its own folder per source folder
+    assert Path(got["wrap"]).parent == cache and Path(got["wrap"]).name.startswith("fuzzygk_")
+    assert list(Path(got["wrap"]).glob("angles.wrap-*.nbi"))
+    assert not (cache / "fuzzygk").exists()
