@@ -17,11 +17,13 @@ from contextlib import contextmanager
 from pathlib import Path
 from types import MappingProxyType
 
+from fuzzygk.viewer.formats import FIGURE_FORMATS, TABLE_FORMATS, suffix_format
+
 from fuzzygk import exitcodes
 from fuzzygk.errors import FuzzyGKError, InputError, OutputError
 from fuzzygk.jsonout import dumps_strict
 
-from .formats import FIGURE_FORMATS, TABLE_FORMATS, suffix_format
+from ._args import add_json_and_plot_args
 
 
 def _scenario(args):
@@ -86,19 +88,6 @@ def _refuse_ros2_flags(args) -> None:
             "metadata.yaml, or an .mcap file)",
             source=args.scenario,
         )
-
-
-def add_json_and_plot_args(p, figure: str) -> None:
-    """``--json`` (JSON instead of text) and ``--plot FILE`` (``figure``, in one of
-    :data:`FIGURE_FORMATS` by the file's suffix): the options of every command that prints
-    a result and may draw it."""
-    p.add_argument("--json", action="store_true", help="print JSON instead of text")
-    p.add_argument(
-        "--plot",
-        type=Path,
-        metavar="FILE",
-        help=f"write {figure}: .png (150 dpi), .pdf or .svg, by the file's suffix",
-    )
 
 
 def _add_scenario_args(p):
@@ -454,10 +443,10 @@ SUBCOMMANDS = MappingProxyType(
     {
         "bench": ("fuzzygk.cli.bench", "compare Fuzzy-GK with A*, PRM, RRT and reactive fuzzy"),
         "tune": ("fuzzygk.cli.tune", "tune the rule base's memberships with Optuna"),
-        "replay": ("fuzzygk.viewer.replay", "replay an MCAP recording into Rerun"),
-        "analyze": ("fuzzygk.viewer.analysis", "rule-firing statistics over recordings (Polars)"),
-        "report": ("fuzzygk.viewer.report", "figures and an HTML page from recordings"),
-        "explain": ("fuzzygk.viewer.explain", "why one step did what it did (a rule viewer)"),
+        "replay": ("fuzzygk.cli.replay", "replay an MCAP recording into Rerun"),
+        "analyze": ("fuzzygk.cli.analyze", "rule-firing statistics over recordings (Polars)"),
+        "report": ("fuzzygk.cli.report", "figures and an HTML page from recordings"),
+        "explain": ("fuzzygk.cli.explain", "why one step did what it did (a rule viewer)"),
     }
 )
 #: This project's top-level packages: an ImportError inside them is a bug, not a missing

@@ -360,8 +360,8 @@ MARKDOWN_FORMATS = ("md", "markdown")
 def _check_outputs(args) -> None:
     """``--out`` and ``--markdown`` checked (format by suffix, folder, not an input)
     before any run is made: a bench is not lost to an output that cannot be written."""
-    from fuzzygk.cli.formats import suffix_format
     from fuzzygk.recorders.outputs import check_outputs
+    from fuzzygk.viewer.formats import suffix_format
 
     dataset = args.out is not None and not _is_file(args.out)
     suffix_format(None if dataset else args.out, OUT_FORMATS, "--out")
@@ -376,8 +376,8 @@ def _check_outputs(args) -> None:
 
 
 def _write_results(args, rows, markdown: str) -> None:
-    from fuzzygk.cli.formats import suffix_format
     from fuzzygk.recorders.outputs import atomic, write_text
+    from fuzzygk.viewer.formats import suffix_format
 
     if args.out and _is_file(args.out):
         with atomic(args.out, option="--out") as tmp:

@@ -9,6 +9,6 @@
 and a
   self-contained HTML page.
 
-Each command module has ``add_arguments(parser)`` and ``run(args) -> int``; heavy
-libraries (rerun, matplotlib) are imported inside functions.
+The command line of each (``add_arguments(parser)``, ``run(args)``) is in :mod:`fuzzygk.cli`,
+above the viewer; heavy libraries (rerun, matplotlib) are imported inside functions.
 """

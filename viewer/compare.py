@@ -6,14 +6,15 @@ from __future__ import annotations
 import base64
 import html
 
+from .page import CSS, SUMMARY, number, png_bytes
+
 #: The summary fields in the comparison table, labelled, with units and scaled as the
-#: report's summary shows them (:data:`fuzzygk.viewer.report.SUMMARY`).
+#: report's summary shows them (:data:`fuzzygk.viewer.page.SUMMARY`).
 COLUMNS = ("steps", "path_length", "min_clearance", "max_abs_turn", "max_abs_speed_change")
 
 
 def _row(rec, name: str) -> str:
     from .figures import is_reactive, summary_of
-    from .report import SUMMARY, number
 
     s = summary_of(rec)
     planner = "reactive fuzzy" if is_reactive(rec) else "Fuzzy-GK"
@@ -51,14 +52,13 @@ def comparison_html(recs: list, names: list[str], dpi: int = 150, zoom: bool = F
     import matplotlib.pyplot as plt
 
     from .figures import paths_figure
-    from .report import _CSS, SUMMARY, _png
 
     labels = (SUMMARY[key][0] for key in COLUMNS)
     head = "".join(f"<th>{h}</th>" for h in ("run", "scenario", "planner", "outcome", *labels))
     rows = "".join(_row(r, n) for r, n in zip(recs, names, strict=True))
     parts = [
         "<!DOCTYPE html><html><head><meta charset='utf-8'>",
-        f"<title>fuzzygk report: {len(recs)} recordings</title><style>{_CSS}</style></head><body>",
+        f"<title>fuzzygk report: {len(recs)} recordings</title><style>{CSS}</style></head><body>",
         f"<h1>fuzzygk report: {len(recs)} recordings</h1>",
         "<h2>Summaries</h2>",
         f"<table><tr>{head}</tr>{rows}</table>",
@@ -66,7 +66,7 @@ def comparison_html(recs: list, names: list[str], dpi: int = 150, zoom: bool = F
     ]
     for idx in _by_map(recs, names).values():
         fig = paths_figure([recs[i] for i in idx], [names[i] for i in idx], zoom=zoom)
-        uri = "data:image/png;base64," + base64.b64encode(_png(fig, dpi)).decode("ascii")
+        uri = "data:image/png;base64," + base64.b64encode(png_bytes(fig, dpi)).decode("ascii")
         plt.close(fig)
         who = ", ".join(names[i] for i in idx)
         parts.append(

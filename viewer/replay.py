@@ -13,24 +13,9 @@ always replayed; events are kept only for the replayed steps.
 
 from __future__ import annotations
 
-import argparse
 import os
-import sys
-from pathlib import Path
 
 from fuzzygk.errors import InputError
-
-
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("mcap", type=Path, help="the MCAP recording (fuzzygk plan --mcap)")
-    p.add_argument(
-        "--rrd", type=Path, help="write the replay to this .rrd file instead of a viewer"
-    )
-    p.add_argument(
-        "--steps",
-        metavar="A:B",
-        help="replay steps A (inclusive) to B (exclusive), 1-based; A: or :B for open ends",
-    )
 
 
 def parse_steps(text: str | None, available: range | None = None) -> range | None:
@@ -115,10 +100,13 @@ def replay(
     from ._recording import open_recording
 
     rec = open_recording(mcap_path, on_damage=on_damage, steps_required=True)
-    return _write(rec, rrd_path, steps, recording_id, RerunRecorder)
+    return write_records(rec, rrd_path, steps, recording_id, RerunRecorder)
 
 
-def _write(rec, rrd_path, steps, recording_id, recorder_cls) -> int:
+def write_records(rec, rrd_path, steps, recording_id, recorder_cls) -> int:
+    """Write the records of the opened recording ``rec`` (only ``steps``, None: all) with a
+    ``recorder_cls`` (:class:`~fuzzygk.recorders.rerun_recorder.RerunRecorder`) to ``rrd_path``;
+    returns the number of steps written."""
     from ._recording import all_records
 
     records = all_records(rec, steps)
@@ -131,55 +119,9 @@ def _write(rec, rrd_path, steps, recording_id, recorder_cls) -> int:
     return n
 
 
-def _available(rec) -> range | None:
+def recorded_steps(rec) -> range | None:
+    """The step numbers the opened recording ``rec`` holds (None: no steps)."""
     df = rec.steps
     if not df.height:
         return None
     return range(int(df["step"].min()), int(df["step"].max()) + 1)
-
-
-def has_display() -> bool:
-    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
-
-
-def run(args) -> int:
-    from fuzzygk.recorders.rerun_recorder import RerunRecorder
-
-    from ._recording import open_recording
-
-    rrd = args.rrd
-    if rrd is None and not has_display():
-        print(
-            "fuzzygk replay: no display to show the Rerun viewer on (DISPLAY and "
-            "WAYLAND_DISPLAY are unset): pass --rrd OUT.rrd to write the replay to a file "
-            "and open it elsewhere with `rerun OUT.rrd`",
-            file=sys.stderr,
-        )
-        return 2
-    if rrd is not None:
-        from fuzzygk.recorders.outputs import check_outputs
-
-        check_outputs({"--rrd": rrd}, {"the recording being read": args.mcap})
-    rec = open_recording(args.mcap, on_damage="print", steps_required=True)
-    steps = parse_steps(args.steps, _available(rec))
-    spawn = rrd is None
-    if spawn:
-        import tempfile
-
-        rrd = Path(tempfile.mkdtemp(prefix="fuzzygk-replay-")) / f"{Path(args.mcap).stem}.rrd"
-    n = _write(rec, rrd, steps, None, RerunRecorder)
-    if n == 0 or not Path(rrd).is_file():  # never claim a replay that wrote nothing
-        raise InputError(f"nothing to replay: {n} steps written, no {rrd}", source=str(args.mcap))
-    what = f"{n} steps" + (f" ({steps.start}:{steps.stop})" if steps is not None else "")
-    if spawn:
-        import subprocess
-
-        subprocess.Popen(  # noqa: S603 - our own interpreter and rerun's viewer
-            [sys.executable, "-m", "rerun", str(rrd)],
-            stdin=subprocess.DEVNULL,
-            start_new_session=True,
-        )
-        print(f"replayed {what} of {args.mcap} into the Rerun viewer (from {rrd})")
-    else:
-        print(f"replayed {what} of {args.mcap} to {rrd}")
-    return 0

@@ -15,64 +15,16 @@ the runs share, their paths over it, linking to each run's page.
 
 from __future__ import annotations
 
-import argparse
 import base64
 import html
-import io
-import math
 import os
 from pathlib import Path
 
-#: Summary fields: (label, unit, scale) as the report shows them.
-SUMMARY = {
-    "success": ("success", "", None),
-    "reason": ("reason", "", None),
-    "steps": ("steps", "", None),
-    "path_length": ("path length", "cells", None),
-    "guide_cost": ("guide cost (eq. 1)", "cells", None),
-    "min_clearance": ("min clearance", "cells", None),
-    "max_abs_turn": ("max |turn|", "deg", math.degrees),
-    "max_abs_speed_change": ("max |speed change|", "cells/step", None),
-}
-FORMATS = ("png", "pdf", "svg")
-#: Bounds of --dpi: a figure at 600 dpi is already about 100 M pixels of PNG.
-MIN_DPI, MAX_DPI = 10, 600
+from .formats import FIGURE_FORMATS
+from .page import CSS, SUMMARY, number, png_bytes
 
-
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("mcap", nargs="+", type=Path, help="MCAP recordings (fuzzygk plan --mcap)")
-    p.add_argument("--out", type=Path, required=True, help="directory for the figures and HTML")
-    p.add_argument("--threshold", type=float, default=0.05, help="rule firing threshold")
-    p.add_argument(
-        "--dpi",
-        type=int,
-        default=150,
-        help=f"figure resolution, {MIN_DPI} to {MAX_DPI} (default 150)",
-    )
-    p.add_argument(
-        "--format",
-        choices=FORMATS,
-        default="png",
-        help="format of the figure files: png, pdf or svg (the page embeds PNG)",
-    )
-    p.add_argument("--zoom", action="store_true", help="zoom the path figures to the path")
-
-
-def number(v, unit: str = "") -> str:
-    """``v`` for people: a dash for nothing, no ``-1.11e-16``, a unit when it has one."""
-    if v is None or (isinstance(v, float) and math.isnan(v)):
-        return "—"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    if isinstance(v, float):
-        if abs(v) < 1e-9:
-            v = 0.0
-        text = f"{v:.1f}" if abs(v) >= 1000 else f"{v:.4g}"
-    elif isinstance(v, (list, tuple)) and all(isinstance(x, (int, float)) for x in v):
-        text = "(" + ", ".join(number(x) for x in v) + ")"
-    else:
-        text = str(v)
-    return f"{text} {unit}" if unit else text
+#: Formats of the figure files (the page embeds PNG).
+FORMATS = FIGURE_FORMATS
 
 
 def _kv_table(rows) -> str:
@@ -94,22 +46,11 @@ def _df_table(df, max_rows: int = 60) -> str:
     return f"<table><tr>{head}</tr>{''.join(rows)}</table>{more}"
 
 
-_CSS = """
-body{font-family:system-ui,sans-serif;margin:2em;max-width:1200px;color:#222}
-h1{font-size:1.4em}h2{font-size:1.15em;margin-top:1.6em;border-bottom:1px solid #ccc}
-table{border-collapse:collapse;font-size:.82em;margin:.5em 0}
-td,th{border:1px solid #ddd;padding:2px 6px;text-align:right}th{background:#f3f3f3}
-table.kv th{text-align:left}table.kv td{text-align:left}td.text{text-align:left}
-figure{margin:1em 0}figure img{max-width:100%;border:1px solid #eee}
-.ok{color:#1a7f37}.bad{color:#c62828}pre{background:#fff4f4;padding:.6em}
-"""
-
-
 def _head(title: str) -> list[str]:
     t = html.escape(title)
     return [
         "<!DOCTYPE html><html><head><meta charset='utf-8'>",
-        f"<title>fuzzygk report: {t}</title><style>{_CSS}</style></head><body>",
+        f"<title>fuzzygk report: {t}</title><style>{CSS}</style></head><body>",
         f"<h1>fuzzygk report: {t}</h1>",
     ]
 
@@ -223,12 +164,6 @@ def _config_sections(c: dict) -> list[str]:
     return parts
 
 
-def _png(fig, dpi: int) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
-    return buf.getvalue()
-
-
 def report(
     mcap_path: str | os.PathLike,
     out_dir: str | os.PathLike,
@@ -266,7 +201,7 @@ def _report_of(rec, out: Path, threshold, dpi, fmt, zoom) -> dict[str, Path]:
     images = {}
     for name, (make, caption) in FIGURES.items():
         fig = path_figure(rec, zoom=zoom) if name == "path" else make(rec)
-        png = _png(fig, dpi)
+        png = png_bytes(fig, dpi)
         path = out / f"{name}.{fmt}"
         if fmt == "png":
             write_bytes(path, png, option="--out")
@@ -307,44 +242,3 @@ def report_many(
     write_text(page, comparison_html(recs, names, dpi, zoom), option="--out")
     written["html"] = page
     return written
-
-
-def check_dpi(dpi) -> int:
-    """``--dpi`` within [:data:`MIN_DPI`, :data:`MAX_DPI`] (memory grows with its square).
-
-    Raises
-    ------
-    InputError
-        Naming ``--dpi`` and the range.
-    """
-    from fuzzygk.checks import check_count
-    from fuzzygk.errors import InputError
-
-    v = check_count(dpi, "--dpi", minimum=1)
-    if not MIN_DPI <= v <= MAX_DPI:
-        raise InputError(f"{v} must be in [{MIN_DPI}, {MAX_DPI}]", field="--dpi")
-    return v
-
-
-def _check_run(args) -> None:
-    """Flag values, the recordings and the output folder, before any figure is drawn."""
-    from fuzzygk.recorders.outputs import check_outputs
-
-    from fuzzygk.checks import check_positive
-
-    check_dpi(args.dpi)
-    check_positive(args.threshold, "--threshold", allow_zero=True)
-    inputs = {f"the recording {p}": p for p in args.mcap}
-    check_outputs({"--out": args.out}, inputs, folders={"--out"})
-
-
-def run(args) -> int:
-    _check_run(args)
-    kw = dict(threshold=args.threshold, dpi=args.dpi, on_damage="print", fmt=args.format)
-    if len(args.mcap) == 1:
-        written = report(args.mcap[0], args.out, zoom=args.zoom, **kw)
-    else:
-        written = report_many(args.mcap, args.out, zoom=args.zoom, **kw)
-    for name, path in written.items():
-        print(f"{name:12s} {path}")
-    return 0

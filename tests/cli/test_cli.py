@@ -104,6 +104,10 @@ def test_missing_package_rule():
 def test_top_level_help_names_every_subcommand_without_loading_them(capsys, monkeypatch):
     for name in (
         "fuzzygk.cli.bench",
+        "fuzzygk.cli.replay",
+        "fuzzygk.cli.analyze",
+        "fuzzygk.cli.report",
+        "fuzzygk.cli.explain",
         "fuzzygk.viewer.replay",
         "fuzzygk.viewer.analysis",
         "fuzzygk.viewer.report",

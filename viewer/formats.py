@@ -1,5 +1,8 @@
-"""Output formats chosen by a file's suffix, shared by the subcommands of :mod:`fuzzygk.cli`
-(a module of its own so that a subcommand module never imports the package that loads it)."""
+"""Output formats chosen by a file's suffix: the figures the viewer draws (``--plot``,
+``fuzzygk report --format``) and the step tables the command line writes (``--table``).
+
+Here, below the command line, so that the viewer and every subcommand of
+:mod:`fuzzygk.cli` check a suffix the same way without importing the command line."""
 
 from __future__ import annotations
 
