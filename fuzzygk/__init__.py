@@ -16,10 +16,9 @@ from __future__ import annotations
 
 import importlib
 
-__version__ = "0.1.0"
-
 #: Each public name and the module of fuzzygk that defines it.
 _NAMES = {
+    "__version__": "_version",
     "plan": "planner",
     "PlanResult": "planner",
     "default_fuzzy_system": "planner",
@@ -41,7 +40,7 @@ _NAMES = {
     "ScenarioError": "errors",
 }
 
-__all__ = ["__version__", *_NAMES]
+__all__ = list(_NAMES)
 
 
 def __getattr__(name: str):
