@@ -35,7 +35,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__, angles
+from . import angles
+from ._version import __version__
 from .controller import TurnController, measure
 from .errors import InputError
 from .footprint import FootprintOnGrid
