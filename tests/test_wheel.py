@@ -79,6 +79,17 @@ def _read_resources(tree: Path, folders) -> set[str]:
     return found
 
 
+def _glob_match(path: str, pattern: str) -> bool:
+    """``path`` matches ``pattern`` as a glob: ``*`` stays within one folder."""
+    parts, wanted = path.split("/"), pattern.split("/")
+    return len(parts) == len(wanted) and all(map(fnmatch.fnmatchcase, parts, wanted))
+
+
+def test_a_glob_stays_in_its_folder():
+    assert _glob_match("fuzzygk/fuzzy/rulebase.toml", "fuzzygk/fuzzy/*.toml")
+    assert not _glob_match("fuzzygk/fuzzy/rulebase.toml", "fuzzygk/*.toml")
+
+
 def test_the_wheel_installs_only_fuzzygk(tmp_path):
     tree = _clean_tree(tmp_path)
     wheels = tmp_path / "wheels"
@@ -105,7 +116,8 @@ def test_the_wheel_installs_only_fuzzygk(tmp_path):
     for package, patterns in setuptools["package-data"].items():
         for pattern in patterns:
             full = f"{package.replace('.', '/')}/{pattern}"
-            assert fnmatch.filter(names, full), f"package-data {package}: {pattern} ships nothing"
+            shipped = [n for n in names if _glob_match(n, full)]
+            assert shipped, f"package-data {package}: {pattern} ships nothing"
     read = _read_resources(tree, setuptools["package-dir"].values())
     assert read and read <= names, sorted(read - names)
 
