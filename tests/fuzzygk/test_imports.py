@@ -62,12 +62,17 @@ def test_importing_the_planner_loads_no_heavy_module():
     assert _loaded("import fuzzygk.planner") == []
 
 
+#: The viewer's modules the command line loads for every command: the suffix formats of
+#: its output options (no import of their own beyond the core's errors).
+COMMAND_LINE = ["fuzzygk.viewer", "fuzzygk.viewer.formats"]
+
+
 def test_the_plan_command_loads_no_heavy_module():
     code = (
         "import fuzzygk.cli\n"
         f"assert fuzzygk.cli.main(['plan', {str(MAPS / 'env1.yaml')!r}, '--rows', '0']) == 0\n"
     )
-    assert _loaded(code) == []
+    assert _loaded(code) == COMMAND_LINE
 
 
 def test_the_report_sees_a_heavy_import():
