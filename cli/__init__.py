@@ -461,7 +461,6 @@ INSTALL_HINTS = MappingProxyType(
         "PIL": "python -m pip install pillow",
         "yaml": "python -m pip install pyyaml",
         "skfuzzy": "python -m pip install scikit-fuzzy",
-        "pyarrow": 'python -m pip install -e ".[test]"',
         "optuna": 'python -m pip install -e ".[tune]"',
         "rosbags": 'python -m pip install -e ".[ros2]"',
         "mcap_ros2": 'python -m pip install -e ".[ros2]"',
