@@ -1,4 +1,4 @@
-"""The ``fuzzygk`` command: guide, plan, bench, tune, replay, analyze, report, explain.
+"""The ``fuzzygk`` command: guide, plan, bench, tune, replay, analyze, report, explain, rules.
 
 The core (``fuzzygk``) computes; this module is where files get written. The recorders,
 the viewer and the comparison (``bench``) are imported only by the subcommands that need
@@ -447,6 +447,7 @@ SUBCOMMANDS = MappingProxyType(
         "analyze": ("fuzzygk.cli.analyze", "rule-firing statistics over recordings (Polars)"),
         "report": ("fuzzygk.cli.report", "figures and an HTML page from recordings"),
         "explain": ("fuzzygk.cli.explain", "why one step did what it did (a rule viewer)"),
+        "rules": ("fuzzygk.cli.rules", "check a rule base against scikit-fuzzy; show its rules"),
     }
 )
 #: This project's top-level packages: an ImportError inside them is a bug, not a missing

@@ -21,7 +21,7 @@ from fuzzygk.errors import InputError, OutputError
 from tests import hostile_cases as HOSTILE_CASES
 from tests.conftest import MAPS, REPO
 
-COMMANDS = ("guide", "plan", "bench", "tune", "replay", "analyze", "report", "explain")
+COMMANDS = ("guide", "plan", "bench", "tune", "replay", "analyze", "report", "explain", "rules")
 
 
 def run(capsys, *argv) -> tuple[int, str, str]:

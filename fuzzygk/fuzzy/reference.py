@@ -27,6 +27,10 @@ its source:
   ``sim.reset()`` after reading each run.
 * When no rule fires, defuzzification raises ``EmptyMembershipError`` and, with
   ``lenient=True`` (the default), the output is silently left out of ``sim.output``.
+* An input that no rule reads is not part of the control system: setting it raises
+  ``ValueError: Unexpected input`` and its terms have no membership for the simulation.
+  Such an input is left unset and its memberships are fuzzified here as scikit-fuzzy
+  fuzzifies the others (``np.interp`` of the sampled function, the input clipped).
 """
 
 from __future__ import annotations
@@ -65,6 +69,14 @@ def _mf(universe, term):
     if term.mf == "trapmf":
         return skfuzzy.trapmf(universe, p)
     raise ValueError(f"unknown membership function {term.mf!r}")
+
+
+def _fuzzify(antecedent, term, value: float) -> float:
+    """The membership of ``value`` in ``term`` of an input no rule reads, as scikit-fuzzy
+    fuzzifies the inputs it reads: the input clipped to the universe, the sampled function
+    interpolated."""
+    u = antecedent.universe
+    return float(np.interp(min(max(value, u[0]), u[-1]), u, term.mf))
 
 
 def build_control_system(rulebase: Rulebase, *, fixed_order: bool = True):
@@ -125,6 +137,8 @@ class ReferenceSystem:
             rulebase, fixed_order=fixed_order
         )
         self.sim = ctrl.ControlSystemSimulation(self.system, flush_after_run=10**9)
+        #: The antecedents some rule reads (the others are not in the control system).
+        self.read = frozenset(self.system.antecedents)
         self.last_joined = None  #: (universe, mf) that scikit-fuzzy defuzzified last
 
     def evaluate(self, inputs) -> Evaluation:
@@ -142,10 +156,15 @@ class ReferenceSystem:
             raise ValueError("the scikit-fuzzy reference does not take NaN inputs")
         sim = self.sim
         for a, value in zip(self.antecedents, x):
-            sim.input[a.label] = float(value)
+            if a in self.read:
+                sim.input[a.label] = float(value)
         sim.compute()
         memberships = np.array(
-            [t.membership_value[sim] for a in self.antecedents for t in a.terms.values()],
+            [
+                t.membership_value[sim] if a in self.read else _fuzzify(a, t, value)
+                for a, value in zip(self.antecedents, x)
+                for t in a.terms.values()
+            ],
             dtype=np.float64,
         )
         strengths = np.array([r.aggregate_firing[sim] for r in self.rules], dtype=np.float64)
