@@ -101,4 +101,10 @@ def clearance_map(grid: np.ndarray) -> np.ndarray:
     InputError
         As :func:`center_distance_map`.
     """
-    return _distance_map(kernel_grid(grid), HALF_CELL_DIAGONAL)
+    return clearance_of_kernel_grid(kernel_grid(grid))
+
+
+def clearance_of_kernel_grid(g: np.ndarray) -> np.ndarray:
+    """:func:`clearance_map` of a grid already checked for the kernels
+    (:func:`fuzzygk.checks.kernel_grid`): the planner's stages, which check it once."""
+    return _distance_map(g, HALF_CELL_DIAGONAL)

@@ -41,6 +41,7 @@ __all__ = [
     "Proposal",
     "Readings",
     "SENSORS",
+    "StepContext",
     "TurnController",
     "bind_inputs",
     "measure",
@@ -151,13 +152,23 @@ def bind_inputs(fis: FuzzySystem) -> tuple[Measure, ...]:
     return tuple(CONTROLLER_INPUTS[n] for n in names)
 
 
-def measure(footprint, pose, target, context, max_range: float, out) -> Readings:
+class StepContext(NamedTuple):
+    """What :func:`measure` takes from the step loop rather than from the map."""
+
+    #: The turn of the step before (the rule base's PT), radians.
+    previous_turn: float
+    #: The distance to the goal along the guide (DG), cells.
+    goal_distance: float
+    #: The robot's cruise floor speed (:attr:`fuzzygk.robot.Robot.cruise_floor`).
+    cruise_floor: float
+
+
+def measure(footprint, pose, target, context: StepContext, max_range: float, out) -> Readings:
     """One step's :class:`Readings` at ``pose`` = (x, y, heading, speed).
 
     ``footprint`` is a :class:`~fuzzygk.footprint.FootprintOnGrid`; ``target`` the
-    temporary target (x, y); ``context`` = (previous turn, distance to the goal along the
-    guide, cruise floor speed); obstacle distances are capped at ``max_range`` cells;
-    ``out`` is a (6,) float64 array the sensors write.
+    temporary target (x, y); obstacle distances are capped at ``max_range`` cells; ``out``
+    is a (6,) float64 array the sensors write.
     """
     x, y, a, v = pose
     tx, ty = target

@@ -138,6 +138,9 @@ class FootprintOnGrid:
         Footprint in cells, ``length`` along the heading.
     clearance : (H, W) float64, optional
         :func:`fuzzygk.clearance.clearance_map` of ``grid``; needed by :meth:`clearance`.
+    checked : bool
+        True: ``grid`` and ``clearance`` are already the kernels' arrays (the planner's,
+        checked where the plan entered), taken as they are.
 
     Raises
     ------
@@ -145,12 +148,15 @@ class FootprintOnGrid:
         A bad grid, clearance map or size.
     """
 
-    def __init__(self, grid, length, width, clearance=None):
-        self.grid = kernel_grid(grid)  # a copy of our own when read-only, never written
+    def __init__(self, grid, length, width, clearance=None, *, checked: bool = False):
+        # a copy of our own when read-only, never written
+        self.grid = grid if checked else kernel_grid(grid)
         self.length = check_positive(length, "length")
         self.width = check_positive(width, "width")
         self.clearance_map = (
-            None if clearance is None else check_clearance(clearance, self.grid.shape)
+            clearance
+            if checked or clearance is None
+            else check_clearance(clearance, self.grid.shape)
         )
         # the swept check's pre-test (speed only): a (0, 0) array when there is no map
         self._sweep_clearance = np.zeros((0, 0)) if clearance is None else self.clearance_map

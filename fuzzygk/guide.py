@@ -220,6 +220,14 @@ def lazy_guide(
     h = _start_heading(start_heading)
     if not (math.isfinite(bucket) and bucket > 0):
         raise InputError(f"bucket = {bucket!r} must be > 0", field="bucket")
+    return _lazy_guide(c, g, robot, nd, h, float(bucket))
+
+
+def _lazy_guide(c, g, robot: Robot, nd, h, bucket: float = lz.DETOUR_BUCKET):
+    """:func:`lazy_guide` of checked arrays (the clearance map, the kernels' grid or a
+    (0, 0) one, the nodes of :func:`graph_nodes`), a checked bucket and a start heading
+    that is finite or None (free)."""
+    h = math.nan if h is None else float(h)
     r = float(robot.min_turning_radius)
     s_pt, g_pt = nd[START_INDEX], nd[GOAL_INDEX]
     if s_pt[0] == g_pt[0] and s_pt[1] == g_pt[1]:  # already there: nothing to drive
@@ -230,7 +238,7 @@ def lazy_guide(
     else:
         path, cost, length, turning, vis, st = lz.lazy_guide_kernel(
             g, c, nd, 0.5 * robot.width, SAMPLE_SPACING, START_INDEX, GOAL_INDEX, h, r,
-            float(bucket), True,
+            bucket, True,
         )  # fmt: skip
         guide = _guide_record(nd, path, length, turning)
     keys = ("expanded", "pair_tests", "current_nodes", "continuations", "relaxations")
@@ -388,7 +396,13 @@ def pull_guide(
     c = _clearance(clearance)
     if grid is None:
         raise InputError("pull_guide needs the occupancy grid (exact tests)", field="grid")
-    g = _optional_grid(grid, c.shape)
+    return _pull_guide(guide, c, _optional_grid(grid, c.shape), robot, start_heading, room)
+
+
+def _pull_guide(guide: GuideSequence, c, g, robot: Robot, start_heading, room) -> GuideSequence:
+    """:func:`pull_guide` with a checked clearance map and the kernels' grid."""
+    if not guide.found or len(guide.points) < 3:
+        return guide
     pts = np.ascontiguousarray(np.asarray(guide.points, dtype=np.float64).reshape(-1, 2))
     nodes = np.ascontiguousarray(np.asarray(guide.node_indices, dtype=np.int64))
     room = 2.0 * robot.diagonal if room is None else float(room)

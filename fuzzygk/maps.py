@@ -121,9 +121,9 @@ class GridMap:
         (the kernels take it as it is)."""
         c = self.__dict__.get("_clearance")
         if c is None:
-            from .clearance import clearance_map
+            from .clearance import clearance_of_kernel_grid
 
-            c = clearance_map(self.grid)
+            c = clearance_of_kernel_grid(self.grid.copy())  # checked when built; writable
             object.__setattr__(self, "_clearance", c)
         return c
 

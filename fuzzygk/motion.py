@@ -37,6 +37,7 @@ from .footprint import SWEEP_MAX_MOVE, SWEEP_MAX_ROTATION
 __all__ = [
     "SpeedLaw",
     "StepChoice",
+    "StepOptions",
     "StopCheck",
     "choose_step",
     "governor",
@@ -259,11 +260,26 @@ class StepChoice(NamedTuple):
     speed_bound: str = ""
 
 
-def choose_step(stop, robot, pose, turn_prop, deviation, front, goal_dist, options, keep=None):
+class StepOptions(NamedTuple):
+    """What the step loop tells :func:`choose_step` besides the pose and the readings."""
+
+    #: Candidate turns the governor tries (:attr:`fuzzygk.params.PlannerParams.governor_turns`).
+    governor_turns: int
+    #: Radians per step of a turn on the spot (``spot_turn_share * max_rotation``).
+    spot_rate: float
+    #: The speed cap of the corner ahead (:meth:`fuzzygk.target.GuideFollower.speed_cap`).
+    speed_cap: float
+    #: Settling at a held corner (:meth:`fuzzygk.target.GuideFollower.settling`).
+    settling: bool
+
+
+def choose_step(
+    stop, robot, pose, turn_prop, deviation, front, goal_dist, options: StepOptions, keep=None
+):
     """The next step from ``pose`` = (x, y, heading, speed) for the fuzzy turn ``turn_prop``.
 
-    ``options`` = (governor turns, spot-turn rate, corner speed cap, settling); when
-    settling (:meth:`GuideFollower.settling`) the robot brakes straight ahead. A robot at rest
+    When settling (``options.settling``, :meth:`GuideFollower.settling`) the robot brakes
+    straight ahead. A robot at rest
     facing away from its target turns on the spot (:func:`spot_turn`). Otherwise the speed
     law gives the speed and the turn is clipped to the turn limit at that speed; when that
     step collides or fails the :class:`StopCheck`, the :func:`governor` picks another.

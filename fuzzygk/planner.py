@@ -37,16 +37,16 @@ import numpy as np
 
 from . import angles
 from ._version import __version__
-from .controller import TurnController, measure
+from .controller import StepContext, TurnController, measure
 from .errors import InputError
 from .footprint import FootprintOnGrid
 from .fuzzy import FuzzySystem
-from .motion import StopCheck, choose_step
+from .motion import StepOptions, StopCheck, choose_step
 from .params import PlannerParams, ResolvedParams
 from .recorder import Recorder, emitter
 from .records import Event, GuideSequence, MapRecord, PlanSummary, RunConfig, StageTiming
 from .scenario import Scenario, load_scenario
-from .stages import SearchSpace, build_search_space, replan_guide
+from .stages import GuideTask, SearchSpace, _replan_guide, _search_space
 from .steplog import FuzzyTrace, StepLog, StepRow, StepTable
 from .target import GuideFollower, Target
 
@@ -149,17 +149,20 @@ def plan(
     scn = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     params, controller = _check_plan_args(params, fuzzy, scn.robot)
     emit = emitter(recorder)
-    grid = np.array(scn.map.grid, dtype=np.uint8, order="C")  # writable: see FootprintOnGrid
+    # the map's grid, checked when the map was built (GridMap), in a writable copy (see
+    # FootprintOnGrid): the stages below take it as it is
+    grid = np.array(scn.map.grid, dtype=np.uint8, order="C")
     extent = float(grid.shape[0] + grid.shape[1])
     if emit:
         _emit_config(emit, scn, params, controller.fis, grid)
     timings: dict[str, float] = {}
     room = params.resolved(scn.robot, 0.0, extent).narrow_clearance
-    search, clr, guide = _guide_stages(grid, scn, (params.use_guide, room), emit, timings)
+    task = _guide_task(scn, room) if params.use_guide else None
+    search, clr, guide = _guide_stages(grid, scn, task, emit, timings)
     p = params.resolved(scn.robot, _budget_length(guide, params.use_guide, extent), extent)
     if emit:
         emit(Event(step=1, level="info", message=f"step budget: {p.max_steps} steps"))
-    fp = FootprintOnGrid(grid, scn.robot.length, scn.robot.width, clearance=clr)
+    fp = FootprintOnGrid(grid, scn.robot.length, scn.robot.width, clearance=clr, checked=True)
     t0 = time.perf_counter()
     table, trace, success, reason = _follow(fp, scn, controller, p, guide, search, emit)
     _stage_done("follow", t0, timings, emit)
@@ -191,23 +194,19 @@ def _check_plan_args(params, fuzzy, robot) -> tuple[PlannerParams, TurnControlle
     return params, TurnController(fis, robot)
 
 
-def _guide_stages(grid, scn: Scenario, how, emit, timings: dict):
-    """(SearchSpace or None, clearance map, guide sequence); ``how`` = (use_guide, the
-    clearance a pulled guide point keeps). Without the guide (the reactive planner) only
-    the clearance is computed and the guide is start -> goal."""
-    use_guide, room = how
-    if use_guide:
-        h = _guide_start_heading(scn)
-        search = build_search_space(
-            grid,
-            scn.robot,
-            scn.start,
-            scn.goal,
-            h,
-            clearance=lambda: scn.map.clearance,
-            emit=emit,
-            room=room,
-        )
+def _guide_task(scn: Scenario, room: float) -> GuideTask:
+    """The guide stages' task: the scenario's start and goal, the guide search's start
+    heading, and ``room``, the clearance a pulled guide point keeps."""
+    start, goal = (np.array(p, dtype=np.float64) for p in (scn.start, scn.goal))
+    return GuideTask(start, goal, _guide_start_heading(scn), room)
+
+
+def _guide_stages(grid, scn: Scenario, task: GuideTask | None, emit, timings: dict):
+    """(SearchSpace or None, clearance map, guide sequence) of the plan's checked grid.
+    Without a task (the reactive planner) only the clearance is computed and the guide is
+    start -> goal."""
+    if task is not None:
+        search = _search_space(grid, scn.robot, task, lambda: scn.map.clearance, emit)
         timings.update(search.timings)
         return search, search.clearance, search.guide
     t0 = time.perf_counter()
@@ -263,7 +262,7 @@ def _follow(fp: FootprintOnGrid, scn: Scenario, controller, p: ResolvedParams, g
     if _in_goal_region(goal, x, y, goal_r):
         return log.finish(True, REACHED)
     points = np.asarray(guide.points, dtype=np.float64)
-    follower = GuideFollower(points, fp.clearance_map, fp.grid, robot, p)
+    follower = GuideFollower(points, fp.clearance_map, fp.grid, robot, p, checked=True)
     guard = _Progress(follower.remaining(x, y), p, search, fp)
     stop = StopCheck(fp, robot)
     spot_rate = p.spot_turn_share * robot.max_rotation
@@ -274,11 +273,13 @@ def _follow(fp: FootprintOnGrid, scn: Scenario, controller, p: ResolvedParams, g
         for message in target.events if emit else ():
             emit(Event(step=step, level="info", message=message))
         pose = (x, y, a, v)
-        context = (prev_turn, follower.remaining(x, y), robot.cruise_floor)
+        context = StepContext(prev_turn, follower.remaining(x, y), robot.cruise_floor)
         readings = measure(fp, pose, (target.x, target.y), context, sensor_cells, distances)
         proposal = controller.propose(readings)
         goal_dist = math.hypot(goal[0] - x, goal[1] - y) - goal_r
-        options = (p.governor_turns, spot_rate, follower.speed_cap(x, y), follower.settling(x, y))
+        options = StepOptions(
+            p.governor_turns, spot_rate, follower.speed_cap(x, y), follower.settling(x, y)
+        )
         keep = follower.sees_guide if follower.sees_guide(x, y) else None
         choice = choose_step(
             stop, robot, pose, proposal.turn, readings.heading_deviation, readings.front,
@@ -342,15 +343,15 @@ class _Progress:
         self.blind = 0
         robot = follower.robot
         heading = None if robot.turn_in_place and v <= 0.0 else a
-        guide = replan_guide(
+        guide = _replan_guide(
             self.fp.grid, self.fp.clearance_map, robot, self.search.markers.points,
-            (x, y), goal, heading, self.p.narrow_clearance,
+            GuideTask((x, y), goal, heading, self.p.narrow_clearance),
         )  # fmt: skip
         if not guide.found or len(guide.points) < 2:
             return follower, target
         follower = GuideFollower(
             np.asarray(guide.points, dtype=np.float64), self.fp.clearance_map, self.fp.grid,
-            robot, self.p,
+            robot, self.p, checked=True,
         )  # fmt: skip
         self.best, self.best_step = follower.remaining(x, y), step
         new = follower.target(x, y, v, a)

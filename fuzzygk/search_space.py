@@ -90,7 +90,12 @@ def boundary_points(grid) -> np.ndarray:
     (N, 2) ndarray of float64
         (x, y) cell centres, sorted row-major (by y, then x).
     """
-    return gk.boundary_points_kernel(check_grid(grid)).astype(np.float64)
+    return _boundary_points(check_grid(grid))
+
+
+def _boundary_points(g: np.ndarray) -> np.ndarray:
+    """:func:`boundary_points` of a checked grid (:func:`fuzzygk.checks.check_grid`)."""
+    return gk.boundary_points_kernel(g).astype(np.float64)
 
 
 @shared_parameters("grid")
@@ -216,6 +221,11 @@ def markers(
     radius = default_merge_radius(robot) if merge_radius is None else float(merge_radius)
     if not (np.isfinite(radius) and radius >= 0):
         raise InputError(f"merge_radius = {merge_radius!r} must be >= 0", field="merge_radius")
+    return _markers(g, c, robot, boundary, radius)
+
+
+def _markers(g: np.ndarray, c: np.ndarray, robot: Robot, boundary, radius: float) -> Markers:
+    """:func:`markers` of a checked grid and clearance map and a checked merge radius."""
     cells = _boundary_cells(g, boundary)
     raw, _ = gk.ray_markers_kernel(g, cells, gk.RAY_DX, gk.RAY_DY)
     kept, dropped = _merge(raw, g, c, robot.half_diagonal, radius)
@@ -330,11 +340,14 @@ class LineOfSight:
     grid : (H, W) array
         The occupancy grid of ``clearance``: the answers are exact.
     radius : float >= 0
+    checked : bool
+        True: ``clearance`` and ``grid`` are already the kernels' arrays (the planner's,
+        checked where the plan entered), taken as they are.
     """
 
-    def __init__(self, clearance, grid, radius: float):
-        self.clearance = _clearance(clearance)
-        self.grid = _optional_grid(grid, self.clearance.shape)
+    def __init__(self, clearance, grid, radius: float, *, checked: bool = False):
+        self.clearance = clearance if checked else _clearance(clearance)
+        self.grid = grid if checked else _optional_grid(grid, self.clearance.shape)
         self.radius = float(radius)
         if not (math.isfinite(self.radius) and self.radius >= 0):
             raise InputError(f"radius = {radius!r} must be >= 0", field="radius")

@@ -35,17 +35,18 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
-from .checks import check_clearance, check_grid, check_number, check_point
-from .clearance import clearance_map
+from .checks import check_clearance, check_number, check_point, kernel_grid
+from .clearance import clearance_of_kernel_grid
 from .docstrings import shared_parameters
 from .errors import InputError
-from .guide import graph_nodes, guide_sequence, lazy_guide, pull_guide, search_graph
+from .guide import _lazy_guide, _pull_guide, graph_nodes, guide_sequence, search_graph
 from .records import BoundaryPoints, GuideSequence, Markers, SearchGraph, StageTiming
 from .robot import Robot
-from .search_space import boundary_points, markers
+from .search_space import _boundary_points, _markers, default_merge_radius
 
 #: Stage names, in the order they run (the keys of :attr:`SearchSpace.timings`).
 STAGES = ("clearance", "boundary_points", "markers", "graph", "guide")
@@ -121,16 +122,37 @@ def build_search_space(
     InputError
         The grid is not 2-D, a point is off the map, the heading is not finite.
     """
-    g = check_grid(grid)
+    g = kernel_grid(grid)
     s = check_point(start, "start", g.shape)
     q = check_point(goal, "goal", g.shape)
     if not isinstance(robot, Robot):
         raise InputError(f"robot must be a fuzzygk.robot.Robot, got {type(robot).__name__}")
     h = None if start_heading is None else check_number(start_heading, "start_heading")
+    return _search_space(g, robot, GuideTask(s, q, h, room), clearance, emit, full_graph)
+
+
+class GuideTask(NamedTuple):
+    """What the guide stages search: from ``start`` to ``goal`` ((2,) float64 (x, y),
+    on the map), leaving with ``start_heading`` (radians, paper convention; None: free),
+    a pulled guide point keeping the clearance ``room`` (None: the default of
+    :func:`fuzzygk.guide.pull_guide`)."""
+
+    start: np.ndarray | tuple[float, float]
+    goal: np.ndarray | tuple[float, float]
+    start_heading: float | None
+    room: float | None
+
+
+def _search_space(
+    g, robot: Robot, task: GuideTask, clearance, emit, full_graph: bool = False
+) -> SearchSpace:
+    """:func:`build_search_space` of the kernels' grid (:func:`fuzzygk.checks.kernel_grid`,
+    checked where the plan entered) and a checked ``task``; the stages below take the grid
+    as it is."""
     clock = _StageClock(emit)
     c, boundary, mk = _grid_stages(g, robot, clearance, clock)
     run = _guide_on_full_graph if full_graph else _guide_lazily
-    graph, guide = run(g, c, robot, (s, q, h, room), mk.points, clock)
+    graph, guide = run(g, c, robot, task, mk.points, clock)
     return SearchSpace(
         boundary=boundary, markers=mk, graph=graph, guide=guide, timings=clock.timings, clearance=c
     )
@@ -156,42 +178,41 @@ def _grid_stages(g, robot, clearance, clock):
     t0 = time.perf_counter()
     if callable(clearance):
         clearance = clearance()
-    c = clearance_map(g) if clearance is None else check_clearance(clearance, g.shape)
+    c = clearance_of_kernel_grid(g) if clearance is None else check_clearance(clearance, g.shape)
     clock.done("clearance", t0)
 
     t0 = time.perf_counter()
-    boundary = BoundaryPoints(points=boundary_points(g))
+    boundary = BoundaryPoints(points=_boundary_points(g))
     clock.done("boundary_points", t0, boundary)
 
     t0 = time.perf_counter()
-    mk = markers(g, robot, clearance=c, boundary=boundary.points)
+    mk = _markers(g, c, robot, boundary.points, default_merge_radius(robot))
     clock.done("markers", t0, mk)
     return c, boundary, mk
 
 
-def _guide_on_full_graph(g, c, robot, task, marker_points, clock):
-    """graph: every pair of nodes tested; guide: searched on that complete graph, pulled.
-    ``task`` = (start, goal, start heading, room)."""
+def _guide_on_full_graph(g, c, robot, task: GuideTask, marker_points, clock):
+    """graph: every pair of nodes tested; guide: searched on that complete graph, pulled."""
     s, q, h, room = task
     t0 = time.perf_counter()
     graph = search_graph(c, robot, s, q, marker_points, grid=g)
     clock.done("graph", t0, graph)
     t0 = time.perf_counter()
-    guide = pull_guide(guide_sequence(graph, h), c, g, robot, h, room)
+    guide = _pull_guide(guide_sequence(graph, h), c, g, robot, h, room)
     clock.done("guide", t0, guide)
     return graph, guide
 
 
-def _guide_lazily(g, c, robot, task, marker_points, clock):
+def _guide_lazily(g, c, robot, task: GuideTask, marker_points, clock):
     """graph: only the node array; guide: the lazy search, segment tests included, then
-    the pull. ``task`` = (start, goal, start heading, room)."""
+    the pull."""
     s, q, h, room = task
     t0 = time.perf_counter()
     nodes = graph_nodes(s, q, marker_points)
     t_nodes = time.perf_counter() - t0
     t0 = time.perf_counter()
-    graph, guide, _ = lazy_guide(c, robot, nodes, h, grid=g)
-    guide = pull_guide(guide, c, g, robot, h, room)
+    graph, guide, _ = _lazy_guide(c, g, robot, nodes, h)
+    guide = _pull_guide(guide, c, g, robot, h, room)
     t_search = time.perf_counter() - t0
     clock.done("graph", t0, graph, seconds=t_nodes)
     clock.done("guide", t0, guide, seconds=t_search)
@@ -220,6 +241,14 @@ def replan_guide(grid, clearance, robot: Robot, markers, start, goal, start_head
     GuideSequence
         ``found`` False when the goal cannot be reached from ``start``.
     """
-    nodes = graph_nodes(start, goal, markers)
-    _, guide, _ = lazy_guide(clearance, robot, nodes, start_heading, grid=grid)
-    return pull_guide(guide, clearance, grid, robot, start_heading, room)
+    g = kernel_grid(grid)
+    c = check_clearance(clearance, g.shape)
+    h = None if start_heading is None else check_number(start_heading, "start_heading")
+    return _replan_guide(g, c, robot, markers, GuideTask(start, goal, h, room))
+
+
+def _replan_guide(g, c, robot: Robot, markers, task: GuideTask) -> GuideSequence:
+    """:func:`replan_guide` of the plan's checked grid and clearance map."""
+    nodes = graph_nodes(task.start, task.goal, markers)
+    _, guide, _ = _lazy_guide(c, g, robot, nodes, task.start_heading)
+    return _pull_guide(guide, c, g, robot, task.start_heading, task.room)

@@ -64,6 +64,9 @@ class GuideFollower:
     params : ResolvedParams
         ``lookahead``, ``lookahead_steps``, ``switch_radius``, ``fixed_corner_deg``,
         ``narrow_clearance``, ``use_guide``.
+    checked : bool
+        True: ``clearance`` and ``grid`` are the planner's, checked where the plan entered
+        (:class:`fuzzygk.search_space.LineOfSight` takes them as they are).
 
     Attributes
     ----------
@@ -73,7 +76,7 @@ class GuideFollower:
         Per guide point: a narrow, large-angle turn, where the target is held.
     """
 
-    def __init__(self, guide: np.ndarray, clearance, grid, robot, params):
+    def __init__(self, guide: np.ndarray, clearance, grid, robot, params, *, checked=False):
         # Python floats: read a few times per step, cheaper than numpy scalars
         self.g = [(x, y) for x, y in guide.tolist()]
         self.n = len(guide)
@@ -81,8 +84,8 @@ class GuideFollower:
         self.clearance = clearance
         self.grid = grid
         self.robot = robot
-        self.sight = LineOfSight(clearance, grid, 0.5 * robot.width)
-        self.ray = LineOfSight(clearance, grid, 0.0)  # seeing, not driving: a thin line
+        self.sight = LineOfSight(clearance, grid, 0.5 * robot.width, checked=checked)
+        self.ray = LineOfSight(clearance, grid, 0.0, checked=checked)  # seeing: a thin line
         self._sight = ((math.nan, math.nan, -1), False)  # the last thin-line answer
         self.p = params
         self.use_guide = params.use_guide

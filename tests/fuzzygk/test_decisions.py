@@ -23,6 +23,7 @@ from fuzzygk.fuzzy import FuzzySystem
 from fuzzygk.guide import search_graph, turning_price
 from fuzzygk.motion import (
     DIAGONAL_WEIGHT,
+    StepOptions,
     StopCheck,
     choose_step,
     governor,
@@ -256,7 +257,7 @@ SPOT = PlannerParams().spot_turn_share * PAPER.max_rotation  # 0.5 * 60 deg = 30
 
 
 def options(cap=math.inf):
-    return (TURNS, SPOT, cap, False)
+    return StepOptions(TURNS, SPOT, cap, settling=False)
 
 
 def step_from(stop, robot, v, turn, deviation=0.0, cap=math.inf, heading=0.0):

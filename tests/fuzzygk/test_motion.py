@@ -11,11 +11,13 @@ from hypothesis import strategies as st
 
 from fuzzygk.clearance import clearance_map
 from fuzzygk.footprint import FootprintOnGrid
-from fuzzygk.motion import StopCheck, choose_step, speed_law, spot_turn
+from fuzzygk.motion import StepOptions, StopCheck, choose_step, speed_law, spot_turn
 from fuzzygk.robot import Robot
 from tests import naive_motion
 
 ROBOT = Robot(length=4, width=4, max_speed=4, max_acceleration=1.5, max_rotation=math.radians(60))
+#: 12 governor turns, 0.5 rad a step on the spot, no corner cap, not settling.
+OPTIONS = StepOptions(governor_turns=12, spot_rate=0.5, speed_cap=1e9, settling=False)
 CAR = Robot(
     length=4,
     width=4,
@@ -77,9 +79,7 @@ def test_spot_turn_only_when_the_deviation_exceeds_what_driving_off_can_correct(
 
 def test_a_robot_at_rest_facing_away_turns_on_the_spot_toward_its_target():
     stop = stop_check(walled())
-    c = choose_step(
-        stop, ROBOT, (30.0, 30.0, 0.0, 0.0), 0.3, 2.5, 50.0, 100.0, (12, 0.5, 1e9, False)
-    )
+    c = choose_step(stop, ROBOT, (30.0, 30.0, 0.0, 0.0), 0.3, 2.5, 50.0, 100.0, OPTIONS)
     assert (c.speed, c.turn, c.governor, c.speed_bound) == (0.0, 0.5, "turn on the spot", "spot")
     assert (c.x, c.y, c.heading) == (30.0, 30.0, 0.5)
 
@@ -90,9 +90,7 @@ def test_a_robot_at_rest_whose_turn_on_the_spot_collides_drives_off_instead():
     g = np.ones((40, 60), np.uint8)
     g[18:23, 1:59] = 0
     stop = stop_check(g)
-    c = choose_step(
-        stop, ROBOT, (30.0, 20.0, math.pi / 2, 0.0), 0.0, 3.0, 50.0, 100.0, (12, 0.5, 1e9, False)
-    )
+    c = choose_step(stop, ROBOT, (30.0, 20.0, math.pi / 2, 0.0), 0.0, 3.0, 50.0, 100.0, OPTIONS)
     assert c.speed > 0 and c.governor.startswith("governor: turn on the spot collided")
 
 
@@ -153,7 +151,7 @@ def test_a_safe_fuzzy_step_that_loses_the_guide_is_replaced_by_one_that_keeps_it
     # it turns the other way, and says why
     stop = stop_check(walled())
     pose = (30.0, 30.0, math.pi / 2, 2.0)
-    args = (stop, ROBOT, pose, 0.3, 0.0, 50.0, 100.0, (12, 0.5, 1e9, False))
+    args = (stop, ROBOT, pose, 0.3, 0.0, 50.0, 100.0, OPTIONS)
     fuzzy = choose_step(*args)
     assert fuzzy.governor == "" and fuzzy.turn == 0.3 and fuzzy.y < 30.0
     kept = choose_step(*args, lambda x, y: y > 30.0)
