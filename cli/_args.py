@@ -3,6 +3,8 @@ a subcommand module never imports the package that loads it)."""
 
 from __future__ import annotations
 
+import argparse
+import math
 from pathlib import Path
 
 
@@ -18,3 +20,74 @@ def add_json_and_plot_args(p, figure: str) -> None:
         metavar="FILE",
         help=f"write {figure}: .png (150 dpi), .pdf or .svg, by the file's suffix",
     )
+
+
+def add_scenario_args(p):
+    p.add_argument(
+        "scenario", help="scenario YAML (maps/env1.yaml), or a map file with --start/--goal"
+    )
+    p.add_argument("--start", nargs=2, type=float, metavar=("X", "Y"))
+    p.add_argument("--goal", nargs=2, type=float, metavar=("X", "Y"))
+    add_json_and_plot_args(p, "a figure")
+    p.add_argument("--zoom", action="store_true", help="zoom the --plot map to the path")
+    p.add_argument(
+        "--max-cells",
+        type=cells_arg,
+        metavar="N",
+        help="refuse maps of more than N cells (default fuzzygk.maps.MAX_CELLS: "
+        "64,000,000, an 8000 x 8000 map)",
+    )
+
+
+def cells_arg(text: str) -> int:
+    """argparse type of ``--max-cells``: a whole number >= 1 (``1e8`` and ``100_000_000``
+    allowed)."""
+    try:
+        v = float(text.replace("_", ""))
+    except ValueError:
+        v = 0.0
+    if not (math.isfinite(v) and v >= 1 and v == int(v)):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a whole number of cells >= 1")
+    return int(v)
+
+
+def add_robot_args(p):
+    g = p.add_argument_group("robot overrides")
+    g.add_argument("--length", type=float)
+    g.add_argument("--width", type=float)
+    g.add_argument("--max-speed", dest="max_speed", type=float)
+    g.add_argument("--max-acceleration", dest="max_acceleration", type=float)
+    g.add_argument("--max-rotation", dest="max_rotation_deg", type=float, metavar="DEG")
+    g.add_argument("--turn-at-max-speed", dest="turn_at_max_speed", type=float)
+    g.add_argument("--min-speed", dest="min_speed", type=float)
+    g.add_argument("--goal-radius", dest="goal_radius", type=float)
+
+
+def add_ros2_args(p, output: bool = False):
+    g = p.add_argument_group("ROS 2 (when the scenario is a rosbag2 folder or an .mcap file)")
+    g.add_argument(
+        "--map-topic", metavar="TOPIC", help="its nav_msgs/msg/OccupancyGrid topic (default /map)"
+    )
+    g.add_argument(
+        "--map-time",
+        type=float,
+        metavar="SECONDS",
+        help="the last map at or before this time from the bag's start (default: the last)",
+    )
+    g.add_argument(
+        "--units",
+        choices=("m", "cells"),
+        help="of --start, --goal, --start-heading: metres and map-frame yaw (default), or "
+        "cells and the paper's heading; robot limits are always cells and steps",
+    )
+    g.add_argument("--start-heading", type=float, metavar="DEG", help="default: at the goal")
+    g.add_argument(
+        "--start-speed", type=float, metavar="CELLS", help="cells per step (default: cruise floor)"
+    )
+    if output:
+        g.add_argument(
+            "--ros2-bag",
+            type=Path,
+            metavar="DIR",
+            help="write the plan as a new rosbag2 folder (MCAP) for ros2 bag play, RViz, Foxglove",
+        )

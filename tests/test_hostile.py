@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fuzzygk.cli import guide as guide_cli
 
 from fuzzygk import cli, exitcodes
 from fuzzygk.errors import InputError, OutputError
@@ -107,7 +108,7 @@ def test_errors_map_to_their_codes(monkeypatch, capsys):
         KeyboardInterrupt(): 130,
     }
     for exc, code in cases.items():
-        monkeypatch.setattr(cli, "cmd_guide", raising(exc))
+        monkeypatch.setattr(guide_cli, "run", raising(exc))
         got, out, err = run(capsys, "guide", MAPS / "env1.yaml")
         assert got == code, exc
         assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
@@ -137,7 +138,7 @@ def test_ctrl_c_inside_a_kernel_is_an_interrupt(error, monkeypatch, capsys):
     """Ctrl-C in a numba kernel surfaces as a SystemError (or, while it compiles, a
     RuntimeError) whose context is the KeyboardInterrupt: it is an interrupt (130), not a
     crash."""
-    monkeypatch.setattr(cli, "cmd_guide", _raised_on_ctrl_c(error))
+    monkeypatch.setattr(guide_cli, "run", _raised_on_ctrl_c(error))
     assert run(capsys, "guide", MAPS / "env1.yaml")[::2] == (130, "fuzzygk: interrupted\n")
 
 
@@ -145,7 +146,7 @@ def test_a_system_error_without_ctrl_c_is_a_bug(monkeypatch):
     def other(args):
         raise SystemError("a real bug")
 
-    monkeypatch.setattr(cli, "cmd_guide", other)
+    monkeypatch.setattr(guide_cli, "run", other)
     with pytest.raises(SystemError, match="a real bug"):
         cli.main(["guide", str(MAPS / "env1.yaml")])
 

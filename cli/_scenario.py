@@ -1,0 +1,120 @@
+"""The scenario and the outputs of ``fuzzygk guide`` and ``fuzzygk plan``: the scenario
+file (or a map with ``--start``/``--goal``, or a rosbag2 map) with the robot overrides, the
+outputs checked before any work, a figure saved aside and renamed."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from fuzzygk.viewer.formats import FIGURE_FORMATS, TABLE_FORMATS, suffix_format
+
+from fuzzygk.errors import InputError
+
+#: Why the guide cost is null in JSON when there is no guide sequence.
+NO_GUIDE = "no guide sequence: the goal cannot be reached with this footprint"
+#: ... and when the reactive planner ran.
+REACTIVE = "the reactive planner (--reactive) has no guide sequence"
+
+
+def scenario_of(args):
+    """The scenario of a guide or plan command line."""
+    return scenario_and_map(args)[0]
+
+
+def scenario_and_map(args):
+    """(scenario, the OccupancyMap it came from, or None when not from a rosbag2 bag)."""
+    from fuzzygk.scenario import load_scenario
+
+    overrides = {}
+    for key in (
+        "length",
+        "width",
+        "max_speed",
+        "max_acceleration",
+        "max_rotation_deg",
+        "turn_at_max_speed",
+        "min_speed",
+        "goal_radius",
+    ):
+        val = getattr(args, key, None)
+        if val is not None:
+            overrides[key] = val
+    if is_rosbag(args.scenario):
+        from fuzzygk.recorders.ros2_map import bag_scenario
+
+        return bag_scenario(
+            args.scenario,
+            args.start,
+            args.goal,
+            topic=args.map_topic or "/map",
+            time=args.map_time,
+            units=args.units or "m",
+            start_heading_deg=args.start_heading,
+            start_speed=args.start_speed,
+            robot_overrides=overrides or None,
+        )
+    refuse_ros2_flags(args)
+    scn = load_scenario(
+        args.scenario,
+        start=args.start,
+        goal=args.goal,
+        robot_overrides=overrides or None,
+        **({} if args.max_cells is None else {"max_cells": args.max_cells}),
+    )
+    return scn, None
+
+
+def refuse_ros2_flags(args) -> None:
+    """The ROS 2 map flags name nothing on a map that is not a bag: say so."""
+    given = [
+        f
+        for f in ("map_topic", "map_time", "start_heading", "start_speed")
+        if getattr(args, f, None) is not None
+    ]
+    if getattr(args, "units", None) == "m":
+        given.append("units m")
+    if given:
+        raise InputError(
+            f"--{given[0].replace('_', '-')} applies to a rosbag2 map only (a folder with "
+            "metadata.yaml, or an .mcap file)",
+            source=args.scenario,
+        )
+
+
+def is_rosbag(path: str) -> bool:
+    """A rosbag2 recording as the scenario: a folder, or an .mcap file."""
+    return Path(path).is_dir() or Path(path).suffix.lower() == ".mcap"
+
+
+def save_figure(fig, path: Path):
+    from fuzzygk.recorders.outputs import atomic
+
+    with atomic(path, option="--plot") as tmp:
+        fig.savefig(tmp, dpi=150, bbox_inches="tight", format=figure_format(path))
+
+
+def figure_format(path: Path) -> str:
+    return suffix_format(path, FIGURE_FORMATS, "--plot")
+
+
+def inputs_of(scn, args) -> dict:
+    """What a guide or plan run reads, for :func:`fuzzygk.recorders.outputs.check_outputs`."""
+    return {
+        "the scenario": scn.source,
+        "the scenario's map": scn.map.source,
+        "the rule base": getattr(args, "rule_base", None),
+    }
+
+
+def check_scenario_outputs(scn, args, options) -> None:
+    """Every output of ``options`` (``--plot`` ...) checked before any work (see
+    :func:`fuzzygk.recorders.outputs.check_outputs`); formats checked by suffix first."""
+    outputs = {f"--{o}": getattr(args, o, None) for o in options}
+    if not any(p is not None for p in outputs.values()):
+        return
+    if args.plot is not None:
+        figure_format(args.plot)
+    suffix_format(getattr(args, "table", None), TABLE_FORMATS, "--table")
+    from fuzzygk.recorders.outputs import check_outputs
+
+    check_outputs(outputs, inputs_of(scn, args))

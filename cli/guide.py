@@ -1,0 +1,90 @@
+"""``fuzzygk guide``: the search space and the Dijkstra guide sequence of a scenario (paper
+section 3), as text or JSON, and a figure with ``--plot``."""
+
+from __future__ import annotations
+
+from fuzzygk.jsonout import dumps_strict
+
+from ._args import add_robot_args, add_ros2_args, add_scenario_args
+from ._scenario import NO_GUIDE, check_scenario_outputs, save_figure, scenario_of
+
+
+def add_arguments(p) -> None:
+    add_scenario_args(p)
+    p.add_argument(
+        "--full-graph",
+        action="store_true",
+        help="build the whole visibility graph (default: only the pairs the search needs; "
+        "--plot implies it)",
+    )
+    add_robot_args(p)
+    add_ros2_args(p)
+
+
+def _fmt_pt(p):
+    return f"({p[0]:.1f}, {p[1]:.1f})"
+
+
+def run(args) -> int:
+    from fuzzygk.stages import build_search_space
+
+    scn = scenario_of(args)
+    check_scenario_outputs(scn, args, ("plot",))
+    s = build_search_space(
+        scn.map.grid,
+        scn.robot,
+        scn.start,
+        scn.goal,
+        scn.start_heading,
+        full_graph=args.full_graph or args.plot is not None,
+    )
+    g = s.guide
+    out = {
+        "scenario": scn.name,
+        "boundary_points": int(len(s.boundary.points)),
+        "raw_markers": int(len(s.markers.raw)),
+        "markers": int(len(s.markers.points)),
+        "graph_nodes": int(len(s.graph.nodes)),
+        "graph_edges": int(len(s.graph.edges)),
+        "pruned_edges": int(s.graph.pruned_edges),
+        "complete_graph": bool(s.graph.complete),
+        "turning_radius": s.graph.turning_radius,
+        "found": bool(g.found),
+        "guide_sequence": [[float(a), float(b)] for a, b in g.points],
+        "cost": float(g.cost),
+        "length": float(g.length),
+        "turning_cost": float(g.turning_cost),
+        "stage_ms": {k: v * 1e3 for k, v in s.timings.items()},
+    }
+    if args.json:
+        reasons = dict.fromkeys(("cost", "length", "turning_cost"), NO_GUIDE)
+        print(dumps_strict(out, reasons))
+    else:
+        print(f"scenario        {scn.name}")
+        print(f"boundary points {out['boundary_points']}")
+        print(f"markers         {out['markers']} kept of {out['raw_markers']} raw")
+        print(
+            f"graph           {out['graph_nodes']} nodes, {out['graph_edges']} edges "
+            + (
+                f"({out['pruned_edges']} visible pairs pruned)"
+                if s.graph.complete
+                else "(the visible pairs the lazy search found; --full-graph for all)"
+            )
+        )
+        if g.found:
+            print(
+                f"guide sequence  {len(g.points)} points: "
+                + " -> ".join(_fmt_pt(p) for p in g.points)
+            )
+            print(
+                f"cost            {g.cost:.2f} (length {g.length:.2f} + turning price "
+                f"{g.turning_cost:.2f}, r = {s.graph.turning_radius:.3f})"
+            )
+        else:
+            print("guide sequence  none: the goal cannot be reached with this footprint")
+        print("stage times     " + ", ".join(f"{k} {v:.2f} ms" for k, v in out["stage_ms"].items()))
+    if args.plot:
+        from fuzzygk.viewer.plotting import guide_figure
+
+        save_figure(guide_figure(scn, s, zoom=args.zoom), args.plot)
+    return 0 if g.found else 1

@@ -1,0 +1,204 @@
+"""``fuzzygk plan``: the full Fuzzy-GK plan of a scenario, the paper's Table 1, with its
+recordings (``--mcap``, ``--rrd``, ``--ros2-bag``), its step table (``--table``) and a
+figure (``--plot``)."""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+from fuzzygk.viewer.formats import TABLE_FORMATS, suffix_format
+
+from fuzzygk.errors import InputError
+from fuzzygk.jsonout import dumps_strict
+
+from ._args import add_robot_args, add_ros2_args, add_scenario_args
+from ._scenario import NO_GUIDE, REACTIVE, check_scenario_outputs, save_figure, scenario_and_map
+
+
+def add_arguments(p) -> None:
+    add_scenario_args(p)
+    add_robot_args(p)
+    p.add_argument(
+        "--table", type=Path, help="write the step table (.csv or .parquet, by the suffix)"
+    )
+    p.add_argument("--mcap", type=Path, help="record every stage to an MCAP file")
+    p.add_argument("--rrd", type=Path, help="record every stage to a Rerun .rrd file")
+    p.add_argument(
+        "--no-timings",
+        action="store_true",
+        help="leave wall-clock timings out of the MCAP (byte-identical reruns)",
+    )
+    p.add_argument(
+        "--reactive", action="store_true", help="the traditional fuzzy planner: no guide sequence"
+    )
+    p.add_argument("--max-steps", type=int, help="step budget")
+    p.add_argument(
+        "--rule-base",
+        type=Path,
+        metavar="FILE",
+        help="rule base TOML (default: the packaged fuzzygk/fuzzy/rulebase.toml)",
+    )
+    p.add_argument("--rows", type=int, default=30, help="table rows to print")
+    add_ros2_args(p, output=True)
+
+
+def _summary_dict(res) -> dict:
+    s = res.summary
+    return {
+        "scenario": res.scenario.name,
+        "success": s.success,
+        "reason": s.reason,
+        "steps": s.steps,
+        "path_length": s.path_length,
+        "guide_cost": s.guide_cost,
+        "min_clearance": s.min_clearance,
+        "max_abs_turn": s.max_abs_turn,
+        "max_abs_turn_deg": math.degrees(s.max_abs_turn),
+        "max_abs_speed_change": s.max_abs_speed_change,
+        "stage_ms": {k: v * 1e3 for k, v in s.stage_seconds.items()},
+    }
+
+
+TABLE_COLUMNS = (
+    ("Step", "step", "{:>5d}"),
+    ("X", "x", "{:>10.4f}"),
+    ("Y", "y", "{:>10.4f}"),
+    ("Angle", "angle", "{:>9.6f}"),
+    ("Speed", "speed", "{:>9.6f}"),
+    ("Price", "price", "{:>10.4f}"),
+    ("turn", "turn", "{:>9.6f}"),
+    ("mode", "mode", "{:>8}"),
+)
+
+
+def _table_rows(table) -> list[dict]:
+    cols = {name: getattr(table, attr).tolist() for name, attr, _ in TABLE_COLUMNS}
+    return [dict(zip(cols, vals)) for vals in zip(*cols.values())]
+
+
+def _print_table(table, rows: int) -> None:
+    """Table 1 as text: the first and last rows when there are more than ``rows``."""
+    n = len(table)
+    if rows <= 0:
+        return
+    idx = (
+        list(range(n))
+        if n <= rows
+        else list(range(rows - rows // 3)) + [-1] + list(range(n - rows // 3, n))
+    )
+    widths = [len(fmt.format(getattr(table, attr)[0])) for _, attr, fmt in TABLE_COLUMNS]
+    print("  ".join(name.rjust(w) for (name, _, _), w in zip(TABLE_COLUMNS, widths)))
+    for i in idx:
+        if i < 0:
+            print("  ".join("...".rjust(w) for w in widths))
+            continue
+        print(
+            "  ".join(fmt.format(getattr(table, attr)[i].item()) for _, attr, fmt in TABLE_COLUMNS)
+        )
+
+
+def _rule_base(path: Path | None):
+    """The FuzzySystem of ``--rule-base FILE`` (None: the packaged one), checked against the
+    planner's inputs; errors are InputErrors naming the file."""
+    if path is None:
+        return None
+    from fuzzygk.controller import bind_inputs
+    from fuzzygk.fuzzy import FuzzySystem
+
+    fis = FuzzySystem.from_toml(path)
+    bind_inputs(fis)
+    return fis
+
+
+def _open_recorders(stack, args) -> list:
+    """The recorders of ``--mcap`` and ``--rrd``, entered on ``stack``."""
+    recs = []
+    if args.mcap:
+        from fuzzygk.recorders.mcap_recorder import McapRecorder
+
+        recs.append(stack.enter_context(McapRecorder(args.mcap, timings=not args.no_timings)))
+    if args.rrd:
+        from fuzzygk.recorders.rerun_recorder import RerunRecorder
+
+        recs.append(stack.enter_context(RerunRecorder(args.rrd)))
+    return recs
+
+
+def _tell_kept(recs) -> None:
+    """After an exception: name the partial recordings left by the recorders."""
+    for rec in recs:
+        if getattr(rec, "kept", None) is not None and rec.kept.exists():
+            print(
+                f"fuzzygk plan: the recording so far is kept in {rec.kept} "
+                f"({rec.path} is left as it was)",
+                file=sys.stderr,
+            )
+
+
+def _write_table(table, path: Path) -> None:
+    """The step table as CSV or Parquet (by suffix), written atomically."""
+    from fuzzygk.recorders.outputs import atomic
+
+    fmt = suffix_format(path, TABLE_FORMATS, "--table")
+    df = table.to_polars()  # polars only when a file is asked for (0.4 s import)
+    with atomic(path, option="--table") as tmp:
+        if fmt == "parquet":
+            df.write_parquet(tmp)
+        else:
+            df.write_csv(tmp)
+
+
+def run(args) -> int:
+    from contextlib import ExitStack
+
+    from fuzzygk.planner import PlannerParams, plan
+    from fuzzygk.recorder import TeeRecorder
+
+    if args.max_steps is not None and args.max_steps < 1:
+        raise InputError(f"{args.max_steps} must be a whole number >= 1", field="--max-steps")
+    scn, occupancy = scenario_and_map(args)
+    params = PlannerParams(use_guide=not args.reactive, max_steps=args.max_steps)
+    fuzzy = _rule_base(args.rule_base)
+    check_scenario_outputs(scn, args, ("plot", "table", "mcap", "rrd"))
+    if args.ros2_bag:
+        from fuzzygk.recorders.ros2_bag import check_new_bag
+
+        check_new_bag(args.ros2_bag)  # before planning: a bag is never overwritten
+    recs = []
+    try:
+        with ExitStack() as stack:
+            recs = _open_recorders(stack, args)
+            res = plan(
+                scn, params=params, recorder=TeeRecorder(*recs) if recs else None, fuzzy=fuzzy
+            )
+    except BaseException:
+        _tell_kept(recs)
+        raise
+    if args.ros2_bag:
+        from fuzzygk.recorders.ros2_bag import write_plan_bag
+
+        write_plan_bag(args.ros2_bag, res, occupancy=occupancy)
+    if args.table:
+        _write_table(res.table, args.table)
+    summ = _summary_dict(res)
+    if args.json:
+        summ["table"] = _table_rows(res.table)
+        why = REACTIVE if args.reactive else NO_GUIDE
+        print(dumps_strict(summ, {"guide_cost": why}))
+    else:
+        _print_table(res.table, args.rows)
+        print(("SUCCESS: " if res.success else "FAILURE: ") + res.reason)
+        print(
+            f"steps {summ['steps']}, path length {summ['path_length']:.2f}, guide cost "
+            f"{summ['guide_cost']:.2f}, min clearance {summ['min_clearance']:.2f}, "
+            f"max |turn| {summ['max_abs_turn_deg']:.1f} deg, max |dv| "
+            f"{summ['max_abs_speed_change']:.3f}"
+        )
+        print("stage times " + ", ".join(f"{k} {v:.2f} ms" for k, v in summ["stage_ms"].items()))
+    if args.plot:
+        from fuzzygk.viewer.plotting import plan_figure
+
+        save_figure(plan_figure(res, zoom=args.zoom), args.plot)
+    return 0 if res.success else 1
