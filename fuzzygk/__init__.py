@@ -16,29 +16,19 @@ from __future__ import annotations
 
 import importlib
 
-#: Each public name and the module of fuzzygk that defines it.
-_NAMES = {
-    "__version__": "_version",
-    "plan": "planner",
-    "PlanResult": "planner",
-    "default_fuzzy_system": "planner",
-    "PlannerParams": "params",
-    "load_scenario": "scenario",
-    "make_scenario": "scenario",
-    "map_scenario": "scenario",
-    "Scenario": "scenario",
-    "Robot": "robot",
-    "GridMap": "maps",
-    "load_map": "maps",
-    "Recorder": "recorder",
-    "MemoryRecorder": "recorder",
-    "NullRecorder": "recorder",
-    "TeeRecorder": "recorder",
-    "FuzzyGKError": "errors",
-    "InputError": "errors",
-    "MapError": "errors",
-    "ScenarioError": "errors",
+#: The modules of fuzzygk and the public names each defines.
+_MODULES = {
+    "_version": ("__version__",),
+    "planner": ("plan", "PlanResult", "default_fuzzy_system"),
+    "params": ("PlannerParams",),
+    "scenario": ("load_scenario", "make_scenario", "map_scenario", "Scenario"),
+    "robot": ("Robot",),
+    "maps": ("GridMap", "load_map"),
+    "recorder": ("Recorder", "MemoryRecorder", "NullRecorder", "TeeRecorder"),
+    "errors": ("FuzzyGKError", "InputError", "MapError", "ScenarioError"),
 }
+#: Each public name and the module that defines it.
+_NAMES = {name: module for module, names in _MODULES.items() for name in names}
 
 __all__ = list(_NAMES)
 
