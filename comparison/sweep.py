@@ -45,8 +45,15 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING, NamedTuple
 
 from ._sweep_tasks import Shared, Task, resolve
+
+if TYPE_CHECKING:
+    from fuzzygk.scenario import Scenario
+
+    from .optimum import Optimum
+    from .registry import RunOptions
 
 #: Columns every dataset file starts with.
 KEY_COLUMNS = ("key", "map", "rule_base")
@@ -121,20 +128,32 @@ def optimum_of(light, gmap):
     return footprint_optimum(scenario_on(light, gmap))
 
 
-def context_of(light, gmap, options) -> tuple:
-    """(scenario, optimum, options): what every run of one scenario needs, as one value (a
-    task with one dependency costs Dask less than one with three)."""
+class RunContext(NamedTuple):
+    """What every run of one scenario needs, as one value (a task with one dependency
+    costs Dask less than one with three)."""
+
+    #: The scenario on its map (:func:`scenario_on`).
+    scenario: Scenario
+    #: Its footprint optimum (:func:`optimum_of`), the yardstick of the path lengths.
+    optimum: Optimum
+    #: The runs' options.
+    options: RunOptions
+
+
+def context_of(light, gmap, options) -> RunContext:
+    """The :class:`RunContext` of the scenario ``light`` on ``gmap``."""
     scn = scenario_on(light, gmap)
-    return scn, optimum_of(light, gmap), options
+    return RunContext(scn, optimum_of(light, gmap), options)
 
 
-def bench_row(context: tuple, planner: str, seed) -> dict:
+def bench_row(context: RunContext, planner: str, seed) -> dict:
     """:func:`fuzzygk.comparison.harness.run_planner`'s row of one run in ``context``
     (:func:`context_of`)."""
     from .harness import run_planner
 
-    scn, optimum, options = context
-    return run_planner(scn, planner, seed, optimum=optimum, options=options)
+    return run_planner(
+        context.scenario, planner, seed, optimum=context.optimum, options=context.options
+    )
 
 
 def bench_warm_up(planner: str, options) -> None:
@@ -144,10 +163,10 @@ def bench_warm_up(planner: str, options) -> None:
     _warm_up([planner], options)
 
 
-def bench_context_warm_up(planner: str, context: tuple) -> None:
+def bench_context_warm_up(planner: str, context: RunContext) -> None:
     """:func:`bench_warm_up` with the options of a :func:`context_of` (a task's warm-up
     then needs no value the task does not)."""
-    bench_warm_up(planner, context[2])
+    bench_warm_up(planner, context.options)
 
 
 def _shared_options(options) -> Shared:
