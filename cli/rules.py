@@ -35,8 +35,8 @@ import numpy as np
 
 from fuzzygk import exitcodes
 
-#: Default number of sampled inputs of ``rules check`` (seconds: scikit-fuzzy takes about
-#: 3 ms an input).
+#: Default number of sampled inputs of ``rules check`` (seconds: scikit-fuzzy takes a few
+#: milliseconds an input, the kernel microseconds).
 SAMPLES = 2000
 #: Default largest allowed difference of the crisp output, in the output's units.
 TOLERANCE = 1e-6
