@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import importlib.metadata
 import importlib.util
 import os
 import shutil
@@ -30,8 +31,10 @@ import numba
 NJIT_OPTIONS = {"cache": True, "nogil": True, "fastmath": False, "error_model": "numpy"}
 #: Cache folders (one per source digest) kept, the newest first; and any used lately.
 KEEP_CACHES, KEEP_SECONDS = 3, 86400.0
-#: The package and its subpackages with folders of their own: their numba sources' digest.
-PACKAGES = ("fuzzygk", "fuzzygk.recorders", "fuzzygk.viewer", "fuzzygk.comparison", "fuzzygk.cli")
+#: The entry-point group where the installation names the subpackages that have folders of
+#: their own (pyproject.toml): their numba sources are digested with the core's, and the
+#: core names no layer above it.
+SOURCES = "fuzzygk.sources"
 
 try:  # numba's cache machinery (private names)
     from numba.core import caching
@@ -83,9 +86,12 @@ def source_digest(*roots: Path) -> str:
 
 
 def package_roots() -> list[Path]:
-    """The folders of :data:`PACKAGES`, as installed (editable or not)."""
-    specs = (importlib.util.find_spec(name) for name in PACKAGES)
-    return [Path(p) for s in specs if s for p in s.submodule_search_locations or ()]
+    """This package's folder and those of the subpackages named in :data:`SOURCES`, as
+    installed (an editable install keeps them apart; a wheel's are inside the first)."""
+    names = [ep.value for ep in importlib.metadata.entry_points(group=SOURCES)]
+    specs = (importlib.util.find_spec(name) for name in names)
+    found = [Path(p) for s in specs if s for p in s.submodule_search_locations or ()]
+    return [Path(__file__).resolve().parent, *found]
 
 
 def prune(base: Path, here: Path) -> Path:
