@@ -1,12 +1,16 @@
 """First run and warm run of ``fuzzygk plan maps/env1.yaml --rows 0`` as a whole process.
 
-    python -m benchmarks.bench_first_run [--cold 2] [--warm 3] [--breakdown]
+    python -m benchmarks.bench_first_run [--cold 2] [--warm 3] [--python EXE ...]
+        [--markdown FILE] [--breakdown]
 
 The first run starts with an empty numba cache (``NUMBA_CACHE_DIR`` pointed at a new
 temporary folder, so every kernel compiles); the warm run finds that folder filled. Each is
 timed as wall seconds and as CPU seconds (user + system; steadier than wall time when other
 processes share the cores), medians of ``--cold`` and ``--warm`` runs, with the load average
-before and after. Run it with the Python to measure (``/tmp/venv313/bin/python -m ...``).
+before and after, for this Python or each ``--python`` given (an interpreter with the
+package installed). ``--markdown FILE`` also writes the table for ``python -m
+tools.docs_table``.
+
 With ``--breakdown``, instead: in one first-run process, each kernel's compile seconds
 (numba's compile events, exclusive of the kernels it calls) and each stage's seconds.
 """
@@ -16,7 +20,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import resource
 import statistics
 import subprocess
@@ -40,11 +43,11 @@ def _env(cache_dir) -> dict:
     return env
 
 
-def _run(cmd, env) -> tuple[float, float, str]:
+def _run(cmd, env, cwd) -> tuple[float, float, str]:
     """Wall seconds, CPU seconds (user + system) and stdout of one child process."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    done = subprocess.run(cmd, env=env, cwd=ROOT, capture_output=True, text=True)
+    done = subprocess.run(cmd, env=env, cwd=cwd, capture_output=True, text=True)
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if done.returncode != 0:
@@ -83,7 +86,7 @@ def _breakdown_child() -> None:
 def _breakdown() -> None:
     with tempfile.TemporaryDirectory() as cache:
         cmd = [sys.executable, "-m", "benchmarks.bench_first_run", "--child"]
-        wall, cpu, out = _run(cmd, _env(cache))
+        wall, cpu, out = _run(cmd, _env(cache), ROOT)
     data = json.loads(out.strip().splitlines()[-1])
     print(f"first-run process: wall {wall:.2f} s, cpu {cpu:.2f} s")
     print(f"  imports {data['import']:.2f} s, import + plan {data['total']:.2f} s")
@@ -99,10 +102,51 @@ def _load() -> str:
     return "/".join(f"{x:.1f}" for x in os.getloadavg())
 
 
+def _measure(python: str, n_cold: int, n_warm: int) -> dict:
+    """The first and warm runs of ``fuzzygk plan`` under interpreter ``python``."""
+    cmd = [python, *CMD[1:]]
+    about = [
+        python,
+        "-c",
+        "import platform, numba; print(platform.python_version(), numba.__version__)",
+    ]
+    version, numba_version = subprocess.run(about, capture_output=True, text=True).stdout.split()
+    load = [_load()]
+    with tempfile.TemporaryDirectory() as tmp:  # also the runs' folder: the package as installed
+        cold = [_run(cmd, _env(Path(tmp) / f"cache{k}"), tmp)[:2] for k in range(n_cold)]
+        warm = [_run(cmd, _env(Path(tmp) / "cache0"), tmp)[:2] for _ in range(n_warm)]
+    load.append(_load())
+    return {"python": version, "numba": numba_version, "cold": cold, "warm": warm, "load": load}
+
+
+def _median(runs, k=0) -> float:
+    return statistics.median(r[k] for r in runs)
+
+
+def _markdown(results) -> str:
+    rows = [
+        "| Python | numba | first run (empty cache: every kernel compiles) | warm run "
+        "| load average (1/5/15 min) before, after |",
+        "|---|---|---|---|---|",
+    ]
+    for r in results:
+        cold, warm = r["cold"], r["warm"]
+        rows.append(
+            f"| {r['python']} | {r['numba']} | {_median(cold):.1f} s ({_median(cold, 1):.1f} s "
+            f"cpu; median of {len(cold)}) | {_median(warm):.2f} s ({_median(warm, 1):.2f} s cpu; "
+            f"median of {len(warm)}) | {r['load'][0]}, {r['load'][1]} |"
+        )
+    return "\n".join(rows) + "\n"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--cold", type=int, default=2, help="first runs, each with an empty cache")
     ap.add_argument("--warm", type=int, default=3, help="warm runs")
+    ap.add_argument(
+        "--python", action="append", help="the interpreter to measure (repeatable; this one)"
+    )
+    ap.add_argument("--markdown", type=Path, help="also write the table (tools.docs_table)")
     ap.add_argument("--breakdown", action="store_true", help="instead: per-kernel compile times")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -110,18 +154,15 @@ def main() -> None:
         return _breakdown_child()
     if args.breakdown:
         return _breakdown()
-    import numba
-
-    print(f"Python {platform.python_version()}, numba {numba.__version__}, {os.cpu_count()} CPUs")
-    print(f"load average (1/5/15 min) before: {_load()}")
-    cold, warm = [], []
-    with tempfile.TemporaryDirectory() as tmp:
-        for k in range(max(1, args.cold)):  # the warm runs use the first one's cache
-            cold.append(_run(CMD, _env(Path(tmp) / f"cache{k}"))[:2])
-        warm = [_run(CMD, _env(Path(tmp) / "cache0"))[:2] for _ in range(args.warm)]
-    _report("first run (empty NUMBA_CACHE_DIR: every kernel compiles)", cold)
-    _report("warm run (kernels cached)", warm)
-    print(f"load average after: {_load()}")
+    results = []
+    for python in args.python or [sys.executable]:
+        results.append(r := _measure(python, max(1, args.cold), args.warm))
+        print(f"Python {r['python']}, numba {r['numba']}, {os.cpu_count()} CPUs")
+        _report("  first run (empty NUMBA_CACHE_DIR: every kernel compiles)", r["cold"])
+        _report("  warm run (kernels cached)", r["warm"])
+        print(f"  load average (1/5/15 min) before, after: {r['load'][0]}, {r['load'][1]}")
+    if args.markdown:
+        args.markdown.write_text(_markdown(results))
 
 
 def _report(label, runs) -> None:
