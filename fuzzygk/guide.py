@@ -141,7 +141,12 @@ def search_graph(
     """
     c = _clearance(clearance)
     g = _optional_grid(grid, c.shape)
-    nodes = graph_nodes(start, goal, markers)
+    return _search_graph(c, g, robot, graph_nodes(start, goal, markers), prune)
+
+
+def _search_graph(c, g, robot: Robot, nodes, prune: bool = True) -> SearchGraph:
+    """:func:`search_graph` of checked arrays (the clearance map, the kernels' grid or a
+    (0, 0) one, the nodes of :func:`graph_nodes`)."""
     pairs = vk.visible_pairs_kernel(g, c, nodes, 0.5 * robot.width, SAMPLE_SPACING)
     pruned = 0
     if prune and pairs.shape[0]:

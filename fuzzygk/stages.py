@@ -43,7 +43,7 @@ from .checks import check_clearance, check_number, check_point, kernel_grid
 from .clearance import clearance_of_kernel_grid
 from .docstrings import shared_parameters
 from .errors import InputError
-from .guide import _lazy_guide, _pull_guide, graph_nodes, guide_sequence, search_graph
+from .guide import _lazy_guide, _pull_guide, _search_graph, graph_nodes, guide_sequence
 from .records import BoundaryPoints, GuideSequence, Markers, SearchGraph, StageTiming
 from .robot import Robot
 from .search_space import _boundary_points, _markers, default_merge_radius
@@ -195,7 +195,7 @@ def _guide_on_full_graph(g, c, robot, task: GuideTask, marker_points, clock):
     """graph: every pair of nodes tested; guide: searched on that complete graph, pulled."""
     s, q, h, room = task
     t0 = time.perf_counter()
-    graph = search_graph(c, robot, s, q, marker_points, grid=g)
+    graph = _search_graph(c, g, robot, graph_nodes(s, q, marker_points))
     clock.done("graph", t0, graph)
     t0 = time.perf_counter()
     guide = _pull_guide(guide_sequence(graph, h), c, g, robot, h, room)

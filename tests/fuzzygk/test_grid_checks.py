@@ -57,10 +57,12 @@ def test_a_plan_checks_no_grid_below_its_map(grid_checks):
     assert len(grid_checks) == loaded
 
 
-def test_a_public_stage_called_directly_checks_its_grid_once(grid_checks):
+@pytest.mark.parametrize("full_graph", [False, True])
+def test_a_public_stage_called_directly_checks_its_grid_once(grid_checks, full_graph):
     grid = np.zeros((30, 30), dtype=np.uint8)
-    space = build_search_space(grid, ROBOT, (3, 3), (26, 26), 0.0)
-    assert space.guide.found
+    grid[10:20, 14:16] = 1
+    space = build_search_space(grid, ROBOT, (3, 15), (26, 15), 0.0, full_graph=full_graph)
+    assert space.guide.found and len(space.guide.points) > 2
     assert len(grid_checks) == 1
 
 
