@@ -154,9 +154,9 @@ def _is_terminal(stream) -> bool:
 
 
 #: The commands that plan, and so run the numba kernels; and about how long the first run of
-#: ``fuzzygk plan`` spends compiling them (2 cores, Python 3.11 to 3.13).
+#: ``fuzzygk plan`` spends compiling them (39-41 s on 2 cores, Python 3.11 to 3.13).
 _COMPILING = ("plan", "guide", "bench", "tune")
-_COMPILE_SECONDS = 30
+_COMPILE_SECONDS = 40
 
 
 @contextmanager
