@@ -3,12 +3,13 @@
 numba keys a cached kernel on its own source file only, so after a change to a helper in
 another module (``_heap.py``, ``angles.py``) a kernel that inlined the old helper would load
 unchanged. The package's kernels (functions of ``fuzzygk.*`` modules) are therefore cached in
-a folder named by a digest of every numba source of the installed package
-(:func:`cache_folder`): ``$NUMBA_CACHE_DIR/fuzzygk/<digest>`` when numba has a cache folder,
-else ``$XDG_CACHE_HOME/fuzzygk-numba/<digest>`` (``~/.cache``); the newest
-:data:`KEEP_CACHES` and any used within a day are kept. numba's configuration is left alone:
-any other function is cached where numba puts it. The private numba names this takes are
-all here; without them (another numba), without a writable folder, or with
+a folder named by a digest of the numba sources they can reach (:func:`kernel_roots`: the
+core's folder and that of the kernel's own subpackage): ``$NUMBA_CACHE_DIR/fuzzygk/<digest>``
+when numba has a cache folder, else ``$XDG_CACHE_HOME/fuzzygk-numba/<digest>``
+(``~/.cache``); the newest :data:`KEEP_CACHES` and any used within a day are kept. They load
+without numba's compiler set-up (:class:`_Cache`). numba's configuration is left alone: any
+other function is cached where numba puts it. The private numba names this takes are all
+here; without them (another numba), without a writable folder, or with
 ``FUZZYGK_NUMBA_CACHE=in-tree``, the kernels get numba's plain ``cache=True``.
 """
 
@@ -16,10 +17,9 @@ from __future__ import annotations
 
 import functools
 import hashlib
-import importlib.metadata
-import importlib.util
 import os
 import shutil
+import sys
 import time
 from contextlib import contextmanager, nullcontext
 from pathlib import Path
@@ -31,10 +31,8 @@ import numba
 NJIT_OPTIONS = {"cache": True, "nogil": True, "fastmath": False, "error_model": "numpy"}
 #: Cache folders (one per source digest) kept, the newest first; and any used lately.
 KEEP_CACHES, KEEP_SECONDS = 3, 86400.0
-#: The entry-point group where the installation names the subpackages that have folders of
-#: their own (pyproject.toml): their numba sources are digested with the core's, and the
-#: core names no layer above it.
-SOURCES = "fuzzygk.sources"
+#: The core's folder: its numba sources join every kernel's digest.
+CORE = Path(__file__).resolve().parent
 
 try:  # numba's cache machinery (private names)
     from numba.core import caching
@@ -58,7 +56,10 @@ try:  # numba's cache machinery (private names)
 
         @classmethod
         def from_function(cls, py_func, py_file):
-            self = cls(cache_folder(), py_func)
+            folder = cache_folder(kernel_roots(py_func.__module__))
+            if folder is None:
+                return None
+            self = cls(folder, py_func)
             try:
                 self.ensure_cache_path()
             except OSError:
@@ -69,7 +70,23 @@ try:  # numba's cache machinery (private names)
         _locator_classes = [_Locator, *caching.CacheImpl._locator_classes]
 
     class _Cache(caching.FunctionCache):
+        """numba's function cache in the digest folder. Before it loads a cached kernel numba
+        refreshes its typing and target contexts, importing and registering every
+        implementation it could compile with (about 0.5 s of a warm ``fuzzygk plan``);
+        loading compiled code needs only numba's runtime, whose symbols the code calls. A
+        kernel that does not load is compiled as usual, and the compiler refreshes first."""
+
         _impl_class = _Impl
+
+        def load_overload(self, sig, target_context):
+            rtsys.initialize(target_context)
+            with self._guard_against_spurious_io_errors():
+                return self._load_overload(sig, target_context)
+
+    from numba.core.runtime import rtsys
+
+    for _name in ("_load_overload", "_guard_against_spurious_io_errors"):
+        getattr(caching.FunctionCache, _name)  # AttributeError: another numba, plain cache
 
 except (ImportError, AttributeError):
     _Cache = None
@@ -85,13 +102,15 @@ def source_digest(*roots: Path) -> str:
     return h.hexdigest()[:16]
 
 
-def package_roots() -> list[Path]:
-    """This package's folder and those of the subpackages named in :data:`SOURCES`, as
-    installed (an editable install keeps them apart; a wheel's are inside the first)."""
-    names = [ep.value for ep in importlib.metadata.entry_points(group=SOURCES)]
-    specs = (importlib.util.find_spec(name) for name in names)
-    found = [Path(p) for s in specs if s for p in s.submodule_search_locations or ()]
-    return [Path(__file__).resolve().parent, *found]
+@functools.cache
+def kernel_roots(module: str) -> tuple[Path, ...]:
+    """The folders whose numba sources a kernel of ``module`` can reach: the core's, and the
+    folder of its subpackage when that is a folder of its own (an editable install keeps the
+    subpackages apart; a wheel's are inside the core's). A module's parents are imported
+    before it, so its subpackage is in ``sys.modules``."""
+    sub = sys.modules.get(".".join(module.split(".")[:2])) if module.count(".") > 1 else None
+    paths = {Path(p).resolve() for p in getattr(sub, "__path__", ())}
+    return (CORE, *sorted(p for p in paths if not p.is_relative_to(CORE)))
 
 
 def prune(base: Path, here: Path) -> Path:
@@ -109,8 +128,9 @@ def prune(base: Path, here: Path) -> Path:
 
 
 @functools.cache
-def cache_folder() -> Path | None:
-    """The package's kernel folder (made when absent); None: numba's plain ``cache=True``."""
+def cache_folder(roots: tuple[Path, ...] = (CORE,)) -> Path | None:
+    """The kernel folder for the sources below ``roots`` (made when absent); None: numba's
+    plain ``cache=True``."""
     if _Cache is None or os.environ.get("FUZZYGK_NUMBA_CACHE") == "in-tree":
         return None
     if numba.config.CACHE_DIR:
@@ -119,7 +139,7 @@ def cache_folder() -> Path | None:
         home = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
         base = Path(home) / "fuzzygk-numba"
     try:
-        here = prune(base, base / source_digest(*package_roots()))
+        here = prune(base, base / source_digest(*roots))
         here.mkdir(parents=True, exist_ok=True)
         os.utime(here)  # used now: kept by the next prune
     except OSError:
@@ -128,14 +148,14 @@ def cache_folder() -> Path | None:
 
 
 def cache_is_cold() -> bool:
-    """Whether the package's kernel folder holds no kernel yet (False when numba places them)."""
+    """Whether the core's kernel folder holds no kernel yet (False when numba places them)."""
     folder = cache_folder()
     return folder is not None and next(folder.rglob("*.nbi"), None) is None
 
 
 def _cached(dispatcher):
     module = getattr(dispatcher.py_func, "__module__", None) or ""
-    if module.startswith("fuzzygk.") and cache_folder() is not None:
+    if module.startswith("fuzzygk.") and cache_folder(kernel_roots(module)) is not None:
         try:
             dispatcher._cache = _Cache(dispatcher.py_func)
             return dispatcher

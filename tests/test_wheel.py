@@ -136,11 +136,3 @@ def test_the_wheel_installs_only_fuzzygk(tmp_path):
     name, version = wheel.name.split("-")[:2]
     assert {n for n in added if n.endswith(".dist-info")} == {f"{name}-{version}.dist-info"}
     assert {p.name for p in bin_dir.iterdir()} - before_bin in ({"fuzzygk"}, {"fuzzygk.exe"})
-
-
-def test_every_folder_of_the_package_is_named_for_the_kernel_digest():
-    """fuzzygk._numba digests the numba sources of the folders that the installation names
-    (entry points ``fuzzygk.sources``): every subpackage mapped from a folder of its own."""
-    table = tomllib.loads((REPO / "pyproject.toml").read_text("utf-8"))
-    folders = set(table["tool"]["setuptools"]["package-dir"]) - {"fuzzygk"}
-    assert set(table["project"]["entry-points"]["fuzzygk.sources"].values()) == folders

@@ -33,16 +33,21 @@ def test_a_change_to_any_numba_module_gives_another_digest(tmp_path):
     assert _numba.source_digest(root) != first
 
 
-def test_the_digest_covers_every_folder_of_the_installed_package():
-    roots = {p.resolve() for p in _numba.package_roots()}
-    # the core's helpers, the recorders' scanner and the baselines' kernels (comparison/)
-    for kernel in (
-        "fuzzygk/_heap.py",
-        "recorders/_mcap_scan.py",
-        "comparison/baselines/_dubins.py",
+def test_a_kernel_digests_the_core_and_its_own_subpackage():
+    import fuzzygk.comparison.baselines._dubins  # noqa: F401  (imports its parents)
+    import fuzzygk.recorders._mcap_scan  # noqa: F401
+
+    core = _numba.kernel_roots("fuzzygk._heap")
+    assert core == (_numba.CORE,) == _numba.kernel_roots("fuzzygk.fuzzy._kernel")
+    for module, kernel in (
+        ("fuzzygk.recorders._mcap_scan", "recorders/_mcap_scan.py"),
+        ("fuzzygk.comparison.baselines._dubins", "comparison/baselines/_dubins.py"),
     ):
+        roots = _numba.kernel_roots(module)
+        assert roots[0] == _numba.CORE  # the core's helpers it may inline
         path = (REPO / kernel).resolve()
         assert any(path.is_relative_to(root) for root in roots), kernel
+        assert not (REPO / "viewer").resolve().is_relative_to(roots[-1])  # not another layer
     # each file once, even where the folders nest (a wheel's install)
     core = REPO / "fuzzygk"
     assert _numba.source_digest(core) == _numba.source_digest(core, core / "fuzzy")
@@ -67,7 +72,7 @@ def test_the_package_kernels_are_cached_in_the_digest_folder_and_numba_is_left_a
     if os.environ.get("FUZZYGK_NUMBA_CACHE") == "in-tree":
         assert folder is None
         return
-    digest = _numba.source_digest(*_numba.package_roots())
+    digest = _numba.source_digest(_numba.CORE)
     if os.environ.get("NUMBA_CACHE_DIR"):
         assert folder == Path(os.environ["NUMBA_CACHE_DIR"]) / "fuzzygk" / digest
         assert numba.config.CACHE_DIR == os.environ["NUMBA_CACHE_DIR"]  # the user's, kept
