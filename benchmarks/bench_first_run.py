@@ -1,7 +1,7 @@
 """First run and warm run of ``fuzzygk plan maps/env1.yaml --rows 0`` as a whole process.
 
     python -m benchmarks.bench_first_run [--cold 2] [--warm 3] [--python EXE ...]
-        [--markdown FILE] [--breakdown]
+        [--markdown FILE] [--docs [PAGE]] [--breakdown]
 
 The first run starts with an empty numba cache (``NUMBA_CACHE_DIR`` pointed at a new
 temporary folder, so every kernel compiles); the warm run finds that folder filled. Each is
@@ -9,7 +9,8 @@ timed as wall seconds and as CPU seconds (user + system; steadier than wall time
 processes share the cores), medians of ``--cold`` and ``--warm`` runs, with the load average
 before and after, for this Python or each ``--python`` given (an interpreter with the
 package installed). ``--markdown FILE`` also writes the table for ``python -m
-tools.docs_table``.
+tools.docs_table``; ``--docs`` writes it into its block of ``docs/performance.md``
+(``benchmarks._docs``).
 
 With ``--breakdown``, instead: in one first-run process, each kernel's compile seconds
 (numba's compile events, exclusive of the kernels it calls) and each stage's seconds.
@@ -27,6 +28,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from benchmarks import _docs
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "maps" / "env1.yaml"
@@ -147,6 +150,7 @@ def main() -> None:
         "--python", action="append", help="the interpreter to measure (repeatable; this one)"
     )
     ap.add_argument("--markdown", type=Path, help="also write the table (tools.docs_table)")
+    _docs.add_option(ap, _docs.DOCS / "performance.md", "first-run")
     ap.add_argument("--breakdown", action="store_true", help="instead: per-kernel compile times")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
@@ -154,7 +158,7 @@ def main() -> None:
         return _breakdown_child()
     if args.breakdown:
         return _breakdown()
-    results = []
+    results, start = [], _docs.load()
     for python in args.python or [sys.executable]:
         results.append(r := _measure(python, max(1, args.cold), args.warm))
         print(f"Python {r['python']}, numba {r['numba']}, {os.cpu_count()} CPUs")
@@ -163,6 +167,14 @@ def main() -> None:
         print(f"  load average (1/5/15 min) before, after: {r['load'][0]}, {r['load'][1]}")
     if args.markdown:
         args.markdown.write_text(_markdown(results))
+    if args.docs:
+        _docs.publish(
+            args.docs,
+            "first-run",
+            _markdown(results),
+            "benchmarks.bench_first_run",
+            start_load=start,
+        )
 
 
 def _report(label, runs) -> None:

@@ -79,11 +79,18 @@ def write_block(
         raise DocsTableError(f"{page}: block {name!r}: the page does not exist")
     text = page.read_text(encoding="utf-8")
     block = f"{body.strip()}\n\n{written_line(command, date)}"
-    new = replace_block(text, name, block, page)
+    write_page(page, replace_block(text, name, block, page))
+
+
+def write_page(page: Path, new: str) -> None:
+    """Write ``new`` as the whole text of ``page``: under a temporary name beside it, then
+    renamed, so a failed write leaves the page as it was."""
+    page = Path(page)
     fd, tmp = tempfile.mkstemp(prefix=f".{page.name}.", suffix=".partial", dir=page.parent)
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as out:
             out.write(new)
+        os.chmod(tmp, page.stat().st_mode & 0o777 if page.exists() else 0o644)
         os.replace(tmp, page)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
