@@ -70,7 +70,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         help="default: the robot's cruise floor; 0 with --robustness",
     )
     s.add_argument("--heading-seed", type=int, default=0, metavar="N", help="(default 0)")
-    r = p.add_argument_group("robustness benchmark (issue 10)")
+    r = p.add_argument_group("robustness benchmark")
     r.add_argument(
         "--robustness",
         action="store_true",

@@ -3,8 +3,8 @@
 The training and validation cases are those of the robustness benchmark
 (:func:`fuzzygk.comparison.robustness.movingai_cases`): ``--count`` entries of the training split
 and ``--validation-count`` of the validation split of each MovingAI map (default: the nine
-of ``data/movingai`` at ``--scale auto``), the robot of issue 10 starting at speed 0 with a
-random heading; the shipped scenarios ``maps/*.yaml`` train too unless ``--no-shipped``.
+of ``data/movingai`` at ``--scale auto``), the robustness benchmark's robot starting at speed 0
+with a random heading; the shipped scenarios ``maps/*.yaml`` train too unless ``--no-shipped``.
 ``fuzzygk`` (:mod:`fuzzygk.cli`) imports this module only when ``tune`` runs; Optuna only
 when the study starts.
 """
@@ -76,12 +76,12 @@ def _maps(args) -> list[Path]:
 
 def collect(args):
     """(train, validation, notes): the cases of ``args``."""
-    from fuzzygk.comparison.robustness import issue_robot, movingai_cases, shipped_cases
+    from fuzzygk.comparison.robustness import benchmark_robot, movingai_cases, shipped_cases
 
     for flag in ("count", "validation_count", "trials"):
         if getattr(args, flag) < (1 if flag != "validation_count" else 0):
             raise InputError(f"--{flag.replace('_', '-')} is too small", field=flag)
-    robot = issue_robot()
+    robot = benchmark_robot()
     train, validation, notes = [], [], []
     if not args.no_shipped:
         train.extend(shipped_cases(sorted((REPO / "maps").glob("*.yaml"))))

@@ -1,4 +1,4 @@
-"""Why a fuzzy plan failed, from its own step table and fuzzy trace (issue 10, item 4).
+"""Why a fuzzy plan failed, from its own step table and fuzzy trace.
 
 :func:`explain_failure` reads the last :data:`WINDOW` steps a failed plan took (the step it
 failed at is not taken, so it is not in the table) and names:

@@ -1,4 +1,4 @@
-"""Measures of one fuzzy plan for the robustness benchmark (issue 10): loops, turn and speed
+"""Measures of one fuzzy plan for the robustness benchmark: loops, turn and speed
 chatter, and the length against the footprint-aware optimum.
 
 All of them read a plan's own steps (:class:`fuzzygk.planner.StepTable`: row 1 is the start

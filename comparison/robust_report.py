@@ -7,7 +7,7 @@
   itself; turn chatter (the runs' mean |change of turn|: median and p95 over the runs; the
   median run's share of sign changes); speed chatter (median of the runs' mean |change of
   speed|); time per plan (median, p95); steps outside a limit.
-* :func:`targets`: issue 10's targets on every run together (the benchmark and the shipped
+* :func:`targets`: the benchmark's targets on every run together (the benchmark and the shipped
   maps): success >= 99 %; ratio p95 <= 1.15 and no detour; no loops; mean |change of turn|
   <= 5 deg in the median run and <= 10 deg at p95; no step outside a limit.
 * :func:`score`: one number, lower is better, for ``fuzzygk tune`` (:class:`ScoreWeights`).
@@ -47,7 +47,7 @@ SUMMARY_COLUMNS = (
     "ms_p95",
     "violations",
 )
-#: The targets of issue 10.
+#: The robustness benchmark's targets.
 SUCCESS_TARGET = 0.99
 RATIO_P95_TARGET = 1.15
 DTURN_MEDIAN_TARGET = 5.0
@@ -125,7 +125,7 @@ def _total(rows, name: str):
 
 @dataclass(frozen=True)
 class Target:
-    """One target of issue 10: what it asks, the value measured, whether it is met."""
+    """One target of the benchmark: what it asks, the value measured, whether it is met."""
 
     name: str
     value: str
@@ -140,7 +140,7 @@ def _q(values, q: float) -> float:
 
 
 def targets(rows) -> list[Target]:
-    """Issue 10's targets over every row together (see the module notes)."""
+    """The targets over every row together (see the module notes)."""
     _check_rows(rows)
     n = rows.height
     ok = rows.filter(rows["success"])

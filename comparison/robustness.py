@@ -1,4 +1,4 @@
-"""The robustness benchmark of issue 10: Fuzzy-GK on real maps from any start.
+"""The robustness benchmark: Fuzzy-GK on real maps from any start.
 
 Every case is one scenario planned once (no seeds: Fuzzy-GK is deterministic) and measured
 on its own steps (:mod:`fuzzygk.comparison.metrics`), checked step by step against the robot's
@@ -45,7 +45,7 @@ from fuzzygk.scenario import Scenario, make_scenario
 from .optimum import Optimum, footprint_optimum
 from .scaling import scale_of, upscaled_point
 
-#: The robot of issue 10: 4 x 4 cells, max speed 4, max acceleration 1.5, 60 deg per step.
+#: The benchmark's robot: 4 x 4 cells, max speed 4, max acceleration 1.5, 60 deg per step.
 ISSUE_ROBOT = {
     "length": 4.0,
     "width": 4.0,
@@ -61,7 +61,7 @@ VALIDATION_SHARE = 0.2
 PLANNERS = ("fuzzygk", "reactive")
 
 
-def issue_robot() -> Robot:
+def benchmark_robot() -> Robot:
     """:data:`ISSUE_ROBOT` as a Robot."""
     r = dict(ISSUE_ROBOT)
     return Robot(max_rotation=math.radians(r.pop("max_rotation_deg")), **r)

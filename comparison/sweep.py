@@ -1,4 +1,4 @@
-"""Sweeps of the comparison in parallel on Dask, streamed into a Parquet dataset (issue 14).
+"""Sweeps of the comparison in parallel on Dask, streamed into a Parquet dataset.
 
 A sweep is a list of :class:`Task`: one run each (for ``fuzzygk bench``: one scenario,
 planner, seed and rule base, :func:`bench_tasks`), named by a **key**, a SHA-256 of what

@@ -1,5 +1,5 @@
 """``fuzzygk tune``: the rule base's membership functions tuned against the robustness
-benchmark's score (issue 10, item 3), with Optuna's TPE sampler.
+benchmark's score, with Optuna's TPE sampler.
 
 **What is tuned.** The breakpoints of the input terms, as *knots*
 (:func:`knots`): every distinct breakpoint value of an input strictly inside its universe

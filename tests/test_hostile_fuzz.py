@@ -1,4 +1,4 @@
-"""Random damage never gives a traceback (issue 11): a mutated scenario YAML gets exit 0, 1
+"""Random damage never gives a traceback: a mutated scenario YAML gets exit 0, 1
 or 2; a real recording cut at every chunk boundary, or with bytes flipped, is either read
 (what is there) or refused with a clear error (exit 2)."""
 

@@ -73,3 +73,37 @@ def test_skips_only_for_optional_extras_with_their_reason():
                 assert reason is not None, f"{path.name}: importorskip without a reason"
                 skips.append(f"importorskip {ast.unparse(node.args[0])}")
     assert skips and set(skips) == {"importorskip 'ompl'"}, skips
+
+
+#: Words that tell history (which issue, session or stop a thing came from): they belong in
+#: commit messages, not in the guide, the docs pages, docstrings or comments.
+HISTORY = re.compile(r"\b(?:issue|session|stop)s? #?\d+\b|\bthis session\b", re.IGNORECASE)
+#: Where the project speaks to its readers: the guide, the docs pages and every Python file.
+WRITTEN = sorted(
+    {REPO / "README.md"}
+    | set((REPO / "docs").rglob("*.md"))
+    | {
+        p
+        for folder in ("fuzzygk", "recorders", "viewer", "comparison", "cli", "tests", "tools")
+        for p in (REPO / folder).rglob("*.py")
+        if "__pycache__" not in p.parts
+    }
+    | set(FILES)
+)
+
+
+def test_no_page_docstring_or_comment_tells_history():
+    found = [
+        f"{p.relative_to(REPO)}:{n}: {line.strip()[:80]}"
+        for p in WRITTEN
+        for n, line in enumerate(p.read_text(encoding="utf-8").splitlines(), 1)
+        if HISTORY.search(line) and p != REPO / "tests" / "test_repository.py"
+    ]
+    assert found == []
+
+
+def test_the_history_pattern_finds_history():
+    for text in ("as in issue 10", "Stop 19 landed", "(issues #3)", "from this session on"):
+        assert HISTORY.search(text), text
+    for text in ("Table 2", "stop_steps 80", "the issue with 10 cells", "stops at 3"):
+        assert not HISTORY.search(text), text

@@ -41,7 +41,7 @@ _CODEC = ("tests/recorders/test_mcap_recorder.py", "tests/recorders/test_codec.p
 _VIEWER = ("tests/viewer/test_analysis.py",)
 _BASELINES = ("tests/comparison/test_baselines.py",)
 
-#: The seven bugs of issue 16, first; every one changed the planned paths on the shipped
+#: Seven bugs once found in review, first; every one changed the planned paths on the shipped
 #: maps and passed all 341 tests of the time.
 ISSUE_16 = (
     Mutant(

@@ -3,7 +3,7 @@ system smooths (the Fuzzy-GK paper's reference [20], section 5, figures 11 and 1
 
 The Fuzzy-GK paper says of it only that its path, on the map ``maps/mk.yaml`` recreates,
 has "many instantaneous large angle changes" and corners of small radius (figures 11-12);
-issue 12 describes it as "a PRM path re-optimised by a fuzzy inference system that smooths
+the comparison describes it as "a PRM path re-optimised by a fuzzy inference system that smooths
 the folds". We found no public text of the method itself (searched: "Montana Keshari fuzzy
 PRM", "Mohanta Keshari fuzzy probabilistic roadmap"), so everything below the first step is
 our assumption, written out so that it can be checked and changed:

@@ -96,7 +96,7 @@ def test_bench_skips_a_planner_whose_package_is_missing(monkeypatch, tmp_path, c
 
 
 def test_the_kinodynamic_rows_without_the_extra(monkeypatch, tmp_path, capsys):
-    """Issue 12's "done when": the command runs without OMPL and no Hybrid A* step turns
+    """The command runs without OMPL and no Hybrid A* step turns
     over the limit."""
     monkeypatch.setitem(sys.modules, "ompl.base", None)  # as if OMPL were not installed
     out = tmp_path / "k.parquet"

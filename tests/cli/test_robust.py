@@ -16,7 +16,7 @@ import pytest
 from fuzzygk.cli import main
 from fuzzygk.cli.robust import start_state
 from fuzzygk.comparison.movingai import movingai_scenarios
-from fuzzygk.comparison.robustness import ROW_COLUMNS, issue_robot
+from fuzzygk.comparison.robustness import ROW_COLUMNS, benchmark_robot
 
 from tests.conftest import REPO
 
@@ -104,7 +104,11 @@ def test_bench_scale_auto_and_a_bad_rule_base(tmp_path, movingai, capsys):
 
 def test_start_state_of_table_2_scenarios(movingai):
     sel = movingai_scenarios(
-        movingai / "den312d.map", movingai / "den312d.scen", scale=4, robot=issue_robot(), count=2
+        movingai / "den312d.map",
+        movingai / "den312d.scen",
+        scale=4,
+        robot=benchmark_robot(),
+        count=2,
     )
     ns = argparse.Namespace(start_heading=None, start_speed=None, heading_seed=0)
     assert start_state(sel.scenarios, ns, "den312d") == sel.scenarios

@@ -12,9 +12,9 @@ import pytest
 from fuzzygk.comparison.explain import explain_failure, failure_kind, failure_step
 from fuzzygk.comparison.robustness import (
     ROW_COLUMNS,
+    benchmark_robot,
     check_heading,
     entry_split,
-    issue_robot,
     movingai_cases,
     run_cases,
     shipped_cases,
@@ -27,7 +27,7 @@ from fuzzygk.fuzzy import FuzzySystem
 from fuzzygk.planner import PlannerParams, plan
 from fuzzygk.scenario import make_scenario
 
-ROBOT = issue_robot()
+ROBOT = benchmark_robot()
 
 
 @pytest.fixture(scope="module")
@@ -98,7 +98,7 @@ def boxed_small():
     g = np.zeros((30, 40), np.uint8)
     g[0:16, 24:40] = 1
     g[2:14, 26:38] = 0  # a closed 12 x 12 room: the robot fits there, but cannot get in
-    return make_scenario(g, (5, 25), (31, 8), issue_robot(), name="walled")
+    return make_scenario(g, (5, 25), (31, 8), benchmark_robot(), name="walled")
 
 
 def test_a_failure_is_explained_with_its_step_rules_and_limit(small, tmp_path):

@@ -214,12 +214,17 @@ def test_bench_on_a_scheduler_resumes_from_its_dataset(tmp_path, client, movinga
 
 def test_tune_on_dask_plans_the_same_rows_and_scores(client, movingai, options):
     from fuzzygk.comparison import robustness as rb
-    from fuzzygk.comparison.robustness import issue_robot, movingai_cases, run_cases, shipped_cases
+    from fuzzygk.comparison.robustness import (
+        benchmark_robot,
+        movingai_cases,
+        run_cases,
+        shipped_cases,
+    )
     from fuzzygk.comparison.tune import tune
 
     from tests.comparison.conftest import small_scenario
 
-    sel = movingai_cases(movingai / "room-32-32-4.map", robot=issue_robot(), count=2, scale=4)
+    sel = movingai_cases(movingai / "room-32-32-4.map", robot=benchmark_robot(), count=2, scale=4)
     cases = shipped_cases([small_scenario()]) + sel.cases
     tasks = sweep.robust_tasks(cases, options.fuzzy)
     rows = sweep.sweep(tasks, rb.row_schema(), client=client).rows

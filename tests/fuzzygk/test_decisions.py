@@ -849,7 +849,7 @@ def test_the_obstacle_inputs_are_steps_at_the_pace_capped_at_six_steps_at_full_s
 
 def test_the_stall_detector_fires_at_its_exact_step(open_road):
     # the progress asked for is at most a quarter of what the robot covers at max speed in
-    # stall_steps steps (issue 11: a slow robot moving as fast as it can is not stalled):
+    # stall_steps steps (a slow robot moving as fast as it can is not stalled):
     # 1e6 cells over 5 steps of the paper's robot (max speed 10) becomes 0.25 * 5 * 10
     p = PlannerParams(stall_steps=5, stall_progress=1e6).resolved(PAPER, 300.0, 400.0)
     assert p.stall_progress == 12.5
