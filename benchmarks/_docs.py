@@ -16,7 +16,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from tools.docs_table import write_block
+from tools.docs_table import DocsTableError, replace_block, write_block
 
 REPO = Path(__file__).resolve().parents[1]
 DOCS = REPO / "docs"
@@ -26,13 +26,32 @@ DOCS = REPO / "docs"
 BUSY_SHARE = 0.75
 
 
+def check(page: Path, name: str) -> None:
+    """Raise :class:`tools.docs_table.DocsTableError` unless ``page`` holds block ``name``
+    once (checked before measuring, so a long run does not end in an unwritable page)."""
+    if not page.is_file():
+        raise DocsTableError(f"{page}: block {name!r}: the page does not exist")
+    replace_block(page.read_text(encoding="utf-8"), name, "", page)
+
+
 def add_option(ap: argparse.ArgumentParser, page: Path, name: str) -> None:
-    """Add ``--docs [PAGE]`` to ``ap``: write the table into block ``name`` of ``page``."""
+    """Add ``--docs [PAGE]`` to ``ap``: write the table into block ``name`` of ``page``
+    (default) or of ``PAGE``; a page without the block is a usage error at once."""
+
+    class Docs(argparse.Action):
+        def __call__(self, parser, namespace, value, option_string=None):
+            target = Path(value)
+            try:
+                check(target, name)
+            except DocsTableError as exc:
+                parser.error(str(exc))
+            setattr(namespace, self.dest, target)
+
     rel = page.relative_to(REPO) if page.is_relative_to(REPO) else page
     ap.add_argument(
         "--docs",
         nargs="?",
-        type=Path,
+        action=Docs,
         const=page,
         metavar="PAGE",
         help=f"after measuring, write the table into block {name!r} of {rel} (or of PAGE)",

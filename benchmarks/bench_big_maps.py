@@ -1,6 +1,7 @@
 """Warm Fuzzy-GK plans on one MovingAI map upscaled to 512 ... 8192 cells a side.
 
     python -m benchmarks.bench_big_maps [--sizes 512 1024 2048 4096 8192] [--repeat 5]
+        [--wall] [--docs [PAGE]]
     python -m benchmarks.bench_big_maps --diagnose 2048   # where the guide search goes
 
 Berlin_1_256 (256 x 256) upscaled ``s = size / 256`` times (each cell an s x s block). The
@@ -28,7 +29,10 @@ Times are CPU seconds of the child (``time.process_time``; the planner's stage c
 pointed at it), steadier than wall time when other processes share the cores and equal to it
 on an idle machine (the planner is single-threaded); ``--wall`` times wall-clock instead.
 
-Target (issue 14): a warm plan on 2048 x 2048 in at most 100 ms; clearance and boundary
+``--docs`` writes the medians into block ``big-maps`` of ``docs/performance.md``
+(``benchmarks._docs``).
+
+Target: a warm plan on 2048 x 2048 in at most 100 ms; clearance and boundary
 points about linear in cells, the guide search well below linear. ``--diagnose SIZE``
 prints the guide search's counts instead (states expanded, segment tests, nodes that were
 current), with the segment tests timed again, visible and blocked apart.
@@ -45,6 +49,8 @@ import sys
 import time
 import tracemalloc
 from pathlib import Path
+
+from benchmarks import _docs
 
 ROOT = Path(__file__).resolve().parents[1]
 BERLIN = ROOT / "data" / "movingai" / "Berlin_1_256"
@@ -199,6 +205,24 @@ def _row(size: int, d: dict) -> str:
     return f"{size:5d} {ms} {mb} {d['maxrss'] / 2**20:6.0f} {d['nodes']:6d} {d['steps']:5d} {ok}"
 
 
+def docs_table(results: dict[int, dict]) -> str:
+    """The table of block ``big-maps``: per size, the stages and both plans (ms), memory."""
+
+    def ms(v):
+        return f"{1e3 * v:.1f}" if v < 0.1 else f"{1e3 * v:.0f}"
+
+    rows = []
+    for size, d in results.items():
+        stages = [ms(d[k]) for k in STAGE_NAMES if k != "graph"]
+        mb = f"{d['peak_traced'] / 2**20:.0f} / {d['peak_new_map'] / 2**20:.0f} MB"
+        ok = "yes" if d["success"] and d["same"] else "NO"
+        rss = f"{d['maxrss'] / 2**20:.0f} MB"
+        rows.append([size, *stages, ms(d["total"]), ms(d["new_map"]), mb, rss, ok])
+    head = ["size", "clearance", "boundary points", "markers", "guide", "follow", "plan"]
+    head += ["new map", "traced peak: plan / new map", "resident", "goal reached, same steps"]
+    return _docs.table(head, rows)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--sizes", type=int, nargs="+", default=[512, 1024, 2048, 4096, 8192])
@@ -206,6 +230,7 @@ def main() -> None:
     ap.add_argument("--wall", action="store_true", help="wall-clock times, not CPU times")
     ap.add_argument("--diagnose", type=int, metavar="SIZE", help="the guide search's counts")
     ap.add_argument("--child", type=int, help=argparse.SUPPRESS)
+    _docs.add_option(ap, _docs.DOCS / "performance.md", "big-maps")
     args = ap.parse_args()
     if args.diagnose:
         if not args.wall:
@@ -213,6 +238,7 @@ def main() -> None:
         return _diagnose(args.diagnose)
     if args.child:
         return _child(args.child, args.repeat, args.wall)
+    start, results = _docs.load(), {}
     head = " ".join(f"{k[:9]:>9}" for k in (*STAGE_NAMES, "plan", "new map"))
     clock = "wall" if args.wall else "cpu"
     print(f"ms {clock}, medians; traced MB of a plan on the map, on a new map; peak RSS MB")
@@ -226,8 +252,14 @@ def main() -> None:
         if done.returncode != 0:
             print(f"{size:5d} failed:\n{done.stderr[-2000:]}")
             continue
-        d = json.loads(done.stdout.strip().splitlines()[-1])
+        d = results[size] = json.loads(done.stdout.strip().splitlines()[-1])
         print(_row(size, d), f" scenario {d['scenario']:.1f} s", flush=True)
+    if args.docs:
+        clock = "wall-clock" if args.wall else "CPU"
+        body = docs_table(results) + (
+            f"\n\nms of {clock} time, medians of {args.repeat} rounds below 4096 (1 from 4096 up)."
+        )
+        _docs.publish(args.docs, "big-maps", body, "benchmarks.bench_big_maps", start_load=start)
 
 
 if __name__ == "__main__":

@@ -3,7 +3,7 @@ Berlin_1_256 upscaled 2x.
 
 Run from the repo root::
 
-    python -m benchmarks.bench_guide [--repeat 15] [--full-graph]
+    python -m benchmarks.bench_guide [--repeat 15] [--full-graph] [--docs [PAGE]]
 
 Each case is run once to compile the kernels (numba caches them on disk), then
 ``--repeat`` warm runs; the medians of each stage are printed with the counts of boundary
@@ -12,7 +12,8 @@ lazily: ``graph`` is then only the node array, ``guide`` the whole search with i
 tests, and ``edges`` the visible pairs it found (``complete=False``), with the number of
 segment tests it made (``tests``). ``--full-graph`` times the complete visibility graph
 and the search over it instead. Visibility and the markers' fit are exact (the occupancy
-grid is passed: :func:`fuzzygk.search_space.segment_clear`).
+grid is passed: :func:`fuzzygk.search_space.segment_clear`). ``--docs`` writes the medians
+and counts into block ``search-space`` of ``docs/performance.md`` (``benchmarks._docs``).
 
 Berlin 512 x 512: the MovingAI map upscaled 2x (each cell a 2 x 2 block), robot 10 x 10.
 Start and goal: from the ``.scen`` entries, cell (x, y) becomes cell (2x, 2y); of the
@@ -31,6 +32,7 @@ from pathlib import Path
 import numpy as np
 from scipy import ndimage
 
+from benchmarks import _docs
 from fuzzygk.clearance import clearance_map
 from fuzzygk.guide import lazy_guide
 from fuzzygk.maps import load_map, load_movingai_scen
@@ -77,7 +79,7 @@ def scenario_cases():
     return out
 
 
-def run(case, repeat: int, full_graph: bool) -> None:
+def run(case, repeat: int, full_graph: bool) -> dict:
     name, grid, robot, start, goal, heading = case
     build_search_space(grid, robot, start, goal, heading, full_graph=full_graph)  # warm up
     times = {k: [] for k in (*STAGES, "total")}
@@ -104,16 +106,60 @@ def run(case, repeat: int, full_graph: bool) -> None:
         + f" | guide found={g.found} points={len(g.points)} cost={g.cost:.1f}"
         + f" start={tuple(map(float, start))} goal={tuple(map(float, goal))}"
     )
+    return {
+        "name": name,
+        "ms": med["total"],
+        "counts": f"{len(space.boundary.points)} / {len(space.markers.raw)} / "
+        f"{len(space.markers.points)}",
+        "edges": f"{len(space.graph.edges):,}",
+        "tests": f"{int(tests):,}",
+    }
+
+
+#: Target of the search stages, ms, on Berlin_1_256 x2.
+TARGET_MS = 100
+
+
+def docs_table(results: list[dict], full_graph: bool) -> str:
+    """The table of block ``search-space``: per case, the stages' time and the counts."""
+    pairs = (
+        "edges of the full visibility graph"
+        if full_graph
+        else "visible pairs found by the lazy search"
+    )
+    rows = [
+        (
+            "search stages from the grid (distance transform included), ms",
+            lambda r: f"{r['ms']:.1f}",
+            f"{TARGET_MS} (Berlin)",
+        ),
+        ("boundary points / raw markers / kept markers", lambda r: r["counts"], ""),
+        (pairs, lambda r: r["edges"], ""),
+        ("segment tests", lambda r: r["tests"], ""),
+    ]
+    return _docs.table(
+        ["what", *(r["name"] for r in results), "target"],
+        [[what, *(cell(r) for r in results), target] for what, cell, target in rows],
+    )
 
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=15)
     ap.add_argument("--full-graph", action="store_true", help="test every pair up front")
+    _docs.add_option(ap, _docs.DOCS / "performance.md", "search-space")
     args = ap.parse_args(argv)
+    start = _docs.load()
     print("median ms per stage over warm runs" + (" (full graph)" if args.full_graph else ""))
-    for case in [*scenario_cases(), berlin_case()]:
-        run(case, args.repeat, args.full_graph)
+    results = [
+        run(case, args.repeat, args.full_graph) for case in [*scenario_cases(), berlin_case()]
+    ]
+    if args.docs:
+        body = docs_table(results, args.full_graph)
+        body += f"\n\nMedians of {args.repeat} warm runs of the search stages per case."
+        _docs.publish(
+            args.docs, "search-space", body, "benchmarks.bench_guide", start_load=start, argv=argv
+        )
 
 
 if __name__ == "__main__":

@@ -1,16 +1,18 @@
-"""The robustness benchmark of issue 10: Fuzzy-GK on every MovingAI map from any start.
+"""The robustness benchmark: Fuzzy-GK on every MovingAI map from any start.
 
     python -m benchmarks.bench_robustness [--count N] [--seed S] [--rule-base FILE]
         [--out runs.parquet] [--markdown T.md] [--failures DIR] [--maps a,b] [--no-shipped]
+        [--docs [PAGE]]
 
 Runs ``fuzzygk bench --robustness`` on the nine maps of ``data/movingai`` (each upscaled by
 ``--scale auto``: narrow passages twice the robot's width, ``fuzzygk.comparison.scaling``), ``N``
-footprint-feasible entries of each map's ``.scen`` in a seeded random order, the robot of
-the issue (4 x 4, max speed 4, max acceleration 1.5, 60 deg) starting at speed 0 with a
-random heading (seeded per map and entry), plus the shipped scenarios ``maps/*.yaml`` as
-they are. Prints the table per map and in total, the issue's targets (met or not), the
+footprint-feasible entries of each map's ``.scen`` in a seeded random order, the
+benchmark's robot (4 x 4, max speed 4, max acceleration 1.5, 60 deg) starting at speed 0
+with a random heading (seeded per map and entry), plus the shipped scenarios ``maps/*.yaml`` as
+they are. Prints the table per map and in total, the targets (met or not), the
 score ``fuzzygk tune`` minimises, and every failure with its explanation; writes the runs
-as Parquet, the report as markdown and a figure of each failure.
+as Parquet, the report as markdown and a figure of each failure. ``--docs`` writes the
+report's table into block ``robustness`` of ``docs/robustness.md`` (``benchmarks._docs``).
 
 The default ``N = 25`` takes about four minutes on the 2-core development machine (the
 scenario choice and the optimum about a minute of it, mostly orz900d's); ``--count 5``
@@ -22,10 +24,13 @@ from __future__ import annotations
 import argparse
 import shlex
 import sys
+import tempfile
 from pathlib import Path
 
 from fuzzygk.cli import main as fuzzygk_main
 from fuzzygk.comparison.robustness import ISSUE_ROBOT
+
+from benchmarks import _docs
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -95,7 +100,23 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument(
         "--print-command", action="store_true", help="print the fuzzygk command and exit"
     )
+    _docs.add_option(ap, _docs.DOCS / "robustness.md", "robustness")
     return ap
+
+
+def report_table(report: str) -> str:
+    """The table per map of a report written by ``--markdown``: its lines from the header
+    ``| map |`` to the first line that is not a table row."""
+    lines = report.splitlines()
+    first = next((i for i, line in enumerate(lines) if line.startswith("| map |")), None)
+    if first is None:
+        raise SystemExit("the robustness report holds no table per map (a line '| map | ...')")
+    rows = []
+    for line in lines[first:]:
+        if not line.startswith("|"):
+            break
+        rows.append(line)
+    return "\n".join(rows)
 
 
 def main(argv=None) -> int:
@@ -103,8 +124,25 @@ def main(argv=None) -> int:
     if args.print_command:
         print(shlex.join(["fuzzygk", *bench_argv(args)]))
         return 0
-    command = shlex.join(["python", "-m", "benchmarks.bench_robustness", *(argv or sys.argv[1:])])
-    return fuzzygk_main(bench_argv(args) + ["--command-line", command])
+    command = _docs.command("benchmarks.bench_robustness", argv)
+    if not args.docs:
+        return fuzzygk_main(bench_argv(args) + ["--command-line", command])
+    start = _docs.load()
+    with tempfile.TemporaryDirectory() as tmp:
+        if args.markdown is None:  # the table comes from the report
+            args.markdown = Path(tmp) / "report.md"
+        code = fuzzygk_main(bench_argv(args) + ["--command-line", command])
+        if code == 0:
+            body = report_table(args.markdown.read_text(encoding="utf-8"))
+            _docs.publish(
+                args.docs,
+                "robustness",
+                body,
+                "benchmarks.bench_robustness",
+                start_load=start,
+                argv=argv,
+            )
+    return code
 
 
 if __name__ == "__main__":

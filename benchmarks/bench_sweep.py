@@ -1,7 +1,7 @@
-"""Sweeps on Dask (issue 14, item 1): speed-up, overhead per task, memory per worker.
+"""Sweeps on Dask: speed-up, overhead per task, memory per worker.
 
     python -m benchmarks.bench_sweep [--repeat 3] [--count 5] [--workers 2] [--maps a,b]
-        [--skip command,warm,overhead] [--trivial 400]
+        [--skip command,control,warm,overhead] [--trivial 400] [--docs [PAGE]]
 
 Three measures, each printed as medians over ``--repeat`` runs (the machine's load average
 is printed beside them: on a shared machine the figures move with it):
@@ -21,6 +21,9 @@ is printed beside them: on a shared machine the figures move with it):
 * **overhead**: ``--trivial`` tasks that return a row at once, through the whole
   machinery (keys, submission, as_completed, the dataset written in batches), on the
   warm cluster; the wall time per task is the machinery's overhead per task.
+
+``--docs`` writes the medians of the measures run into block ``sweep`` of
+``docs/performance.md`` (``benchmarks._docs``).
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from benchmarks import _docs
 from benchmarks.bench_robustness import MAPS as ROBUSTNESS_MAPS
 from benchmarks.bench_robustness import MOVINGAI, map_names
 
@@ -67,7 +71,7 @@ def _command(argv: list[str]) -> tuple[float, float]:
     return time.perf_counter() - t0, _child_cpu() - cpu0
 
 
-def command(args) -> None:
+def command(args) -> list[tuple[str, str]]:
     argv = bench_argv(args)
     print(f"command: fuzzygk {' '.join(argv)} [--workers {args.workers}]")
     serial, par = [], []
@@ -85,6 +89,12 @@ def command(args) -> None:
         f"  median wall: serial {s:.1f} s, {args.workers} workers {p:.1f} s: speed-up "
         f"{s / p:.2f} x (per pair: {', '.join(f'{r:.2f}' for r in ratios)})"
     )
+    return [
+        (
+            f"the whole command, serial / `--workers {args.workers}`, wall",
+            f"{s:.1f} s / {p:.1f} s: **{s / p:.2f} x** ({min(ratios):.2f}-{max(ratios):.2f})",
+        )
+    ]
 
 
 def _tasks(args):
@@ -134,7 +144,7 @@ def _timed(on, fn, *args, **kwargs) -> tuple[float, float, list[float]]:
     return wall, cpu, [w1[k] - w0[k] for k in w0 if k in w1]
 
 
-def warm(args, client) -> None:
+def warm(args, client) -> list[tuple[str, str]]:
     from fuzzygk.comparison.harness import row_schema
     from fuzzygk.comparison.sweep import sweep
 
@@ -173,6 +183,23 @@ def warm(args, client) -> None:
         f"(median {statistics.median(mib):.0f} MiB); client (scheduler inside) "
         f"{_rss() / 2**20:.0f} MiB"
     )
+    workers = sorted(sum(r[2]) / len(r[2]) for r in par)
+    return [
+        (
+            f"the {len(tasks)} runs alone, cluster up and warm, serial / {args.workers} workers, "
+            "wall",
+            f"{s:.1f} s / {p:.1f} s: **{s / p:.2f} x**",
+        ),
+        (
+            "cpu of those runs: serial; workers each; client with the scheduler",
+            f"{sc:.1f} s; {statistics.median(workers):.1f} s; "
+            f"{statistics.median(r[1] for r in par):.1f} s",
+        ),
+        (
+            "memory (RSS) after the sweeps",
+            f"{min(mib):.0f}-{max(mib):.0f} MiB per worker; client {_rss() / 2**20:.0f} MiB",
+        ),
+    ]
 
 
 def _half(args, part: int | None) -> subprocess.Popen:
@@ -196,9 +223,10 @@ def _half(args, part: int | None) -> subprocess.Popen:
     )
 
 
-def control(args) -> None:
+def control(args) -> list[tuple[str, str]]:
     """The same runs in one plain process, then split over two at once (no Dask)."""
     print("control: the warm sweep's runs in one process, then half each in two at once")
+    ones, twos = [], []
     for i in range(args.repeat):
         one = _half(args, None).communicate()[0].split()
         procs = [_half(args, 0), _half(args, 1)]
@@ -210,6 +238,16 @@ def control(args) -> None:
             f"  run {i + 1}: one process {w1:.1f} s (cpu {c1:.1f} s); two at once {w2:.1f} s "
             f"(cpu {c2:.1f} s in all, {100 * (c2 / c1 - 1):+.0f} %): {w1 / w2:.2f} x; {_load()}"
         )
+        ones.append(w1)
+        twos.append(w2)
+    w1, w2 = statistics.median(ones), statistics.median(twos)
+    ratios = [a / b for a, b in zip(ones, twos)]
+    return [
+        (
+            "control, no Dask: the runs in one process, then half in each of two at once",
+            f"{w1:.1f} s / {w2:.1f} s: {w1 / w2:.2f} x ({min(ratios):.2f}-{max(ratios):.2f})",
+        )
+    ]
 
 
 def trivial_row(i: int) -> dict:
@@ -217,7 +255,7 @@ def trivial_row(i: int) -> dict:
     return {"planner": "none", "value": float(i)}
 
 
-def overhead(args, client) -> None:
+def overhead(args, client) -> list[tuple[str, str]]:
     import polars as pl
     from fuzzygk.comparison.sweep import Task, digest, sweep
 
@@ -249,6 +287,13 @@ def overhead(args, client) -> None:
         f"{1e3 * statistics.median(cpus):.2f} ms cpu on {args.workers} workers; "
         f"{1e3 * statistics.median(serial):.2f} ms serially"
     )
+    return [
+        (
+            f"overhead per task: {n} trivial tasks, dataset written, wall / cpu (client, "
+            "scheduler, workers)",
+            f"{1e3 * statistics.median(walls):.2f} ms / {1e3 * statistics.median(cpus):.2f} ms",
+        )
+    ]
 
 
 def main() -> None:
@@ -259,21 +304,27 @@ def main() -> None:
     ap.add_argument("--maps", help="comma-separated map names (default: the eight)")
     ap.add_argument("--skip", default="", help="comma-separated: command, control, warm, overhead")
     ap.add_argument("--trivial", type=int, default=400)
+    _docs.add_option(ap, _docs.DOCS / "performance.md", "sweep")
     args = ap.parse_args()
     skip = {s.strip() for s in args.skip.split(",") if s.strip()}
+    start, rows = _docs.load(), []
     print(f"{os.cpu_count()} cores; {_load()} at the start")
     if "command" not in skip:
-        command(args)
+        rows += command(args)
     if "control" not in skip:
-        control(args)
+        rows += control(args)
     if {"warm", "overhead"} - skip:
         from fuzzygk.comparison._sweep_dask import open_client
 
         with open_client(args.workers) as client:
             if "warm" not in skip:
-                warm(args, client)
+                rows += warm(args, client)
             if "overhead" not in skip:
-                overhead(args, client)
+                rows += overhead(args, client)
+    if args.docs:
+        body = _docs.table(["measure", "medians"], rows)
+        body += f"\n\nMedians of {args.repeat} rounds of each measure."
+        _docs.publish(args.docs, "sweep", body, "benchmarks.bench_sweep", start_load=start)
 
 
 if __name__ == "__main__":

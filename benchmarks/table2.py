@@ -1,16 +1,17 @@
-"""Regenerate Table 2 everywhere it appears, in one command:
+"""Regenerate Table 2 and its figure in one command:
 
     python -m benchmarks.table2 [--seeds 5] [--ompl-time 0.5] [--count 10] [--time-repeats 3]
-        [--out build/table2] [--from-parquet]
+        [--out build/table2] [--from-parquet] [--docs PAGE]
 
 Runs ``fuzzygk bench`` (in this process, as the command line does) with every available
 planner on the shipped maps ``maps/*.yaml`` and on the repository's MovingAI maps
 (:data:`MOVINGAI`: each at its scale, the CLI's 4 x 4 robot), writes the per-run rows as
 Parquet under ``--out``, draws ``docs/comparison.png`` (benchmarks.plot_comparison) and
-rewrites the generated parts of ``README.md``, ``docs/readme_comparison.md`` and
-``docs/comparison.md`` (between ``<!-- table2:NAME:start -->`` and ``<!-- table2:NAME:end -->``
-markers). Prints the wall time of each run and of the whole. OMPL's planners are left out,
-with a message, when OMPL is not installed.
+rewrites the generated parts of ``docs/comparison.md`` (between ``<!-- table2:NAME:start -->``
+and ``<!-- table2:NAME:end -->`` markers), all in one write, aside and renamed. ``--docs PAGE``
+writes another page holding the same markers instead, and its figure beside it. Prints the
+wall time of each run and of the whole. OMPL's planners are left out, with a message, when
+OMPL is not installed.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from fuzzygk.cli import main as fuzzygk_main
 from fuzzygk.comparison import registry, tables
 
 from benchmarks import plot_comparison
+from tools.docs_table import write_page
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -33,7 +35,7 @@ REPO = Path(__file__).resolve().parents[1]
 #: says why these scales).
 MOVINGAI = {"Berlin_1_256": 2, "arena2": 2, "den312d": 4, "room-64-64-8": 8}
 SHIPPED = ["env1", "env2", "env3", "mk"]
-#: Fuzzy-GK's targets against the kinodynamic peers (issue 12).
+#: Fuzzy-GK's targets against the kinodynamic peers.
 TIME_FACTOR, LENGTH_SHARE = 2.0, 0.03
 
 
@@ -92,7 +94,7 @@ def _pct(v, spec):
 
 
 def shipped_table(rows: pl.DataFrame) -> str:
-    """README's Table 2 on the shipped maps: one line per planner."""
+    """Table 2 on the shipped maps: one line per planner."""
     ok = pl.col("success")
     per = rows.group_by(["planner", "scenario"]).agg(pl.col("ratio").filter(ok).median().alias("r"))
     agg = tables.summary_by_planner(rows)
@@ -132,7 +134,7 @@ def solvable(rows: pl.DataFrame) -> pl.DataFrame:
 
 
 def movingai_table(rows: pl.DataFrame) -> str:
-    """README's Table 2 on MovingAI: success / median ratio / median time, per map."""
+    """Table 2 on MovingAI: success / median ratio / median time, per map."""
     rows = solvable(rows)
     maps = [m for m in MOVINGAI if m in rows["map"].unique().to_list()]
     n = {m: rows.filter(pl.col("map") == m)["scenario"].n_unique() for m in maps}
@@ -232,19 +234,19 @@ def failures_table(rows: pl.DataFrame) -> str:
     return "\n".join(lines) if fg.height else "Fuzzy-GK solves every scenario."
 
 
-def replace_block(path: Path, name: str, text: str) -> None:
-    """Rewrite the text between the ``table2:NAME`` markers of ``path``."""
+def replace_block(doc: str, name: str, text: str, path: Path) -> str:
+    """``doc`` (the text of ``path``) with the text between its ``table2:NAME`` markers
+    replaced by ``text``."""
     start, end = f"<!-- table2:{name}:start -->", f"<!-- table2:{name}:end -->"
-    doc = path.read_text(encoding="utf-8")
-    if start not in doc or end not in doc:
-        raise SystemExit(f"{path} lacks the markers {start} ... {end}")
+    if doc.count(start) != 1 or doc.count(end) != 1 or doc.index(end) < doc.index(start):
+        raise SystemExit(f"{path} lacks the markers {start} ... {end} (once each, in order)")
     head, rest = doc.split(start, 1)
     _, tail = rest.split(end, 1)
-    path.write_text(f"{head}{start}\n{text.strip()}\n{end}{tail}", encoding="utf-8")
+    return f"{head}{start}\n{text.strip()}\n{end}{tail}"
 
 
 def write_docs(shipped: pl.DataFrame, movingai: pl.DataFrame, seconds: dict, args) -> None:
-    """The generated parts of README.md, docs/readme_comparison.md and docs/comparison.md."""
+    """The generated parts of the comparison page (``--docs``: docs/comparison.md)."""
     run = (
         f"`python -m benchmarks.table2 --seeds {args.seeds} --ompl-time {args.ompl_time:g} "
         f"--count {args.count} --time-repeats {args.time_repeats}` "
@@ -260,7 +262,7 @@ def write_docs(shipped: pl.DataFrame, movingai: pl.DataFrame, seconds: dict, arg
             "MovingAI maps (4 x 4 robot), over the scenarios A* solves; success / median ratio "
             "/ median time per plan:",
             movingai_table(movingai),
-            "![Table 2 as a figure](docs/comparison.png)",
+            "![Table 2 as a figure](comparison.png)",
             "*Median length ratio against median time per plan (successful runs), one marker "
             "per planner; filled: kinodynamic (keeps the turn limit by construction), hollow: "
             "geometric; the marker grows with the success rate.*",
@@ -270,24 +272,22 @@ def write_docs(shipped: pl.DataFrame, movingai: pl.DataFrame, seconds: dict, arg
             "\n".join(target_lines(shipped, "scenario") + target_lines(solvable(movingai), "map")),
         ]
     )
-    replace_block(REPO / "README.md", "readme", section)
-    readme_copy = REPO / "docs" / "readme_comparison.md"
-    readme_copy.write_text(
-        section.replace("(docs/comparison.png)", "(comparison.png)") + "\n", encoding="utf-8"
-    )
-    doc = REPO / "docs" / "comparison.md"
-    full = tables.format_table(tables.aggregate(shipped))
-    mai = map_of(movingai)
-    replace_block(doc, "shipped", full)
-    replace_block(doc, "movingai", tables.format_table(movingai_aggregate(mai)))
-    replace_block(
-        doc,
-        "planners",
-        tables.format_table(tables.planners_table().drop("available"), str_lengths=200),
-    )
-    replace_block(doc, "failures", failures_table(pl.concat([shipped, movingai])))
     timing = ", ".join(f"{k} {v:.0f} s" for k, v in seconds.items())
-    replace_block(doc, "timing", f"{run}: {timing}.")
+    blocks = {
+        "readme": section,
+        "shipped": tables.format_table(tables.aggregate(shipped)),
+        "movingai": tables.format_table(movingai_aggregate(map_of(movingai))),
+        "planners": tables.format_table(tables.planners_table().drop("available"), str_lengths=200),
+        "failures": failures_table(pl.concat([shipped, movingai])),
+        "timing": f"{run}: {timing}.",
+    }
+    page = args.docs
+    if not page.is_file():
+        raise SystemExit(f"{page}: the page does not exist")
+    doc = page.read_text(encoding="utf-8")
+    for name, text in blocks.items():
+        doc = replace_block(doc, name, text, page)
+    write_page(page, doc)
 
 
 def movingai_aggregate(rows: pl.DataFrame) -> pl.DataFrame:
@@ -308,6 +308,13 @@ def main(argv=None) -> int:
     )
     ap.add_argument("--out", type=Path, default=REPO / "build" / "table2")
     ap.add_argument("--from-parquet", action="store_true", help="reuse --out's Parquet files")
+    ap.add_argument(
+        "--docs",
+        type=Path,
+        default=REPO / "docs" / "comparison.md",
+        metavar="PAGE",
+        help="the page to rewrite, its figure beside it (default: docs/comparison.md)",
+    )
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     if args.from_parquet:
@@ -321,7 +328,7 @@ def main(argv=None) -> int:
             ("shipped maps (maps/*.yaml)", shipped),
             ("MovingAI maps, scenarios A* solves", solvable(movingai)),
         ],
-        REPO / "docs" / "comparison.png",
+        args.docs.parent / "comparison.png",
     )
     write_docs(shipped, movingai, seconds, args)
     for k, v in seconds.items():

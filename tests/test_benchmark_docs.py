@@ -1,0 +1,79 @@
+"""The benchmarks' ``--docs [PAGE]`` (``benchmarks._docs``), run as a user runs them:
+``python -m benchmarks.X ... --docs PAGE`` from the repository root, on a page of the test's
+own holding the block's markers (tests import no benchmark)."""
+
+from __future__ import annotations
+
+import datetime as dt
+import subprocess
+import sys
+
+import pytest
+
+from tests.conftest import REPO
+
+PAGE = """# Figures
+
+Text before.
+
+<!-- begin {name} -->
+| old | table |
+|---|---|
+<!-- end {name} -->
+
+Text after.
+"""
+
+
+def _run(module, *argv) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", module, *map(str, argv)],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+
+
+def _block(page, name) -> str:
+    text = page.read_text(encoding="utf-8")
+    head, rest = text.split(f"<!-- begin {name} -->\n", 1)
+    block, tail = rest.split(f"<!-- end {name} -->", 1)
+    assert head == PAGE.format(name=name).split(f"<!-- begin {name} -->\n", 1)[0]
+    assert tail == "\n\nText after.\n"
+    assert "| old | table |" not in block
+    return block
+
+
+def _written(block, command) -> None:
+    """The block's last line names the command as run, today, this machine; the one above
+    it gives the load average."""
+    lines = block.strip().splitlines()
+    today = dt.datetime.now(dt.UTC).date().isoformat()
+    assert lines[-1].startswith(f"Written by `{command}` on {today} (machine: ")
+    assert lines[-3].startswith("Load average (1 / 5 / 15 min) at the start: ")
+
+
+@pytest.mark.slow
+def test_the_robustness_benchmark_writes_its_report_table(tmp_path):
+    page = tmp_path / "robustness.md"
+    page.write_text(PAGE.format(name="robustness"), encoding="utf-8")
+    argv = ["--maps", "room-32-32-4", "--count", "1", "--no-shipped", "--no-progress"]
+    res = _run("benchmarks.bench_robustness", *argv, "--docs", page)
+    assert res.returncode == 0, res.stderr
+    block = _block(page, "robustness")
+    rows = [line for line in block.splitlines() if line.startswith("|")]
+    assert rows[0].startswith("| map | scale | success |") and rows[1].startswith("|---|")
+    assert any(r.startswith("| room-32-32-4 | x8 | 1/1 |") for r in rows)
+    cmd = " ".join(["python -m benchmarks.bench_robustness", *argv, "--docs", str(page)])
+    _written(block, cmd)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["robustness.md"]  # nothing aside
+
+
+def test_a_page_without_the_block_is_an_error_naming_it(tmp_path):
+    page = tmp_path / "other.md"
+    page.write_text(PAGE.format(name="other"), encoding="utf-8")
+    res = _run("benchmarks.bench_big_maps", "--sizes", "512", "--repeat", "1", "--docs", page)
+    assert res.returncode != 0
+    assert str(page) in res.stderr and "'big-maps'" in res.stderr
+    assert page.read_text(encoding="utf-8") == PAGE.format(name="other")
