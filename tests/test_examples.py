@@ -33,3 +33,19 @@ def test_plan_record_analyze_example(tmp_path):
     frame = pl.read_parquet(export)
     assert export.name == "env1.parquet" and frame["run"].unique().to_list() == ["env1"]
     assert frame["speed"].to_list() == want.speed.tolist()
+
+
+def test_the_readme_python_example_runs(tmp_path):
+    """README's Python section, as a user would paste it (its output file in ``tmp_path``)."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    code = text.split("## Python", 1)[1].split("```python\n", 1)[1].split("```", 1)[0]
+    assert 'McapRecorder("out/run.mcap")' in code
+    code = code.replace('"out/run.mcap"', repr(str(tmp_path / "run.mcap")))
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=300, cwd=ROOT
+    )
+    assert out.returncode == 0, out.stderr
+    *words, length = out.stdout.split()
+    assert words == ["True", "reached", "goal", "region", "70"]
+    assert abs(float(length) - 675.597) < 1e-3
+    assert read_topic(tmp_path / "run.mcap", "/planner/steps").height == 70
