@@ -8,8 +8,6 @@ import datetime as dt
 import subprocess
 import sys
 
-import pytest
-
 from tests.conftest import REPO
 
 PAGE = """# Figures
@@ -54,7 +52,6 @@ def _written(block, command) -> None:
     assert lines[-3].startswith("Load average (1 / 5 / 15 min) at the start: ")
 
 
-@pytest.mark.slow
 def test_the_robustness_benchmark_writes_its_report_table(tmp_path):
     page = tmp_path / "robustness.md"
     page.write_text(PAGE.format(name="robustness"), encoding="utf-8")
