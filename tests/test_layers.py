@@ -27,8 +27,8 @@ from __future__ import annotations
 import ast
 import tomllib
 from collections import defaultdict
-from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 from tests.conftest import REPO
 
@@ -42,8 +42,7 @@ LAYERS = (
 )
 
 
-@dataclass(frozen=True)
-class Arrow:
+class Arrow(NamedTuple):
     """``source`` imports ``target``, at ``path:line``."""
 
     source: str
@@ -51,8 +50,10 @@ class Arrow:
     path: Path
     line: int
 
-    def __str__(self) -> str:
-        return f"{self.path}:{self.line}: {self.source} -> {self.target}"
+
+def shown(a: Arrow) -> str:
+    """``path:line: source -> target``, as an error message lists it."""
+    return f"{a.path}:{a.line}: {a.source} -> {a.target}"
 
 
 def package_roots(pyproject: Path) -> dict[str, Path]:
@@ -247,7 +248,7 @@ def arrow_counts(arrows: list[Arrow]) -> dict[tuple[str, str], int]:
 
 
 def _report(title: str, arrows: list[Arrow]) -> str:
-    return f"{title}:\n" + "\n".join(f"  {a}" for a in arrows)
+    return f"{title}:\n" + "\n".join(f"  {shown(a)}" for a in arrows)
 
 
 # --- the product -------------------------------------------------------------------------
@@ -316,7 +317,7 @@ def test_a_core_module_importing_the_recorders_is_caught(tmp_path):
     )
     up, around = violations(roots)
     path = tmp_path / "core" / "scenario.py"
-    assert [str(a) for a in up] == [f"{path}:5: fuzzygk.scenario -> fuzzygk.recorders.outputs"]
+    assert [shown(a) for a in up] == [f"{path}:5: fuzzygk.scenario -> fuzzygk.recorders.outputs"]
     assert around == []
 
 

@@ -40,6 +40,20 @@ def _env(**extra) -> dict:
     return {**env, **extra}
 
 
+def _child(code: str, argv: list[str], cwd: Path, **env) -> dict:
+    """Run ``code`` in a fresh interpreter: the JSON of its last line of output."""
+    done = subprocess.run(
+        [sys.executable, "-c", code, *argv],
+        env=_env(**env),
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
 def _on_a_terminal(cmd, env, cwd) -> tuple[int, list[tuple[float, str]]]:
     """Run ``cmd`` with its stderr on a pseudo-terminal: its exit code and what it wrote
     there, each piece with the seconds since the start."""
@@ -105,15 +119,7 @@ def test_a_users_own_cached_function_is_cached_where_numba_puts_it(home, tmp_pat
     (tmp_path / "usermod.py").write_text(
         "import numba\n\n\n@numba.njit(cache=True)\ndef add_one(x):\n    return x + 1\n"
     )
-    done = subprocess.run(
-        [sys.executable, "-c", USER_CHILD, *PLAN[3:]],
-        env=_env(XDG_CACHE_HOME=str(home)),
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-    )
-    assert done.returncode == 0, done.stderr[-3000:]
-    got = json.loads(done.stdout.strip().splitlines()[-1])
+    got = _child(USER_CHILD, PLAN[3:], tmp_path, XDG_CACHE_HOME=str(home))
     assert got["after"] == got["before"] == ["", None, None]
     # numba's own choice for a module beside which it can write: __pycache__
     assert got["user"] == str(tmp_path / "__pycache__")
@@ -148,15 +154,7 @@ def test_without_numbas_private_names_the_kernels_get_plain_cache_and_plan_the_g
     tmp_path,
 ):
     cache = tmp_path / "numba"
-    done = subprocess.run(
-        [sys.executable, "-c", NO_PRIVATE_NAMES_CHILD],
-        env=_env(NUMBA_CACHE_DIR=str(cache)),
-        cwd=REPO,
-        capture_output=True,
-        text=True,
-    )
-    assert done.returncode == 0, done.stderr[-3000:]
-    got = json.loads(done.stdout.strip().splitlines()[-1])
+    got = _child(NO_PRIVATE_NAMES_CHILD, [], REPO, NUMBA_CACHE_DIR=str(cache))
     assert got["cases"] == 2 and got["problems"] == [] and got["seen"] == []
     assert got["folder"] == "None" and got["cache"] == "numba.core.caching"
     # numba's plain cache=True under NUMBA_CACHE_DIR: its own folder per source folder
