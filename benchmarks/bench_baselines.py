@@ -19,8 +19,8 @@ import time
 from pathlib import Path
 
 import numpy as np
-from fuzzygk.comparison.baselines import astar, path_quality, prm, resample, rrt
 
+from fuzzygk.comparison.baselines import astar, path_quality, prm, resample, rrt
 from fuzzygk.maps import load_map, load_movingai_scen
 
 REPO = Path(__file__).resolve().parents[1]
@@ -140,7 +140,6 @@ def _kinodynamic_rows(sc, repeats: int, fis) -> None:
 def bench_kinodynamic(repeats: int) -> None:
     """Hybrid A*, mk-fuzzy-prm (seed 0) and the driver of A*'s path, on maps/*.yaml."""
     from fuzzygk.comparison.baselines.mk_fuzzy_prm import smoother
-
     from fuzzygk.scenario import load_scenario
 
     print("\n## maps/*.yaml: Hybrid A* (the robot's steps), mk-fuzzy-prm, drive_path of A*")

@@ -18,10 +18,10 @@ import time
 from pathlib import Path
 
 import polars as pl
+
 from fuzzygk.comparison.harness import compare
 from fuzzygk.comparison.movingai import movingai_scenarios
 from fuzzygk.comparison.registry import check_planners, default_names, get, runs_of
-
 from fuzzygk.robot import Robot
 from fuzzygk.scenario import load_scenario
 

@@ -18,12 +18,11 @@ import tempfile
 import time
 from pathlib import Path
 
+from fuzzygk.recorder import TeeRecorder
 from fuzzygk.recorders._json import BACKEND
 from fuzzygk.recorders.mcap_reader import read_topic, read_topics
 from fuzzygk.recorders.mcap_recorder import McapRecorder
 from fuzzygk.recorders.rerun_recorder import RerunRecorder
-
-from fuzzygk.recorder import TeeRecorder
 from tests.plans import records_of, stretched
 
 ENV2 = Path(__file__).resolve().parents[1] / "maps" / "env2.yaml"

@@ -16,12 +16,11 @@ import tempfile
 import time
 from pathlib import Path
 
-from fuzzygk.recorders.mcap_recorder import McapRecorder
-from fuzzygk.recorders.rerun_recorder import RerunRecorder
-
 from benchmarks import _docs
 from fuzzygk.planner import plan
 from fuzzygk.recorder import NULL_RECORDER, MemoryRecorder, TeeRecorder
+from fuzzygk.recorders.mcap_recorder import McapRecorder
+from fuzzygk.recorders.rerun_recorder import RerunRecorder
 from fuzzygk.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]

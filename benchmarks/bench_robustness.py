@@ -27,10 +27,9 @@ import sys
 import tempfile
 from pathlib import Path
 
+from benchmarks import _docs
 from fuzzygk.cli import main as fuzzygk_main
 from fuzzygk.comparison.robustness import ISSUE_ROBOT
-
-from benchmarks import _docs
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -105,7 +105,6 @@ def _tasks(args):
     from fuzzygk.comparison.registry import RunOptions, default_names
     from fuzzygk.comparison.scaling import scale_of
     from fuzzygk.comparison.sweep import bench_tasks
-
     from fuzzygk.fuzzy import FuzzySystem
     from fuzzygk.maps import load_map
     from fuzzygk.robot import Robot
@@ -257,6 +256,7 @@ def trivial_row(i: int) -> dict:
 
 def overhead(args, client) -> list[tuple[str, str]]:
     import polars as pl
+
     from fuzzygk.comparison.sweep import Task, digest, sweep
 
     schema = {"planner": pl.String, "value": pl.Float64}

@@ -25,6 +25,7 @@ import warnings
 from pathlib import Path
 
 import polars as pl
+
 from fuzzygk.recorders.mcap_recorder import McapRecorder
 from fuzzygk.viewer import analysis
 from fuzzygk.viewer.replay import replay

@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 import polars as pl
+
 from fuzzygk.comparison import registry
 
 REPO = Path(__file__).resolve().parents[1]

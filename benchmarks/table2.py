@@ -23,10 +23,10 @@ import time
 from pathlib import Path
 
 import polars as pl
-from fuzzygk.cli import main as fuzzygk_main
-from fuzzygk.comparison import registry, tables
 
 from benchmarks import plot_comparison
+from fuzzygk.cli import main as fuzzygk_main
+from fuzzygk.comparison import registry, tables
 from tools.docs_table import write_page
 
 REPO = Path(__file__).resolve().parents[1]

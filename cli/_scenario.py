@@ -6,9 +6,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from fuzzygk.viewer.formats import FIGURE_FORMATS, TABLE_FORMATS, suffix_format
-
 from fuzzygk.errors import InputError
+from fuzzygk.viewer.formats import FIGURE_FORMATS, TABLE_FORMATS, suffix_format
 
 #: Why the guide cost is null in JSON when there is no guide sequence.
 NO_GUIDE = "no guide sequence: the goal cannot be reached with this footprint"

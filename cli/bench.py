@@ -22,7 +22,6 @@ from fuzzygk.cli import robust as robust_cli
 from fuzzygk.comparison import registry
 from fuzzygk.comparison.peers import OMPL_TIME_LIMIT
 from fuzzygk.comparison.registry import RunOptions, check_planners, default_names, get, runs_of
-
 from fuzzygk.errors import InputError
 
 #: MovingAI defaults: a 4 x 4 robot on the map upscaled by 2 (2 x 2 original cells).
@@ -147,7 +146,6 @@ def _collect(args):
     """(scenarios, notes): the scenarios to run and one line per MovingAI map."""
     from fuzzygk.comparison.movingai import movingai_scenarios
     from fuzzygk.comparison.scaling import scale_of
-
     from fuzzygk.maps import load_map
     from fuzzygk.scenario import load_scenario
 

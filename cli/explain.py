@@ -23,10 +23,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args) -> int:
+    from fuzzygk.jsonout import dumps_strict
     from fuzzygk.viewer.explain import explain, format_text
     from fuzzygk.viewer.formats import FIGURE_FORMATS, suffix_format
-
-    from fuzzygk.jsonout import dumps_strict
 
     if args.plot is not None:
         from fuzzygk.recorders.outputs import check_outputs

@@ -8,10 +8,9 @@ import math
 import sys
 from pathlib import Path
 
-from fuzzygk.viewer.formats import TABLE_FORMATS, suffix_format
-
 from fuzzygk.errors import InputError
 from fuzzygk.jsonout import dumps_strict
+from fuzzygk.viewer.formats import TABLE_FORMATS, suffix_format
 
 from ._args import add_robot_args, add_ros2_args, add_scenario_args
 from ._scenario import NO_GUIDE, REACTIVE, check_scenario_outputs, save_figure, scenario_and_map

@@ -8,9 +8,8 @@ import os
 import sys
 from pathlib import Path
 
-from fuzzygk.viewer.replay import parse_steps, recorded_steps, write_records
-
 from fuzzygk.errors import InputError
+from fuzzygk.viewer.replay import parse_steps, recorded_steps, write_records
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:

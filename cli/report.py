@@ -50,9 +50,8 @@ def check_dpi(dpi) -> int:
 
 def _check_run(args) -> None:
     """Flag values, the recordings and the output folder, before any figure is drawn."""
-    from fuzzygk.recorders.outputs import check_outputs
-
     from fuzzygk.checks import check_positive
+    from fuzzygk.recorders.outputs import check_outputs
 
     check_dpi(args.dpi)
     check_positive(args.threshold, "--threshold", allow_zero=True)

@@ -16,7 +16,6 @@ from dataclasses import replace
 from pathlib import Path
 
 from fuzzygk.comparison.robustness import HEADINGS, check_heading
-
 from fuzzygk.errors import InputError
 
 
@@ -190,9 +189,9 @@ def run(args, robot, shipped_paths, default_planners: str) -> int:
     import time
 
     import polars as pl
+
     from fuzzygk.comparison import robust_report as rr
     from fuzzygk.comparison.robustness import run_cases, write_parquet_atomically
-
     from fuzzygk.fuzzy import FuzzySystem
 
     planners = _planners(args.planners, default_planners)
@@ -245,6 +244,7 @@ def _shown(path: str) -> str:
 
 def _print_report(rows, planners, note: str) -> None:
     import polars as pl
+
     from fuzzygk.comparison import robust_report as rr
 
     print(note)

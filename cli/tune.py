@@ -18,7 +18,6 @@ from pathlib import Path
 
 from fuzzygk.cli.robust import scale_arg
 from fuzzygk.comparison.tune import FRACTION
-
 from fuzzygk.errors import InputError
 
 #: The repository's MovingAI maps and shipped scenarios (beside the package in a checkout).

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 from fuzzygk.comparison.baselines import drive
 from fuzzygk.comparison.baselines.drive import LIMITS, MODEL_TOLERANCE, Steps, Violation
-
 from fuzzygk.footprint import FootprintOnGrid
 
 __all__ = ["LIMITS", "MODEL_TOLERANCE", "Violation", "step_violations", "violation_counts"]

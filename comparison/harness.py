@@ -45,10 +45,10 @@ from collections.abc import Callable, Sequence
 from dataclasses import replace
 
 import numpy as np
-from fuzzygk.comparison.baselines import path_clearance, path_quality, polyline_length, resample
-from fuzzygk.comparison.baselines.drive import Steps, check_steps, drive_path
 
 from fuzzygk.checks import check_count
+from fuzzygk.comparison.baselines import path_clearance, path_quality, polyline_length, resample
+from fuzzygk.comparison.baselines.drive import Steps, check_steps, drive_path
 from fuzzygk.footprint import FootprintOnGrid
 from fuzzygk.robot import Robot
 from fuzzygk.scenario import Scenario, make_scenario
@@ -313,8 +313,8 @@ def compare(
         One row per run, columns :data:`ROW_COLUMNS`.
     """
     import polars as pl
-    from fuzzygk.comparison.baselines.mk_fuzzy_prm import smoother
 
+    from fuzzygk.comparison.baselines.mk_fuzzy_prm import smoother
     from fuzzygk.fuzzy import FuzzySystem
 
     planners = check_planners(default_names() if planners is None else planners)

@@ -36,11 +36,11 @@ import time
 from types import MappingProxyType
 
 import numpy as np
-from fuzzygk.comparison.baselines import DiscChecker, failure, success
-from fuzzygk.comparison.baselines.drive import Steps, StepsResult
 
 from fuzzygk.angles import wrap
 from fuzzygk.checks import check_positive, check_seed
+from fuzzygk.comparison.baselines import DiscChecker, failure, success
+from fuzzygk.comparison.baselines.drive import Steps, StepsResult
 from fuzzygk.errors import InputError
 from fuzzygk.footprint import FootprintOnGrid
 from fuzzygk.scenario import Scenario

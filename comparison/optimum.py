@@ -20,8 +20,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from fuzzygk.comparison.baselines import DiscChecker, astar, polyline_length
 
+from fuzzygk.comparison.baselines import DiscChecker, astar, polyline_length
 from fuzzygk.errors import InputError
 from fuzzygk.scenario import Scenario
 

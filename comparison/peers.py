@@ -34,6 +34,10 @@ import time
 from types import MappingProxyType
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from fuzzygk.checks import check_grid, check_point, check_positive, check_seed, nearest_cell
 from fuzzygk.comparison.baselines import (
     BaselineResult,
     DiscChecker,
@@ -43,10 +47,6 @@ from fuzzygk.comparison.baselines import (
     success,
     walk_back,
 )
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
-
-from fuzzygk.checks import check_grid, check_point, check_positive, check_seed, nearest_cell
 from fuzzygk.docstrings import shared_parameters
 from fuzzygk.errors import InputError
 

@@ -32,11 +32,11 @@ from dataclasses import dataclass, field, replace
 from types import MappingProxyType
 
 import numpy as np
+
 from fuzzygk.comparison.baselines import astar, prm, rrt
 from fuzzygk.comparison.baselines.drive import Steps
 from fuzzygk.comparison.baselines.hybrid_astar import HybridParams, hybrid_astar
 from fuzzygk.comparison.baselines.mk_fuzzy_prm import mk_fuzzy_prm
-
 from fuzzygk.errors import InputError
 from fuzzygk.fuzzy import FuzzySystem
 from fuzzygk.planner import PlannerParams, plan

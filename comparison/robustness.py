@@ -174,8 +174,9 @@ class _Prefilter:
     inflated by the robot's half diagonal (A*'s grid). Only a yes costs the real calls."""
 
     def __init__(self, gmap, robot: Robot):
-        from fuzzygk.comparison.baselines.astar import inflate
         from scipy import ndimage
+
+        from fuzzygk.comparison.baselines.astar import inflate
 
         self.shape = gmap.shape
         self.need = robot.half_diagonal
@@ -382,6 +383,7 @@ def _plot(res, folder: Path, explanation: str = "") -> Path:
 
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
+
     from fuzzygk.viewer.plotting import plan_figure
 
     folder.mkdir(parents=True, exist_ok=True)

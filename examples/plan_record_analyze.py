@@ -10,13 +10,12 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from fuzzygk.planner import plan
+from fuzzygk.recorder import TeeRecorder
 from fuzzygk.recorders.mcap_reader import read_topic
 from fuzzygk.recorders.mcap_recorder import McapRecorder
 from fuzzygk.recorders.rerun_recorder import RerunRecorder
 from fuzzygk.viewer.analysis import analyze, export_parquet, scan
-
-from fuzzygk.planner import plan
-from fuzzygk.recorder import TeeRecorder
 
 ROOT = Path(__file__).resolve().parents[1]
 

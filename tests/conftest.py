@@ -55,9 +55,8 @@ def env2_plan() -> list:
 @pytest.fixture(scope="session")
 def env1_mcap(tmp_path_factory) -> Path:
     """maps/env1.yaml planned and recorded to MCAP (no timings, 4 KiB chunks)."""
-    from fuzzygk.recorders.mcap_recorder import McapRecorder
-
     from fuzzygk.planner import plan
+    from fuzzygk.recorders.mcap_recorder import McapRecorder
 
     path = tmp_path_factory.mktemp("env1") / "env1.mcap"
     with McapRecorder(path, timings=False, chunk_size=4096) as rec:

@@ -5,10 +5,10 @@ import sys
 from pathlib import Path
 
 import polars as pl
-from fuzzygk.recorders.mcap_reader import read_topic
-from fuzzygk.recorders.rerun_recorder import read_rrd
 
 from fuzzygk.planner import plan
+from fuzzygk.recorders.mcap_reader import read_topic
+from fuzzygk.recorders.rerun_recorder import read_rrd
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -85,9 +85,8 @@ def test_the_env1_recording_decodes_to_its_golden_topics(tmp_path):
 
 
 def test_a_changed_recording_is_reported(tmp_path):
-    from fuzzygk.recorders.mcap_recorder import McapRecorder
-
     from fuzzygk.planner import PlannerParams, plan
+    from fuzzygk.recorders.mcap_recorder import McapRecorder
 
     short = tmp_path / "short.mcap"
     with McapRecorder(short, timings=False) as rec:

@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from fuzzygk.cli import guide as guide_cli
 
 from fuzzygk import cli, exitcodes
+from fuzzygk.cli import guide as guide_cli
 from fuzzygk.errors import InputError, OutputError
 from tests import hostile_cases as HOSTILE_CASES
 from tests.conftest import MAPS, REPO
@@ -59,9 +59,8 @@ def scen(tiny_yaml, tmp_path) -> Path:
 @pytest.fixture(scope="module")
 def recording(tiny_yaml, tmp_path_factory) -> Path:
     """A real recording of the tiny plan (small chunks: many chunk boundaries)."""
-    from fuzzygk.recorders.mcap_recorder import McapRecorder
-
     from fuzzygk.planner import plan
+    from fuzzygk.recorders.mcap_recorder import McapRecorder
 
     path = tmp_path_factory.mktemp("rec") / "tiny.mcap"
     with McapRecorder(path, timings=False, chunk_size=2048) as rec:
@@ -263,9 +262,8 @@ def test_interrupted_plan_keeps_the_recording_as_partial(
 ):
     """Ctrl-C at step 5: exit 130, ``keep.mcap`` unchanged, the steps recorded so far in
     ``keep.mcap.partial`` (a finished, readable MCAP), and the message names it."""
-    from fuzzygk.recorders.mcap_reader import read_recording
-
     import fuzzygk.planner as planner
+    from fuzzygk.recorders.mcap_reader import read_recording
 
     real_plan = planner.plan
 
@@ -357,8 +355,9 @@ def test_reading_commands_refuse_unusable_recordings(kind, command, unusable, tm
 
 
 def test_read_topics_keeps_fields_of_a_schema_without_properties(tmp_path):
-    from fuzzygk.recorders.mcap_reader import read_topics
     from mcap.writer import Writer
+
+    from fuzzygk.recorders.mcap_reader import read_topics
 
     path = tmp_path / "noprops.mcap"
     with open(path, "wb") as f:

@@ -104,9 +104,8 @@ def _read_or_refuse(path: Path, capsys) -> None:
 def _records_or_refusal(path: Path) -> int:
     """The steps rebuilt from ``path`` by the readers the commands share, or -1 when they
     refuse it with an InputError (anything else fails the test)."""
-    from fuzzygk.viewer._recording import all_records, open_recording
-
     from fuzzygk.errors import InputError
+    from fuzzygk.viewer._recording import all_records, open_recording
 
     try:
         rec = open_recording(path, on_damage="ignore", steps_required=True)

@@ -12,15 +12,15 @@ import sys
 
 import numpy as np
 import pytest
+from mcap.reader import make_reader
+
 from fuzzygk.cli import main as cli_main
+from fuzzygk.planner import plan
+from fuzzygk.recorder import MemoryRecorder, TeeRecorder
 from fuzzygk.recorders.codec import CODECS, decode_records
 from fuzzygk.recorders.mcap_reader import read_config, read_recording, read_topic, read_topics
 from fuzzygk.recorders.mcap_recorder import McapRecorder
 from fuzzygk.recorders.rerun_recorder import RerunRecorder, read_rrd
-from mcap.reader import make_reader
-
-from fuzzygk.planner import plan
-from fuzzygk.recorder import MemoryRecorder, TeeRecorder
 from tests.conftest import MAPS
 from tests.same import assert_same_records
 

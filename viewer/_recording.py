@@ -19,10 +19,10 @@ from pathlib import Path
 
 import numpy as np
 import polars as pl
-from fuzzygk.recorders.codec import CODECS, STEP_PREFIXES, decode_records, step_ns_of
-from fuzzygk.recorders.mcap_reader import Recording
 
 from fuzzygk.errors import InputError
+from fuzzygk.recorders.codec import CODECS, STEP_PREFIXES, decode_records, step_ns_of
+from fuzzygk.recorders.mcap_reader import Recording
 
 #: The stages before the first step, in the planner's order.
 STATIC_KINDS = ("config", "map", "boundary_points", "markers", "graph", "guide")

@@ -11,6 +11,7 @@ rule base and the step's record.
 from __future__ import annotations
 
 import numpy as np
+
 from fuzzygk.recorders.why import membership
 
 #: At most this many rules (the strongest) get a row.

@@ -14,6 +14,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import polars as pl
+
 from fuzzygk.viewer.plotting import step_style
 
 
@@ -85,9 +86,10 @@ def path_figure(rec, *, footprint_every: int = 5, zoom: bool = False):
     """Paper fig. 5: the path over the map with boundary points, markers, the guide
     sequence (numbered), start, goal and goal region, and a footprint every few steps;
     ``zoom``: only the path's bounding box."""
+    from matplotlib.collections import LineCollection
+
     from fuzzygk.recorders.footprint import footprint_corners
     from fuzzygk.viewer.plotting import COLORS, draw_path, draw_search, legend, path_label, zoom_to
-    from matplotlib.collections import LineCollection
 
     from ._recording import static_records
 

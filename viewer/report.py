@@ -189,6 +189,7 @@ def report(
 
 def _report_of(rec, out: Path, threshold, dpi, fmt, zoom) -> dict[str, Path]:
     import matplotlib.pyplot as plt
+
     from fuzzygk.recorders.outputs import atomic, write_bytes, write_text
 
     from . import stats

@@ -6,9 +6,9 @@ import sys
 
 import polars as pl
 import pytest
+
 from fuzzygk.cli import main
 from fuzzygk.comparison.harness import ROW_COLUMNS
-
 from tests.comparison.test_registry import ALL_PLANNERS
 from tests.conftest import MAPS
 

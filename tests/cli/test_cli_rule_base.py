@@ -6,7 +6,6 @@ from __future__ import annotations
 import json
 
 from fuzzygk.cli import main
-
 from fuzzygk.fuzzy import default_rulebase_path
 from tests.conftest import MAPS
 

@@ -13,11 +13,11 @@ import sys
 import numpy as np
 import polars as pl
 import pytest
+
 from fuzzygk.cli import main
 from fuzzygk.cli.robust import start_state
 from fuzzygk.comparison.movingai import movingai_scenarios
 from fuzzygk.comparison.robustness import ROW_COLUMNS, benchmark_robot
-
 from tests.conftest import REPO
 
 WALLED = """\

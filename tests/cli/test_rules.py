@@ -7,9 +7,9 @@ import dataclasses
 import json
 
 import pytest
+
 from fuzzygk.cli import main
 from fuzzygk.cli import rules as rules_cli
-
 from fuzzygk.fuzzy import FuzzySystem
 from fuzzygk.fuzzy.reference import ReferenceSystem
 from fuzzygk.fuzzy.system import default_rulebase_path

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from fuzzygk.comparison.optimum import footprint_optimum
 
+from fuzzygk.comparison.optimum import footprint_optimum
 from fuzzygk.robot import Robot
 from fuzzygk.scenario import load_scenario, make_scenario
 from tests.conftest import MAPS

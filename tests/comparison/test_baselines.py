@@ -8,6 +8,8 @@ import math
 
 import numpy as np
 import pytest
+
+from fuzzygk.clearance import clearance_map
 from fuzzygk.comparison.baselines import (
     BaselineResult,
     astar,
@@ -33,8 +35,6 @@ from fuzzygk.comparison.baselines._rrt_kernel import rrt_kernel, rrt_reference
 from fuzzygk.comparison.baselines.astar import inflate_reference
 from fuzzygk.comparison.baselines.prm import MAX_DRAWS_PER_SAMPLE
 from fuzzygk.comparison.baselines.quality import path_clearance
-
-from fuzzygk.clearance import clearance_map
 from fuzzygk.errors import InputError
 from fuzzygk.maps import load_map, load_movingai_scen
 from fuzzygk.robot import Robot
@@ -205,9 +205,8 @@ def test_segment_kernel_matches_reference():
 
 def test_exact_disc_kernels_exist_once():
     """The baselines use the core's exact disc kernels (fuzzygk._disc_kernels), no copy."""
-    from fuzzygk.comparison.baselines import _collision
-
     from fuzzygk import _disc_kernels
+    from fuzzygk.comparison.baselines import _collision
 
     for name in ("segment_free_exact", "cells_free_exact", "seg_box_dist", "point_box_dist"):
         assert getattr(_collision, name) is getattr(_disc_kernels, name)

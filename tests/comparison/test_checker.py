@@ -8,8 +8,8 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from fuzzygk.comparison.checker import LIMITS, step_violations, violation_counts
 
+from fuzzygk.comparison.checker import LIMITS, step_violations, violation_counts
 from fuzzygk.planner import plan
 from tests.conftest import MAPS
 

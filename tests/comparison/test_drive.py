@@ -9,8 +9,8 @@ import math
 
 import numpy as np
 import pytest
-from fuzzygk.comparison.baselines.drive import Steps, check_steps, drive_path
 
+from fuzzygk.comparison.baselines.drive import Steps, check_steps, drive_path
 from fuzzygk.errors import InputError
 from fuzzygk.footprint import FootprintOnGrid
 from fuzzygk.planner import plan

@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+
 from fuzzygk.comparison.baselines._dubins import (
     dubins_disc_lower_bound,
     dubins_length,

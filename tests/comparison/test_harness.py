@@ -10,13 +10,13 @@ from types import MappingProxyType
 import numpy as np
 import polars as pl
 import pytest
+
 from fuzzygk.comparison import harness as H
 from fuzzygk.comparison import registry as R
 from fuzzygk.comparison import tables as T
 from fuzzygk.comparison.baselines import astar, path_clearance, path_quality, prm, resample, rrt
 from fuzzygk.comparison.baselines.drive import Steps
 from fuzzygk.comparison.optimum import footprint_optimum
-
 from fuzzygk.errors import InputError
 from fuzzygk.footprint import FootprintOnGrid
 from fuzzygk.robot import Robot

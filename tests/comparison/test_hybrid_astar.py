@@ -9,6 +9,8 @@ import math
 
 import numpy as np
 import pytest
+
+from fuzzygk.clearance import clearance_map
 from fuzzygk.comparison.baselines import _field_kernels as F
 from fuzzygk.comparison.baselines import _hybrid_kernels as K
 from fuzzygk.comparison.baselines.drive import check_steps
@@ -20,8 +22,6 @@ from fuzzygk.comparison.baselines.hybrid_astar import (
     search_config,
     speed_levels,
 )
-
-from fuzzygk.clearance import clearance_map
 from fuzzygk.errors import InputError
 from fuzzygk.footprint import FootprintOnGrid
 from fuzzygk.robot import Robot

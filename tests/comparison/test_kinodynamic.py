@@ -7,11 +7,11 @@ import sys
 
 import numpy as np
 import pytest
+
 from fuzzygk.comparison import harness as H
 from fuzzygk.comparison import kinodynamic as KD
 from fuzzygk.comparison.baselines.drive import check_steps
 from fuzzygk.comparison.peers import PeerUnavailable
-
 from fuzzygk.errors import InputError
 from fuzzygk.footprint import FootprintOnGrid
 

@@ -7,11 +7,11 @@ import math
 
 import numpy as np
 import pytest
-from fuzzygk.comparison.metrics import plan_measures, self_crossings, speed_chatter, turn_chatter
-from fuzzygk.comparison.optimum import footprint_optimum
 from hypothesis import given
 from hypothesis import strategies as st
 
+from fuzzygk.comparison.metrics import plan_measures, self_crossings, speed_chatter, turn_chatter
+from fuzzygk.comparison.optimum import footprint_optimum
 from fuzzygk.planner import plan
 
 

@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 import pytest
+
 from fuzzygk.comparison.baselines import DiscChecker, prm
 from fuzzygk.comparison.baselines.mk_fuzzy_prm import (
     ARC_SPACING,
@@ -16,7 +17,6 @@ from fuzzygk.comparison.baselines.mk_fuzzy_prm import (
     smooth_path,
     smoother,
 )
-
 from fuzzygk.scenario import load_scenario
 from tests.conftest import MAPS
 

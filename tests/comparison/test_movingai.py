@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-from fuzzygk.comparison.movingai import movingai_scenarios, visiting_order
 
+from fuzzygk.comparison.movingai import movingai_scenarios, visiting_order
 from fuzzygk.maps import load_movingai_scen
 from fuzzygk.robot import Robot
 

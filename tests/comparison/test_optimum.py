@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 import pytest
+
 from fuzzygk.comparison.baselines import astar
 from fuzzygk.comparison.baselines._collision import segment_free_reference
 from fuzzygk.comparison.optimum import attach_ends, footprint_optimum, string_pull
-
 from fuzzygk.errors import InputError
 from fuzzygk.robot import Robot
 from fuzzygk.scenario import make_scenario

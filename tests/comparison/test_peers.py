@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from fuzzygk.comparison import peers
 from fuzzygk.comparison.baselines import astar
 from fuzzygk.comparison.baselines._collision import segment_free_reference
-
 from fuzzygk.errors import InputError
 
 #: The only skip in the suite: OMPL is an optional extra.

@@ -8,11 +8,11 @@ from types import MappingProxyType
 
 import numpy as np
 import pytest
+
 from fuzzygk.comparison import harness as H
 from fuzzygk.comparison import registry as R
 from fuzzygk.comparison import tables as T
 from fuzzygk.comparison.peers import PeerUnavailable
-
 from fuzzygk.errors import InputError
 
 #: Every planner, in table order: the kinodynamic ones first.

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import polars as pl
 import pytest
+
 from fuzzygk.comparison import robust_report as rr
 from fuzzygk.comparison.robustness import ROW_COLUMNS, row_schema
 

@@ -9,6 +9,7 @@ from dataclasses import replace
 import numpy as np
 import polars as pl
 import pytest
+
 from fuzzygk.comparison.explain import explain_failure, failure_kind, failure_step
 from fuzzygk.comparison.robustness import (
     ROW_COLUMNS,
@@ -21,7 +22,6 @@ from fuzzygk.comparison.robustness import (
     start_heading,
     write_parquet_atomically,
 )
-
 from fuzzygk.errors import InputError
 from fuzzygk.fuzzy import FuzzySystem
 from fuzzygk.planner import PlannerParams, plan

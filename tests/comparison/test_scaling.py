@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from fuzzygk.comparison.scaling import (
     auto_scale,
     narrowest_passage,
@@ -12,7 +13,6 @@ from fuzzygk.comparison.scaling import (
     scale_of,
     upscaled_point,
 )
-
 from fuzzygk.maps import load_map
 from fuzzygk.robot import Robot
 

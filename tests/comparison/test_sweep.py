@@ -12,13 +12,13 @@ from pathlib import Path
 
 import polars as pl
 import pytest
+
 from fuzzygk.cli import main
 from fuzzygk.cli.bench import MOVINGAI_ROBOT
 from fuzzygk.comparison import sweep
 from fuzzygk.comparison.harness import ROW_COLUMNS, compare, row_schema
 from fuzzygk.comparison.movingai import movingai_scenarios
 from fuzzygk.comparison.registry import RunOptions
-
 from fuzzygk.fuzzy import FuzzySystem
 from fuzzygk.robot import Robot
 from tests.conftest import MAPS, REPO
@@ -221,7 +221,6 @@ def test_tune_on_dask_plans_the_same_rows_and_scores(client, movingai, options):
         shipped_cases,
     )
     from fuzzygk.comparison.tune import tune
-
     from tests.comparison.conftest import small_scenario
 
     sel = movingai_cases(movingai / "room-32-32-4.map", robot=benchmark_robot(), count=2, scale=4)

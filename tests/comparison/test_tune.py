@@ -7,11 +7,11 @@ import math
 
 import optuna  # in the test extra: a missing optuna fails, it does not skip
 import pytest
-from fuzzygk.comparison.robustness import shipped_cases
-from fuzzygk.comparison.tune import knots, rewrite_params, rulebase_text, tune, tuned_params
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from fuzzygk.comparison.robustness import shipped_cases
+from fuzzygk.comparison.tune import knots, rewrite_params, rulebase_text, tune, tuned_params
 from fuzzygk.errors import InputError
 from fuzzygk.fuzzy import FuzzySystem, default_rulebase_path
 from fuzzygk.fuzzy.rulebase import parse_rulebase

@@ -3,10 +3,10 @@
 import inspect
 
 import pytest
+
 from fuzzygk.comparison.baselines import prm, rrt
 from fuzzygk.comparison.baselines.hybrid_astar import hybrid_astar
 from fuzzygk.comparison.peers import ompl_plan
-
 from fuzzygk.docstrings import PARAMETERS, insert_parameters, shared_parameters
 
 

@@ -9,11 +9,11 @@ import math
 import re
 
 import numpy as np
-from fuzzygk.comparison.baselines import astar
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from fuzzygk.clearance import clearance_map
+from fuzzygk.comparison.baselines import astar
 from fuzzygk.errors import ScenarioError
 from fuzzygk.planner import NO_GUIDE, REACHED, PlannerParams, plan
 from fuzzygk.robot import Robot

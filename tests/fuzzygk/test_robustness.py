@@ -269,9 +269,8 @@ def test_the_robot_keeps_the_guide_in_sight_rather_than_dodge_into_a_pocket(monk
     away from the guide, into a pocket it could leave only across its own path. Steps
     that keep the next guide points in sight come first (the governor's nearest safe
     one), so it passes the block on the guide's side."""
-    from fuzzygk.comparison.metrics import self_crossings
-
     import fuzzygk.guide
+    from fuzzygk.comparison.metrics import self_crossings
 
     monkeypatch.setattr(fuzzygk.guide, "PULL_PASSES", 0)
     res = plan(_room_case("random-32-32-10", 178, 67.82102914842079, k=4))

@@ -262,9 +262,8 @@ def record_mcap(path: Path) -> Path:
     --no-timings`` writes it from the repository root (the scenario path as given)."""
     import contextlib
 
-    from fuzzygk.recorders.mcap_recorder import McapRecorder
-
     from fuzzygk.planner import plan
+    from fuzzygk.recorders.mcap_recorder import McapRecorder
 
     path = Path(path).resolve()
     with contextlib.chdir(REPO), McapRecorder(path, timings=False) as rec:
@@ -275,8 +274,9 @@ def record_mcap(path: Path) -> Path:
 def mcap_differences(fresh: Path, golden: Path | None = None) -> list[str]:
     """Topics of the recording ``fresh`` that differ from the golden one, decoded (numbers
     to 1e-9; the ``MCAP_IGNORED`` columns left out)."""
-    from fuzzygk.recorders.mcap_reader import read_topics
     from polars.testing import assert_frame_equal
+
+    from fuzzygk.recorders.mcap_reader import read_topics
 
     got = read_topics(fresh)
     want = read_topics(golden or HERE / f"{MCAP_CASE}.mcap")

@@ -16,13 +16,13 @@ import hypothesis.extra.numpy as hnp
 import jsonschema
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
 from fuzzygk.recorders import codec
 from fuzzygk.recorders._json import dumps
 from fuzzygk.recorders.mcap_reader import read_recording
 from fuzzygk.recorders.mcap_recorder import McapRecorder
-from hypothesis import given, settings
-from hypothesis import strategies as st
-
 from fuzzygk.records import (
     BoundaryPoints,
     Event,

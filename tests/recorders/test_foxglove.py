@@ -9,9 +9,9 @@ import re
 
 import numpy as np
 import pytest
+
 from fuzzygk.recorders import foxglove as fg
 from fuzzygk.recorders.mcap_reader import read_recording
-
 from fuzzygk.records import StepRecord
 from tests.conftest import REPO
 from tests.plans import write_mcap

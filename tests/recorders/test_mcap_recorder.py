@@ -12,6 +12,8 @@ import math
 import jsonschema
 import numpy as np
 import pytest
+from mcap.reader import make_reader
+
 from fuzzygk.recorders.codec import STEP_NS
 from fuzzygk.recorders.codec import base as codec_base
 from fuzzygk.recorders.mcap_reader import (
@@ -26,8 +28,6 @@ from fuzzygk.recorders.mcap_reader import (
     read_topics,
 )
 from fuzzygk.recorders.mcap_recorder import McapRecorder
-from mcap.reader import make_reader
-
 from fuzzygk.records import SCHEMA_VERSION, StepRecord
 from tests.conftest import FOXGLOVE_SCHEMAS
 from tests.plans import of_kind as of

@@ -4,10 +4,10 @@ import struct
 
 import numpy as np
 import zstandard
-from fuzzygk.recorders import _mcap_scan as scan
-from fuzzygk.recorders.mcap_recorder import McapRecorder
 
 from fuzzygk.planner import plan
+from fuzzygk.recorders import _mcap_scan as scan
+from fuzzygk.recorders.mcap_recorder import McapRecorder
 from tests.conftest import MAPS
 
 

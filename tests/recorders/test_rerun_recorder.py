@@ -11,13 +11,13 @@ import sys
 
 import numpy as np
 import pytest
+
+from fuzzygk.angles import unwrap
+from fuzzygk.recorder import TeeRecorder
 from fuzzygk.recorders import rerun_scene
 from fuzzygk.recorders.mcap_reader import read_topic
 from fuzzygk.recorders.mcap_recorder import McapRecorder
 from fuzzygk.recorders.rerun_recorder import DEGREES, RerunRecorder, footprint_corners, read_rrd
-
-from fuzzygk.angles import unwrap
-from fuzzygk.recorder import TeeRecorder
 from fuzzygk.records import StepRecord
 from fuzzygk.scenario import load_scenario
 from tests.plans import records_of, retimed, unchanged_by

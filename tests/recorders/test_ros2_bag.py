@@ -12,9 +12,6 @@ import math
 
 import numpy as np
 import pytest
-from fuzzygk.recorders.ros2_bag import TOPICS, write_plan_bag  # noqa: E402
-from fuzzygk.recorders.ros2_info import format_info  # noqa: E402
-from fuzzygk.recorders.ros2_map import bag_scenario  # noqa: E402
 
 from fuzzygk import cli  # noqa: E402
 from fuzzygk.frames import (  # noqa: E402
@@ -24,6 +21,9 @@ from fuzzygk.frames import (  # noqa: E402
     heading_to_yaw,
 )
 from fuzzygk.planner import plan  # noqa: E402
+from fuzzygk.recorders.ros2_bag import TOPICS, write_plan_bag  # noqa: E402
+from fuzzygk.recorders.ros2_info import format_info  # noqa: E402
+from fuzzygk.recorders.ros2_map import bag_scenario  # noqa: E402
 from tests.conftest import MAPS  # noqa: E402
 from tests.recorders.ros2_maps import env1_bag  # noqa: E402
 

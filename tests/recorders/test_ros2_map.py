@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 import pytest
-from fuzzygk.recorders.ros2_map import bag_scenario, read_occupancy_grid  # noqa: E402
 
 from fuzzygk.errors import InputError, ScenarioError  # noqa: E402
 from fuzzygk.frames import MapFrame, cells_to_metres, heading_to_yaw  # noqa: E402
+from fuzzygk.recorders.ros2_map import bag_scenario, read_occupancy_grid  # noqa: E402
 from tests.recorders.ros2_maps import occupancy_message, write_map_mcap  # noqa: E402
 
 S = 10**9

@@ -8,13 +8,13 @@ import math
 import numpy as np
 import polars as pl
 import pytest
+
 from fuzzygk.cli import main
 from fuzzygk.recorders.codec import base as codec_base
 from fuzzygk.recorders.mcap_reader import McapDamageWarning
-from fuzzygk.viewer import analysis
-
 from fuzzygk.records import SCHEMA_VERSION, MapRecord, PlanSummary, RunConfig, StepRecord
 from fuzzygk.robot import Robot
+from fuzzygk.viewer import analysis
 from tests.plans import write_mcap
 
 ROBOT = {"length": 2.0, "width": 1.0, "max_speed": 10.0, "max_acceleration": 3.0}

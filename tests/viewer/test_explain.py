@@ -7,12 +7,12 @@ import json
 
 import numpy as np
 import pytest
-from fuzzygk.cli import main
-from fuzzygk.recorders.why import speed_reason
-from fuzzygk.viewer.explain import explain, text_plot
 from PIL import Image
 
+from fuzzygk.cli import main
+from fuzzygk.recorders.why import speed_reason
 from fuzzygk.records import RunConfig, StepRecord
+from fuzzygk.viewer.explain import explain, text_plot
 from tests.plans import write_mcap
 
 

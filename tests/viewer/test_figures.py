@@ -11,10 +11,9 @@ import pytest
 
 matplotlib.use("Agg")
 
-from fuzzygk.viewer import plotting  # noqa: E402
-
 from fuzzygk.angles import unwrap  # noqa: E402
 from fuzzygk.planner import plan  # noqa: E402
+from fuzzygk.viewer import plotting  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -7,14 +7,14 @@ import sys
 from pathlib import Path
 
 import pytest
+
 from fuzzygk.cli import main
+from fuzzygk.errors import InputError
+from fuzzygk.recorder import TeeRecorder
 from fuzzygk.recorders.mcap_reader import McapDamageWarning
 from fuzzygk.recorders.mcap_recorder import McapRecorder
 from fuzzygk.recorders.rerun_recorder import RerunRecorder, read_rrd
 from fuzzygk.viewer.replay import parse_steps, replay
-
-from fuzzygk.errors import InputError
-from fuzzygk.recorder import TeeRecorder
 from tests.conftest import MAPS
 
 ENV1 = MAPS / "env1.yaml"

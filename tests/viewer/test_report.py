@@ -8,10 +8,11 @@ import re
 
 import numpy as np
 import pytest
+from PIL import Image
+
 from fuzzygk.cli import main
 from fuzzygk.viewer.figures import FIGURES
 from fuzzygk.viewer.report import report
-from PIL import Image
 
 
 @pytest.fixture(scope="module")
@@ -157,9 +158,8 @@ def test_number_format(value, unit, text):
 
 
 def test_failed_and_reactive_runs_say_so(tiny_yaml, tmp_path):
-    from fuzzygk.recorders.mcap_recorder import McapRecorder
-
     from fuzzygk.planner import PlannerParams, plan
+    from fuzzygk.recorders.mcap_recorder import McapRecorder
 
     runs = {}
     for name, params in {
