@@ -73,8 +73,63 @@ def _maps(args) -> list[Path]:
     return maps
 
 
-def collect(args):
-    """(train, validation, notes): the cases of ``args``."""
+def _shipped(args) -> list:
+    """The shipped scenarios (loaded), or none with ``--no-shipped``."""
+    if args.no_shipped:
+        return []
+    from fuzzygk.scenario import load_scenario
+
+    return [load_scenario(p) for p in sorted((REPO / "maps").glob("*.yaml"))]
+
+
+def sqlite_file(storage: str | None) -> Path | None:
+    """The database file of a ``sqlite:///FILE`` storage URL (None for another storage or
+    an in-memory one)."""
+    if not storage:
+        return None
+    try:
+        from sqlalchemy.engine import make_url
+
+        url = make_url(storage)
+    except Exception:  # not a URL: Optuna names the problem when it opens it
+        return None
+    db = url.database
+    if not url.drivername.startswith("sqlite") or not db or db == ":memory:":
+        return None
+    return Path(db)
+
+
+def check_outputs_of(args, shipped) -> None:
+    """``--out`` and the ``--storage`` sqlite file checked against everything tune reads
+    (maps, ``.scen`` files, shipped scenarios and their images, the rule base) and each
+    other, links followed, before any case is built or trial run (see
+    :func:`fuzzygk.recorders.outputs.check_outputs`).
+
+    Raises
+    ------
+    InputError
+        Naming the option and the input it would overwrite (exit 2).
+    OutputError
+        An output that cannot be written (exit 3).
+    """
+    from fuzzygk.fuzzy.system import default_rulebase_path
+    from fuzzygk.recorders.outputs import check_outputs
+
+    inputs = {"the rule base": args.rule_base or default_rulebase_path()}
+    for mp in _maps(args):
+        inputs[f"the MovingAI map {mp}"] = mp
+        inputs[f"the MovingAI scenarios {mp.with_suffix('.scen')}"] = mp.with_suffix(".scen")
+    for scn in shipped:
+        inputs[f"the scenario {scn.source}"] = scn.source
+        inputs[f"the map of the scenario {scn.source}"] = scn.map.source
+    db = sqlite_file(args.storage)
+    check_outputs({"--storage": db}, inputs)
+    check_outputs({"--out": args.out}, inputs | {"the Optuna study of --storage": db})
+
+
+def collect(args, shipped=None):
+    """(train, validation, notes): the cases of ``args`` (``shipped``: the shipped scenarios
+    already loaded, by default those of ``args``)."""
     from fuzzygk.comparison.robustness import benchmark_robot, movingai_cases, shipped_cases
 
     for flag in ("count", "validation_count", "trials"):
@@ -82,8 +137,7 @@ def collect(args):
             raise InputError(f"--{flag.replace('_', '-')} is too small", field=flag)
     robot = benchmark_robot()
     train, validation, notes = [], [], []
-    if not args.no_shipped:
-        train.extend(shipped_cases(sorted((REPO / "maps").glob("*.yaml"))))
+    train.extend(shipped_cases(_shipped(args) if shipped is None else shipped))
     for mp in _maps(args):
         for split, count, into in (
             ("train", args.count, train),
@@ -105,7 +159,9 @@ def run(args) -> int:
         import optuna
 
         optuna.logging.set_verbosity(optuna.logging.WARNING)
-    train, validation, notes = collect(args)
+    shipped = _shipped(args)
+    check_outputs_of(args, shipped)
+    train, validation, notes = collect(args, shipped)
     for n in notes:
         print(n)
     print(f"{len(train)} training cases, {len(validation)} validation cases")
