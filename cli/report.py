@@ -51,12 +51,11 @@ def check_dpi(dpi) -> int:
 def _check_run(args) -> None:
     """Flag values, the recordings and the output folder, before any figure is drawn."""
     from fuzzygk.checks import check_positive
-    from fuzzygk.recorders.outputs import check_outputs
+    from fuzzygk.viewer.report import check_report_paths
 
     check_dpi(args.dpi)
     check_positive(args.threshold, "--threshold", allow_zero=True)
-    inputs = {f"the recording {p}": p for p in args.mcap}
-    check_outputs({"--out": args.out}, inputs, folders={"--out"})
+    check_report_paths(args.mcap, args.out, args.format)
 
 
 def run(args) -> int:

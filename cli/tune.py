@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 from fuzzygk.cli.robust import scale_arg
-from fuzzygk.comparison.tune import FRACTION
+from fuzzygk.comparison.tune import FRACTION, sqlite_file
 from fuzzygk.errors import InputError
 
 #: The repository's MovingAI maps and shipped scenarios (beside the package in a checkout).
@@ -80,23 +80,6 @@ def _shipped(args) -> list:
     from fuzzygk.scenario import load_scenario
 
     return [load_scenario(p) for p in sorted((REPO / "maps").glob("*.yaml"))]
-
-
-def sqlite_file(storage: str | None) -> Path | None:
-    """The database file of a ``sqlite:///FILE`` storage URL (None for another storage or
-    an in-memory one)."""
-    if not storage:
-        return None
-    try:
-        from sqlalchemy.engine import make_url
-
-        url = make_url(storage)
-    except Exception:  # not a URL: Optuna names the problem when it opens it
-        return None
-    db = url.database
-    if not url.drivername.startswith("sqlite") or not db or db == ":memory:":
-        return None
-    return Path(db)
 
 
 def check_outputs_of(args, shipped) -> None:

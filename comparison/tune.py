@@ -343,6 +343,41 @@ def evaluate(fis: FuzzySystem, cases, weights=None, client=None) -> float:
     return score(res.rows.select(ROW_COLUMNS), weights)
 
 
+def sqlite_file(storage) -> Path | None:
+    """The database file of a ``sqlite:///FILE`` storage URL (None for another storage, an
+    in-memory one or a storage object)."""
+    if not isinstance(storage, str) or not storage:
+        return None
+    try:
+        from sqlalchemy.engine import make_url
+
+        url = make_url(storage)
+    except Exception:  # not a URL: Optuna names the problem when it opens it
+        return None
+    db = url.database
+    if not url.drivername.startswith("sqlite") or not db or db == ":memory:":
+        return None
+    return Path(db)
+
+
+def _check_out(out, rule_base, storage, cases) -> None:
+    """``out`` is none of the files the run reads (the rule base, the sqlite study, each
+    case's scenario and map), links followed: see
+    :func:`fuzzygk.recorders.outputs.check_outputs`."""
+    from fuzzygk.fuzzy.system import default_rulebase_path
+    from fuzzygk.recorders.outputs import check_outputs
+
+    inputs = {
+        "the rule base": rule_base or default_rulebase_path(),
+        "the Optuna study of storage": sqlite_file(storage),
+    }
+    for case in cases:
+        scn = case.scenario
+        inputs[f"the scenario {scn.source}"] = scn.source
+        inputs[f"the map {scn.map.source}"] = scn.map.source
+    check_outputs({"out": out}, inputs)
+
+
 @contextmanager
 def _storage(storage):
     """The Optuna storage of one run: for a URL one RDB storage (one engine) that every call
@@ -443,6 +478,8 @@ def tune(
     trials = check_count(trials, "trials")
     if not train:
         raise InputError("no training cases", field="train")
+    if out is not None:
+        _check_out(out, rule_base, storage, [*train, *validation])
     base = FuzzySystem.from_toml(rule_base)
     found = knots(base.rulebase, fraction, variables)
 

@@ -183,8 +183,65 @@ def report(
     """
     from ._recording import open_recording
 
+    check_report_paths([mcap_path], out_dir, fmt)
     rec = open_recording(mcap_path, on_damage=on_damage, steps_required=True)
     return _report_of(rec, Path(out_dir), threshold, dpi, fmt, zoom)
+
+
+def _files(out: Path, fmt: str) -> dict[str, Path]:
+    """Figure name (and ``"html"``) -> the file one recording's report writes in ``out``."""
+    from .figures import FIGURES
+
+    return {name: out / f"{name}.{fmt}" for name in FIGURES} | {"html": out / "report.html"}
+
+
+def report_paths(paths, out_dir, fmt: str = "png") -> tuple[dict[str, Path], set[str]]:
+    """Every path :func:`report` (one recording in ``paths``) or :func:`report_many` (several)
+    writes, to check against the inputs before anything is drawn.
+
+    Returns
+    -------
+    dict, set
+        ``--out (<relative path>)`` -> path, with ``--out`` itself; the keys that name
+        folders (``--out`` and each run's folder).
+    """
+    out = Path(out_dir)
+    paths = list(paths)
+    targets: dict[str, Path] = {"--out": out}
+    folders = {"--out"}
+    if len(paths) == 1:
+        groups = [out]
+    else:
+        from .stats import run_names
+
+        groups = [out / name for name in run_names(paths)]
+        targets["--out (report.html)"] = out / "report.html"
+    for group in groups:
+        if group != out:
+            key = f"--out ({group.name}/)"
+            targets[key] = group
+            folders.add(key)
+        for path in _files(group, fmt).values():
+            targets[f"--out ({path.relative_to(out).as_posix()})"] = path
+    return targets, folders
+
+
+def check_report_paths(paths, out_dir, fmt: str = "png") -> None:
+    """Refuse a recording among the files and folders of :func:`report_paths`, links
+    followed, and an output that cannot be written, before anything is drawn.
+
+    Raises
+    ------
+    fuzzygk.errors.InputError
+        A recording is one of the outputs (exit 2).
+    fuzzygk.recorders.outputs.OutputError
+        An output that cannot be written (exit 3).
+    """
+    from fuzzygk.recorders.outputs import check_outputs
+
+    paths = list(paths)
+    targets, folders = report_paths(paths, out_dir, fmt)
+    check_outputs(targets, {f"the recording {p}": p for p in paths}, folders=folders)
 
 
 def _report_of(rec, out: Path, threshold, dpi, fmt, zoom) -> dict[str, Path]:
@@ -198,12 +255,13 @@ def _report_of(rec, out: Path, threshold, dpi, fmt, zoom) -> dict[str, Path]:
     if fmt not in FORMATS:
         raise ValueError(f"format must be one of {FORMATS}")
     out.mkdir(parents=True, exist_ok=True)
+    files = _files(out, fmt)
     written: dict[str, Path] = {}
     images = {}
     for name, (make, caption) in FIGURES.items():
         fig = path_figure(rec, zoom=zoom) if name == "path" else make(rec)
         png = png_bytes(fig, dpi)
-        path = out / f"{name}.{fmt}"
+        path = files[name]
         if fmt == "png":
             write_bytes(path, png, option="--out")
         else:
@@ -215,7 +273,7 @@ def _report_of(rec, out: Path, threshold, dpi, fmt, zoom) -> dict[str, Path]:
     tables = {}
     if rec.steps.height and any(c.startswith("rule_") for c in rec.steps.columns):
         tables = stats.analyze(stats._frame(rec, rec.path.stem).lazy(), threshold)
-    page = out / "report.html"
+    page = files["html"]
     write_text(page, build_html(rec, images, tables), option="--out")
     written["html"] = page
     return written
@@ -233,6 +291,7 @@ def report_many(
     from .stats import run_names
 
     paths = list(paths)
+    check_report_paths(paths, out_dir, fmt)
     out = Path(out_dir)
     names = run_names(paths)
     recs = [open_recording(p, on_damage=on_damage, steps_required=True) for p in paths]
