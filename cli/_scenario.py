@@ -101,6 +101,7 @@ def inputs_of(scn, args) -> dict:
     return {
         "the scenario": scn.source,
         "the scenario's map": scn.map.source,
+        "the bag": args.scenario if is_rosbag(args.scenario) else None,
         "the rule base": getattr(args, "rule_base", None),
     }
 
@@ -108,7 +109,7 @@ def inputs_of(scn, args) -> dict:
 def check_scenario_outputs(scn, args, options) -> None:
     """Every output of ``options`` (``--plot`` ...) checked before any work (see
     :func:`fuzzygk.recorders.outputs.check_outputs`); formats checked by suffix first."""
-    outputs = {f"--{o}": getattr(args, o, None) for o in options}
+    outputs = {f"--{o.replace('_', '-')}": getattr(args, o, None) for o in options}
     if not any(p is not None for p in outputs.values()):
         return
     if args.plot is not None:
@@ -116,4 +117,4 @@ def check_scenario_outputs(scn, args, options) -> None:
     suffix_format(getattr(args, "table", None), TABLE_FORMATS, "--table")
     from fuzzygk.recorders.outputs import check_outputs
 
-    check_outputs(outputs, inputs_of(scn, args))
+    check_outputs(outputs, inputs_of(scn, args), folders={"--ros2-bag"})

@@ -160,11 +160,11 @@ def run(args) -> int:
     scn, occupancy = scenario_and_map(args)
     params = PlannerParams(use_guide=not args.reactive, max_steps=args.max_steps)
     fuzzy = _rule_base(args.rule_base)
-    check_scenario_outputs(scn, args, ("plot", "table", "mcap", "rrd"))
     if args.ros2_bag:
         from fuzzygk.recorders.ros2_bag import check_new_bag
 
         check_new_bag(args.ros2_bag)  # before planning: a bag is never overwritten
+    check_scenario_outputs(scn, args, ("plot", "table", "mcap", "rrd", "ros2_bag"))
     recs = []
     try:
         with ExitStack() as stack:

@@ -219,9 +219,10 @@ def run(args, robot, shipped_paths, default_planners: str) -> int:
         write_parquet_atomically(rows, args.out)
         print(f"wrote {rows.height} runs to {args.out}")
     if args.markdown:
-        args.markdown.parent.mkdir(parents=True, exist_ok=True)
+        from fuzzygk.recorders.outputs import write_text
+
         command = args.command_line or command_line()
-        args.markdown.write_text(rr.markdown(rows, notes, command), encoding="utf-8")
+        write_text(args.markdown, rr.markdown(rows, notes, command), option="--markdown")
         print(f"wrote {args.markdown}")
     return 0
 

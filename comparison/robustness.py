@@ -399,7 +399,10 @@ def _plot(res, folder: Path, explanation: str = "") -> Path:
                 0.01, 0.005, "\n".join(textwrap.wrap(explanation, 170)), fontsize=7, va="bottom"
             )
             fig.subplots_adjust(bottom=0.14)
-        fig.savefig(path, dpi=90)
+        from fuzzygk.recorders.outputs import atomic
+
+        with atomic(path, option="--failures") as tmp:
+            fig.savefig(tmp, dpi=90, format="png")
     finally:
         plt.close(fig)
     return path
@@ -496,15 +499,9 @@ def row_schema() -> dict:
 
 def write_parquet_atomically(df, path: str | Path) -> Path:
     """Write ``df`` beside ``path`` and rename it into place (no half-written file)."""
-    import os
+    from fuzzygk.recorders.outputs import atomic
 
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
+    with atomic(path, option="--out") as tmp:
         df.write_parquet(tmp)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
     return path

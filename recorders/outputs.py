@@ -1,14 +1,18 @@
 """Output files, for every command alike: checked before the work starts, written whole.
 
 * :func:`check_outputs` runs before any work: an output that is also an input (the
-  scenario, its map image, an attachment, the recording being read; links followed) or
-  another output is a usage error (:class:`fuzzygk.errors.InputError`, exit 2); a folder
-  that cannot be made or written, or a folder where a file should be, is an
+  scenario, its map image, an attachment, the recording being read, a rosbag2 bag: an
+  .mcap file or every file of a bag folder; links followed) or another output is a usage
+  error (:class:`fuzzygk.errors.InputError`, exit 2), and so is an output folder inside an
+  input folder, and an output path that exists and is neither a regular file nor (where a
+  folder goes) a folder: a FIFO or a device is never replaced by a file. A folder that
+  cannot be made or written, or a folder where a file should be, is an
   :class:`fuzzygk.errors.OutputError` (exit 3). The check creates nothing. Missing parent
   folders are created when the file is written (the one rule for all outputs).
 * :func:`atomic` writes a file under a temporary name in its folder and renames it over
   the target only when complete, so a failing or interrupted run leaves an existing file
-  as it was.
+  as it was; it refuses a target that is not a regular file, as :func:`commit_partial`
+  does.
 * The recorders stream into :func:`partial_path` (``run.mcap.partial``) and rename it when
   the plan ends; an interrupted recording stays there, readable.
 """
@@ -19,6 +23,7 @@ import contextlib
 import errno
 import os
 import secrets
+import stat
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 
@@ -30,6 +35,7 @@ __all__ = [
     "check_outputs",
     "commit_partial",
     "partial_path",
+    "refuse_special",
     "same_file",
     "why",
     "write_bytes",
@@ -77,7 +83,9 @@ def check_outputs(
     Raises
     ------
     InputError
-        An output is an input, or two outputs are the same file (exit 2).
+        An output is an input (a file of an input folder included), an output folder lies
+        inside an input folder, two outputs are the same file, or an output path is a FIFO
+        or a device (exit 2).
     OutputError
         An output's folder cannot be made or written to, or a folder stands where a file
         goes (or a file where a folder goes) (exit 3).
@@ -86,11 +94,27 @@ def check_outputs(
     sources = {label: Path(p) for label, p in (inputs or {}).items() if p is not None}
     seen: dict[str, Path] = {}
     for opt, path in given.items():
+        refuse_special(path, opt, folder=opt in folders)
         for label, src in sources.items():
             if same_file(path, src):
                 raise InputError(
                     f"{path} is also {label}: writing it would destroy the input; "
                     "choose another output file",
+                    field=opt,
+                )
+            if not src.is_dir():
+                continue
+            for part in sorted(f for f in src.rglob("*") if not f.is_dir()):
+                if same_file(path, part):
+                    raise InputError(
+                        f"{path} is also {label} (its file {part.relative_to(src)}): "
+                        "writing it would destroy the input; choose another output file",
+                        field=opt,
+                    )
+            if opt in folders and _inside(path, src):
+                raise InputError(
+                    f"{path} is inside {label} ({src}): an output folder is not made inside "
+                    "an input folder; choose another place",
                     field=opt,
                 )
         for other, q in seen.items():
@@ -100,6 +124,47 @@ def check_outputs(
     for opt, path in given.items():
         _check_writable(path, opt, folder=opt in folders)
     return given
+
+
+def _inside(path: Path, folder: Path) -> bool:
+    try:
+        return path.resolve().is_relative_to(folder.resolve())
+    except OSError:
+        return False
+
+
+#: What stands at a path that is neither a regular file nor a folder, by its stat mode.
+_KINDS = (
+    (stat.S_ISFIFO, "a FIFO (named pipe)"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISSOCK, "a socket"),
+)
+
+
+def refuse_special(path: str | os.PathLike, option: str | None, *, folder: bool = False) -> None:
+    """Refuse an output ``path`` that exists (links followed) and is neither a regular file
+    nor, when ``folder``, a folder: a FIFO or a device would be replaced by the renamed
+    file.
+
+    Raises
+    ------
+    InputError
+        ``path`` is a FIFO, a device or a socket (exit 2), naming ``option`` and ``path``.
+    """
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return  # nothing there (or a dangling link): the rename makes a regular file
+    if stat.S_ISREG(mode) or stat.S_ISDIR(mode):
+        return
+    kind = next((k for test, k in _KINDS if test(mode)), "not a regular file")
+    want = "a folder" if folder else "a regular file"
+    raise InputError(
+        f"{path} is {kind}, not {want}: outputs are written aside and renamed into place, "
+        "which would replace it; give a file name",
+        field=option,
+    )
 
 
 def _check_writable(path: Path, option: str, *, folder: bool) -> None:
@@ -161,10 +226,13 @@ def atomic(path: str | os.PathLike, *, option: str | None = None) -> Iterator[Pa
 
     Raises
     ------
+    InputError
+        ``path`` exists and is not a regular file (see :func:`refuse_special`).
     OutputError
         Writing or renaming failed (a full disk, a permission): ``path`` is unchanged.
     """
     target = Path(path)
+    refuse_special(target, option)
     tmp = target.with_name(f".{target.name}.{secrets.token_hex(4)}.tmp{target.suffix}")
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
@@ -173,6 +241,7 @@ def atomic(path: str | os.PathLike, *, option: str | None = None) -> Iterator[Pa
         raise OutputError(target, _why(exc, target.parent), option=option) from None
     try:
         yield tmp
+        refuse_special(target, option)
         os.replace(tmp, target)
     except OSError as exc:
         tmp.unlink(missing_ok=True)
@@ -205,10 +274,14 @@ def commit_partial(path: str | os.PathLike) -> Path:
 
     Raises
     ------
+    InputError
+        ``path`` exists and is not a regular file (see :func:`refuse_special`); the
+        partial file is left in place.
     OutputError
         The rename failed; the partial file is left in place.
     """
     target = Path(path)
+    refuse_special(target, None)
     try:
         os.replace(partial_path(target), target)
     except OSError as exc:
