@@ -128,13 +128,17 @@ def export_parquet(
         ``out_dir/<run>.parquet`` for each recording, in order; scan them all with
         ``pl.scan_parquet(out_dir / "*.parquet")``.
     """
+    from fuzzygk.recorders.outputs import atomic
+
     paths = list(mcap_paths)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     written = []
     for p, run in zip(paths, run_names(paths), strict=True):
         f = out / f"{run}.parquet"
-        steps_frame(p, run=run, on_damage=on_damage).write_parquet(f)
+        frame = steps_frame(p, run=run, on_damage=on_damage)
+        with atomic(f) as tmp:
+            frame.write_parquet(tmp)
         written.append(f)
     return written
 
