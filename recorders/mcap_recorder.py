@@ -38,7 +38,7 @@ from . import codec
 from ._json import dumps
 from .codec import STEP_NS
 from .codec.base import Attachment, EncodeState, Message, Metadata
-from .outputs import commit_partial, partial_path, why
+from .outputs import commit_partial, partial_path, refuse_special, why
 from .sink import Sink
 
 __all__ = ["STEP_NS", "McapRecorder"]
@@ -108,6 +108,7 @@ class McapRecorder(Sink):
             if self._closed:
                 raise RuntimeError(f"{self.path}: recorder already closed")
             partial = partial_path(self.path)
+            refuse_special(partial, None)  # a FIFO would block, and then be renamed
             try:
                 partial.parent.mkdir(parents=True, exist_ok=True)
                 self._file = open(partial, "wb")  # noqa: SIM115 - closed in close()

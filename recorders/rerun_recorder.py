@@ -55,7 +55,7 @@ from .blueprint import default_blueprint
 from .codec import Codec, describe_error, sanitize, summary_text
 from .codec.base import RunLayout
 from .footprint import footprint_corners
-from .outputs import commit_partial, partial_path
+from .outputs import commit_partial, partial_path, refuse_special
 from .sink import Sink
 from .trail import trail
 from .why import explain_step, markdown
@@ -125,6 +125,7 @@ class RerunRecorder(Sink):
         flush_every: int = 250,
     ) -> None:
         self.path = Path(path)
+        refuse_special(partial_path(self.path), None)  # before the plan, not at its first step
         self.application_id = application_id
         self.recording_id = recording_id
         self.dt = float(dt)
@@ -154,6 +155,7 @@ class RerunRecorder(Sink):
             rec.set_log_tick_enabled(False)
             inputs = [sanitize(i) for i in self._layout.inputs]
             partial = partial_path(self.path)
+            refuse_special(partial, None)  # a FIFO would block, and then be renamed
             partial.parent.mkdir(parents=True, exist_ok=True)
             rec.save(partial, default_blueprint=default_blueprint(inputs))
             self._rec = rec

@@ -196,3 +196,24 @@ def test_a_copy_of_the_bag_is_an_output_like_any_file(bags, tmp_path, capsys):
     mcap, _ = bags
     copy = shutil.copy(mcap, tmp_path / "copy.mcap")
     assert check_outputs({"--mcap": copy}, {"the bag": mcap}) == {"--mcap": Path(copy)}
+
+
+@pytest.mark.parametrize("kind", ["mcap", "rrd"])
+def test_a_fifo_at_the_partial_name_is_refused_not_opened(tmp_path, kind):
+    """The recorders stream into ``run.<kind>.partial``: a FIFO there is refused, not
+    written into (which blocks without a reader) and not renamed onto the output. The
+    read end is held open here so that a writer that opens it cannot block the test."""
+    from fuzzygk.recorders.mcap_recorder import McapRecorder
+    from fuzzygk.recorders.rerun_recorder import RerunRecorder
+
+    target = tmp_path / f"run.{kind}"
+    fifo = partial_path(target)
+    os.mkfifo(fifo)
+    reader = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)
+    try:
+        with pytest.raises(InputError, match=r"run\..*\.partial is a FIFO"):
+            with (McapRecorder if kind == "mcap" else RerunRecorder)(target):
+                pass
+    finally:
+        os.close(reader)
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode) and not target.exists()
