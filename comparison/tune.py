@@ -528,7 +528,9 @@ def _result(study, base, found, validation, weights, out, added, client=None) ->
     best_fis = FuzzySystem.from_text(text, source="best trial")
     path = None
     if out is not None:
-        path = _write_atomically(Path(out), text)
+        from fuzzygk.recorders.outputs import write_text
+
+        path = write_text(out, text, option="--out")
     return TuneResult(
         study_name=study.study_name,
         trials=len(done),
@@ -543,20 +545,6 @@ def _result(study, base, found, validation, weights, out, added, client=None) ->
         path=path,
         trial_seconds=float(np.median(spent)) if added and spent else math.nan,
     )
-
-
-def _write_atomically(path: Path, text: str) -> Path:
-    import os
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return path
 
 
 __all__ = [
