@@ -23,8 +23,6 @@ from fuzzygk.errors import InputError
 from fuzzygk.recorders.outputs import atomic, check_outputs, commit_partial, partial_path
 from tests.recorders.ros2_maps import env1_bag
 
-pytest.importorskip("rosbags")
-
 #: env1's start and goal in the map frame of its bag (1 m cells, origin 0).
 ENV1_M = ["--start", "10.5", "489.5", "--goal", "490.5", "9.5", "--start-heading", "-30"]
 
