@@ -23,7 +23,6 @@ import datetime as dt
 import os
 import platform
 import sys
-import tempfile
 from pathlib import Path
 
 
@@ -83,18 +82,12 @@ def write_block(
 
 
 def write_page(page: Path, new: str) -> None:
-    """Write ``new`` as the whole text of ``page``: under a temporary name beside it, then
-    renamed, so a failed write leaves the page as it was."""
-    page = Path(page)
-    fd, tmp = tempfile.mkstemp(prefix=f".{page.name}.", suffix=".partial", dir=page.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as out:
-            out.write(new)
-        os.chmod(tmp, page.stat().st_mode & 0o777 if page.exists() else 0o644)
-        os.replace(tmp, page)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Write ``new`` as the whole text of ``page``, aside and renamed (the recorders'
+    :func:`~fuzzygk.recorders.outputs.write_text`), so a failed write leaves the page as it
+    was."""
+    from fuzzygk.recorders.outputs import write_text
+
+    write_text(page, new)
 
 
 def main(argv: list[str] | None = None) -> int:
