@@ -72,6 +72,8 @@ BUCKETS_PER_OCTAVE = 1
 DETOUR_BUCKET = 8.0
 #: A continuation's bound is lowered by this much, against rounding.
 BOUND_SLACK = 1e-9
+#: What :func:`lazy_guide_step` returns for a search not done when its budget ran out.
+PAUSED = -3
 #: Rows of the pool's float and int arrays.
 LEN, HEAD, DIST, KEY = 0, 1, 2, 3
 SRC, DST, PRED, NEXT, CLOSED = 0, 1, 2, 3, 4
@@ -278,22 +280,29 @@ def _pop_next(hf, hi, fl, it, stats):
 
 
 @njit
-def _search(sight, cost, buckets, blocks, pool, stats):
-    """The passes: expand a state or a continuation, pop the next (module docstring).
-    Returns ``(found, pool)``, ``found`` the state into the goal or -1. The relaxation
-    stays inline: numba counts a reference per array at each call of a helper taking
-    arrays, and a relaxation helper made the search 25 % slower on maps/env2; building the
-    buckets (:func:`_build_buckets`) and popping (:func:`_pop_next`) happen once a pass."""
+def _search(sight, cost, buckets, blocks, pool, stats, run, budget):
+    """The passes: expand a state or a continuation, pop the next (module docstring), until
+    the goal is popped, the heap runs out or this call's ``budget`` of work (passes plus
+    segment tests) is spent. ``run`` is ``(hf, hi, at, key)``: the heap, ``at`` = (the state
+    to expand, the start's next bucket, passes so far) and ``key`` = (the key it was popped
+    with,), where the next call goes on. Returns ``(found, blocks, pool, run)``, ``found``
+    the state into the goal, -1 when there is none, :data:`PAUSED` when the budget ran out.
+    The relaxation stays inline: numba counts a reference per array at each call of a helper
+    taking arrays, and a relaxation helper made the search 25 % slower on maps/env2; building
+    the buckets (:func:`_build_buckets`) and popping (:func:`_pop_next`) happen once a pass."""
     grid, clearance, nodes, vis, radius, spacing, prune_checks = sight
     (togo, aim, goal), r, start, start_heading = cost
     lo = buckets[0]
     nb = lo.shape[0] - 1
     blk, _, bptr, vstart, vcnt, vmin, built, _ = blocks
-    hf, hi = new_heap(16 * nodes.shape[0])
-    start_next = 0  # the start's next bucket to relax
-    e = np.int64(-1)  # the state to expand; -1: the start (typed: no literal compile)
-    pop_key = -np.inf  # the key it was popped with
-    for _ in range(nodes.shape[0] ** 2 * (nb + 1) + 1):  # n * n states, nb continuations
+    hf, hi, at, key = run
+    e, start_next, pop_key = at[0], at[1], key[0]  # e = -1: the start
+    spent = stats[1] + at[2] + budget  # segment tests plus passes, when the budget is spent
+    for _ in range(nodes.shape[0] ** 2 * (nb + 1) + 1 - at[2]):  # n * n states, nb conts.
+        if stats[1] + at[2] >= spent:
+            at[0], at[1], key[0] = e, start_next, pop_key
+            return PAUSED, blocks, pool, (hf, hi, at, key)
+        at[2] += 1
         fl, it, _ = pool
         u, v = (-1, start) if e < 0 else (it[SRC, e], it[DST, e])
         de, eh = (0.0, start_heading) if e < 0 else (fl[DIST, e], fl[HEAD, e])
@@ -346,10 +355,53 @@ def _search(sight, cost, buckets, blocks, pool, stats):
             it[NEXT, e] = j
         e, pop_key, closed = _pop_next(hf, hi, pool[0], pool[1], stats)
         if closed and pool[1][DST, e] == goal:
-            return e, pool
+            return e, blocks, pool, (hf, hi, at, key)
         if e == -2:
             break
-    return -1, pool
+    return -1, blocks, pool, (hf, hi, at, key)
+
+
+@njit
+def lazy_guide_begin(nodes, goal, bucket):
+    """The state of a lazy guide search over ``nodes`` toward node ``goal`` that has not
+    started: ``(vis, stats, buckets, to_goal, blocks, pool, run)`` (the module docstring;
+    ``run`` as :func:`_search` takes it, its heap empty)."""
+    n = nodes.shape[0]
+    vis = np.zeros((n, n), dtype=np.uint8)
+    stats = np.zeros(7, dtype=np.int64)
+    buckets = detour_buckets(nodes, bucket)
+    blocks = _new_blocks(n, buckets[0].shape[0] - 1)
+    hf, hi = new_heap(16 * n)
+    at = np.array([-1, 0, 0], dtype=np.int64)
+    run = (hf, hi, at, np.full(1, -np.inf))
+    return vis, stats, buckets, goal_terms(nodes, goal), blocks, _new_pool(16 * n), run
+
+
+@njit
+def lazy_guide_step(grid, clearance, nodes, radius, spacing, start, start_heading, r,
+                    prune_checks, state, budget):  # fmt: skip
+    """Go on with the search ``state`` (:func:`lazy_guide_begin`) for at most ``budget``
+    passes and segment tests. Returns ``(found, state)``: ``found`` the state into the goal,
+    -1 when the goal is unreachable, :data:`PAUSED` when the search is not done."""
+    vis, stats, buckets, to_goal, blocks, pool, run = state
+    sight = (grid, clearance, nodes, vis, radius, spacing, prune_checks)
+    cost = (to_goal, r, start, start_heading)
+    found, blocks, pool, run = _search(sight, cost, buckets, blocks, pool, stats, run, budget)
+    return found, (vis, stats, buckets, to_goal, blocks, pool, run)
+
+
+@njit
+def lazy_guide_end(state, found, start, start_heading, r):
+    """``(path, cost, length, turning)`` of a search ``state`` that ended with ``found``
+    (:func:`lazy_guide_step`): the node indices from the start, empty with infinite costs
+    when the goal was not found."""
+    pool = state[5]
+    if found < 0:
+        return np.empty(0, dtype=np.int64), np.inf, np.inf, np.inf
+    fl, it, count = pool
+    states = (it[PRED], it[DST], fl[LEN], fl[HEAD])
+    path, length, turning = walk_back(found, states, count[0], start, start_heading, r)
+    return path, fl[DIST, found], length, turning
 
 
 @njit
@@ -357,7 +409,9 @@ def lazy_guide_kernel(
     grid, clearance, nodes, radius, spacing, start, goal, start_heading, r, bucket, prune_checks
 ):
     """The minimum of :func:`fuzzygk._graph_kernels.guide_kernel` on the visibility graph
-    of ``nodes``, testing only the pairs the search needs (see the module docstring).
+    of ``nodes``, testing only the pairs the search needs (see the module docstring): the
+    search of :func:`lazy_guide_begin`, :func:`lazy_guide_step` and :func:`lazy_guide_end`
+    in one call.
 
     Returns
     -------
@@ -368,19 +422,15 @@ def lazy_guide_kernel(
         states expanded, pairs tested with :func:`segment_clear_kernel`, nodes that have
         been current, continuations pushed, relaxations, states pushed, stale heap entries
     """
-    n = nodes.shape[0]
-    vis = np.zeros((n, n), dtype=np.uint8)
-    stats = np.zeros(7, dtype=np.int64)
+    state = lazy_guide_begin(nodes, goal, bucket)
+    vis, stats = state[0], state[1]
     if start == goal:
         return np.full(1, start, dtype=np.int64), 0.0, 0.0, 0.0, vis, stats
-    buckets = detour_buckets(nodes, bucket)
-    sight = (grid, clearance, nodes, vis, radius, spacing, prune_checks)
-    cost = (goal_terms(nodes, goal), r, start, start_heading)
-    blocks = _new_blocks(n, buckets[0].shape[0] - 1)
-    found, pool = _search(sight, cost, buckets, blocks, _new_pool(16 * n), stats)
-    if found < 0:
-        return np.empty(0, dtype=np.int64), np.inf, np.inf, np.inf, vis, stats
-    fl, it, count = pool
-    states = (it[PRED], it[DST], fl[LEN], fl[HEAD])
-    path, length, turning = walk_back(found, states, count[0], start, start_heading, r)
-    return path, fl[DIST, found], length, turning, vis, stats
+    found = PAUSED
+    while found == PAUSED:
+        found, state = lazy_guide_step(
+            grid, clearance, nodes, radius, spacing, start, start_heading, r, prune_checks,
+            state, 1 << 62,
+        )  # fmt: skip
+    path, cost, length, turning = lazy_guide_end(state, found, start, start_heading, r)
+    return path, cost, length, turning, vis, stats

@@ -56,17 +56,26 @@ the lazy search:
 * no collinear pruning: it would need the tests of pairs the search skips, and with the
   shortcut rule it changes nothing for the search (i -> j -> k is skipped when i sees k,
   the edge i -> k taken instead, at the same cost).
+
+**Reach test.** Before the search, :func:`reach` floods the open cells of the map for the
+search's disc (cells some point of which may be farther than ``width / 2`` from every
+obstacle square, 8-connected) from the start's cell and from the goal's: every segment of
+a guide sequence is clear for that disc, so a guide sequence crosses a chain of such cells
+from one to the other, and when the floods do not meet there is none. The search, which
+would test the pairs of every node it can reach before it gives up, is then not run.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from . import _graph_kernels as gr
 from . import _lazy_kernels as lz
 from . import _pull_kernels as pk
+from . import _reach_kernels as rk
 from . import _visibility_kernels as vk
 from . import angles
 from .errors import InputError
@@ -80,6 +89,9 @@ __all__ = [
     "guide_sequence",
     "graph_nodes",
     "lazy_guide",
+    "reach",
+    "open_cells",
+    "Reach",
     "pull_guide",
     "turning_price",
     "heading",
@@ -90,6 +102,9 @@ __all__ = [
 
 START_INDEX = 0
 GOAL_INDEX = 1
+#: Work (passes plus segment tests) of one slice of the lazy guide search: tens of
+#: milliseconds on a large map, so Ctrl-C takes effect between slices at once.
+SLICE_WORK = 1 << 15
 #: Passes of :func:`pull_guide` over the guide points, and halvings of each point's move.
 PULL_PASSES = 4
 PULL_HALVINGS = 6
@@ -228,10 +243,16 @@ def lazy_guide(
     return _lazy_guide(c, g, robot, nd, h, float(bucket))
 
 
-def _lazy_guide(c, g, robot: Robot, nd, h, bucket: float = lz.DETOUR_BUCKET):
+def _lazy_guide(c, g, robot: Robot, nd, h, bucket: float = lz.DETOUR_BUCKET, give_up=None):
     """:func:`lazy_guide` of checked arrays (the clearance map, the kernels' grid or a
     (0, 0) one, the nodes of :func:`graph_nodes`), a checked bucket and a start heading
-    that is finite or None (free)."""
+    that is finite or None (free).
+
+    The search runs in slices of :data:`SLICE_WORK` passes and segment tests
+    (:func:`fuzzygk._lazy_kernels.lazy_guide_step`), so that Python sees Ctrl-C between
+    them (numba's code does not); the answer does not depend on the slicing. ``give_up``,
+    when given, is called once if the first slice did not end the search: when it returns
+    True the search stops there, the goal not found."""
     h = math.nan if h is None else float(h)
     r = float(robot.min_turning_radius)
     s_pt, g_pt = nd[START_INDEX], nd[GOAL_INDEX]
@@ -241,14 +262,138 @@ def _lazy_guide(c, g, robot: Robot, nd, h, bucket: float = lz.DETOUR_BUCKET):
         st = np.zeros(7, dtype=np.int64)
         guide = GuideSequence(nd[path].copy(), path, 0.0, 0.0, 0.0, found=True)
     else:
-        path, cost, length, turning, vis, st = lz.lazy_guide_kernel(
-            g, c, nd, 0.5 * robot.width, SAMPLE_SPACING, START_INDEX, GOAL_INDEX, h, r,
-            bucket, True,
-        )  # fmt: skip
+        state = lz.lazy_guide_begin(nd, GOAL_INDEX, bucket)
+        found, state = _sliced_search(g, c, nd, 0.5 * robot.width, h, r, state, give_up)
+        path, _, length, turning = lz.lazy_guide_end(state, found, START_INDEX, h, r)
+        vis, st = state[0], state[1]
         guide = _guide_record(nd, path, length, turning)
     keys = ("expanded", "pair_tests", "current_nodes", "continuations", "relaxations")
     stats = {k: int(v) for k, v in zip(keys, st[:5], strict=True)}
     return _tested_graph(nd, vis, r), guide, stats
+
+
+def _sliced_search(g, c, nd, radius, h, r, state, give_up):
+    """The lazy search of ``state`` run to its end in slices (:func:`_lazy_guide`); returns
+    (the state into the goal, or -1: none, or given up; the search's state)."""
+    found, first = lz.PAUSED, True
+    while found == lz.PAUSED:
+        found, state = lz.lazy_guide_step(
+            g, c, nd, radius, SAMPLE_SPACING, START_INDEX, h, r, True, state, SLICE_WORK
+        )
+        if found == lz.PAUSED and first and give_up is not None and give_up():
+            return -1, state
+        first = False
+    return found, state
+
+
+class Reach(NamedTuple):
+    """What :func:`reach` found."""
+
+    #: The floods from the start's and the goal's cell met (a guide sequence may exist).
+    joined: bool
+    #: When they did not: the side whose flood ran out, ``"start"`` or ``"goal"``.
+    closed: str | None = None
+    #: The cells that flood filled: the closed-off region, the side's own cell included.
+    cells: int = 0
+
+    def reason(self, width: float) -> str:
+        """Why the goal is not reachable, for a robot ``width`` cells wide ("" when joined)."""
+        if self.joined:
+            return ""
+        return (
+            f"the goal is not reachable from the start: the {self.closed} lies in a region of "
+            f"{self.cells:,} cells closed off from the {_other(self.closed)}, with no way out "
+            f"as wide as the robot ({width:g} cells)"
+        )
+
+
+def _other(side: str | None) -> str:
+    return "goal" if side == "start" else "start"
+
+
+def open_cells(grid, clearance, radius: float) -> np.ndarray:
+    """(H, W) bool: the cells some point of which may lie farther than ``radius`` from every
+    obstacle square and the map's outside (free, and clearance +
+    :data:`fuzzygk._reach_kernels.OPEN_SLACK` above ``radius``); every point that is
+    farther lies in the square of an open cell. The cells :func:`reach` floods."""
+    c = _clearance(clearance)
+    g = _optional_grid(grid, c.shape)
+    return (g == 0) & (c + rk.OPEN_SLACK > float(radius))
+
+
+def reach(clearance, grid, start, goal, radius: float) -> Reach:
+    """Can a path of points each farther than ``radius`` from the obstacles join ``start``
+    and ``goal``? Never "no" when one can: a guide sequence (its segments clear for the disc
+    of ``radius``, :func:`segment_clear`) crosses a chain of :func:`open_cells`, each
+    sharing an edge or a corner with the next, from the start's cell to the goal's; "no" when
+    the 8-connected floods of open cells from those two cells do not meet (each cell is
+    entered whether open or not) (:func:`fuzzygk._reach_kernels.reach_kernel`).
+
+    Parameters
+    ----------
+    clearance : (H, W) float64
+        :func:`fuzzygk.clearance.clearance_map` of ``grid``.
+    grid : (H, W) array
+        The occupancy grid, nonzero = obstacle.
+    start, goal : (2,) array of (x, y)
+        On the map.
+    radius : float
+        >= 0; the guide search's is ``robot.width / 2``.
+
+    Returns
+    -------
+    Reach
+    """
+    c = _clearance(clearance)
+    g = _optional_grid(grid, c.shape)
+    if g.size == 0:
+        raise InputError("reach needs the occupancy grid", field="grid")
+    s, q = _point(start, "start"), _point(goal, "goal")
+    h, w = g.shape
+    for name, (x, y) in (("start", s), ("goal", q)):
+        if not (-0.5 <= x <= w - 0.5 and -0.5 <= y <= h - 0.5):
+            raise InputError(f"{name} ({x:g}, {y:g}) lies outside the {w} x {h} map", field=name)
+    r = float(radius)
+    if not (math.isfinite(r) and r >= 0):
+        raise InputError(f"radius = {radius!r} must be >= 0", field="radius")
+    return _reach(c, g, s, q, r)
+
+
+def _cell(p, shape) -> np.ndarray:
+    """(2,) int64: the cell (x, y) whose square holds the point p (x, y) on the map."""
+    h, w = shape
+    x = min(max(math.floor(float(p[0]) + 0.5), 0), w - 1)
+    y = min(max(math.floor(float(p[1]) + 0.5), 0), h - 1)
+    return np.array([x, y], dtype=np.int64)
+
+
+def _reach(c, g, start, goal, radius: float) -> Reach:
+    """:func:`reach` of the kernels' grid and clearance map, points on the map and a checked
+    radius."""
+    n = g.shape[0] * g.shape[1]
+    padded = (g.shape[0] + 2) * (g.shape[1] + 2)  # the kernel's cell numbers
+    queue = np.empty(n, dtype=np.int32 if padded < 2**31 else np.int64)
+    side, cells = rk.reach_kernel(g, c, _cell(start, g.shape), _cell(goal, g.shape), radius, queue)
+    if side == 0:
+        return Reach(True)
+    return Reach(False, "start" if side == rk.START_SIDE else "goal", int(cells))
+
+
+def unsearched(nodes, robot: Robot) -> tuple[SearchGraph, GuideSequence]:
+    """The records of a guide search not run (:func:`reach` said no): the nodes and no
+    pair tested (``complete=False``), no guide sequence."""
+    nd = np.ascontiguousarray(np.asarray(nodes, dtype=np.float64).reshape(-1, 2))
+    graph = SearchGraph(
+        nodes=nd,
+        edges=np.empty((0, 2), dtype=np.int64),
+        weights=np.empty(0, dtype=np.float64),
+        start_index=START_INDEX,
+        goal_index=GOAL_INDEX,
+        turning_radius=float(robot.min_turning_radius),
+        pruned_edges=0,
+        complete=False,
+    )
+    return graph, _guide_record(nd, np.empty(0, dtype=np.int64), math.inf, math.inf)
 
 
 def _check_nodes(nodes) -> np.ndarray:

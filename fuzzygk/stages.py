@@ -9,6 +9,9 @@
     guide            fuzzygk.guide.lazy_guide              A* over (previous, current),
                                                            testing visibility on demand,
                      fuzzygk.guide.pull_guide              then string-pulled
+                                                           (first fuzzygk.guide.reach:
+                                                           no search when no way joins
+                                                           start and goal)
 
 :func:`build_search_space` runs them in this order and hands each record (and a
 :class:`~fuzzygk.records.StageTiming` after each stage) to ``emit``.
@@ -43,7 +46,15 @@ from .checks import check_clearance, check_number, check_point, kernel_grid
 from .clearance import clearance_of_kernel_grid
 from .docstrings import shared_parameters
 from .errors import InputError
-from .guide import _lazy_guide, _pull_guide, _search_graph, graph_nodes, guide_sequence
+from .guide import (
+    _lazy_guide,
+    _pull_guide,
+    _reach,
+    _search_graph,
+    graph_nodes,
+    guide_sequence,
+    unsearched,
+)
 from .records import BoundaryPoints, GuideSequence, Markers, SearchGraph, StageTiming
 from .robot import Robot
 from .search_space import _boundary_points, _markers, default_merge_radius
@@ -65,6 +76,9 @@ class SearchSpace:
         Stage name (:data:`STAGES`) -> wall-clock seconds (``time.perf_counter``).
     clearance : (H, W) float64
         :func:`fuzzygk.clearance.clearance_map` of the grid.
+    unreachable : str
+        Why the goal cannot be reached (:meth:`fuzzygk.guide.Reach.reason`) when the reach
+        test said so and the guide search was not run; "" otherwise.
     """
 
     boundary: BoundaryPoints
@@ -73,6 +87,7 @@ class SearchSpace:
     guide: GuideSequence
     timings: dict
     clearance: np.ndarray
+    unreachable: str = ""
 
 
 @shared_parameters("grid")
@@ -152,9 +167,15 @@ def _search_space(
     clock = _StageClock(emit)
     c, boundary, mk = _grid_stages(g, robot, clearance, clock)
     run = _guide_on_full_graph if full_graph else _guide_lazily
-    graph, guide = run(g, c, robot, task, mk.points, clock)
+    graph, guide, why = run(g, c, robot, task, mk.points, clock)
     return SearchSpace(
-        boundary=boundary, markers=mk, graph=graph, guide=guide, timings=clock.timings, clearance=c
+        boundary=boundary,
+        markers=mk,
+        graph=graph,
+        guide=guide,
+        timings=clock.timings,
+        clearance=c,
+        unreachable=why,
     )
 
 
@@ -192,31 +213,49 @@ def _grid_stages(g, robot, clearance, clock):
 
 
 def _guide_on_full_graph(g, c, robot, task: GuideTask, marker_points, clock):
-    """graph: every pair of nodes tested; guide: searched on that complete graph, pulled."""
+    """graph: every pair of nodes tested; guide: the reach test, then the search on that
+    complete graph, pulled. Returns (graph, guide, why the goal is unreachable or "")."""
     s, q, h, room = task
     t0 = time.perf_counter()
     graph = _search_graph(c, g, robot, graph_nodes(s, q, marker_points))
     clock.done("graph", t0, graph)
     t0 = time.perf_counter()
-    guide = _pull_guide(guide_sequence(graph, h), c, g, robot, h, room)
+    why = _unreachable(g, c, robot, task)
+    guide = unsearched(graph.nodes, robot)[1] if why else guide_sequence(graph, h)
+    guide = _pull_guide(guide, c, g, robot, h, room)
     clock.done("guide", t0, guide)
-    return graph, guide
+    return graph, guide, why
 
 
 def _guide_lazily(g, c, robot, task: GuideTask, marker_points, clock):
-    """graph: only the node array; guide: the lazy search, segment tests included, then
-    the pull."""
+    """graph: only the node array; guide: the lazy search, segment tests included, and the
+    pull. A search that its first slice does not end runs the reach test, and stops when it
+    fails: on a large map its cost (a flood fill) is paid by long searches only. Returns
+    (graph, guide, why the goal is unreachable or "")."""
     s, q, h, room = task
     t0 = time.perf_counter()
     nodes = graph_nodes(s, q, marker_points)
     t_nodes = time.perf_counter() - t0
     t0 = time.perf_counter()
-    graph, guide, _ = _lazy_guide(c, g, robot, nodes, h)
+    why = []  # the reach test runs only when the search's first slice does not end it
+
+    def give_up() -> bool:
+        why.append(_unreachable(g, c, robot, task))
+        return bool(why[0])
+
+    graph, guide, _ = _lazy_guide(c, g, robot, nodes, h, give_up=give_up)
     guide = _pull_guide(guide, c, g, robot, h, room)
     t_search = time.perf_counter() - t0
     clock.done("graph", t0, graph, seconds=t_nodes)
     clock.done("guide", t0, guide, seconds=t_search)
-    return graph, guide
+    return graph, guide, "".join(why)
+
+
+def _unreachable(g, c, robot: Robot, task: GuideTask) -> str:
+    """ "" when the reach test (:func:`fuzzygk.guide.reach`, the search's disc of
+    ``width / 2``) lets the guide search run, else why it cannot find a guide."""
+    reach = _reach(c, g, task.start, task.goal, 0.5 * robot.width)
+    return reach.reason(robot.width)
 
 
 def replan_guide(grid, clearance, robot: Robot, markers, start, goal, start_heading, room=None):
