@@ -51,6 +51,27 @@ def cells_arg(text: str) -> int:
     return int(v)
 
 
+def check_threshold(value, option: str = "--threshold") -> float:
+    """A rule-firing threshold of ``explain``, ``analyze`` and ``report``: a number in
+    [0, 1], the range of a firing strength (above 1 no rule can fire, below 0 every rule
+    fires; nan compares false with every strength).
+
+    Raises
+    ------
+    InputError
+        Naming ``option`` (exit 2).
+    """
+    from fuzzygk.errors import InputError
+
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+    if not (ok and 0.0 <= value <= 1.0):  # nan fails both comparisons
+        raise InputError(
+            f"{option} = {value} must be a number in [0, 1], the range of a firing strength",
+            field=option,
+        )
+    return float(value)
+
+
 def add_robot_args(p):
     g = p.add_argument_group("robot overrides")
     g.add_argument("--length", type=float)

@@ -98,7 +98,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "(files NAME_<table>.parquet|csv)",
     )
     p.add_argument("--format", choices=("parquet", "csv"), help="file format with a directory")
-    p.add_argument("--rows", type=int, default=40, help="table rows to print")
+    p.add_argument("--rows", type=int, default=40, help="table rows to print (0: headers only)")
 
 
 def _never_fired(rules) -> str:
@@ -155,8 +155,13 @@ def _table_config(rows: int, df):
 
 
 def run(args) -> int:
+    from fuzzygk.checks import check_count
     from fuzzygk.viewer.stats import check_tables_out, tables_from_mcaps, write_tables
 
+    from ._args import check_threshold
+
+    check_threshold(args.threshold)
+    check_count(args.rows, "--rows", minimum=0)
     if args.out is not None:
         check_tables_out(args.out, args.format, args.mcap)
     tables = tables_from_mcaps(args.mcap, args.threshold, on_damage="print")

@@ -7,7 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from ._args import add_json_and_plot_args
+from ._args import add_json_and_plot_args, check_threshold
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -27,6 +27,7 @@ def run(args) -> int:
     from fuzzygk.viewer.explain import explain, format_text
     from fuzzygk.viewer.formats import FIGURE_FORMATS, suffix_format
 
+    check_threshold(args.threshold)
     if args.plot is not None:
         from fuzzygk.recorders.outputs import check_outputs
 

@@ -15,7 +15,12 @@ MIN_DPI, MAX_DPI = 10, 600
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("mcap", nargs="+", type=Path, help="MCAP recordings (fuzzygk plan --mcap)")
     p.add_argument("--out", type=Path, required=True, help="directory for the figures and HTML")
-    p.add_argument("--threshold", type=float, default=0.05, help="rule firing threshold")
+    p.add_argument(
+        "--threshold",
+        type=float,
+        default=0.05,
+        help="a rule fires when its strength is above this, in [0, 1] (default 0.05)",
+    )
     p.add_argument(
         "--dpi",
         type=int,
@@ -50,11 +55,12 @@ def check_dpi(dpi) -> int:
 
 def _check_run(args) -> None:
     """Flag values, the recordings and the output folder, before any figure is drawn."""
-    from fuzzygk.checks import check_positive
     from fuzzygk.viewer.report import check_report_paths
 
+    from ._args import check_threshold
+
     check_dpi(args.dpi)
-    check_positive(args.threshold, "--threshold", allow_zero=True)
+    check_threshold(args.threshold)
     check_report_paths(args.mcap, args.out, args.format)
 
 

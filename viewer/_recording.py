@@ -21,7 +21,12 @@ import numpy as np
 import polars as pl
 
 from fuzzygk.errors import InputError
-from fuzzygk.recorders.codec import CODECS, STEP_PREFIXES, decode_records, step_ns_of
+from fuzzygk.recorders.codec import (
+    CODECS,
+    STEP_PREFIXES,
+    decode_records,
+    step_ns_of,
+)
 from fuzzygk.recorders.mcap_reader import Recording
 
 #: The stages before the first step, in the planner's order.
@@ -66,7 +71,7 @@ def open_recording(
     on_damage : {"warn", "print", "ignore"}
         A damaged file is still read (every complete chunk); this says how to tell:
         a :class:`fuzzygk.recorders.mcap_reader.McapDamageWarning`, a ``warning:`` paragraph on
-        stderr (the command line), or nothing.
+        stderr (the command line), or nothing. The warning ends with the steps read.
     steps_required : bool
         Refuse a file without usable planner steps (:func:`require_steps`): what every
         reading command needs.
@@ -83,13 +88,25 @@ def open_recording(
     if not p.is_file():
         raise InputError("no such recording file", source=str(p))
     rec = read_recording(p)
-    if not rec.report.ok:
-        if on_damage == "warn":
-            warnings.warn(rec.report.describe(), McapDamageWarning, stacklevel=2)
-        elif on_damage == "print":
-            print("fuzzygk: warning: " + rec.report.describe(), file=sys.stderr)
     loaded = Loaded(**{f.name: getattr(rec, f.name) for f in dataclasses.fields(rec)})
-    return require_steps(loaded) if steps_required else loaded
+    if steps_required:
+        require_steps(loaded)  # before the warning: its one line names the damage
+    if not rec.report.ok:
+        text = rec.report.describe() + _steps_used(loaded)
+        if on_damage == "warn":
+            warnings.warn(text, McapDamageWarning, stacklevel=2)
+        elif on_damage == "print":
+            print("fuzzygk: warning: " + text, file=sys.stderr)
+    return loaded
+
+
+def _steps_used(rec: Loaded) -> str:
+    """The line a damage warning ends with: the steps that were read, and are used."""
+    st = rec.steps
+    if not st.height:
+        return ""
+    lo, hi = int(st["step"].min()), int(st["step"].max())
+    return f"\n  the {st.height} steps read ({lo} to {hi}) are used; the rest is lost"
 
 
 def require_steps(rec: Recording):
@@ -98,19 +115,14 @@ def require_steps(rec: Recording):
     Raises
     ------
     InputError
-        Naming the file: no ``/planner/steps`` messages (another program's MCAP, or a run
-        killed before its first step), or messages without a ``step`` field.
+        Naming the file: no ``/planner/steps`` messages (another program's MCAP, a run
+        killed before its first step, a file truncated before it), messages without a
+        ``step`` field, or without the other fields of a planner step (of their type).
     """
     df = rec.topics.get("/planner/steps")
     src = str(rec.path)
     if df is None or df.height == 0:
-        planner = sorted(t for t in rec.topics if t.startswith("/planner/"))
-        if planner:
-            why = "the recording ended before the first step (killed early or cut short)"
-        else:
-            held = ", ".join(sorted(rec.topics)[:5]) or "no messages at all"
-            why = f"not a fuzzygk recording (no /planner topics; it holds {held})"
-        raise InputError(f"no planner steps to read: {why}", source=src)
+        raise InputError(f"no planner steps to read: {_why_no_steps(rec)}", source=src)
     if "step" not in df.columns or df["step"].null_count() or not df["step"].dtype.is_integer():
         bad = df.height if "step" not in df.columns else df["step"].null_count() or df.height
         raise InputError(
@@ -118,7 +130,57 @@ def require_steps(rec: Recording):
             source=src,
             field="/planner/steps",
         )
+    wrong = _wrong_step_fields(df)
+    if wrong:
+        shown = "; ".join(wrong[:6]) + (f"; and {len(wrong) - 6} more" if len(wrong) > 6 else "")
+        raise InputError(
+            f"not a fuzzygk recording: its step messages do not have the planner's fields "
+            f"({shown})",
+            source=src,
+            field="/planner/steps",
+        )
     return rec
+
+
+def _why_no_steps(rec: Recording) -> str:
+    """Why a file has no /planner/steps messages, in words: truncated or damaged (the first
+    damage named), ended before its first step, or another program's MCAP."""
+    planner = any(t.startswith("/planner/") for t in rec.topics)
+    if rec.report.damage:
+        return (
+            f"the file is truncated or damaged ({rec.report.damage[0]}) and none of the "
+            "planner's steps survives"
+        )
+    if planner:
+        return "the recording ended before the first step (the planner stopped before it)"
+    held = ", ".join(sorted(rec.topics)[:5]) or "no messages at all"
+    return f"not a fuzzygk recording (no /planner topics; it holds {held})"
+
+
+#: The dtype tests of the JSON Schema types of the step fields (null: a key always null).
+_DTYPE_OK = {
+    "integer": lambda d: d.is_integer(),
+    "number": lambda d: d.is_numeric() or d == pl.Null,
+    "string": lambda d: d in (pl.String, pl.Null),
+    "boolean": lambda d: d in (pl.Boolean, pl.Null),
+}
+
+
+def _wrong_step_fields(df: pl.DataFrame) -> list[str]:
+    """The step fields the codec (:class:`fuzzygk.recorders.codec.steps.StepCodec`) reads
+    that ``df`` lacks, or holds with another type, or (whole numbers) with nulls."""
+    wrong = []
+    for fld in CODECS["step"].fields:
+        for key, schema in fld.keys.items():
+            kinds = schema.get("type", [])
+            kind = next(k for k in ([kinds] if isinstance(kinds, str) else kinds) if k != "null")
+            if key not in df.columns:
+                wrong.append(f"no {key!r}")
+            elif not _DTYPE_OK[kind](df[key].dtype):
+                wrong.append(f"{key!r} is {df[key].dtype}, not {kind}")
+            elif kind == "integer" and df[key].null_count():
+                wrong.append(f"{key!r} is missing in {df[key].null_count()} messages")
+    return wrong
 
 
 def grid_of(rec: Recording) -> np.ndarray | None:
@@ -137,5 +199,10 @@ def all_records(rec: Recording, steps: range | None = None) -> list:
     """Every record rebuilt, in the planner's order
     (:func:`fuzzygk.recorders.codec.decode_records`):
     static stages, then each step with its events, the timings, the summary. ``steps``
-    keeps only those steps and their events."""
+    keeps only those steps and their events (an end past the recorded steps is brought
+    back to them)."""
+    st = rec.steps
+    if steps is not None and st.height:
+        lo, hi = int(st["step"].min()), int(st["step"].max()) + 1
+        steps = range(min(max(steps.start, lo), hi), max(min(steps.stop, hi), lo))
     return decode_records(rec, steps)

@@ -31,13 +31,17 @@ def load_step(path, step: int, on_damage: str = "warn"):
     from ._recording import open_recording
 
     rec = open_recording(path, on_damage=on_damage, steps_required=True)
-    got = decode_records(rec, steps=range(step, step + 1), kinds=("step",))
+    st = rec.steps
+    lo, hi = (int(st["step"].min()), int(st["step"].max())) if st.height else (1, 0)
+    # a step outside the recorded ones is never looked up (nor one past int64)
+    got = (
+        decode_records(rec, steps=range(step, step + 1), kinds=("step",))
+        if lo <= step <= hi
+        else []
+    )
     if not got:
-        st = rec.steps
         have = (
-            f"the recording has steps {st['step'].min()} to {st['step'].max()}"
-            if st.height
-            else "the recording has no steps"
+            f"the recording has steps {lo} to {hi}" if st.height else "the recording has no steps"
         )
         raise InputError(f"no step {step}: {have}", source=str(path), field="--step")
     return rec, got[0]

@@ -7,8 +7,9 @@ replay, the same recording id: ``rerun rrd compare`` finds them equal).
 
 ``--steps A:B`` replays steps ``A`` up to but not including ``B`` (Python slice rules,
 1-based step numbers as in the paper's Table 1); either end may be left out (``A:``,
-``:B``). The static stages (map, markers, graph, guide sequence) and the summary are
-always replayed; events are kept only for the replayed steps.
+``:B``), and a ``B`` past the last recorded step means to the end. The static stages
+(map, markers, graph, guide sequence) and the summary are always replayed; events are
+kept only for the replayed steps.
 """
 
 from __future__ import annotations
@@ -26,8 +27,8 @@ def parse_steps(text: str | None, available: range | None = None) -> range | Non
     text : str or None
         ``"A:B"``, ``"A:"`` or ``":B"`` with integers ``1 <= A < B``; None means all.
     available : range, optional
-        The steps in the recording; an open end is closed with it, and a range that
-        selects none of them is an error.
+        The steps in the recording; an open end is closed with it, a ``B`` past its end
+        is brought back to it, and a range that selects none of them is an error.
 
     Raises
     ------
@@ -65,10 +66,11 @@ def parse_steps(text: str | None, available: range | None = None) -> range | Non
             f"{text!r}: B must be greater than A (B is exclusive: {a}:{a + 1} is step {a})",
             field="--steps",
         )
-    r = range(a, b)
-    if available is not None and not range(max(a, available.start), min(b, available.stop)):
-        raise InputError(f"{text!r} selects no recorded step{have}", field="--steps")
-    return r
+    if available is not None:
+        if not range(max(a, available.start), min(b, available.stop)):
+            raise InputError(f"{text!r} selects no recorded step{have}", field="--steps")
+        b = min(b, available.stop)  # B past the last step: to the end, as ``A:`` is
+    return range(a, b)
 
 
 def replay(

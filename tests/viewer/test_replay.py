@@ -118,7 +118,7 @@ def test_step_ranges_are_inclusive_exclusive():
     assert parse_steps("3:4", have) == range(3, 4)
     assert parse_steps(":10", have) == range(1, 10)
     assert parse_steps("60:", have) == range(60, 71)
-    assert parse_steps("65:100", have) == range(65, 100)
+    assert parse_steps("65:100", have) == range(65, 71)  # B past the end: to the end
     assert parse_steps(None, have) is None
 
 
