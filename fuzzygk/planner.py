@@ -294,7 +294,7 @@ def _follow(fp: FootprintOnGrid, scn: Scenario, controller, p: ResolvedParams, g
         if _in_goal_region(goal, x, y, goal_r):
             return log.finish(True, REACHED)
         if guard.stalled(step, follower.remaining(x, y)):
-            return log.finish(False, _stalled(p.stall_steps, follower.i))
+            return log.finish(False, _stalled(p.stall_steps, follower))
     return log.finish(False, f"step budget of {p.max_steps} steps exhausted")
 
 
@@ -419,10 +419,12 @@ def _boxed_in(step: int) -> str:
     )
 
 
-def _stalled(steps: int, guide_index: int) -> str:
+def _stalled(steps: int, follower: GuideFollower) -> str:
+    if not follower.use_guide:  # the reactive planner: its progress is the goal's distance
+        return f"stalled: no progress toward the goal for {steps} steps (reactive planner)"
     return (
         f"stalled: no progress along the guide sequence for "
-        f"{steps} steps (guide point {guide_index})"
+        f"{steps} steps (guide point {follower.i})"
     )
 
 

@@ -226,11 +226,9 @@ def test_unreachable_goal_in_a_closed_room_fails_with_a_reason():
     assert res.steps == 1  # no step is taken without a guide
     reactive = plan(scn, params=PlannerParams(use_guide=False, max_steps=400))
     assert not reactive.success
-    # steering at the goal it circles outside the room: no progress for 80 steps
-    assert (
-        reactive.reason
-        == "stalled: no progress along the guide sequence for 80 steps (guide point 1)"
-    )
+    # steering at the goal it circles outside the room: no progress for 80 steps; the
+    # reactive planner has no guide sequence, and its reason names none
+    assert reactive.reason == "stalled: no progress toward the goal for 80 steps (reactive planner)"
     assert 81 <= reactive.steps < 400
 
 

@@ -84,6 +84,11 @@ def assert_outcome_says_why(res, use_guide: bool) -> None:
         assert use_guide and len(t) == 1
     elif boxed:
         assert int(boxed[1]) == len(t) + 1  # the step that could not be taken
+    elif res.reason.startswith("stalled") and not use_guide:
+        assert res.reason == (
+            f"stalled: no progress toward the goal for {p.stall_steps} steps (reactive planner)"
+        )
+        assert len(t) >= p.stall_steps + 1
     elif res.reason.startswith("stalled"):
         assert res.reason == (
             f"stalled: no progress along the guide sequence for {p.stall_steps} steps "
