@@ -20,24 +20,45 @@ def scenario_of(args):
     return scenario_and_map(args)[0]
 
 
+#: The robot override flags: the key of :func:`fuzzygk.scenario.load_scenario`'s
+#: ``robot_overrides`` -> the option.
+ROBOT_OPTIONS = {
+    "length": "--length",
+    "width": "--width",
+    "max_speed": "--max-speed",
+    "max_acceleration": "--max-acceleration",
+    "max_rotation_deg": "--max-rotation",
+    "turn_at_max_speed": "--turn-at-max-speed",
+    "min_speed": "--min-speed",
+    "goal_radius": "--goal-radius",
+}
+
+
 def scenario_and_map(args):
     """(scenario, the OccupancyMap it came from, or None when not from a rosbag2 bag)."""
+    overrides = {k: getattr(args, k) for k in ROBOT_OPTIONS if getattr(args, k, None) is not None}
+    try:
+        return _scenario_and_map(args, overrides)
+    except InputError as exc:
+        option = _option_of(exc.field, overrides)
+        if option is None:
+            raise
+        raise InputError(exc.problem, source="command line", field=option) from None
+
+
+def _option_of(field: str | None, overrides) -> str | None:
+    """The flag an error's ``field`` (``robot.max_speed``) names, when the value came from
+    a robot override or is the bag's map time."""
+    if field == "time":  # fuzzygk.recorders.ros2_map.read_occupancy_grid's
+        return "--map-time"
+    key = (field or "").removeprefix("robot.")
+    key = "max_rotation_deg" if key == "max_rotation" else key
+    return ROBOT_OPTIONS[key] if key in overrides else None
+
+
+def _scenario_and_map(args, overrides):
     from fuzzygk.scenario import load_scenario
 
-    overrides = {}
-    for key in (
-        "length",
-        "width",
-        "max_speed",
-        "max_acceleration",
-        "max_rotation_deg",
-        "turn_at_max_speed",
-        "min_speed",
-        "goal_radius",
-    ):
-        val = getattr(args, key, None)
-        if val is not None:
-            overrides[key] = val
     if is_rosbag(args.scenario):
         from fuzzygk.recorders.ros2_map import bag_scenario
 
@@ -51,6 +72,7 @@ def scenario_and_map(args):
             start_heading_deg=args.start_heading,
             start_speed=args.start_speed,
             robot_overrides=overrides or None,
+            **({} if args.max_cells is None else {"max_cells": args.max_cells}),
         )
     refuse_ros2_flags(args)
     scn = load_scenario(

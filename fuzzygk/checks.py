@@ -161,14 +161,23 @@ def nearest_cell(x: float, y: float, shape=None) -> tuple[int, int]:
     return cx, cy
 
 
-_REPR = reprlib.Repr()
+class _PlainRepr(reprlib.Repr):
+    """``reprlib.Repr`` that shows a numpy scalar as the plain number it holds (``0.0``,
+    not ``np.float64(0.0)``), also inside a tuple or list."""
+
+    def repr1(self, x, level):
+        return super().repr1(x.item() if isinstance(x, np.generic) else x, level)
+
+
+_REPR = _PlainRepr()
 _REPR.maxlevel, _REPR.maxdict, _REPR.maxlist, _REPR.maxtuple = 2, 4, 4, 4
 _REPR.maxstring = _REPR.maxother = 48
 
 
 def short_repr(value) -> str:
     """A bounded ``repr`` for error messages: never walks or prints a huge value (a YAML
-    alias bomb, a long list); nested containers are cut with ``...`` (``reprlib``)."""
+    alias bomb, a long list); nested containers are cut with ``...`` (``reprlib``); numpy
+    scalars are shown as plain numbers."""
     try:
         return _REPR.repr(value)
     except Exception:  # noqa: BLE001 - a value whose repr fails is still reported

@@ -2,6 +2,14 @@
 
 from __future__ import annotations
 
+import re
+
+
+def one_line(text: str) -> str:
+    """``text`` with each line break (and the blanks around it) made one space: an error
+    is one line on stderr, even when it quotes a library's multi-line message."""
+    return re.sub(r"\s*\n\s*", " ", str(text)).strip()
+
 
 class FuzzyGKError(Exception):
     """Base class for every error fuzzygk raises on purpose."""
@@ -21,7 +29,7 @@ class InputError(FuzzyGKError, ValueError):
     """
 
     def __init__(self, problem: str, *, source: str | None = None, field: str | None = None):
-        self.problem = problem
+        self.problem = one_line(problem)
         self.source = None if source is None else str(source)
         self.field = field
         where = []
@@ -30,7 +38,7 @@ class InputError(FuzzyGKError, ValueError):
         if field:
             where.append(f"field '{field}'")
         prefix = ": ".join([", ".join(where)]) + ": " if where else ""
-        super().__init__(prefix + problem)
+        super().__init__(prefix + self.problem)
 
 
 class MapError(InputError):
@@ -57,7 +65,7 @@ class OutputError(FuzzyGKError):
 
     def __init__(self, path, problem: str, *, option: str | None = None):
         self.path = str(path)
-        self.problem = problem
+        self.problem = one_line(problem)
         self.option = option
         what = f"{option} {self.path}" if option else self.path
-        super().__init__(f"cannot write {what}: {problem}")
+        super().__init__(f"cannot write {what}: {self.problem}")

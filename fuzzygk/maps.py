@@ -19,7 +19,9 @@ from __future__ import annotations
 import hashlib
 import math
 import os
+import threading
 import warnings
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -27,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from .checks import check_count, check_grid
+from .checks import check_count, check_grid, short_repr
 from .errors import InputError, MapError
 
 #: The largest map read by default, in cells (8000 x 8000); ``max_cells=`` or
@@ -191,7 +193,7 @@ def load_map(path: str | os.PathLike, upscale: int = 1, *, max_cells: int = MAX_
     source = str(path)
     upscale = _check_upscale(upscale, source)
     max_cells = check_count(max_cells, "max_cells", minimum=1, source=source)
-    _check_file(path, source)
+    check_file(path, source)
     suffix = path.suffix.lower()
     resolution, origin = 1.0, (0.0, 0.0)
     if suffix in IMAGE_SUFFIXES:
@@ -266,7 +268,7 @@ def mapserver_grid(
     """
     image, resolution, origin, negate, _occupied, free_t, mode = _mapserver_keys(doc, source)
     image_path = Path(image) if Path(image).is_absolute() else base_dir / image
-    _check_file(image_path, str(image_path), referenced_by=source)
+    check_file(image_path, str(image_path), referenced_by=source)
     grey = _read_image_grey(image_path, str(image_path), max_cells).astype(np.float64)
     if mode == "raw":
         p = grey / 100.0
@@ -300,14 +302,18 @@ def _mapserver_keys(doc: dict[str, Any], source: str):
         raise MapError("map_server file has no 'image' key", source=source, field="image")
     image = doc["image"]
     if not isinstance(image, str) or not image:
-        raise MapError(f"image must be a file name, got {image!r}", source=source, field="image")
+        raise MapError(
+            f"image must be a file name, got {short_repr(image)}", source=source, field="image"
+        )
     resolution = _number(doc.get("resolution", 1.0), "resolution", source)
     if not resolution > 0:
         raise MapError(f"resolution = {resolution} must be > 0", source=source, field="resolution")
     origin = doc.get("origin", [0.0, 0.0, 0.0])
     if not isinstance(origin, (list, tuple)) or len(origin) not in (2, 3):
         raise MapError(
-            f"origin must be [x, y] or [x, y, yaw], got {origin!r}", source=source, field="origin"
+            f"origin must be [x, y] or [x, y, yaw], got {short_repr(origin)}",
+            source=source,
+            field="origin",
         )
     ox = _number(origin[0], "origin", source)
     oy = _number(origin[1], "origin", source)
@@ -315,7 +321,9 @@ def _mapserver_keys(doc: dict[str, Any], source: str):
     if isinstance(negate, bool) or negate in (0, 1):
         negate = bool(negate)
     else:
-        raise MapError(f"negate must be 0 or 1, got {negate!r}", source=source, field="negate")
+        raise MapError(
+            f"negate must be 0 or 1, got {short_repr(negate)}", source=source, field="negate"
+        )
     occ_t = _number(
         doc.get("occupied_thresh", MAPSERVER_DEFAULTS["occupied_thresh"]), "occupied_thresh", source
     )
@@ -332,7 +340,9 @@ def _mapserver_keys(doc: dict[str, Any], source: str):
     mode = doc.get("mode", "trinary")
     if mode not in ("trinary", "scale", "raw"):
         raise MapError(
-            f"mode must be trinary, scale or raw, got {mode!r}", source=source, field="mode"
+            f"mode must be trinary, scale or raw, got {short_repr(mode)}",
+            source=source,
+            field="mode",
         )
     return image, resolution, (ox, oy), negate, occ_t, free_t, mode
 
@@ -354,7 +364,9 @@ def _threshold_to_blame(doc, occ_t: float, free_t: float) -> str:
 
 def _number(value: Any, name: str, source: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise MapError(f"{name} must be a finite number, got {value!r}", source=source, field=name)
+        raise MapError(
+            f"{name} must be a finite number, got {short_repr(value)}", source=source, field=name
+        )
     return float(value)
 
 
@@ -385,7 +397,7 @@ def load_movingai_scen(path: str | os.PathLike) -> list[MovingAIScenario]:
     """
     path = Path(path)
     source = str(path)
-    _check_file(path, source, error=InputError)
+    check_file(path, source, error=InputError)
     text = _read_text(path, source, error=InputError)
     lines = text.splitlines()
     if not any(line.strip() for line in lines):
@@ -395,7 +407,9 @@ def load_movingai_scen(path: str | os.PathLike) -> list[MovingAIScenario]:
     head = lines[0].strip().split()
     if head and head[0].lower() == "version":
         if len(head) != 2:
-            raise InputError(f"bad version line {lines[0]!r}", source=source, field="line 1")
+            raise InputError(
+                f"bad version line {short_repr(lines[0])}", source=source, field="line 1"
+            )
         tabs = head[1] != "1.0"
         first = 1
     out: list[MovingAIScenario] = []
@@ -415,7 +429,7 @@ def _parse_scen_line(line: str, tabs: bool, source: str, lineno: int) -> MovingA
     if len(parts) != 9:
         raise InputError(
             f"expected 9 fields (bucket map width height start_x start_y goal_x goal_y "
-            f"optimal_length), got {len(parts)} in {line.strip()!r}",
+            f"optimal_length), got {len(parts)} in {short_repr(line.strip())}",
             source=source,
             field=where,
         )
@@ -428,13 +442,15 @@ def _parse_scen_line(line: str, tabs: bool, source: str, lineno: int) -> MovingA
             ints[name] = int(value)
         except ValueError:
             raise InputError(
-                f"{name} must be an integer, got {value!r}", source=source, field=where
+                f"{name} must be an integer, got {short_repr(value)}", source=source, field=where
             ) from None
     try:
         optimal = float(parts[8])
     except ValueError:
         raise InputError(
-            f"optimal_length must be a number, got {parts[8]!r}", source=source, field=where
+            f"optimal_length must be a number, got {short_repr(parts[8])}",
+            source=source,
+            field=where,
         ) from None
     w, h = ints["width"], ints["height"]
     if w <= 0 or h <= 0:
@@ -462,14 +478,17 @@ def _parse_scen_line(line: str, tabs: bool, source: str, lineno: int) -> MovingA
 def _check_upscale(upscale: Any, source: str) -> int:
     if isinstance(upscale, bool) or not isinstance(upscale, (int, np.integer)) or upscale < 1:
         raise MapError(
-            f"upscale must be an integer >= 1, got {upscale!r}", source=source, field="upscale"
+            f"upscale must be an integer >= 1, got {short_repr(upscale)}",
+            source=source,
+            field="upscale",
         )
     return int(upscale)
 
 
-def _check_file(
+def check_file(
     path: Path, source: str, *, error: type[InputError] = MapError, referenced_by: str | None = None
 ) -> None:
+    """Refuse a ``path`` that is missing, not a regular file (a folder) or empty."""
     via = f" (named by {referenced_by})" if referenced_by else ""
     if not path.exists():
         raise error(f"file not found{via}", source=source)
@@ -491,19 +510,28 @@ def read_yaml_mapping(
 ) -> dict[str, Any]:
     import yaml
 
-    _check_file(path, source, error=error)
+    check_file(path, source, error=error)
     text = _read_text(path, source, error=error)
     try:
         doc = yaml.load(text, Loader=_bounded_loader(yaml))  # noqa: S506 - a SafeLoader
     except _TooManyAliases as exc:
         raise error(str(exc), source=source) from None
     except yaml.YAMLError as exc:
-        raise error(f"not valid YAML: {exc}", source=source) from exc
+        raise error(f"not valid YAML: {yaml_problem(exc)}", source=source) from exc
     if doc is None:
         raise error("YAML file is empty", source=source)
     if not isinstance(doc, dict):
         raise error(f"YAML must be a mapping of keys, got {type(doc).__name__}", source=source)
     return doc
+
+
+def yaml_problem(exc) -> str:
+    """A YAML parse error in one line: where (line and column) and what, as PyYAML says."""
+    mark = getattr(exc, "problem_mark", None)
+    problem = getattr(exc, "problem", None) or str(exc)
+    context = getattr(exc, "context", None)
+    where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark is not None else ""
+    return " ".join(f"{where}{problem}{f' ({context})' if context else ''}".split())
 
 
 def check_cells(h: int, w: int, max_cells: int, source: str | None, how: str = "") -> None:
@@ -554,33 +582,53 @@ def _bounded_loader(yaml):
 
 def _read_image_grey(path: Path, source: str, max_cells: int = MAX_CELLS) -> np.ndarray:
     """(H, W) uint8 grey levels of an image file (pillow's ``L`` conversion); an image of
-    more than ``max_cells`` pixels is refused before it is decoded."""
+    more than ``max_cells`` pixels is refused from its header, before it is decoded.
+
+    ``max_cells`` rules, not Pillow's decompression-bomb limit: the header is read with
+    that limit lifted, and the pixels decoded with it at least ``max_cells``."""
     from PIL import Image, UnidentifiedImageError
 
     try:
-        with warnings.catch_warnings():  # our own cap (check_cells) says it better
-            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+        with _pillow_limit(Image, None):  # the header only: its size is checked below
             im = Image.open(path)
         with im:
             check_cells(im.height, im.width, max_cells, source)
-            im.load()
+            with _pillow_limit(Image, max_cells):
+                im.load()
             if im.mode in ("I", "I;16", "I;16B", "F"):
                 a = np.asarray(im, dtype=np.float64)
                 hi = 65535.0 if im.mode.startswith("I;16") or a.max(initial=0) > 255 else 255.0
                 grey = np.clip(np.rint(a * (255.0 / hi)), 0, 255).astype(np.uint8)
             else:
                 grey = np.asarray(im.convert("L"), dtype=np.uint8)
-    except Image.DecompressionBombError:  # over Pillow's own limit, before our cap
-        raise MapError(
-            f"image too large to read safely: over Pillow's limit of "
-            f"{2 * Image.MAX_IMAGE_PIXELS:,} pixels (a decompression bomb?); resize it",
-            source=source,
-        ) from None
+    except MapError:
+        raise
     except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
         raise MapError(f"cannot read image: {exc}", source=source) from exc
     if grey.ndim != 2 or grey.size == 0:
         raise MapError(f"image has no pixels (shape {grey.shape})", source=source)
     return grey
+
+
+#: Pillow's decompression-bomb limit is one number for the whole process: changed (and
+#: put back) by one reader at a time.
+_PILLOW_LIMIT_LOCK = threading.Lock()
+
+
+@contextmanager
+def _pillow_limit(image_module, pixels: int | None):
+    """Pillow's ``MAX_IMAGE_PIXELS`` at least ``pixels`` (None: no limit) while inside,
+    its bomb warning silenced (:func:`check_cells` is the limit that rules); put back
+    after."""
+    with _PILLOW_LIMIT_LOCK, warnings.catch_warnings():
+        warnings.simplefilter("ignore", image_module.DecompressionBombWarning)
+        old = image_module.MAX_IMAGE_PIXELS
+        if pixels is None or old is not None and old < pixels:
+            image_module.MAX_IMAGE_PIXELS = pixels
+        try:
+            yield
+        finally:
+            image_module.MAX_IMAGE_PIXELS = old
 
 
 def _read_npy(path: Path, source: str, max_cells: int = MAX_CELLS) -> np.ndarray:
@@ -610,7 +658,7 @@ def _read_npy(path: Path, source: str, max_cells: int = MAX_CELLS) -> np.ndarray
     if bad.any():
         r, c = np.argwhere(bad)[0]
         raise MapError(
-            f"occupancy array must hold only 0 and 1; found {a[r, c].item()!r} "
+            f"occupancy array must hold only 0 and 1; found {short_repr(a[r, c].item())} "
             f"at row {r}, column {c}",
             source=source,
             field="grid",
@@ -662,7 +710,7 @@ def _movingai_header(lines: list[str], source: str) -> tuple[int, int, int]:
             break
         if key not in ("type", "height", "width") or len(words) != 2:
             raise MapError(
-                f"bad header line {lines[i - 1]!r} (expected 'type octile', 'height H', "
+                f"bad header line {short_repr(lines[i - 1])} (expected 'type octile', 'height H', "
                 f"'width W', 'map')",
                 source=source,
                 field=f"line {i}",
@@ -678,7 +726,7 @@ def _movingai_header(lines: list[str], source: str) -> tuple[int, int, int]:
             dims[key] = int(header[key])
         except ValueError:
             raise MapError(
-                f"{key} must be an integer, got {header[key]!r}", source=source, field=key
+                f"{key} must be an integer, got {short_repr(header[key])}", source=source, field=key
             ) from None
         if dims[key] <= 0:
             raise MapError(f"{key} = {dims[key]} must be > 0", source=source, field=key)
@@ -707,7 +755,7 @@ def _movingai_row(row: str, r: int, table: np.ndarray, w: int, lineno: int, sour
 
 def _bad_char(ch: str, lineno: int, col: int, source: str) -> None:
     raise MapError(
-        f"unknown map character {ch!r} at line {lineno}, column {col + 1} (passable: "
+        f"unknown map character {short_repr(ch)} at line {lineno}, column {col + 1} (passable: "
         f"{' '.join(MOVINGAI_PASSABLE)}; blocked: {' '.join(MOVINGAI_BLOCKED)})",
         source=source,
         field=f"line {lineno}",

@@ -20,6 +20,14 @@ from .errors import InputError
 __all__ = ["PlannerParams", "ResolvedParams"]
 
 _SOURCE = "planner parameters"
+#: The largest distance (cells) or number of steps a float parameter may be: far beyond any
+#: map, and small enough that the planner's arithmetic on it stays finite.
+LARGEST = 1e6
+#: The largest step count (max_steps, stall_steps, blind_steps, max_replans): a recording
+#: stores it as a 64-bit integer, and a plan of more steps would not end in a day.
+MAX_COUNT = 10**9
+#: The most governor turns per side: each step may try ``2 * governor_turns + 1`` turns.
+MAX_GOVERNOR_TURNS = 1000
 #: The share of what the robot can cover in ``stall_steps`` steps at ``max_speed`` that
 #: the stall test asks for at most (see ``PlannerParams.stall_progress``).
 STALL_SHARE = 0.25
@@ -79,7 +87,9 @@ class PlannerParams:
     Raises
     ------
     InputError
-        Naming the field and the value that is out of range.
+        Naming the field and the value that is out of range; besides the ranges above, no
+        float is over :data:`LARGEST` (1e6), no count over :data:`MAX_COUNT` (10**9) and
+        ``governor_turns`` at most :data:`MAX_GOVERNOR_TURNS` (1000).
     """
 
     max_steps: int | None = None
@@ -174,16 +184,28 @@ def _default(value, derived):
     return derived if value is None else value
 
 
-def _check_count(value, name):
-    check_count(value, name, minimum=1, source=_SOURCE)
+def _check_count(value, name, minimum=1, most=MAX_COUNT):
+    if check_count(value, name, minimum=minimum, source=_SOURCE) > most:
+        raise InputError(
+            f"{name} = {short_repr(value)} must be an integer in [{minimum}, {most:,}]",
+            source=_SOURCE,
+            field=name,
+        )
 
 
 def _check_positive(value, name):
-    check_positive(value, name, source=_SOURCE)
+    _check_at_most(check_positive(value, name, source=_SOURCE), name)
 
 
 def _check_non_negative(value, name):
-    check_positive(value, name, allow_zero=True, source=_SOURCE)
+    _check_at_most(check_positive(value, name, allow_zero=True, source=_SOURCE), name)
+
+
+def _check_at_most(value: float, name: str) -> None:
+    if value > LARGEST:
+        raise InputError(
+            f"{name} = {value:g} must be at most {LARGEST:g}", source=_SOURCE, field=name
+        )
 
 
 def _check_corner(value, name):
@@ -194,7 +216,11 @@ def _check_corner(value, name):
 
 
 def _check_count_or_zero(value, name):
-    check_count(value, name, minimum=0, source=_SOURCE)
+    _check_count(value, name, minimum=0)
+
+
+def _check_turns(value, name):
+    _check_count(value, name, most=MAX_GOVERNOR_TURNS)
 
 
 def _check_share(value, name):
@@ -223,7 +249,7 @@ _CHECKS = (
     ("fixed_corner_deg", _check_corner),
     ("narrow_clearance", _check_non_negative),
     ("use_guide", _check_bool),
-    ("governor_turns", _check_count),
+    ("governor_turns", _check_turns),
     ("spot_turn_share", _check_share),
     ("max_replans", _check_count_or_zero),
     ("blind_steps", _check_count),

@@ -50,6 +50,13 @@ class Robot:
         toward its route, stops before a narrow sharp corner and turns there, and keeps a
         way to stop clear at every step. False: a car-like robot that never drives slower
         than ``min_speed`` once moving and turns only on arcs.
+
+    Raises
+    ------
+    InputError
+        Naming the field: a number that is not finite or out of its range; the sizes,
+        speeds, acceleration and goal radius lie in [:data:`SMALLEST`, :data:`LARGEST`]
+        = [1e-6, 1e6] cells, ``max_rotation`` in [1e-6, pi] radians.
     """
 
     length: float = 10.0
@@ -70,35 +77,25 @@ class Robot:
         self.validate()
 
     def validate(self, source: str | None = None) -> None:
-        """Raise :class:`InputError` naming the field when a parameter is impossible."""
-        for name, ok, why in _LIMITS:
+        """Raise :class:`InputError` naming the field when a parameter is impossible: each
+        number finite and in its range (:data:`SMALLEST` to :data:`LARGEST` cells for the
+        sizes, speeds, acceleration and goal radius)."""
+        for name, (low, high, words) in _RANGES.items():
             value = getattr(self, name)
-            if not _finite_number(value) or not ok(value):
-                why = why if _finite_number(value) else "must be a finite number"
+            if value is None and name in _OPTIONAL:
+                continue
+            problem = _range_problem(value, low, high, words)
+            if problem is None and name == "min_speed" and value > self.max_speed:
+                problem = f"must be in (0, max_speed = {self.max_speed:g}]"
+            if problem is not None:
                 raise InputError(
-                    f"robot {name} = {short_repr(value)} {why}", source=source, field=name
+                    f"robot {name} = {short_repr(value)} {problem}", source=source, field=name
                 )
-        if self.min_speed is not None and not (
-            _finite_number(self.min_speed) and 0 < self.min_speed <= self.max_speed
-        ):
-            raise InputError(
-                f"robot min_speed = {short_repr(self.min_speed)} must be in (0, max_speed]",
-                source=source,
-                field="min_speed",
-            )
         if not isinstance(self.turn_in_place, (bool, np.bool_)):
             raise InputError(
                 f"robot turn_in_place = {short_repr(self.turn_in_place)} must be true or false",
                 source=source,
                 field="turn_in_place",
-            )
-        if self.goal_radius is not None and not (
-            _finite_number(self.goal_radius) and self.goal_radius > 0
-        ):
-            raise InputError(
-                f"robot goal_radius = {short_repr(self.goal_radius)} must be > 0",
-                source=source,
-                field="goal_radius",
             )
 
     # -- derived quantities -------------------------------------------------------------
@@ -155,12 +152,35 @@ def _finite_number(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
-#: Robot fields that must be numbers, and their ranges.
-_LIMITS = (
-    ("length", lambda v: v > 0, "must be > 0"),
-    ("width", lambda v: v > 0, "must be > 0"),
-    ("max_speed", lambda v: v > 0, "must be > 0"),
-    ("max_acceleration", lambda v: v > 0, "must be > 0"),
-    ("max_rotation", lambda v: 0 < v <= math.pi, "must be in (0, pi] radians"),
-    ("turn_at_max_speed", lambda v: 0 < v <= 1, "must be in (0, 1]"),
-)
+def _range_problem(value, low: float, high: float, words: str) -> str | None:
+    """What is wrong with ``value`` for a range from ``low`` to ``high`` (``words``, the
+    range as the message gives it); None when nothing is."""
+    if not _finite_number(value):
+        return "must be a finite number"
+    if value <= 0:
+        return "must be > 0"
+    if not low <= value <= high:
+        return f"must be in {words}"
+    return None
+
+
+#: The smallest and largest size, speed, acceleration and goal radius of a robot, in cells
+#: (cells per step for the speeds): far beyond any map in both directions, and close enough
+#: to 1 that the squares and quotients the planner takes of them stay finite.
+SMALLEST, LARGEST = 1e-6, 1e6
+_CELLS = f"[{SMALLEST:g}, {LARGEST:g}] cells"
+
+#: Robot number fields: (smallest, largest, the range in words); every one must also be
+#: > 0, and min_speed at most max_speed.
+_RANGES = {
+    "length": (SMALLEST, LARGEST, _CELLS),
+    "width": (SMALLEST, LARGEST, _CELLS),
+    "max_speed": (SMALLEST, LARGEST, f"{_CELLS} per step"),
+    "max_acceleration": (SMALLEST, LARGEST, f"{_CELLS} per step"),
+    "max_rotation": (SMALLEST, math.pi, f"[{SMALLEST:g}, pi] radians"),
+    "turn_at_max_speed": (0.0, 1.0, "(0, 1]"),
+    "min_speed": (SMALLEST, LARGEST, f"{_CELLS} per step (and at most max_speed)"),
+    "goal_radius": (SMALLEST, LARGEST, _CELLS),
+}
+#: The fields that may be None (derived).
+_OPTIONAL = ("min_speed", "goal_radius")

@@ -39,11 +39,13 @@ from .maps import (
     MAX_CELLS,
     YAML_SUFFIXES,
     GridMap,
+    check_file,
     load_map,
     make_gridmap,
     mapserver_map,
     read_yaml_mapping,
 )
+from .robot import SMALLEST as ROBOT_SMALLEST
 from .robot import Robot
 
 #: Keys a scenario file may hold besides the map_server ones.
@@ -350,6 +352,7 @@ def footprint_path_exists(
 # -- helpers -------------------------------------------------------------------------------------
 def _plain_map_scenario(path, start, goal, robot_overrides, max_cells=MAX_CELLS) -> Scenario:
     source = str(path)
+    check_file(path, source)  # a missing file is that, before the missing start and goal
     for key, value in (("start", start), ("goal", goal)):
         if value is None:
             raise InputError(
@@ -471,14 +474,19 @@ def _robot(doc: Mapping[str, Any], overrides: Mapping[str, Any] | None, source: 
 
 
 def _check_degrees(deg: float, from_flag: bool, source: str) -> None:
-    """``max_rotation_deg`` in (0, 180], refused in the user's unit (degrees), naming the
-    flag when it came from ``--max-rotation``."""
-    if not 0.0 < deg <= 180.0:
+    """``max_rotation_deg`` in (0, 180] and not under Robot's smallest max_rotation, refused
+    in the user's unit (degrees), naming the flag when it came from ``--max-rotation``."""
+    if not 0.0 < deg <= 180.0 or deg < _SMALLEST_DEG:
+        bounds = "(0, 180]" if not 0.0 < deg <= 180.0 else f"[{_SMALLEST_DEG:.3g}, 180]"
         raise InputError(
-            f"max rotation {deg:g} degrees must be in (0, 180] degrees per step",
+            f"max rotation {deg:g} degrees must be in {bounds} degrees per step",
             source="command line" if from_flag else source,
             field="--max-rotation" if from_flag else "robot.max_rotation_deg",
         )
+
+
+#: The smallest max_rotation_deg: Robot's smallest max_rotation, in degrees.
+_SMALLEST_DEG = math.degrees(ROBOT_SMALLEST)
 
 
 def _did_you_mean(key: Any, allowed) -> str:
@@ -511,6 +519,7 @@ def _point(value: Any, name: str, source: str | None) -> tuple[float, float]:
 
 
 def _fmt(v: float) -> str:
-    if math.isfinite(v) and v == round(v):
+    """``v`` for a message: a whole number as one (``10``), else ``%g`` (``1e+300``)."""
+    if math.isfinite(v) and v == round(v) and abs(v) < 1e15:
         return str(int(v))
     return f"{v:g}"

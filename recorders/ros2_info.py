@@ -16,7 +16,15 @@ from collections import Counter
 from dataclasses import dataclass
 from pathlib import Path
 
+from fuzzygk import exitcodes
+from fuzzygk.checks import short_repr
+from fuzzygk.errors import InputError
+from fuzzygk.maps import read_yaml_mapping
+
 __all__ = ["TopicSummary", "bag_files", "bag_topics", "format_info", "main"]
+
+#: The one key of a rosbag2 metadata.yaml.
+_INFO = "rosbag2_bagfile_information"
 
 
 @dataclass(frozen=True)
@@ -31,17 +39,41 @@ class TopicSummary:
 
 
 def bag_files(path: str | os.PathLike) -> list[Path]:
-    """The MCAP files of a rosbag2 folder (its ``metadata.yaml``), or ``[path]``."""
+    """The MCAP files of a rosbag2 folder (its ``metadata.yaml``), or ``[path]``.
+
+    Raises
+    ------
+    InputError
+        Naming the file: no such file, a folder that is not a rosbag2 bag, a
+        ``metadata.yaml`` that is cut short, empty or lacks a key, a storage other than MCAP.
+    """
     p = Path(path)
+    if not p.exists():
+        raise InputError("no such file or folder", source=str(p))
     if not p.is_dir():
         return [p]
-    import yaml
-
-    meta = yaml.safe_load((p / "metadata.yaml").read_text(encoding="utf-8"))
-    info = meta["rosbag2_bagfile_information"]
-    if info["storage_identifier"] != "mcap":
-        raise ValueError(f"{p}: storage {info['storage_identifier']!r}, not mcap")
-    return [p / Path(name).name for name in info["relative_file_paths"]]
+    meta = p / "metadata.yaml"
+    if not meta.is_file():
+        raise InputError("a folder, but not a rosbag2 bag (no metadata.yaml)", source=str(p))
+    doc = read_yaml_mapping(meta, str(meta), error=InputError)
+    info = doc.get("rosbag2_bagfile_information")
+    if not isinstance(info, dict):
+        raise InputError("not rosbag2 metadata (cut short?)", source=str(meta), field=_INFO)
+    storage, names = info.get("storage_identifier"), info.get("relative_file_paths")
+    if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+        raise InputError(
+            f"must be a list of file names, got {short_repr(names)} (cut short?)",
+            source=str(meta),
+            field=f"{_INFO}.relative_file_paths",
+        )
+    if storage != "mcap":
+        raise InputError(
+            f"storage {short_repr(storage)}, not mcap",
+            source=str(meta),
+            field=f"{_INFO}.storage_identifier",
+        )
+    files = [p / Path(name).name for name in names]
+    return files
 
 
 def _frame(msg) -> str:
@@ -58,6 +90,7 @@ def _frame(msg) -> str:
 
 def bag_topics(path: str | os.PathLike) -> tuple[list[TopicSummary], int, int]:
     """(topics in order of first appearance, first and last log time in ns)."""
+    from mcap.exceptions import EndOfFile
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory
 
@@ -65,13 +98,19 @@ def bag_topics(path: str | os.PathLike) -> tuple[list[TopicSummary], int, int]:
     first: dict[str, tuple[str, str, str]] = {}
     times: list[int] = []
     for file in bag_files(path):
-        with open(file, "rb") as f:
-            reader = make_reader(f, decoder_factories=[DecoderFactory()])
-            for schema, channel, message, msg in reader.iter_decoded_messages():
-                counts[channel.topic] += 1
-                times.append(message.log_time)
-                if channel.topic not in first:
-                    first[channel.topic] = (schema.name, channel.message_encoding, _frame(msg))
+        try:
+            with open(file, "rb") as f:
+                reader = make_reader(f, decoder_factories=[DecoderFactory()])
+                for schema, channel, message, msg in reader.iter_decoded_messages():
+                    counts[channel.topic] += 1
+                    times.append(message.log_time)
+                    if channel.topic not in first:
+                        first[channel.topic] = (schema.name, channel.message_encoding, _frame(msg))
+        except Exception as exc:  # noqa: BLE001 - a file mcap cannot read or decode is bad input
+            why = str(exc) or type(exc).__name__
+            if isinstance(exc, EndOfFile):
+                why = "the file ends before its last record (cut short?)"
+            raise InputError(f"cannot read as MCAP: {why}", source=str(file)) from exc
     topics = [
         TopicSummary(t, msgtype, counts[t], encoding, frame)
         for t, (msgtype, encoding, frame) in first.items()
@@ -105,8 +144,21 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m fuzzygk.recorders.ros2_info", description=__doc__)
     ap.add_argument("bag", type=Path, help="a rosbag2 folder (MCAP storage) or an .mcap file")
     args = ap.parse_args(argv)
-    print(format_info(args.bag))
-    return 0
+    try:
+        text = format_info(args.bag)
+    except InputError as exc:
+        print(f"{ap.prog}: error: {exc}", file=sys.stderr)
+        return exitcodes.USAGE
+    except KeyboardInterrupt:
+        return exitcodes.INTERRUPTED
+    try:
+        print(text, flush=True)
+    except BrokenPipeError:  # e.g. `... | head`
+        sys.stderr.close()
+    except OSError as exc:  # a full disk or /dev/full
+        print(f"{ap.prog}: error: cannot write the standard output: {exc}", file=sys.stderr)
+        return exitcodes.OUTPUT
+    return exitcodes.DONE
 
 
 if __name__ == "__main__":

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from fuzzygk.checks import short_repr
 from fuzzygk.errors import InputError, ScenarioError
 from fuzzygk.frames import (
     MapFrame,
@@ -32,7 +33,7 @@ from fuzzygk.frames import (
     quaternion_to_yaw,
     yaw_to_heading_deg,
 )
-from fuzzygk.maps import GridMap, make_gridmap
+from fuzzygk.maps import MAX_CELLS, GridMap, check_cells, make_gridmap, read_yaml_mapping
 from fuzzygk.scenario import Scenario, map_scenario
 
 __all__ = [
@@ -45,6 +46,8 @@ __all__ = [
 
 OCCUPANCY_GRID = "nav_msgs/msg/OccupancyGrid"
 UNITS = ("m", "cells")
+#: Seconds: longer than a bag's int64 nanosecond clock runs.
+_LONGEST_BAG = 1e10
 
 
 @dataclass(frozen=True, eq=False)
@@ -103,7 +106,11 @@ def is_rosbag(path: str | os.PathLike) -> bool:
 
 
 def read_occupancy_grid(
-    path: str | os.PathLike, topic: str = "/map", time: float | None = None
+    path: str | os.PathLike,
+    topic: str = "/map",
+    time: float | None = None,
+    *,
+    max_cells: int = MAX_CELLS,
 ) -> OccupancyMap:
     """The last ``nav_msgs/msg/OccupancyGrid`` on ``topic`` in a bag.
 
@@ -115,6 +122,8 @@ def read_occupancy_grid(
     time : float, optional
         Seconds from the start of the recording: take the last map recorded at or before
         it (default: the last map).
+    max_cells : int
+        The largest map read (see :func:`fuzzygk.maps.load_map`).
 
     Raises
     ------
@@ -125,8 +134,13 @@ def read_occupancy_grid(
     """
     p = Path(path)
     source = str(p)
-    if not p.exists():
-        raise InputError("no such file or folder", source=source)
+    if time is not None and not _finite(time):
+        raise InputError(
+            f"the map time {short_repr(time)} must be a finite number of seconds",
+            source=source,
+            field="time",
+        )
+    _check_bag_path(p)
     if p.is_dir():
         raw, start_ns = _folder_messages(p, topic, source)
     else:
@@ -135,7 +149,8 @@ def read_occupancy_grid(
         raise InputError(f"topic '{topic}' holds no messages", source=source, field=topic)
     chosen = raw[-1]
     if time is not None:
-        limit = start_ns + round(time * 1e9)
+        # a bag's clock is int64 nanoseconds (292 years): a time past that is past every map
+        limit = start_ns + round(min(max(time, -_LONGEST_BAG), _LONGEST_BAG) * 1e9)
         before = [m for m in raw if m[0] <= limit]
         if not before:
             first = (raw[0][0] - start_ns) / 1e9
@@ -145,7 +160,15 @@ def read_occupancy_grid(
                 field=topic,
             )
         chosen = before[-1]
-    return _decode(chosen[1], chosen[0], source, topic)
+    return _decode(chosen[1], chosen[0], source, topic, max_cells)
+
+
+def _finite(value) -> bool:
+    return (
+        isinstance(value, (int, float, np.number))
+        and not isinstance(value, bool)
+        and (math.isfinite(value))
+    )
 
 
 def _no_topic(topic: str, topics: Mapping[str, str], source: str) -> InputError:
@@ -168,8 +191,9 @@ def _folder_messages(path: Path, topic: str, source: str):
     """([(log time ns, CDR bytes)], start ns) of a rosbag2 folder, through rosbags."""
     from rosbags.rosbag2 import Reader, ReaderError
 
-    if not (path / "metadata.yaml").is_file():
-        raise InputError("a folder, but not a rosbag2 bag (no metadata.yaml)", source=source)
+    _check_bag_path(path)
+    meta = path / "metadata.yaml"
+    read_yaml_mapping(meta, str(meta), error=InputError)  # cut short or empty, said plainly
     try:
         with Reader(path) as reader:
             conns = [c for c in reader.connections if c.topic == topic]
@@ -216,7 +240,36 @@ def _mcap_messages(path: Path, topic: str, source: str):
         raise InputError(f"cannot read as MCAP: {exc}", source=source) from exc
 
 
-def _decode(data: bytes, log_time: int, source: str, topic: str) -> OccupancyMap:
+def _rotation(q, source: str) -> tuple[float, float, float, float]:
+    """(x, y, z, w) of the map's origin orientation, refused when it is no rotation (all
+    zero, or not finite)."""
+    xyzw = tuple(float(v) for v in (q.x, q.y, q.z, q.w))
+    if not all(map(math.isfinite, xyzw)) or not any(xyzw):
+        shown = ", ".join(f"{v:g}" for v in xyzw)
+        raise InputError(
+            f"origin orientation (x, y, z, w) = ({shown}) is not a rotation: a quaternion "
+            "must be finite and not all zero (the identity is (0, 0, 0, 1))",
+            source=source,
+            field="info.origin.orientation",
+        )
+    return xyzw
+
+
+def _check_size(width: int, height: int, max_cells: int, source: str) -> None:
+    """An empty map (no cells) or one over ``max_cells`` is refused before it is built."""
+    if width < 1 or height < 1:
+        raise InputError(
+            f"the map is empty: {width} x {height} cells (info.width and info.height must "
+            "be at least 1)",
+            source=source,
+            field="info.width" if width < 1 else "info.height",
+        )
+    check_cells(height, width, max_cells, source)
+
+
+def _decode(
+    data: bytes, log_time: int, source: str, topic: str, max_cells: int = MAX_CELLS
+) -> OccupancyMap:
     from rosbags.typesys import Stores, get_typestore
 
     try:
@@ -225,12 +278,21 @@ def _decode(data: bytes, log_time: int, source: str, topic: str) -> OccupancyMap
         raise InputError(f"cannot decode the map message: {exc}", source=source) from exc
     info = msg.info
     o = info.origin
-    q = o.orientation
-    yaw = quaternion_to_yaw(q.x, q.y, q.z, q.w, source=source)
+    yaw = quaternion_to_yaw(*_rotation(o.orientation, source), source=source)
     if not (math.isfinite(info.resolution) and info.resolution > 0):
         raise InputError(
-            f"resolution = {info.resolution} must be > 0", source=source, field="info.resolution"
+            f"resolution = {float(info.resolution):g} must be a finite number > 0",
+            source=source,
+            field="info.resolution",
         )
+    position = (float(o.position.x), float(o.position.y))
+    if not all(map(math.isfinite, position)):
+        raise InputError(
+            f"origin ({position[0]:g}, {position[1]:g}) must be finite",
+            source=source,
+            field="info.origin.position",
+        )
+    _check_size(int(info.width), int(info.height), max_cells, source)
     data8 = np.asarray(msg.data, dtype=np.int8)
     occupancy_to_grid(data8, info.width, info.height, source=source)  # checks size and values
     return OccupancyMap(
@@ -238,7 +300,7 @@ def _decode(data: bytes, log_time: int, source: str, topic: str) -> OccupancyMap
         width=int(info.width),
         height=int(info.height),
         resolution=float(info.resolution),
-        origin=(float(o.position.x), float(o.position.y), yaw),
+        origin=(*position, yaw),
         frame_id=str(msg.header.frame_id),
         stamp_ns=int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec),
         log_time_ns=int(log_time),
@@ -258,6 +320,7 @@ def bag_scenario(
     start_heading_deg: float | None = None,
     start_speed: float | None = None,
     robot_overrides: Mapping[str, Any] | None = None,
+    max_cells: int = MAX_CELLS,
 ) -> tuple[Scenario, OccupancyMap]:
     """A scenario on the map of a bag, and the map message it came from.
 
@@ -275,11 +338,14 @@ def bag_scenario(
         Cells per step (default: the robot's cruise floor).
     robot_overrides : mapping, optional
         As for :func:`fuzzygk.scenario.load_scenario`; cells and steps.
+    max_cells : int
+        The largest map read (see :func:`fuzzygk.maps.load_map`).
     """
     if units not in UNITS:
         raise InputError(f"units must be one of {', '.join(UNITS)}, got {units!r}", field="units")
+    _check_bag_path(Path(path))
     _need_start_and_goal(start, goal, str(path))
-    occ = read_occupancy_grid(path, topic, time)
+    occ = read_occupancy_grid(path, topic, time, max_cells=max_cells)
     heading, given = start_heading_deg, {"start": start, "goal": goal}
     if units == "m":
         start, goal = metres_to_cells(occ.frame, [start, goal]).tolist()
@@ -306,6 +372,19 @@ def bag_scenario(
             field=exc.field,
         ) from None
     return scn, occ
+
+
+def _check_bag_path(p: Path) -> None:
+    """A bag that is not there, or a folder that is no rosbag2 bag, said before anything
+    else (the start and goal it would need)."""
+    if not p.exists():
+        raise InputError("no such file or folder", source=str(p))
+    if p.is_dir() and not (p / "metadata.yaml").is_file():
+        raise InputError(
+            "a folder, but not a rosbag2 bag (no metadata.yaml): give a scenario YAML, a map "
+            "file, a rosbag2 folder or an .mcap file",
+            source=str(p),
+        )
 
 
 def _need_start_and_goal(start, goal, source: str) -> None:
