@@ -17,7 +17,15 @@ import time
 from pathlib import Path
 
 from fuzzygk.cli.robust import scale_arg
-from fuzzygk.comparison.tune import FRACTION, sqlite_file
+from fuzzygk.comparison.tune import (
+    FRACTION,
+    check_counts,
+    check_out_suffix,
+    check_replaceable,
+    check_storage,
+    sqlite_file,
+    study_lock,
+)
 from fuzzygk.errors import InputError
 
 #: The repository's MovingAI maps and shipped scenarios (beside the package in a checkout).
@@ -45,7 +53,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--storage", help="Optuna RDB storage, e.g. sqlite:///study.db (resumable)")
     p.add_argument("--study-name", default="fuzzygk-tune", help="(default %(default)s)")
     p.add_argument("--rule-base", type=Path, metavar="FILE", help="start from this rule base")
-    p.add_argument("--out", type=Path, metavar="FILE.toml", help="write the best rule base")
+    p.add_argument(
+        "--out", type=Path, metavar="FILE.toml", help="write the best rule base (a .toml file)"
+    )
     p.add_argument(
         "--fraction",
         type=float,
@@ -82,16 +92,35 @@ def _shipped(args) -> list:
     return [load_scenario(p) for p in sorted((REPO / "maps").glob("*.yaml"))]
 
 
+def check_counts_of(args) -> None:
+    """The counts and the seed, before anything is read: ``--trials`` 1 to
+    :data:`~fuzzygk.comparison.tune.MAX_TRIALS`, ``--count`` >= 1, ``--validation-count`` >= 0,
+    ``--workers`` >= 1 (its upper bound is the Dask sweep's), ``--seed`` in [0, 2**32).
+
+    Raises
+    ------
+    InputError
+        Naming the option (exit 2).
+    """
+    for flag, least in (("count", 1), ("validation_count", 0), ("workers", 1)):
+        value, option = getattr(args, flag), f"--{flag.replace('_', '-')}"
+        if value < least:
+            raise InputError(f"{option} {value} must be >= {least}", field=option)
+    check_counts(args.trials, args.seed, names=("--trials", "--seed"))
+
+
 def check_outputs_of(args, shipped) -> None:
-    """``--out`` and the ``--storage`` sqlite file checked against everything tune reads
-    (maps, ``.scen`` files, shipped scenarios and their images, the rule base) and each
-    other, links followed, before any case is built or trial run (see
+    """``--storage`` checked (:func:`~fuzzygk.comparison.tune.check_storage`), ``--out`` a
+    ``.toml`` file that can be replaced, and both against everything tune reads (maps,
+    ``.scen`` files, shipped scenarios and their images, the rule base) and each other,
+    links followed, before any case is built or trial run (see
     :func:`fuzzygk.recorders.outputs.check_outputs`).
 
     Raises
     ------
     InputError
-        Naming the option and the input it would overwrite (exit 2).
+        Naming the option and the input it would overwrite, a suffix other than .toml, a
+        storage that is not one (exit 2).
     OutputError
         An output that cannot be written (exit 3).
     """
@@ -107,7 +136,11 @@ def check_outputs_of(args, shipped) -> None:
         inputs[f"the map of the scenario {scn.source}"] = scn.map.source
     db = sqlite_file(args.storage)
     check_outputs({"--storage": db}, inputs)
+    check_storage(args.storage)
     check_outputs({"--out": args.out}, inputs | {"the Optuna study of --storage": db})
+    check_out_suffix(args.out)
+    if args.out is not None:
+        check_replaceable(args.out, "--out")
 
 
 def collect(args, shipped=None):
@@ -115,9 +148,7 @@ def collect(args, shipped=None):
     already loaded, by default those of ``args``)."""
     from fuzzygk.comparison.robustness import benchmark_robot, movingai_cases, shipped_cases
 
-    for flag in ("count", "validation_count", "trials"):
-        if getattr(args, flag) < (1 if flag != "validation_count" else 0):
-            raise InputError(f"--{flag.replace('_', '-')} is too small", field=flag)
+    check_counts_of(args)
     robot = benchmark_robot()
     train, validation, notes = [], [], []
     train.extend(shipped_cases(_shipped(args) if shipped is None else shipped))
@@ -142,15 +173,17 @@ def run(args) -> int:
         import optuna
 
         optuna.logging.set_verbosity(optuna.logging.WARNING)
+    check_counts_of(args)
     shipped = _shipped(args)
     check_outputs_of(args, shipped)
-    train, validation, notes = collect(args, shipped)
-    for n in notes:
-        print(n)
-    print(f"{len(train)} training cases, {len(validation)} validation cases")
-    t0 = time.perf_counter()
-    with _client(args) as client:
-        res = _tune(args, train, validation, client)
+    with study_lock(args.storage):  # before the cases: a second run is refused at once
+        train, validation, notes = collect(args, shipped)
+        for n in notes:
+            print(n)
+        print(f"{len(train)} training cases, {len(validation)} validation cases")
+        t0 = time.perf_counter()
+        with _client(args) as client:
+            res = _tune(args, train, validation, client)
     seconds = time.perf_counter() - t0
     _report(res, seconds)
     return 0
@@ -184,6 +217,12 @@ def _tune(args, train, validation, client):
 
 
 def _report(res, seconds: float) -> None:
+    if res.stale:
+        print(
+            f"marked {res.stale} stale trial{'s' if res.stale > 1 else ''} failed: left "
+            "running by a run that died",
+            file=sys.stderr,
+        )
     print(
         f"study {res.study_name}: {res.trials} trials ({res.added} added, "
         f"{res.trial_seconds:.1f} s per trial; {seconds:.1f} s with the validation); "

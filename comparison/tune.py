@@ -27,14 +27,28 @@ stay as they were, and the result is checked to parse to the same rule base but 
 parameters.
 
 **Resuming.** With an RDB ``storage`` (``sqlite:///study.db``) and a ``study_name``, a run
-continues the study it finds there, adding ``trials`` more; the sampler is seeded with
-``seed`` plus the trials already in the study, so a resumed run does not repeat its first
-samples. A study tuned from another rule base or other knots is refused.
+continues the study it finds there, adding ``trials`` more; trial ``n`` samples with TPE
+seeded with ``seed + n``, so a resumed run does not repeat its first samples and two runs
+on one server database never draw the same. The study keeps the definition of its
+objective (the training cases: maps, entries, starts, goals, robots; the score's weights)
+and the digest of its rule base and knots: a run whose objective or rule base differs is
+refused, naming what differs, as it would mix two objectives in one study.
+
+**One run per sqlite study.** A ``sqlite:///FILE`` study is locked for the run
+(``FILE.lock``, an ``flock`` the kernel releases when the process ends, even killed): a
+second run on it is refused at once. Holding the lock, a trial left RUNNING is one whose
+run died (killed): it is marked FAIL before the first trial, and counted in
+:attr:`TuneResult.stale`. Other RDB storages run with Optuna's heartbeat
+(:data:`HEARTBEAT` s), and a RUNNING trial whose heartbeat stopped :data:`GRACE` s ago is
+marked FAIL (:func:`optuna.storages.fail_stale_trials`). The input rule base is enqueued as a
+trial unless the study already holds it complete, waiting or running.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import logging
 import math
 import re
 from collections.abc import Sequence
@@ -44,7 +58,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fuzzygk.errors import InputError
+from fuzzygk.errors import InputError, OutputError
 from fuzzygk.fuzzy import FuzzySystem
 from fuzzygk.fuzzy.rulebase import Rulebase, parse_rulebase
 
@@ -56,6 +70,13 @@ MIN_GAP = 0.01
 DECIMALS = 4
 #: Tolerance of the symmetry tests, in universe units.
 _SYMMETRY = 1e-9
+#: Most trials one run adds (a trial plans every training case: a million is days of work).
+MAX_TRIALS = 1_000_000
+#: Seeds are integers in [0, SEEDS) (numpy's RandomState, under TPE, takes no more).
+SEEDS = 2**32
+#: Seconds between a trial's heartbeats on an RDB storage other than sqlite, and the
+#: silence after which another run marks it failed.
+HEARTBEAT, GRACE = 60, 180
 
 
 @dataclass(frozen=True)
@@ -310,6 +331,8 @@ class TuneResult:
         Where it was written.
     trial_seconds : float
         Median wall time of the trials this run added (nan when none).
+    stale : int
+        Trials left RUNNING by a run that died, marked FAIL before this run's first trial.
     """
 
     study_name: str
@@ -324,6 +347,7 @@ class TuneResult:
     text: str
     path: Path | None
     trial_seconds: float = math.nan
+    stale: int = 0
 
 
 def evaluate(fis: FuzzySystem, cases, weights=None, client=None) -> float:
@@ -352,7 +376,7 @@ def sqlite_file(storage) -> Path | None:
         from sqlalchemy.engine import make_url
 
         url = make_url(storage)
-    except Exception:  # not a URL: Optuna names the problem when it opens it
+    except Exception:  # not a URL: check_storage names the problem
         return None
     db = url.database
     if not url.drivername.startswith("sqlite") or not db or db == ":memory:":
@@ -360,68 +384,488 @@ def sqlite_file(storage) -> Path | None:
     return Path(db)
 
 
+def shown(storage) -> str:
+    """A storage (URL) for messages, its password hidden."""
+    url = getattr(storage, "url", storage)
+    try:
+        from sqlalchemy.engine import make_url
+
+        return make_url(url).render_as_string(hide_password=True)
+    except Exception:  # not a URL: shown as given
+        return str(url)
+
+
+#: The first bytes of every sqlite database file.
+_SQLITE_MAGIC = b"SQLite format 3\x00"
+#: A table every Optuna RDB study database has.
+_OPTUNA_TABLE = "studies"
+#: FS_IOC_GETFLAGS (Linux) and its immutable and append-only flags (chattr +i, +a).
+_GETFLAGS, _FIXED = 0x80086601, 0x10 | 0x20
+
+
+def check_storage(storage, option: str = "--storage") -> None:
+    """Check an Optuna storage URL before any case is built or trial run: it parses, its
+    database and driver are known and installed, and a ``sqlite:///FILE`` is an Optuna study
+    (or new, or empty) whose folder exists (it is not made for it) and can be written.
+
+    Raises
+    ------
+    InputError
+        Not a URL (a plain path: the message gives the ``sqlite:///`` URL), an unknown
+        database, a driver not installed, a file that is no Optuna study (exit 2).
+    OutputError
+        The sqlite file's folder is missing or a file, the file is a folder, immutable or
+        append-only, or cannot be created there (exit 3).
+    """
+    if storage is None or not isinstance(storage, str):
+        return
+    from sqlalchemy import exc as sa
+    from sqlalchemy.engine import make_url
+
+    try:
+        url = make_url(storage)
+    except sa.ArgumentError:
+        hint = "" if "://" in storage else f"; for a file give sqlite:///{storage}"
+        raise InputError(
+            f"{storage!r} is not a database URL such as sqlite:///study.db{hint}", field=option
+        ) from None
+    try:
+        dialect = url.get_dialect()
+    except sa.NoSuchModuleError:
+        raise InputError(
+            f"{shown(storage)}: no database {url.drivername!r} is known; give sqlite:///FILE, "
+            "postgresql://USER@HOST/DB or mysql://USER@HOST/DB",
+            field=option,
+        ) from None
+    try:
+        dialect.import_dbapi()
+    except ImportError as exc:
+        raise InputError(
+            f"{shown(storage)}: the {url.drivername} driver needs the Python package "
+            f"{exc.name or 'of its driver'}, which is not installed",
+            field=option,
+        ) from None
+    db = sqlite_file(storage)
+    if db is not None:
+        _check_sqlite(db, option)
+
+
+def _check_sqlite(db: Path, option: str) -> None:
+    from fuzzygk.recorders.outputs import check_outputs, why
+
+    folder = db.parent
+    if not folder.exists():
+        raise OutputError(
+            db,
+            f"its folder {folder} does not exist (a sqlite study's folder is not made for "
+            "it: make it first)",
+            option=option,
+        )
+    check_outputs({option: db})  # a folder, a FIFO or a device there; a folder not writable
+    check_replaceable(db, option)
+    if not db.is_file() or db.stat().st_size == 0:
+        return  # new, or empty: sqlite makes an empty database of it
+    try:
+        with db.open("rb") as f:
+            head = f.read(len(_SQLITE_MAGIC))
+    except OSError as exc:
+        raise OutputError(db, why(exc), option=option) from None
+    if head != _SQLITE_MAGIC:
+        raise InputError(
+            f"{db} is not a sqlite database (an Optuna study); choose another file",
+            field=option,
+        )
+    import sqlite3
+
+    try:
+        con = sqlite3.connect(f"{db.resolve().as_uri()}?mode=ro", uri=True)
+        try:
+            rows = con.execute("SELECT name FROM sqlite_master WHERE type = 'table'")
+            tables = sorted(r[0] for r in rows)
+        finally:
+            con.close()
+    except sqlite3.Error as exc:
+        raise InputError(f"{db} is not a readable sqlite database: {exc}", field=option) from None
+    if tables and _OPTUNA_TABLE not in tables:
+        named = ", ".join(tables[:4]) + (", ..." if len(tables) > 4 else "")
+        raise InputError(
+            f"{db} is a sqlite database of something else (tables {named}), not an Optuna "
+            "study: Optuna would add its tables to it; choose another file",
+            field=option,
+        )
+
+
+def check_replaceable(path: str | Path, option: str | None) -> None:
+    """An existing file at ``path`` can be written and replaced: it is not immutable or
+    append-only (``chattr +i`` / ``+a``, which stop root too), nor another user's file in a
+    sticky folder (``/tmp``).
+
+    Raises
+    ------
+    OutputError
+        Naming ``option`` and why (exit 3).
+    """
+    import os
+    import stat
+    import sys
+
+    p = Path(path)
+    try:
+        st = p.stat()
+    except OSError:
+        return  # nothing there
+    if not stat.S_ISREG(st.st_mode):
+        return
+    if sys.platform.startswith("linux"):
+        import fcntl
+        import struct
+
+        flags = 0
+        try:
+            fd = os.open(p, os.O_RDONLY | os.O_NONBLOCK)
+            try:
+                buf = fcntl.ioctl(fd, _GETFLAGS, struct.pack("l", 0))
+                flags = struct.unpack("l", buf)[0]
+            finally:
+                os.close(fd)
+        except OSError:
+            pass  # unreadable, or a file system without such flags
+        if flags & _FIXED:
+            raise OutputError(
+                p,
+                "it is immutable or append-only (chattr +i or +a), which stops root too; "
+                "lift that (chattr -i -a) or choose another file",
+                option=option,
+            )
+    try:
+        up = p.parent.stat()
+    except OSError:
+        return
+    me = os.geteuid()
+    if up.st_mode & stat.S_ISVTX and me not in (0, st.st_uid, up.st_uid):
+        raise OutputError(
+            p,
+            f"it is another user's file in the sticky folder {p.parent}: it cannot be replaced",
+            option=option,
+        )
+
+
 def _check_out(out, rule_base, storage, cases) -> None:
-    """``out`` is none of the files the run reads (the rule base, the sqlite study, each
-    case's scenario and map), links followed: see
-    :func:`fuzzygk.recorders.outputs.check_outputs`."""
+    """``out`` and the sqlite study are none of the files the run reads (the rule base,
+    each case's scenario and map), nor each other, links followed (see
+    :func:`fuzzygk.recorders.outputs.check_outputs`), and ``out`` ends in ``.toml``."""
     from fuzzygk.fuzzy.system import default_rulebase_path
     from fuzzygk.recorders.outputs import check_outputs
 
-    inputs = {
-        "the rule base": rule_base or default_rulebase_path(),
-        "the Optuna study of storage": sqlite_file(storage),
-    }
+    inputs = {"the rule base": rule_base or default_rulebase_path()}
     for case in cases:
         scn = case.scenario
         inputs[f"the scenario {scn.source}"] = scn.source
         inputs[f"the map {scn.map.source}"] = scn.map.source
-    check_outputs({"out": out}, inputs)
+    db = sqlite_file(storage)
+    check_outputs({"--storage": db}, inputs)
+    check_outputs({"--out": out}, inputs | {"the Optuna study of --storage": db})
+    check_out_suffix(out)
+    if out is not None:
+        check_replaceable(out, "--out")
+
+
+def check_out_suffix(out, option: str = "--out") -> None:
+    """The rule base is TOML: ``out`` ends in ``.toml`` (InputError, exit 2, otherwise)."""
+    if out is not None and Path(out).suffix.lower() != ".toml":
+        raise InputError(
+            f"{out}: the rule base is written as TOML; give a file ending in .toml",
+            field=option,
+        )
+
+
+def check_counts(trials, seed, names=("trials", "seed")) -> tuple[int, int]:
+    """``trials`` in [1, :data:`MAX_TRIALS`] and ``seed`` in [0, :data:`SEEDS`) (InputError
+    naming ``names``, exit 2, otherwise)."""
+    from fuzzygk.checks import check_count
+
+    trials, seed = check_count(trials, names[0]), check_count(seed, names[1], minimum=0)
+    if trials > MAX_TRIALS:
+        raise InputError(
+            f"{names[0]} = {trials} is more than {MAX_TRIALS:,} (a trial plans every "
+            "training case); add trials in later runs of the study",
+            field=names[0],
+        )
+    if seed >= SEEDS:
+        raise InputError(f"{names[1]} = {seed} must be below 2**32", field=names[1])
+    return trials, seed
+
+
+# -- what the study scores -----------------------------------------------------------------------
+def objective_of(train: Sequence, weights=None) -> dict:
+    """The definition of the objective the training cases and ``weights`` make, as kept in a
+    study's user attrs: the case count, the maps (and scales), the robots, the weights and a
+    digest of every case (map cells, entry, start, goal, heading, speed, robot)."""
+    grids: dict[int, str] = {}
+    h = hashlib.sha256()
+    for case in train:
+        scn = case.scenario
+        if id(scn.map) not in grids:
+            g = np.ascontiguousarray(scn.map.grid)
+            grids[id(scn.map)] = hashlib.sha256(repr(g.shape).encode() + g.tobytes()).hexdigest()
+        key = (case.suite, case.group, case.entry, case.scale, scn.start, scn.goal)
+        key += (round(float(scn.start_heading), 12), float(scn.start_speed), scn.robot)
+        h.update(repr((key, grids[id(scn.map)])).encode("utf-8"))
+    maps = sorted({f"{c.group} (scale {c.scale})" for c in train})
+    robots = sorted({repr(c.scenario.robot) for c in train})
+    return {
+        "cases": len(train),
+        "maps": ", ".join(maps),
+        "robots": hashlib.sha256("\n".join(robots).encode("utf-8")).hexdigest()[:16],
+        "weights": repr(weights),
+        "digest": h.hexdigest(),
+    }
+
+
+def _objective_differs(old: dict, new: dict) -> str | None:
+    """What differs between two objective definitions, in words (None: nothing)."""
+    if old.get("cases") != new["cases"]:
+        return f"on {old.get('cases')} training cases; this run has {new['cases']}"
+    if old.get("maps") != new["maps"]:
+        return f"on the maps {old.get('maps')}; this run on {new['maps']}"
+    if old.get("robots") != new["robots"]:
+        return "with another robot than this run's"
+    if old.get("weights") != new["weights"]:
+        return f"with the score weights {old.get('weights')}; this run {new['weights']}"
+    if old.get("digest") != new["digest"]:
+        return (
+            "on other training cases of the same maps (entries, starts, goals or headings: "
+            "another --seed, or a changed map or scenario file)"
+        )
+    return None
+
+
+# -- the storage and the study -------------------------------------------------------------------
+def _lock_path(db: Path) -> Path:
+    return db.with_name(db.name + ".lock")
+
+
+#: The sqlite studies this process holds locked (resolved paths).
+_HELD: set[Path] = set()
+
+
+@contextmanager
+def study_lock(storage):
+    """Hold the lock of a ``sqlite:///FILE`` study for the block (see the module notes), or
+    refuse at once: the command takes it before it builds its cases, :func:`tune` within it
+    (a process that holds it takes it again freely); another storage is not locked.
+
+    Raises
+    ------
+    OutputError
+        Another process holds it (exit 3), naming its pid and the lock file.
+    """
+    db = sqlite_file(storage)
+    key = None if db is None else db.resolve()
+    if key is None or key in _HELD:
+        yield
+        return
+    with _locked(db):
+        _HELD.add(key)
+        try:
+            yield
+        finally:
+            _HELD.discard(key)
+
+
+@contextmanager
+def _locked(db: Path):
+    import fcntl
+    import os
+
+    from fuzzygk.recorders.outputs import why
+
+    lock = _lock_path(db)
+    while True:
+        try:
+            fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as exc:
+            raise OutputError(lock, why(exc, lock.parent), option="--storage") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            pid = os.read(fd, 32).decode("ascii", "replace").strip() or "?"
+            os.close(fd)
+            raise OutputError(
+                db,
+                f"another run (pid {pid}) is tuning a study in it (lock {lock}); wait for it "
+                "to end, or give another --storage",
+                option="--storage",
+            ) from None
+        try:
+            if os.stat(lock).st_ino == os.fstat(fd).st_ino:
+                break
+        except FileNotFoundError:
+            pass
+        os.close(fd)  # the lock file was removed as this run opened it: lock the new one
+    try:
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode("ascii"))
+        yield
+    finally:
+        lock.unlink(missing_ok=True)
+        os.close(fd)
 
 
 @contextmanager
 def _storage(storage):
-    """The Optuna storage of one run: for a URL one RDB storage (one engine) that every call
-    of the run shares and whose sqlite connections are closed when the run ends; None (in
-    memory) or a storage object the caller made (and closes) as they are."""
+    """The Optuna storage of one run and whether this run holds it alone: for a URL one RDB
+    storage (one engine, Optuna's heartbeat on) that every call of the run shares and whose
+    sqlite connections are closed when the run ends, a sqlite file locked for the run (see
+    the module notes); None (in memory) or a storage object the caller made (and closes) as
+    they are."""
     if not isinstance(storage, str):
-        yield storage
+        yield storage, storage is None
         return
+    db = sqlite_file(storage)
+    with contextlib.ExitStack() as stack:
+        if db is not None:
+            stack.enter_context(study_lock(storage))
+        with _refused_by_database(storage):
+            rdb = _rdb(storage, sqlite=db is not None)
+        try:
+            yield rdb, db is not None
+        finally:
+            rdb.remove_session()
+            rdb.engine.dispose()
+
+
+def _rdb(storage: str, sqlite: bool):
+    import warnings
+
     import optuna
 
-    rdb = optuna.storages.RDBStorage(storage)
+    kwargs = {}
+    if storage.startswith("postgresql"):  # libpq waits minutes for an unroutable host
+        kwargs["engine_kwargs"] = {"connect_args": {"connect_timeout": 10}}
+    if not sqlite:
+        kwargs.update(heartbeat_interval=HEARTBEAT, grace_period=GRACE)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        return optuna.storages.RDBStorage(storage, **kwargs)
+
+
+@contextmanager
+def _refused_by_database(storage):
+    """A database that refuses the run (unreachable, read-only, not a database) is an
+    OutputError naming it, in one line."""
+    from sqlalchemy import exc as sa
+
     try:
-        yield rdb
-    finally:
-        rdb.remove_session()
-        rdb.engine.dispose()
+        yield
+    except sa.SQLAlchemyError as exc:
+        text = str(getattr(exc, "orig", None) or exc).strip().splitlines()
+        raise OutputError(
+            shown(storage),
+            f"the database refused: {text[0] if text else type(exc).__name__}",
+            option="--storage",
+        ) from None
 
 
-def _study(storage, study_name: str, seed: int, digest: str):
+def _sampler(seed: int):
+    """TPE whose draws for trial ``n`` are seeded with ``seed + n`` (mod 2**32)."""
     import optuna
 
-    existing = 0
-    if storage is not None:
-        names = [s.study_name for s in optuna.study.get_all_study_summaries(storage)]
-        if study_name in names:
-            existing = len(optuna.load_study(study_name=study_name, storage=storage).trials)
-    sampler = optuna.samplers.TPESampler(seed=int(seed) + existing)
+    class TrialSeeded(optuna.samplers.BaseSampler):
+        def __init__(self):
+            self._tpe = optuna.samplers.TPESampler(seed=seed % SEEDS)
+
+        def before_trial(self, study, trial):
+            self._tpe = optuna.samplers.TPESampler(seed=(seed + trial.number) % SEEDS)
+            self._tpe.before_trial(study, trial)
+
+        def infer_relative_search_space(self, study, trial):
+            return self._tpe.infer_relative_search_space(study, trial)
+
+        def sample_relative(self, study, trial, search_space):
+            return self._tpe.sample_relative(study, trial, search_space)
+
+        def sample_independent(self, study, trial, param_name, param_distribution):
+            return self._tpe.sample_independent(study, trial, param_name, param_distribution)
+
+        def after_trial(self, study, trial, state, values):
+            self._tpe.after_trial(study, trial, state, values)
+
+    return TrialSeeded()
+
+
+def _study(storage, study_name: str, seed: int, digest: str, objective: dict):
+    import optuna
+
     study = optuna.create_study(
         storage=storage,
         study_name=study_name,
-        sampler=sampler,
+        sampler=_sampler(seed),
         direction="minimize",
         load_if_exists=True,
     )
+    where = shown(storage) if storage is not None else "memory"
     known = study.user_attrs.get("rule_base_digest")
     if known is None:
         study.set_user_attr("rule_base_digest", digest)
     elif known != digest:
         raise InputError(
             f"study {study_name!r} was tuned from another rule base or other knots",
-            source=str(getattr(storage, "url", storage)),
+            source=where,
             field="study_name",
         )
+    kept = study.user_attrs.get("objective")
+    if kept is None:
+        study.set_user_attr("objective", objective)
+    else:
+        differs = _objective_differs(kept, objective)
+        if differs is not None:
+            raise InputError(
+                f"study {study_name!r} was scored {differs}: resuming would mix two objectives "
+                "in one study; start a new one with another --study-name (or --storage), "
+                "or resume with the study's settings",
+                source=where,
+                field="study_name",
+            )
     return study
+
+
+def _fail_stale(study, storage, alone: bool) -> int:
+    """Mark FAIL the trials left RUNNING by a run that died; their count. Holding the study
+    alone (a locked sqlite file): every RUNNING trial; else those whose heartbeat stopped."""
+    import warnings
+
+    import optuna
+    from optuna.trial import TrialState
+
+    running = study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
+    if not running or storage is None:
+        return 0
+    if not alone:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+            optuna.storages.fail_stale_trials(study)
+        left = {t.number for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))}
+        return sum(t.number not in left for t in running)
+    study_id = storage.get_study_id_from_name(study.study_name)
+    failed = 0
+    for t in running:
+        trial_id = storage.get_trial_id_from_study_id_trial_number(study_id, t.number)
+        try:
+            failed += bool(storage.set_trial_state_values(trial_id, TrialState.FAIL))
+        except optuna.exceptions.UpdateFinishedTrialError:
+            pass  # it ended meanwhile
+    return failed
+
+
+def _enqueue_baseline(study, found) -> None:
+    """The input rule base as the next trial, unless the study holds it complete, waiting or
+    running (a baseline that failed, interrupted, is tried again)."""
+    from optuna.trial import TrialState
+
+    live = (TrialState.COMPLETE, TrialState.WAITING, TrialState.RUNNING)
+    if not any(t.user_attrs.get("baseline") for t in study.get_trials(states=live)):
+        study.enqueue_trial({k.name: k.value for k in found}, user_attrs={"baseline": True})
 
 
 def tune(
@@ -451,14 +895,15 @@ def tune(
     rule_base : path, optional
         The rule base to start from (default: the packaged one).
     trials : int
-        Trials this run adds (>= 1).
+        Trials this run adds (1 to :data:`MAX_TRIALS`).
     seed : int
-        Seeds TPE (plus the trials already in the study).
+        Seeds TPE: trial ``n`` draws with ``seed + n`` (0 <= seed < 2**32).
     storage : str, optional
-        Optuna RDB URL, e.g. ``sqlite:///study.db`` (default: in memory, not resumable).
+        Optuna RDB URL, e.g. ``sqlite:///study.db`` (default: in memory, not resumable);
+        checked by :func:`check_storage`.
     study_name : str
     out : path, optional
-        Where to write the best rule base (atomically).
+        Where to write the best rule base (atomically), a ``.toml`` file.
     fraction : float
         How far a knot may move, as a share of its universe's width.
     variables : sequence of str, optional
@@ -472,16 +917,24 @@ def tune(
     Returns
     -------
     TuneResult
-    """
-    from fuzzygk.checks import check_count
 
-    trials = check_count(trials, "trials")
+    Raises
+    ------
+    InputError
+        Bad counts, an output that is an input, a storage that is not one, a study of
+        another rule base or objective (exit 2).
+    OutputError
+        ``out`` or the storage cannot be written, or another run holds the sqlite study
+        (exit 3).
+    """
+    trials, seed = check_counts(trials, seed)
     if not train:
         raise InputError("no training cases", field="train")
-    if out is not None:
-        _check_out(out, rule_base, storage, [*train, *validation])
+    _check_out(out, rule_base, storage, [*train, *validation])
+    check_storage(storage)
     base = FuzzySystem.from_toml(rule_base)
     found = knots(base.rulebase, fraction, variables)
+    objective_def = objective_of(train, weights)
 
     def objective(trial):
         values = {k.name: trial.suggest_float(k.name, k.low, k.high) for k in found}
@@ -489,38 +942,98 @@ def tune(
         fis = FuzzySystem.from_text(text, source=f"trial {trial.number}")
         return evaluate(fis, train, weights, client)
 
-    with _storage(storage) as opened:
-        study = _study(opened, study_name, seed, _digest(base, found))
-        before = len(study.trials)
-        if not study.trials:
-            study.enqueue_trial({k.name: k.value for k in found}, user_attrs={"baseline": True})
-        _optimize(study, objective, trials, progress)
-        added = len(study.trials) - before
-        return _result(study, base, found, validation, weights, out, added, client)
+    with _storage(storage) as (opened, alone):
+        with _refused_by_database(storage):
+            study = _study(opened, study_name, seed, _digest(base, found), objective_def)
+            stale = _fail_stale(study, opened, alone)
+            _enqueue_baseline(study, found)
+        mine = _optimize(study, objective, trials, progress)
+        return _result(study, base, found, validation, weights, out, mine, client, stale)
 
 
-def _optimize(study, objective, trials: int, progress: bool) -> None:
+def _optimize(study, objective, trials: int, progress: bool) -> list:
+    """Run ``trials`` trials; the numbers of those this run completed."""
     import sys
 
-    if not progress:
-        study.optimize(objective, n_trials=trials)
-        return
-    from tqdm import tqdm
+    import optuna
 
-    with tqdm(total=trials, file=sys.stderr, unit="trial", desc="tune") as bar:
+    mine: list[int] = []
 
-        def step(study, trial):
-            bar.set_postfix_str(f"best {study.best_value:.3f}", refresh=False)
-            bar.update(1)
+    def count(study, trial):
+        if trial.state == optuna.trial.TrialState.COMPLETE:
+            mine.append(trial.number)
 
-        study.optimize(objective, n_trials=trials, callbacks=[step])
+    with _quiet_interrupts():
+        if not progress:
+            study.optimize(objective, n_trials=trials, callbacks=[count])
+            return mine
+        from tqdm import tqdm
+
+        with tqdm(total=trials, file=sys.stderr, unit="trial", desc="tune") as bar:
+
+            def step(study, trial):
+                count(study, trial)
+                bar.set_postfix_str(f"best {study.best_value:.3f}", refresh=False)
+                bar.update(1)
+
+            study.optimize(objective, n_trials=trials, callbacks=[step])
+    return mine
 
 
-def _result(study, base, found, validation, weights, out, added, client=None) -> TuneResult:
+def _after_interrupt(exc: BaseException | None) -> bool:
+    """True when ``exc`` is a KeyboardInterrupt or follows one (Ctrl-C inside a compiled
+    kernel surfaces as another exception with the KeyboardInterrupt as its context)."""
+    for _ in range(16):
+        if exc is None:
+            return False
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        exc = exc.__cause__ or exc.__context__
+    return False
+
+
+class _NotInterrupted(logging.Filter):
+    """Drops Optuna's log of a trial that failed because the run was interrupted (its
+    traceback, then its value): the command says "interrupted" once."""
+
+    _TRIAL = re.compile(r"Trial (\d+) failed with")
+
+    def __init__(self):
+        super().__init__()
+        self.dropped: set[str] = set()
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        m = self._TRIAL.match(record.getMessage())
+        if m is None:
+            return True
+        exc = record.exc_info[1] if record.exc_info else None
+        if _after_interrupt(exc):
+            self.dropped.add(m.group(1))
+            return False
+        return m.group(1) not in self.dropped
+
+
+@contextmanager
+def _quiet_interrupts():
+    """While the study runs, Optuna's trial log keeps quiet about an interrupted trial."""
+    from optuna.study import _optimize as where  # the logger of the failed-trial message
+
+    logger, quiet = logging.getLogger(where.__name__), _NotInterrupted()
+    logger.addFilter(quiet)
+    try:
+        yield
+    finally:
+        logger.removeFilter(quiet)
+
+
+def _result(study, base, found, validation, weights, out, mine, client=None, stale=0):
     import optuna
 
     done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
-    spent = [(t.datetime_complete - t.datetime_start).total_seconds() for t in done[-added:]]
+    ours = set(mine)
+    spent = [
+        (t.datetime_complete - t.datetime_start).total_seconds() for t in done if t.number in ours
+    ]
     best = study.best_trial
     first = next((t for t in done if t.user_attrs.get("baseline")), done[0])
     values = {k.name: best.params[k.name] for k in found}
@@ -534,7 +1047,7 @@ def _result(study, base, found, validation, weights, out, added, client=None) ->
     return TuneResult(
         study_name=study.study_name,
         trials=len(done),
-        added=added,
+        added=len(mine),
         best_trial=best.number,
         train_score=float(best.value),
         baseline_train=_finite(first.value),
@@ -543,19 +1056,27 @@ def _result(study, base, found, validation, weights, out, added, client=None) ->
         values=values,
         text=text,
         path=path,
-        trial_seconds=float(np.median(spent)) if added and spent else math.nan,
+        trial_seconds=float(np.median(spent)) if spent else math.nan,
+        stale=stale,
     )
 
 
 __all__ = [
     "FRACTION",
+    "MAX_TRIALS",
     "Knot",
     "TuneResult",
+    "check_counts",
+    "check_out_suffix",
+    "check_replaceable",
+    "check_storage",
     "evaluate",
     "knot_map",
     "knots",
+    "objective_of",
     "rewrite_params",
     "rulebase_text",
+    "study_lock",
     "tune",
     "tuned_params",
 ]
