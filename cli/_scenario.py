@@ -40,17 +40,26 @@ def scenario_and_map(args):
     try:
         return _scenario_and_map(args, overrides)
     except InputError as exc:
-        option = _option_of(exc.field, overrides)
+        option = _option_of(exc.field, overrides, args)
         if option is None:
             raise
         raise InputError(exc.problem, source="command line", field=option) from None
 
 
-def _option_of(field: str | None, overrides) -> str | None:
+#: Fields of a bag scenario's errors -> the ROS 2 flag that gives them.
+_BAG_OPTIONS = {
+    "time": ("map_time", "--map-time"),  # fuzzygk.recorders.ros2_map.read_occupancy_grid's
+    "start_heading": ("start_heading", "--start-heading"),
+    "start_speed": ("start_speed", "--start-speed"),
+}
+
+
+def _option_of(field: str | None, overrides, args) -> str | None:
     """The flag an error's ``field`` (``robot.max_speed``) names, when the value came from
-    a robot override or is the bag's map time."""
-    if field == "time":  # fuzzygk.recorders.ros2_map.read_occupancy_grid's
-        return "--map-time"
+    it: a robot override, or a ROS 2 flag (which applies to a bag only)."""
+    if field in _BAG_OPTIONS:
+        name, option = _BAG_OPTIONS[field]
+        return option if getattr(args, name, None) is not None else None
     key = (field or "").removeprefix("robot.")
     key = "max_rotation_deg" if key == "max_rotation" else key
     return ROBOT_OPTIONS[key] if key in overrides else None

@@ -36,6 +36,10 @@ from .errors import InputError, MapError
 #: ``--max-cells`` raises it. The planner needs about 21 bytes a cell.
 MAX_CELLS = 64_000_000
 
+#: The resolutions (metres per cell) a map_server file may give: a micron to 1000 km, each
+#: a float32 as a ROS OccupancyGrid stores it, and metres of any map still finite.
+RESOLUTION_RANGE = (1e-6, 1e6)
+
 IMAGE_SUFFIXES = (".png", ".pgm", ".ppm", ".bmp", ".jpg", ".jpeg")
 YAML_SUFFIXES = (".yaml", ".yml")
 
@@ -92,8 +96,8 @@ class GridMap:
             grid = grid.copy()
         grid.setflags(write=False)
         object.__setattr__(self, "grid", grid)
-        object.__setattr__(self, "origin", (float(self.origin[0]), float(self.origin[1])))
-        object.__setattr__(self, "resolution", float(self.resolution))
+        object.__setattr__(self, "origin", _origin(self.origin, self.source))
+        object.__setattr__(self, "resolution", _resolution(self.resolution, self.source))
         object.__setattr__(self, "_sha256", grid_sha256(grid))
 
     @property
@@ -219,6 +223,35 @@ def load_map(path: str | os.PathLike, upscale: int = 1, *, max_cells: int = MAX_
     return make_gridmap(grid, source=source, resolution=resolution, origin=origin, name=path.stem)
 
 
+def _resolution(value, source: str | None) -> float:
+    """A map's resolution: a number in :data:`RESOLUTION_RANGE` metres per cell."""
+    low, high = RESOLUTION_RANGE
+    ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+    if not (ok and low <= float(value) <= high):
+        raise MapError(
+            f"resolution = {short_repr(value)} must be a number in [{low:g}, {high:g}] metres "
+            "per cell",
+            source=source,
+            field="resolution",
+        )
+    return float(value)
+
+
+def _origin(value, source: str | None) -> tuple[float, float]:
+    """A map's origin: two finite numbers (x, y), metres."""
+    try:
+        x, y = (float(v) for v in value)
+    except (TypeError, ValueError):
+        x = y = math.nan
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise MapError(
+            f"origin must be two finite numbers (x, y), got {short_repr(value)}",
+            source=source,
+            field="origin",
+        )
+    return x, y
+
+
 def make_gridmap(
     grid: np.ndarray,
     *,
@@ -308,6 +341,13 @@ def _mapserver_keys(doc: dict[str, Any], source: str):
     resolution = _number(doc.get("resolution", 1.0), "resolution", source)
     if not resolution > 0:
         raise MapError(f"resolution = {resolution} must be > 0", source=source, field="resolution")
+    low, high = RESOLUTION_RANGE
+    if not low <= resolution <= high:
+        raise MapError(
+            f"resolution = {resolution:g} must be in [{low:g}, {high:g}] metres per cell",
+            source=source,
+            field="resolution",
+        )
     origin = doc.get("origin", [0.0, 0.0, 0.0])
     if not isinstance(origin, (list, tuple)) or len(origin) not in (2, 3):
         raise MapError(
@@ -317,6 +357,8 @@ def _mapserver_keys(doc: dict[str, Any], source: str):
         )
     ox = _number(origin[0], "origin", source)
     oy = _number(origin[1], "origin", source)
+    if len(origin) == 3:
+        _number(origin[2], "origin", source)  # the yaw, ignored as map_server does
     negate = doc.get("negate", MAPSERVER_DEFAULTS["negate"])
     if isinstance(negate, bool) or negate in (0, 1):
         negate = bool(negate)

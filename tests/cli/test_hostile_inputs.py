@@ -164,6 +164,44 @@ def test_a_map_time_past_any_bag_takes_the_last_map(bags, capsys):
     assert code == exitcodes.USAGE and "no map at or before t = -1e+300 s" in one_line(err)
 
 
+@pytest.mark.parametrize(("option", "value"), [("--start-heading", "nan"), ("--start-speed", "-1")])
+def test_a_bag_start_state_out_of_range_names_the_option(option, value, bags, capsys):
+    code, _, err = run(capsys, "plan", bags[0], *ENV1_CELLS, f"{option}={value}")
+    assert code == exitcodes.USAGE and f"command line, field '{option}'" in one_line(err)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "field", "says"),
+    [
+        ("resolution: 1.0", "resolution: 1.0e+308", "resolution", "must be in [1e-06, 1e+06]"),
+        ("resolution: 1.0", "resolution: 5.0e-324", "resolution", "must be in [1e-06, 1e+06]"),
+        ("[0.0, 0.0, 0.0]", "[0.0, 0.0, .nan]", "origin", "must be a finite number"),
+    ],
+)
+def test_a_map_resolution_or_origin_out_of_range_is_refused_before_planning(
+    old, new, field, says, tmp_path, capsys
+):
+    """A resolution of 1e308 planned, then failed writing the bag (float32 overflow)."""
+    assert old in ENV1.read_text()
+    scn = tmp_path / "env1.yaml"
+    scn.write_text(ENV1.read_text().replace(old, new))
+    shutil.copy(MAPS / "env1.png", tmp_path / "env1.png")
+    code, _, err = run(capsys, "plan", scn, "--rows", "0", "--ros2-bag", tmp_path / "bag")
+    line = one_line(err)
+    assert code == exitcodes.USAGE and f"field '{field}'" in line and says in line, line
+    assert not (tmp_path / "bag").exists()
+
+
+def test_a_grid_map_checks_its_resolution_and_origin():
+    from fuzzygk.maps import make_gridmap
+
+    with pytest.raises(InputError, match="resolution = nan must be a number in"):
+        make_gridmap(np.zeros((3, 3)), resolution=float("nan"))
+    with pytest.raises(InputError, match=r"origin must be two finite numbers \(x, y\)"):
+        make_gridmap(np.zeros((3, 3)), origin=(0.0, float("inf")))
+    assert make_gridmap(np.zeros((3, 3)), resolution=np.float32(0.5)).resolution == 0.5
+
+
 def test_max_cells_holds_for_a_bag_map(bags, capsys):
     code, _, err = run(capsys, "plan", bags[0], *ENV1_CELLS, "--max-cells", "1000")
     line = one_line(err)
