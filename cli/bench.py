@@ -14,7 +14,7 @@ import argparse
 import contextlib
 import math
 import sys
-from concurrent.futures import ThreadPoolExecutor
+import threading
 from dataclasses import replace
 from pathlib import Path
 
@@ -32,6 +32,14 @@ MOVINGAI_ROBOT = {
     "max_acceleration": 2.0,
     "max_rotation_deg": 60.0,
 }
+
+
+#: The most ``--seeds``, ``--time-repeats`` and ``--count`` (a MovingAI ``.scen`` file has
+#: a few thousand entries), and the longest ``--ompl-time`` (seconds) of a bench.
+MAX_SEEDS = 1000
+MAX_TIME_REPEATS = 100
+MAX_COUNT = 100_000
+MAX_OMPL_TIME = 3600.0
 
 
 def _default_scenarios() -> list[Path]:
@@ -158,8 +166,6 @@ def _collect(args):
             f"{len(args.movingai)} --movingai maps but {len(args.scen)} --scen files",
             field="--scen",
         )
-    if args.count < 1:
-        raise InputError(f"--count {args.count} must be >= 1", field="--count")
     robot = _robot(args) if args.movingai else None
     notes = []
     for i, mp in enumerate(args.movingai):
@@ -219,6 +225,7 @@ def run(args) -> int:
     if args.list_planners:
         print(tables.format_table(tables.planners_table(), str_lengths=200))
         return 0
+    _check_numbers(args)
     _check_outputs(args)
     if args.robustness:
         if args.out is not None and args.out.suffix.lower() != ".parquet":
@@ -229,10 +236,6 @@ def run(args) -> int:
         robot = _robot(args)
         return robust_cli.run(args, robot, files, ",".join(default_names()))
     planners = _available_planners(args.planners)
-    if args.seeds < 1:
-        raise InputError(f"--seeds {args.seeds} must be >= 1", field="--seeds")
-    if args.time_repeats < 1:
-        raise InputError(f"--time-repeats {args.time_repeats} must be >= 1", field="--time-repeats")
     options = RunOptions(
         fuzzy=robust_cli.rule_base(args.rule_base),
         ompl_time=args.ompl_time,
@@ -243,7 +246,10 @@ def run(args) -> int:
         from fuzzygk.fuzzy import FuzzySystem
 
         options = replace(options, fuzzy=FuzzySystem.from_toml())
-    with _cluster_and_scenarios(args, planners, options) as (client, scenarios, notes):
+    with (
+        _dataset_lock(args),
+        _cluster_and_scenarios(args, planners, options) as (client, scenarios, notes),
+    ):
         for n in notes:
             print(n)
         if not scenarios:
@@ -281,10 +287,54 @@ def _is_file(out: Path) -> bool:
     return bool(out.suffix) and not out.is_dir()
 
 
+def _check_numbers(args) -> None:
+    """The counts, seeds and numbers of the command line checked before any work:
+    ``--seeds``, ``--time-repeats`` and ``--count`` from 1 to their maximum, ``--heading-seed``
+    >= 0, ``--ompl-time`` in (0, :data:`MAX_OMPL_TIME`], ``--start-speed`` within the
+    robot's speeds, and ``--workers`` / ``--scheduler``
+    (:func:`fuzzygk.comparison.sweep.check_cluster`; the address written in full)."""
+    from fuzzygk.checks import check_count
+    from fuzzygk.comparison.robustness import check_start_speed
+    from fuzzygk.comparison.sweep import check_cluster
+
+    for name, top in (("seeds", MAX_SEEDS), ("time_repeats", MAX_TIME_REPEATS)):
+        _in_range(getattr(args, name), "--" + name.replace("_", "-"), 1, top)
+    _in_range(args.count, "--count", 1, MAX_COUNT)
+    try:
+        check_count(args.heading_seed, "--heading-seed", minimum=0)
+    except InputError as exc:
+        raise InputError(exc.problem, source="command line", field="--heading-seed") from None
+    t = args.ompl_time
+    if not (math.isfinite(t) and 0 < t <= MAX_OMPL_TIME):
+        raise InputError(
+            f"--ompl-time {t:g} must be a number of seconds in (0, {MAX_OMPL_TIME:g}]",
+            source="command line",
+            field="--ompl-time",
+        )
+    if args.start_speed is not None:
+        check_start_speed(args.start_speed, _robot(args), field="--start-speed")
+    args.workers, args.scheduler = check_cluster(args.workers, args.scheduler)
+
+
+def _in_range(value: int, option: str, low: int, high: int) -> None:
+    if not low <= value <= high:
+        raise InputError(
+            f"{option} {value} must be from {low} to {high:,}", source="command line", field=option
+        )
+
+
+def _dataset_lock(args):
+    """The lock of the ``--out`` dataset folder (:func:`fuzzygk.comparison.sweep.dataset_lock`),
+    taken before the cluster starts; a null context for another ``--out``."""
+    if args.out is None or _is_file(args.out):
+        return contextlib.nullcontext()
+    from fuzzygk.comparison.sweep import dataset_lock
+
+    return dataset_lock(args.out)
+
+
 def _is_sweep(args) -> bool:
     """Run through :mod:`fuzzygk.comparison.sweep`: on Dask, or into a dataset folder."""
-    if args.workers < 1:
-        raise InputError(f"--workers {args.workers} must be >= 1", field="--workers")
     sweep = args.workers > 1 or bool(args.scheduler) or bool(args.out and not _is_file(args.out))
     if sweep and args.time_repeats > 1:
         raise InputError(
@@ -304,10 +354,30 @@ def _cluster_and_scenarios(args, planners, options):
         with _cluster(args, planners, options) as client:
             yield (client, *_collect(args))
         return
-    with ThreadPoolExecutor(1) as pool:
-        choosing = pool.submit(_collect, args)
-        with _cluster(args, planners, options) as client:
-            yield (client, *choosing.result())
+    choosing = _Background(_collect, args)
+    with _cluster(args, planners, options) as client:
+        yield (client, *choosing.result())
+
+
+class _Background:
+    """``fn(*args)`` on a daemon thread: Ctrl-C here does not wait for it to end."""
+
+    def __init__(self, fn, *args):
+        self._box: dict = {}
+        self._thread = threading.Thread(target=self._run, args=(fn, args), daemon=True)
+        self._thread.start()
+
+    def _run(self, fn, args) -> None:
+        try:
+            self._box["value"] = fn(*args)
+        except BaseException as exc:  # noqa: BLE001 - raised again by result()
+            self._box["error"] = exc
+
+    def result(self):
+        self._thread.join()
+        if "error" in self._box:
+            raise self._box["error"]
+        return self._box["value"]
 
 
 @contextlib.contextmanager

@@ -201,6 +201,12 @@ def run(args, robot, shipped_paths, default_planners: str) -> int:
     notes.append(f"scenarios chosen in {time.perf_counter() - t0:.1f} s")
     for n in notes:
         print(n)
+    if not cases:
+        raise InputError(
+            "no case to plan: no scenario given and no MovingAI entry tried fits the robot "
+            "with a footprint-aware path (see above); nothing was scored",
+            field="scenarios",
+        )
     progress, close = _bar(len(cases) * len(planners), not args.no_progress)
     t0 = time.perf_counter()
     try:

@@ -6,9 +6,16 @@ as tasks of their own (once per key); results are taken as they complete, on the
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import logging
+import multiprocessing
+import shutil
+import signal
+import tempfile
+import threading
 from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ThreadPoolExecutor
 
 import dask
 from distributed import Client, LocalCluster, WorkerPlugin, as_completed, get_worker
@@ -243,21 +250,183 @@ def run_dask(client, tasks: Sequence[Task], on_row: Callable[[Task, dict], None]
 
 @contextlib.contextmanager
 def open_client(workers: int = 2, scheduler: str | None = None) -> Iterator:
-    """A dask.distributed Client: of the cluster at ``scheduler``, or of a LocalCluster of
-    ``workers`` processes with one thread each (closed on leaving)."""
+    """A dask.distributed Client: of the cluster at ``scheduler`` (reached first, within
+    :func:`~fuzzygk.comparison.sweep.connect_timeout`:
+    :func:`~fuzzygk.comparison.sweep.probe_scheduler`), or of a LocalCluster of ``workers``
+    processes with one thread each (closed on leaving).
+
+    The local cluster's workers ignore SIGINT (:func:`_local_cluster`): Ctrl-C stops this
+    process, which closes them, and they print nothing of it. Their scratch space (spill
+    files, ``*.dirlock`` files) is a temporary folder removed on leaving, however the sweep
+    ends."""
     if scheduler:
-        with Client(scheduler) as client:
+        from .sweep import connect_timeout, probe_scheduler
+
+        timeout = connect_timeout()
+        probe_scheduler(scheduler, timeout)
+        try:
+            client = Client(scheduler, timeout=timeout)
+        except (TimeoutError, OSError) as exc:
+            from fuzzygk.errors import InputError
+
+            raise InputError(
+                f"{scheduler}: cannot connect ({exc})", source="command line", field="--scheduler"
+            ) from None
+        with client:
             yield client
         return
-    with (
-        dask.config.set(QUIET_WORKERS),
-        LocalCluster(
-            n_workers=int(workers),
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address="127.0.0.1:0",
-            silence_logs=logging.ERROR,
-        ) as cluster,
-        Client(cluster) as client,
-    ):
-        yield client
+    scratch = tempfile.mkdtemp(prefix="fuzzygk-dask-")
+    # the scheduler's scratch folder is removed at exit too, by Dask: not found, once this
+    # one is gone
+    logging.getLogger("distributed.diskutils").addFilter(_NotIn(scratch))
+    try:
+        with (
+            dask.config.set({**QUIET_WORKERS, "temporary-directory": scratch}),
+            _local_cluster(int(workers), scratch) as cluster,
+            Client(cluster) as client,
+        ):
+            client.register_plugin(IgnoreInterrupts(), name=IgnoreInterrupts.name)
+            yield client
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+class _NotIn(logging.Filter):
+    """Drops the log records that name a path in ``folder``."""
+
+    def __init__(self, folder: str):
+        super().__init__()
+        self.folder = folder
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return self.folder not in record.getMessage()
+
+
+def check_identity(address: str, timeout: float, bad: Callable[[str], Exception]) -> None:
+    """Dask's handshake with ``address`` and its identity within ``timeout`` seconds; ``bad(
+    problem)`` raised when it does not answer or is not a Dask scheduler (say, an HTTP
+    server: Dask would read its answer as the length of a message and try to allocate it)."""
+    try:
+        with ThreadPoolExecutor(1) as pool:  # a loop of its own, whatever runs here
+            info = pool.submit(asyncio.run, _identity(address, timeout)).result()
+    except TimeoutError:
+        raise bad(f"connected, but no Dask scheduler answered within {timeout:g} s") from None
+    except MemoryError:  # the length of a message Dask read in a foreign answer
+        raise bad("not a Dask scheduler (it answers in another protocol)") from None
+    except Exception as exc:  # noqa: BLE001 - whatever a foreign server makes Dask raise
+        what = str(exc).strip().splitlines()[0][:120] if str(exc).strip() else type(exc).__name__
+        raise bad(f"not a Dask scheduler ({what})") from None
+    if not isinstance(info, dict) or info.get("type") != "Scheduler":
+        raise bad(f"not a Dask scheduler (it says it is {_kind(info)})")
+
+
+def _kind(info) -> str:
+    return repr(info.get("type"))[:60] if isinstance(info, dict) else type(info).__name__
+
+
+async def _identity(address: str, timeout: float):
+    from distributed.comm import connect
+    from distributed.security import Security
+
+    async def ask():
+        comm = await connect(address, timeout=timeout, **Security().get_connection_args("client"))
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    logger = logging.getLogger("distributed")
+    level = logger.level
+    logger.setLevel(logging.CRITICAL)  # the one line of the InputError says it all
+    try:
+        return await asyncio.wait_for(ask(), timeout)
+    finally:
+        logger.setLevel(level)
+
+
+class IgnoreInterrupts(WorkerPlugin):
+    """Dask worker plugin: the worker's process ignores SIGINT (a worker the nanny starts
+    again after one died, too: plugins are set up on every worker that joins)."""
+
+    name = "fuzzygk-ignore-interrupts"
+    idempotent = True
+
+    def setup(self, worker) -> None:
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+@contextlib.contextmanager
+def _local_cluster(workers: int, scratch: str) -> Iterator:
+    """A LocalCluster of ``workers`` processes with one thread each, scratch space in
+    ``scratch``, whose processes ignore SIGINT from their start.
+
+    A terminal's Ctrl-C goes to every process of its foreground group, the workers too,
+    which then print tracebacks as they die (and the nanny one for each worker it could not
+    start). A process inherits an ignored signal from the one that starts it, so this
+    process ignores SIGINT while the cluster spawns its workers (a fraction of a second:
+    the cluster is built on a thread while this one watches the processes appear), then
+    takes Ctrl-C again as it waits for them to connect."""
+    box: dict = {}
+
+    def build() -> None:
+        try:
+            box["cluster"] = LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address="127.0.0.1:0",
+                silence_logs=logging.ERROR,
+                local_directory=scratch,
+            )
+        except BaseException as exc:  # noqa: BLE001 - raised again in the caller's thread
+            box["error"] = exc
+
+    before = set(multiprocessing.active_children())
+    started: set = set()
+    thread = threading.Thread(target=build, name="fuzzygk-local-cluster", daemon=True)
+    main = threading.current_thread() is threading.main_thread()
+    old = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    try:
+        thread.start()
+        while thread.is_alive() and len(started) < workers:
+            thread.join(0.01)
+            started = set(multiprocessing.active_children()) - before
+    finally:
+        if old is not None:
+            signal.signal(signal.SIGINT, old)
+    try:
+        try:
+            thread.join()
+        except BaseException:
+            thread.join()  # Ctrl-C while the workers connect: close them once they are up
+            if "cluster" in box:
+                box["cluster"].close()
+            raise
+        if "error" in box:
+            raise box["error"]
+        with box["cluster"] as cluster:
+            yield cluster
+    finally:
+        _reap(started | (set(multiprocessing.active_children()) - before))
+
+
+def _reap(processes, timeout: float = 5.0) -> None:
+    """Wait up to ``timeout`` seconds for the cluster's worker ``processes`` to end after it
+    closed (its scratch space is removed next), then kill those left. A process's sentinel
+    says it ended without reaping it (the nanny's thread does that)."""
+    import time
+    from multiprocessing.connection import wait
+
+    deadline = time.monotonic() + timeout
+    alive = list(processes)
+    while alive and time.monotonic() < deadline:
+        try:
+            done = set(wait([p.sentinel for p in alive], max(deadline - time.monotonic(), 0)))
+        except (OSError, ValueError):  # a sentinel closed: the nanny is done with it
+            break
+        alive = [p for p in alive if p.sentinel not in done]
+    for p in alive:
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            p.kill()

@@ -205,7 +205,11 @@ def score_parts(rows) -> dict[str, float]:
 
 
 def score(rows, weights: ScoreWeights | None = None) -> float:
-    """The weighted sum of :func:`score_parts` (see :class:`ScoreWeights`)."""
+    """The weighted sum of :func:`score_parts` (see :class:`ScoreWeights`); nan for no rows
+    (no plan is no score, not a perfect or a worst one)."""
+    _check_rows(rows)
+    if rows.height == 0:
+        return math.nan
     w = asdict(weights or ScoreWeights())
     return float(sum(w[k] * v for k, v in score_parts(rows).items()))
 

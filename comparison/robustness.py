@@ -152,6 +152,23 @@ def check_heading(heading) -> str | float:
     return deg
 
 
+def check_start_speed(speed, robot: Robot, field: str = "start_speed") -> float:
+    """A start speed in ``[0, robot.max_speed]``, finite: what a scenario's
+    ``start_speed`` must be (:func:`fuzzygk.scenario.validate_scenario`), checked once for
+    every case (a speed out of range would make every entry unfit, and no case)."""
+    try:
+        v = float(speed)
+    except (TypeError, ValueError):
+        v = math.nan
+    if not (math.isfinite(v) and 0.0 <= v <= robot.max_speed):
+        raise InputError(
+            f"start speed {speed!r} must be a number in [0, max_speed = {robot.max_speed:g}]",
+            source="command line" if field.startswith("--") else None,
+            field=field,
+        )
+    return v
+
+
 def start_heading(heading, scn: Scenario, optimum: Optimum, seed: int, name: str, entry) -> float:
     """The start heading of one case, radians (see the module notes)."""
     heading = check_heading(heading)
@@ -228,6 +245,7 @@ def movingai_cases(
     """
     name = Path(map_path).stem
     heading = check_heading(heading)
+    start_speed = check_start_speed(start_speed, robot)
     if split not in (None, "train", "validation"):
         raise InputError(f"split {split!r} must be train, validation or None", field="split")
     entries = load_movingai_scen(scen_path or Path(map_path).with_suffix(".scen"))

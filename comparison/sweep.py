@@ -31,21 +31,33 @@ per partition), each written under a temporary name and renamed into place, so a
 loses only the runs in flight and the last seconds' rows. Every file holds the columns
 ``key``, ``map``, ``rule_base`` and then the run's row. Running the same sweep again
 skips the keys already in ``out`` (:func:`done_keys`): a resumed sweep plans only what is
-missing. :func:`read_dataset` reads the dataset back (one row per key).
+missing. :func:`read_dataset` reads the dataset back (one row per key). One sweep at a
+time writes a folder (:func:`dataset_lock`); a file in it that is not a sweep's is named,
+never deleted (:func:`check_dataset`).
+
+**Checks** before any work: ``workers`` at most :func:`max_workers`, the ``scheduler``'s
+address well formed (:func:`parse_scheduler`) and answering as a Dask scheduler within
+:func:`connect_timeout` (:func:`probe_scheduler`); each an InputError in one line.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
+import ipaddress
 import json
+import os
 import re
+import socket
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, NamedTuple
+
+from fuzzygk.errors import InputError, OutputError
 
 from ._sweep_tasks import Shared, Task, resolve
 
@@ -63,6 +75,15 @@ PARTITIONS = ("map", "planner")
 FLUSH_ROWS = 64
 #: ... or once the oldest has waited this long, seconds.
 FLUSH_SECONDS = 2.0
+#: A local cluster has at most this many worker processes per CPU of this process
+#: (:func:`max_workers`): one a CPU fills the machine; more only share it.
+WORKERS_PER_CPU = 4
+#: The schemes of a ``--scheduler`` address (``host:port`` alone is ``tcp://host:port``).
+SCHEDULER_SCHEMES = ("tcp", "tls", "ws", "wss")
+#: Seconds to reach a scheduler and hear it answer (:func:`connect_timeout`).
+CONNECT_SECONDS = 10.0
+#: The lock file of a dataset folder (:func:`dataset_lock`).
+LOCK_NAME = ".fuzzygk-sweep.lock"
 
 
 # -- tasks --------------------------------------------------------------------------------------
@@ -252,6 +273,127 @@ def robust_tasks(cases: Sequence, fis, planner: str = "fuzzygk") -> list[Task]:
     return tasks
 
 
+# -- where tasks run ----------------------------------------------------------------------------
+def max_workers() -> int:
+    """The most worker processes of a local cluster: :data:`WORKERS_PER_CPU` per CPU this
+    process may use."""
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        cpus = os.cpu_count() or 1
+    return WORKERS_PER_CPU * max(cpus, 1)
+
+
+def check_workers(workers) -> int:
+    """``--workers``: an integer from 1 to :func:`max_workers` (InputError otherwise)."""
+    from fuzzygk.checks import check_count
+
+    n = check_count(workers, "--workers")
+    if n > max_workers():
+        raise InputError(
+            f"--workers {n} is more than {max_workers()} ({WORKERS_PER_CPU} per CPU of this "
+            "machine); for a larger cluster start one and give its --scheduler",
+            field="--workers",
+        )
+    return n
+
+
+def parse_scheduler(address) -> tuple[str, str, int]:
+    """``(scheme, host, port)`` of a ``--scheduler`` address (``tcp://host:port``, ``host:port``,
+    ``tls://[::1]:8786``...), checked without connecting; InputError naming what is wrong."""
+    text = str(address).strip()
+
+    def bad(problem: str):
+        return InputError(f"{text!r}: {problem}", source="command line", field="--scheduler")
+
+    scheme, sep, rest = text.partition("://")
+    if not sep:
+        scheme, rest = "tcp", text
+    scheme = scheme.lower()
+    if scheme not in SCHEDULER_SCHEMES:
+        shown = ", ".join(f"{s}://" for s in SCHEDULER_SCHEMES)
+        raise bad(f"the scheme {scheme!r} is not one of {shown}")
+    if rest.startswith("["):
+        host, close, port = rest[1:].partition("]")
+        if not close or not port.startswith(":"):
+            raise bad("an IPv6 address is written [address]:port")
+        port = port[1:]
+        try:
+            ipaddress.IPv6Address(host)
+        except ValueError:
+            raise bad(f"{host!r} is not an IPv6 address") from None
+    else:
+        host, colon, port = rest.rpartition(":")
+        if not colon:
+            raise bad("the address needs a port, e.g. tcp://host:8786")
+        if ":" in host:
+            raise bad("an IPv6 address is written in brackets, e.g. tcp://[::1]:8786")
+        if not re.fullmatch(r"[A-Za-z0-9_]([A-Za-z0-9_.-]*[A-Za-z0-9_])?", host):
+            raise bad(f"{host!r} is not a host name or an IPv4 address")
+    if not (port.isascii() and port.isdigit() and 1 <= int(port) <= 65535):
+        raise bad(f"the port {port!r} must be a number from 1 to 65535")
+    return scheme, host, int(port)
+
+
+def check_scheduler(address) -> str:
+    """A ``--scheduler`` address checked (:func:`parse_scheduler`) and written in full:
+    ``scheme://host:port``."""
+    scheme, host, port = parse_scheduler(address)
+    return f"{scheme}://[{host}]:{port}" if ":" in host else f"{scheme}://{host}:{port}"
+
+
+def check_cluster(workers, scheduler) -> tuple[int, str | None]:
+    """``(workers, scheduler)`` of a command checked before any work (:func:`check_workers`,
+    :func:`check_scheduler`): what ``fuzzygk bench`` and ``fuzzygk tune`` call first."""
+    return check_workers(workers), (check_scheduler(scheduler) if scheduler else None)
+
+
+def connect_timeout() -> float:
+    """Seconds to reach a scheduler and hear it answer: :data:`CONNECT_SECONDS`, or Dask's
+    ``distributed.comm.timeouts.connect`` when it is set to other than Dask's default (e.g.
+    ``DASK_DISTRIBUTED__COMM__TIMEOUTS__CONNECT=60s``)."""
+    import dask
+    from dask.utils import parse_timedelta
+
+    key = "distributed.comm.timeouts.connect"
+    value = dask.config.get(key, None)
+    default = dask.config.get(key, None, config=dask.config.merge(*dask.config.defaults))
+    if value is None or value == default:
+        return CONNECT_SECONDS
+    try:
+        seconds = float(parse_timedelta(value, "s"))
+    except (TypeError, ValueError):
+        raise InputError(
+            f"{value!r} is not a duration", source="Dask's config", field=key
+        ) from None
+    return seconds if seconds > 0 else CONNECT_SECONDS
+
+
+def probe_scheduler(address, timeout: float | None = None) -> None:
+    """Reach the scheduler at ``address`` (:func:`check_scheduler`) within ``timeout``
+    seconds (:func:`connect_timeout`): a TCP connection, then Dask's handshake and its
+    identity. InputError in one line when nothing listens there, the host is unknown or
+    silent, or what answers is not a Dask scheduler."""
+    scheme, host, port = parse_scheduler(address)
+    timeout = connect_timeout() if timeout is None else float(timeout)
+
+    def bad(problem: str):
+        return InputError(f"{address}: {problem}", source="command line", field="--scheduler")
+
+    try:
+        with socket.create_connection((host, port), timeout=timeout):
+            pass
+    except socket.gaierror as exc:
+        raise bad(f"unknown host {host!r} ({exc.strerror})") from None
+    except ConnectionRefusedError:
+        raise bad("nothing listens there (connection refused)") from None
+    except TimeoutError:
+        raise bad(f"no answer within {timeout:g} s") from None
+    except OSError as exc:
+        raise bad(f"cannot connect ({exc.strerror or exc})") from None
+    _dask().check_identity(check_scheduler(address), timeout, bad)
+
+
 # -- the dataset --------------------------------------------------------------------------------
 def _slug(value) -> str:
     return re.sub(r"[^A-Za-z0-9._+-]", "_", str(value)) or "_"
@@ -263,23 +405,147 @@ def dataset_files(root: str | Path) -> list[Path]:
     return sorted(root.glob("*=*/" * len(PARTITIONS) + "part-*.parquet")) if root.is_dir() else []
 
 
-def done_keys(root: str | Path) -> set[str]:
-    """The keys of the runs already in the dataset under ``root``."""
+def done_keys(root: str | Path, schema: dict | None = None) -> set[str]:
+    """The keys of the runs already in the dataset under ``root``, its files checked first
+    (:func:`check_dataset`)."""
     import polars as pl
 
-    files = dataset_files(root)
+    files = check_dataset(root, schema)
     if not files:
         return set()
     return set(pl.scan_parquet(files).select("key").collect()["key"].to_list())
 
 
+def check_dataset(root: str | Path, schema: dict | None = None) -> list[Path]:
+    """The dataset's files (:func:`dataset_files`), each checked to be a Parquet file of a
+    sweep: readable, with the ``KEY_COLUMNS`` and, with ``schema`` (a row's dtypes), those
+    columns of those dtypes. InputError naming the first file that is not: a truncated or
+    empty file, or a foreign one, is moved out of the folder by its owner (its runs are then
+    planned again), never here."""
+    import polars as pl
+
+    want = _file_schema(schema) if schema is not None else dict.fromkeys(KEY_COLUMNS, pl.String)
+    files = dataset_files(root)
+    for f in files:
+        try:
+            have = dict(pl.read_parquet_schema(f))
+        except Exception as exc:  # noqa: BLE001 - whatever polars says of a bad file
+            problem = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            raise _not_ours(f, f"not a readable Parquet file ({problem})") from None
+        missing = [c for c in want if c not in have]
+        if missing:
+            raise _not_ours(f, f"no column {', '.join(missing[:3])}: not a file of a sweep")
+        wrong = [c for c, t in want.items() if have[c] != t]
+        if wrong:
+            c = wrong[0]
+            raise _not_ours(f, f"column {c} holds {have[c]}, a sweep's {want[c]}")
+    return files
+
+
+def _not_ours(path: Path, problem: str) -> InputError:
+    return InputError(
+        f"{problem}; move it out of the dataset folder (its runs are then planned again)",
+        source=str(path),
+    )
+
+
+#: The temporary names of :func:`fuzzygk.recorders.outputs.atomic` a killed sweep leaves in
+#: a partition (``.part-<24 hex>.parquet.<8 hex>.tmp.parquet``).
+_TEMP_PART = re.compile(r"\.part-[0-9a-f]{24}\.parquet\.[0-9a-f]{8}\.tmp\.parquet")
+
+
+def remove_temporary_files(root: str | Path) -> int:
+    """Remove the half-written files a killed sweep left in the dataset's partitions (their
+    runs are planned again; a glob such as ``DIR/*/*/*.parquet`` would read them); the
+    number removed."""
+    root = Path(root)
+    n = 0
+    if not root.is_dir():
+        return 0
+    for f in root.glob("*=*/" * len(PARTITIONS) + ".part-*.tmp.parquet"):
+        if _TEMP_PART.fullmatch(f.name) and f.is_file() and not f.is_symlink():
+            f.unlink(missing_ok=True)
+            n += 1
+    return n
+
+
+@contextlib.contextmanager
+def dataset_lock(root: str | Path) -> Iterator[Path]:
+    """Hold the dataset folder ``root`` (created if need be) for one sweep: its lock file
+    :data:`LOCK_NAME`, locked with ``fcntl.flock`` and naming this process, removed on leaving.
+    A second sweep into the folder gets OutputError naming the lock and its holder; the lock
+    of a process that died is free (the system releases it), and taken over."""
+    from fuzzygk.recorders.outputs import why
+
+    root = Path(root)
+    path = root / LOCK_NAME
+    held = str(path.resolve())
+    try:
+        import fcntl
+    except ImportError:  # no flock here (Windows): one sweep per folder is up to the user
+        fcntl = None
+    if fcntl is None or held in _HELD:  # held by this process already: a sweep inside bench
+        yield path
+        return
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(root, why(exc, root), option="--out") from None
+    while True:
+        try:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0), 0o666)
+        except OSError as exc:
+            raise OutputError(path, why(exc, path), option="--out") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            holder = _lock_holder(fd)
+            os.close(fd)
+            raise OutputError(
+                root, f"another sweep{holder} is writing it (it holds {path})", option="--out"
+            ) from None
+        try:
+            same = os.path.samestat(os.stat(path, follow_symlinks=False), os.fstat(fd))
+        except OSError:
+            same = False
+        if same:  # not a lock file its last holder removed meanwhile
+            break
+        os.close(fd)
+    try:
+        started = time.strftime("%Y-%m-%d %H:%M:%S")
+        note = json.dumps({"pid": os.getpid(), "host": socket.gethostname(), "since": started})
+        os.ftruncate(fd, 0)
+        os.write(fd, note.encode("utf-8") + b"\n")
+        _HELD.add(held)
+        yield path
+    finally:
+        _HELD.discard(held)
+        with contextlib.suppress(OSError):
+            path.unlink()
+        os.close(fd)
+
+
+#: The lock files this process holds (:func:`dataset_lock`), resolved.
+_HELD: set[str] = set()
+
+
+def _lock_holder(fd: int) -> str:
+    """`` (pid N on HOST since TIME)`` from a lock file's note, or nothing."""
+    try:
+        note = json.loads(os.pread(fd, 4096, 0).decode("utf-8"))
+        return f" (pid {int(note['pid'])} on {note['host']} since {note['since']})"
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return ""
+
+
 def read_dataset(root: str | Path, schema: dict | None = None):
     """The dataset under ``root`` as one DataFrame, one row per key (the first in path
-    order: two sweeps writing one folder at once may both write a run). An empty dataset
+    order: a folder written without :func:`dataset_lock` (by hand, say) may
+    hold a run twice), its files checked first (:func:`check_dataset`). An empty dataset
     gives an empty frame of ``schema``'s columns (``KEY_COLUMNS`` first)."""
     import polars as pl
 
-    files = dataset_files(root)
+    files = check_dataset(root, schema)
     if not files:
         return pl.DataFrame(schema=_file_schema(schema or {}))
     return pl.read_parquet(files).unique(subset="key", keep="first", maintain_order=True)
@@ -434,12 +700,22 @@ def sweep(
     -------
     SweepResult
     """
+    with contextlib.ExitStack() as stack:
+        if client is None:
+            workers, scheduler = check_cluster(workers, scheduler)
+        if out is not None:
+            stack.enter_context(dataset_lock(out))
+            remove_temporary_files(out)
+        return _sweep(
+            tasks, schema, out, workers, scheduler, client, progress, flush_rows, flush_seconds
+        )
+
+
+def _sweep(tasks, schema, out, workers, scheduler, client, progress, flush_rows, flush_seconds):
+    """:func:`sweep`, its arguments checked (and its dataset locked)."""
     import polars as pl
 
-    from fuzzygk.checks import check_count
-
-    workers = check_count(workers, "workers")
-    done = done_keys(out) if out is not None else set()
+    done = done_keys(out, schema) if out is not None else set()
     todo = [t for t in tasks if t.key not in done]
     writer = DatasetWriter(out, schema, flush_rows, flush_seconds) if out is not None else None
     kept: list[dict] = []
@@ -489,7 +765,10 @@ def _run(todo, on_row, workers: int, scheduler, client) -> None:
 def open_client(workers: int = 2, scheduler: str | None = None):
     """A context manager giving a ``distributed.Client`` of the cluster at ``scheduler``,
     or of a LocalCluster of ``workers`` processes started for it (PeerUnavailable when
-    Dask is not installed)."""
+    Dask is not installed). Both are checked first (:func:`check_cluster`); a scheduler
+    that cannot be reached or does not answer within :func:`connect_timeout` is an
+    InputError in one line (:func:`probe_scheduler`)."""
+    workers, scheduler = check_cluster(workers, scheduler)
     return _dask().open_client(workers, scheduler)
 
 
@@ -526,11 +805,21 @@ __all__ = [
     "SweepResult",
     "Task",
     "bench_tasks",
+    "check_cluster",
+    "check_dataset",
+    "check_scheduler",
+    "check_workers",
+    "connect_timeout",
     "dataset_files",
+    "dataset_lock",
     "digest",
     "done_keys",
+    "max_workers",
     "open_client",
+    "parse_scheduler",
+    "probe_scheduler",
     "read_dataset",
+    "remove_temporary_files",
     "robust_tasks",
     "warm_up_workers",
     "run_serial",
