@@ -3,10 +3,12 @@ section 3), as text or JSON, and a figure with ``--plot``."""
 
 from __future__ import annotations
 
+import sys
+
 from fuzzygk.jsonout import dumps_strict
 
-from ._args import add_robot_args, add_ros2_args, add_scenario_args
-from ._scenario import NO_GUIDE, check_scenario_outputs, save_figure, scenario_of
+from ._args import add_failure_args, add_robot_args, add_ros2_args, add_scenario_args
+from ._scenario import NO_GUIDE, check_scenario_outputs, inputs_of, save_figure, scenario_of
 
 
 def add_arguments(p) -> None:
@@ -18,6 +20,7 @@ def add_arguments(p) -> None:
         "--plot implies it)",
     )
     add_robot_args(p)
+    add_failure_args(p, "--plot")
     add_ros2_args(p)
 
 
@@ -30,6 +33,7 @@ def run(args) -> int:
 
     scn = scenario_of(args)
     check_scenario_outputs(scn, args, ("plot",))
+    plot_if_failed = _plot_if_failed(scn, args)
     s = build_search_space(
         scn.map.grid,
         scn.robot,
@@ -56,8 +60,10 @@ def run(args) -> int:
         "turning_cost": float(g.turning_cost),
         "stage_ms": {k: v * 1e3 for k, v in s.timings.items()},
     }
+    if s.unreachable:
+        out["reason"] = s.unreachable
     if args.json:
-        reasons = dict.fromkeys(("cost", "length", "turning_cost"), NO_GUIDE)
+        reasons = dict.fromkeys(("cost", "length", "turning_cost"), s.unreachable or NO_GUIDE)
         print(dumps_strict(out, reasons))
     else:
         print(f"scenario        {scn.name}")
@@ -81,10 +87,30 @@ def run(args) -> int:
                 f"{g.turning_cost:.2f}, r = {s.graph.turning_radius:.3f})"
             )
         else:
-            print("guide sequence  none: the goal cannot be reached with this footprint")
+            print(f"guide sequence  none: {s.unreachable or NO_GUIDE.partition(': ')[2]}")
         print("stage times     " + ", ".join(f"{k} {v:.2f} ms" for k, v in out["stage_ms"].items()))
     if args.plot:
         from fuzzygk.viewer.plotting import guide_figure
 
-        save_figure(guide_figure(scn, s, zoom=args.zoom), args.plot)
+        plot = args.plot if g.found else plot_if_failed
+        if plot != args.plot:
+            print(
+                f"fuzzygk guide: no guide sequence, so {args.plot} is left as it was; this "
+                f"run's is {plot} (--overwrite-on-failure replaces {args.plot})",
+                file=sys.stderr,
+            )
+        save_figure(guide_figure(scn, s, zoom=args.zoom), plot)
     return 0 if g.found else 1
+
+
+def _plot_if_failed(scn, args):
+    """Where ``--plot`` goes when no guide sequence is found: beside an existing file
+    (checked now, before the search), unless ``--overwrite-on-failure``."""
+    if args.plot is None:
+        return None
+    from fuzzygk.recorders.outputs import check_outputs, failed_output
+
+    where = failed_output(args.plot, overwrite=args.overwrite_on_failure)
+    if where != args.plot:
+        check_outputs({"--plot": where}, inputs_of(scn, args))
+    return where

@@ -68,6 +68,7 @@ would test the pairs of every node it can reach before it gives up, is then not 
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 from typing import NamedTuple
 
 import numpy as np
@@ -272,14 +273,32 @@ def _lazy_guide(c, g, robot: Robot, nd, h, bucket: float = lz.DETOUR_BUCKET, giv
     return _tested_graph(nd, vis, r), guide, stats
 
 
+@contextmanager
+def _interrupt_as_such():
+    """Ctrl-C while numba hands a kernel's result back (each array it boxes calls Python,
+    which then raises) surfaces as a SystemError per array, chained to the
+    KeyboardInterrupt: raised as the KeyboardInterrupt it is."""
+    try:
+        yield
+    except SystemError as exc:
+        seen, cause = set(), exc
+        while cause is not None and id(cause) not in seen:
+            if isinstance(cause, KeyboardInterrupt):
+                raise KeyboardInterrupt from None
+            seen.add(id(cause))
+            cause = cause.__cause__ or cause.__context__
+        raise
+
+
 def _sliced_search(g, c, nd, radius, h, r, state, give_up):
     """The lazy search of ``state`` run to its end in slices (:func:`_lazy_guide`); returns
     (the state into the goal, or -1: none, or given up; the search's state)."""
     found, first = lz.PAUSED, True
     while found == lz.PAUSED:
-        found, state = lz.lazy_guide_step(
-            g, c, nd, radius, SAMPLE_SPACING, START_INDEX, h, r, True, state, SLICE_WORK
-        )
+        with _interrupt_as_such():
+            found, state = lz.lazy_guide_step(
+                g, c, nd, radius, SAMPLE_SPACING, START_INDEX, h, r, True, state, SLICE_WORK
+            )
         if found == lz.PAUSED and first and give_up is not None and give_up():
             return -1, state
         first = False

@@ -258,7 +258,7 @@ def _follow(fp: FootprintOnGrid, scn: Scenario, controller, p: ResolvedParams, g
     a, v = float(scn.start_heading), float(scn.start_speed)
     log.add(_start_row(x, y, a, v))
     if not guide.found or len(guide.points) < 2:
-        return log.finish(False, NO_GUIDE)
+        return log.finish(False, (search.unreachable if search else "") or NO_GUIDE)
     if _in_goal_region(goal, x, y, goal_r):
         return log.finish(True, REACHED)
     points = np.asarray(guide.points, dtype=np.float64)

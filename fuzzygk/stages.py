@@ -230,8 +230,9 @@ def _guide_on_full_graph(g, c, robot, task: GuideTask, marker_points, clock):
 def _guide_lazily(g, c, robot, task: GuideTask, marker_points, clock):
     """graph: only the node array; guide: the lazy search, segment tests included, and the
     pull. A search that its first slice does not end runs the reach test, and stops when it
-    fails: on a large map its cost (a flood fill) is paid by long searches only. Returns
-    (graph, guide, why the goal is unreachable or "")."""
+    fails: on a large map its cost (a flood fill) is paid by long searches only; a search
+    that fails in its first slice runs it after, for the reason. Returns (graph, guide, why
+    the goal is unreachable or "")."""
     s, q, h, room = task
     t0 = time.perf_counter()
     nodes = graph_nodes(s, q, marker_points)
@@ -244,6 +245,8 @@ def _guide_lazily(g, c, robot, task: GuideTask, marker_points, clock):
         return bool(why[0])
 
     graph, guide, _ = _lazy_guide(c, g, robot, nodes, h, give_up=give_up)
+    if not guide.found and not why:  # ended in its first slice: why, when the test knows
+        give_up()
     guide = _pull_guide(guide, c, g, robot, h, room)
     t_search = time.perf_counter() - t0
     clock.done("graph", t0, graph, seconds=t_nodes)
