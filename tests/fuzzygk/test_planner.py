@@ -221,8 +221,10 @@ def test_unreachable_goal_in_a_closed_room_fails_with_a_reason():
     scn = make_scenario(_room(), (20, 20), (80, 80), robot, start_heading=0.5)
     res = plan(scn)
     assert not res.success
-    assert "guide" in res.reason
-    assert res.reason == "no footprint-feasible guide sequence from start to goal"
+    assert res.reason == (
+        "the goal is not reachable from the start: the goal lies in a region of 1,444 cells "
+        "closed off from the start, with no way out as wide as the robot (4 cells)"
+    )
     assert res.steps == 1  # no step is taken without a guide
     reactive = plan(scn, params=PlannerParams(use_guide=False, max_steps=400))
     assert not reactive.success
