@@ -80,7 +80,7 @@ def assert_outcome_says_why(res, use_guide: bool) -> None:
         return
     assert np.all(dist > radius)
     boxed = BOXED_IN.fullmatch(res.reason)
-    if res.reason == NO_GUIDE:
+    if res.reason == NO_GUIDE or res.reason.startswith("the goal is not reachable from the start"):
         assert use_guide and len(t) == 1
     elif boxed:
         assert int(boxed[1]) == len(t) + 1  # the step that could not be taken
