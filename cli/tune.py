@@ -95,18 +95,22 @@ def _shipped(args) -> list:
 def check_counts_of(args) -> None:
     """The counts and the seed, before anything is read: ``--trials`` 1 to
     :data:`~fuzzygk.comparison.tune.MAX_TRIALS`, ``--count`` >= 1, ``--validation-count`` >= 0,
-    ``--workers`` >= 1 (its upper bound is the Dask sweep's), ``--seed`` in [0, 2**32).
+    ``--workers`` and ``--scheduler`` as the Dask sweep checks them
+    (:func:`fuzzygk.comparison.sweep.check_cluster`), ``--seed`` in [0, 2**32).
 
     Raises
     ------
     InputError
         Naming the option (exit 2).
     """
-    for flag, least in (("count", 1), ("validation_count", 0), ("workers", 1)):
+    from fuzzygk.comparison.sweep import check_cluster
+
+    for flag, least in (("count", 1), ("validation_count", 0)):
         value, option = getattr(args, flag), f"--{flag.replace('_', '-')}"
         if value < least:
             raise InputError(f"{option} {value} must be >= {least}", field=option)
     check_counts(args.trials, args.seed, names=("--trials", "--seed"))
+    check_cluster(args.workers, args.scheduler)
 
 
 def check_outputs_of(args, shipped) -> None:

@@ -58,6 +58,7 @@ def _refused(capsys, argv, code: int, *words) -> str:
         ("--count", "-1"),
         ("--validation-count", "-1"),
         ("--workers", "0"),
+        ("--workers", "1000000000"),
     ],
 )
 def test_a_bad_count_is_one_line_before_any_case(capsys, option, value):
@@ -118,27 +119,34 @@ def test_sqlite_storages_that_cannot_be_studies(tmp_path, capsys):
     assert {p: p.read_bytes() for p in kept} == kept
 
 
-def _chattr(flag: str, *paths: Path) -> bool:
-    """chattr FLAG PATHS (root, and a file system with the flags); False when it cannot."""
-    if os.geteuid() != 0 or shutil.which("chattr") is None:
-        return False
-    return subprocess.run(["chattr", flag, *map(str, paths)], capture_output=True).returncode == 0
+def _chattr(flag: str, *paths: Path) -> None:
+    subprocess.run(["chattr", flag, *map(str, paths)], check=True, capture_output=True)
 
 
 def test_read_only_and_immutable_outputs_are_refused_before_any_case(tmp_path, capsys):
+    """As root (a container), a read-only folder and an immutable file are made with chattr
+    +i, which stops root too; as another user the folder is chmod 555 and no file can be
+    made immutable."""
     ro, imm, db = tmp_path / "ro", tmp_path / "imm.toml", tmp_path / "imm.db"
     ro.mkdir()
     imm.write_text("# kept\n", encoding="utf-8")
     db.write_bytes(b"")
-    if not _chattr("+i", ro, imm, db):
-        pytest.skip("chattr +i needs root and a file system with the flag")
+    root = os.geteuid() == 0
+    if root:
+        _chattr("+i", ro, imm, db)
+    else:
+        ro.chmod(0o555)
     try:
         _refused(capsys, ["--out", str(ro / "best.toml")], 3, "permission denied")
-        _refused(capsys, ["--out", str(imm)], 3, "--out", "immutable")
         _refused(capsys, ["--storage", f"sqlite:///{ro / 's.db'}"], 3, "permission denied")
-        _refused(capsys, ["--storage", f"sqlite:///{db}"], 3, "--storage", "immutable")
+        if root:
+            _refused(capsys, ["--out", str(imm)], 3, "--out", "immutable")
+            _refused(capsys, ["--storage", f"sqlite:///{db}"], 3, "--storage", "immutable")
     finally:
-        _chattr("-i", ro, imm, db)
+        if root:
+            _chattr("-i", ro, imm, db)
+        else:
+            ro.chmod(0o755)
     assert imm.read_text(encoding="utf-8") == "# kept\n"
 
 
