@@ -155,6 +155,13 @@ def _table_config(rows: int, df):
 
 
 def run(args) -> int:
+    from ._interrupt import one_interrupt
+
+    with one_interrupt():  # a Ctrl-C inside a Polars query: one KeyboardInterrupt
+        return _run(args)
+
+
+def _run(args) -> int:
     from fuzzygk.checks import check_count
     from fuzzygk.viewer.stats import check_tables_out, tables_from_mcaps, write_tables
 

@@ -23,6 +23,13 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args) -> int:
+    from ._interrupt import one_interrupt
+
+    with one_interrupt():  # a Ctrl-C inside a Polars query: one KeyboardInterrupt
+        return _run(args)
+
+
+def _run(args) -> int:
     from fuzzygk.jsonout import dumps_strict
     from fuzzygk.viewer.explain import explain, format_text
     from fuzzygk.viewer.formats import FIGURE_FORMATS, suffix_format

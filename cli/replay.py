@@ -30,6 +30,13 @@ def has_display() -> bool:
 
 
 def run(args) -> int:
+    from ._interrupt import one_interrupt
+
+    with one_interrupt():  # a Ctrl-C inside a Polars query: one KeyboardInterrupt
+        return _run(args)
+
+
+def _run(args) -> int:
     from fuzzygk.recorders.rerun_recorder import RerunRecorder
     from fuzzygk.viewer._recording import open_recording
 
@@ -43,9 +50,12 @@ def run(args) -> int:
         )
         return 2
     if rrd is not None:
-        from fuzzygk.recorders.outputs import check_outputs
+        from fuzzygk.recorders.outputs import check_no_partial, check_outputs
+        from fuzzygk.viewer.formats import suffix_format
 
+        suffix_format(rrd, ("rrd",), "--rrd")
         check_outputs({"--rrd": rrd}, {"the recording being read": args.mcap})
+        check_no_partial(rrd, "--rrd")
     rec = open_recording(args.mcap, on_damage="print", steps_required=True)
     steps = parse_steps(args.steps, recorded_steps(rec))
     spawn = rrd is None

@@ -65,6 +65,13 @@ def _check_run(args) -> None:
 
 
 def run(args) -> int:
+    from ._interrupt import one_interrupt
+
+    with one_interrupt():  # a Ctrl-C inside a Polars query: one KeyboardInterrupt
+        return _run(args)
+
+
+def _run(args) -> int:
     _check_run(args)
     kw = dict(threshold=args.threshold, dpi=args.dpi, on_damage="print", fmt=args.format)
     if len(args.mcap) == 1:

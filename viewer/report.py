@@ -11,13 +11,21 @@ other file), the run's summary with units, the configuration, and the main table
 ``fuzzygk report a.mcap b.mcap ... --out DIR`` writes each run's report into
 ``DIR/<run>/`` and ``DIR/report.html``: a table of the runs' summaries and, for each map
 the runs share, their paths over it, linking to each run's page.
+
+Either is built aside, in a new folder beside ``DIR`` (``.DIR.<random>.report.tmp``, on the
+same file system), and moved into ``DIR`` only once every file is written
+(:func:`built_aside`): an error or a Ctrl-C while drawing leaves an existing report in
+``DIR`` as it was and removes the temporary folder.
 """
 
 from __future__ import annotations
 
 import base64
+import contextlib
 import html
 import os
+import shutil
+from collections.abc import Iterator
 from pathlib import Path
 
 from .formats import FIGURE_FORMATS
@@ -185,7 +193,10 @@ def report(
 
     check_report_paths([mcap_path], out_dir, fmt)
     rec = open_recording(mcap_path, on_damage=on_damage, steps_required=True)
-    return _report_of(rec, Path(out_dir), threshold, dpi, fmt, zoom)
+    out = Path(out_dir)
+    with built_aside(out) as stage:
+        written = _report_of(rec, stage, threshold, dpi, fmt, zoom)
+    return {name: out / path.relative_to(stage) for name, path in written.items()}
 
 
 def _files(out: Path, fmt: str) -> dict[str, Path]:
@@ -295,10 +306,116 @@ def report_many(
     out = Path(out_dir)
     names = run_names(paths)
     recs = [open_recording(p, on_damage=on_damage, steps_required=True) for p in paths]
-    written = {}
-    for rec, name in zip(recs, names, strict=True):
-        written[name] = _report_of(rec, out / name, threshold, dpi, fmt, zoom)["html"]
-    page = out / "report.html"
-    write_text(page, comparison_html(recs, names, dpi, zoom), option="--out")
-    written["html"] = page
-    return written
+    with built_aside(out) as stage:
+        for rec, name in zip(recs, names, strict=True):
+            _report_of(rec, stage / name, threshold, dpi, fmt, zoom)
+        write_text(stage / "report.html", comparison_html(recs, names, dpi, zoom), option="--out")
+    return {name: out / name / "report.html" for name in names} | {"html": out / "report.html"}
+
+
+@contextlib.contextmanager
+def built_aside(out: str | os.PathLike) -> Iterator[Path]:
+    """Yield an empty folder to build a report in, beside ``out``; move it into ``out``
+    when the block ends without an exception, else remove it (``out`` is left as it was).
+
+    The folder is ``.<out's name>.<random>.report.tmp`` in ``out``'s parent (made when
+    missing; links followed), or inside ``out`` when that parent cannot be written or is
+    on another file system (``out`` a mount point). When ``out`` does not
+    exist the folder is renamed to ``out``; else each of its files replaces the one of the
+    same name in ``out`` (other files in ``out`` are kept), pages last, with Ctrl-C held
+    back for those renames (milliseconds).
+
+    Raises
+    ------
+    OutputError
+        The folder cannot be made, or a rename failed: the message says which files of
+        ``out`` are new and which old, and where the rest of the new report is.
+    """
+    from fuzzygk.recorders.outputs import OutputError, why
+
+    out = Path(os.path.realpath(out))
+    try:
+        if out.is_dir() and os.stat(out).st_dev != os.stat(out.parent).st_dev:
+            raise OSError("a mount point: its parent is another file system")
+        out.parent.mkdir(parents=True, exist_ok=True)
+        stage = _new_folder(out.parent / f".{out.name}.{{}}.report.tmp")
+    except OSError as exc:
+        if not out.is_dir():
+            raise OutputError(out, why(exc, out.parent), option="--out") from None
+        stage = _new_folder(out / ".{}.report.tmp")
+    try:
+        yield stage
+    except BaseException:
+        with _sigint_held():
+            shutil.rmtree(stage, ignore_errors=True)
+        raise
+    with _sigint_held():
+        _move_in(stage, out)
+
+
+def _new_folder(pattern: Path) -> Path:
+    """A new folder named ``pattern`` with ``{}`` filled with random hex: made with the
+    umask's mode, as ``mkdir`` makes ``out`` (not 0700 as ``tempfile.mkdtemp``)."""
+    import secrets
+
+    for _ in range(100):
+        path = Path(str(pattern).format(secrets.token_hex(4)))
+        try:
+            path.mkdir()
+            return path
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"no free name like {pattern}")
+
+
+def _move_in(stage: Path, out: Path) -> None:
+    """Rename the finished report ``stage`` to ``out``, or its files into ``out``."""
+    from fuzzygk.recorders.outputs import OutputError, refuse_special, why
+
+    if stage.parent == out.parent and not os.path.lexists(out):
+        try:
+            os.rename(stage, out)
+            return
+        except OSError:
+            pass  # made meanwhile, or another reason: move the files one by one
+    files = sorted(
+        (f for f in stage.rglob("*") if not f.is_dir()),
+        key=lambda f: (f.name == "report.html", len(f.relative_to(stage).parts) == 1, str(f)),
+    )
+    for f in files:
+        refuse_special(out / f.relative_to(stage), "--out")
+    for k, f in enumerate(files):
+        rel = f.relative_to(stage)
+        try:
+            (out / rel).parent.mkdir(parents=True, exist_ok=True)
+            os.replace(f, out / rel)
+        except OSError as exc:
+            new = ", ".join(str(g.relative_to(stage)) for g in files[:k]) or "none"
+            old = ", ".join(str(g.relative_to(stage)) for g in files[k:])
+            raise OutputError(
+                out / rel,
+                f"{why(exc)}; the report in {out} is mixed: new {new}; old (or missing) "
+                f"{old}, whose new versions are in {stage}",
+                option="--out",
+            ) from None
+    shutil.rmtree(stage, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def _sigint_held() -> Iterator[None]:
+    """Hold SIGINT back for the block, then act on it (in the main thread; elsewhere
+    Python delivers no signal anyway)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    got = []
+    old = signal.signal(signal.SIGINT, lambda *a: got.append(a))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+    if got and callable(old):
+        old(*got[0])
