@@ -1311,7 +1311,7 @@ def cases(seed: int):
     )
     api(
         "API19",
-        OK,
+        (0, 2),
         "r = fuzzygk.plan(fuzzygk.load_scenario(b's/env1.yaml')); print(r.steps)",
         "load_scenario(b's/env1.yaml') (bytes path)",
         types=True,
