@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from fuzzygk.checks import short_repr
+from fuzzygk.checks import check_number, check_point, short_repr
 from fuzzygk.errors import InputError, ScenarioError
 from fuzzygk.frames import (
     MapFrame,
@@ -189,7 +189,7 @@ def _check_type(topic: str, msgtype: str, source: str) -> None:
 
 def _folder_messages(path: Path, topic: str, source: str):
     """([(log time ns, CDR bytes)], start ns) of a rosbag2 folder, through rosbags."""
-    from rosbags.rosbag2 import Reader, ReaderError
+    from rosbags.rosbag2 import Reader
 
     _check_bag_path(path)
     meta = path / "metadata.yaml"
@@ -203,13 +203,19 @@ def _folder_messages(path: Path, topic: str, source: str):
                 _check_type(topic, c.msgtype, source)
             raw = [(t, bytes(d)) for _, t, d in reader.messages(connections=conns)]
             return sorted(raw, key=lambda m: m[0]), reader.start_time
-    except ReaderError as exc:
-        raise InputError(f"cannot read the bag: {exc}", source=source) from exc
+    except InputError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - rosbags' any failure on a corrupt storage file
+        raise InputError(f"cannot read the bag: {_why(exc)}", source=source) from exc
+
+
+def _why(exc: Exception) -> str:
+    """What a reader said, or the kind of error when it said nothing."""
+    return str(exc) or type(exc).__name__
 
 
 def _mcap_messages(path: Path, topic: str, source: str):
     """([(log time ns, CDR bytes)], start ns) of one MCAP file, through mcap."""
-    from mcap.exceptions import McapError
     from mcap.reader import make_reader
 
     try:
@@ -236,8 +242,8 @@ def _mcap_messages(path: Path, topic: str, source: str):
             return sorted(raw, key=lambda m: m[0]), start
     except InputError:
         raise
-    except (McapError, OSError, ValueError) as exc:
-        raise InputError(f"cannot read as MCAP: {exc}", source=source) from exc
+    except Exception as exc:  # noqa: BLE001 - mcap's (and its decompressors') any failure
+        raise InputError(f"cannot read as MCAP: {_why(exc)}", source=source) from exc
 
 
 def _rotation(q, source: str) -> tuple[float, float, float, float]:
@@ -346,7 +352,13 @@ def bag_scenario(
     _check_bag_path(Path(path))
     _need_start_and_goal(start, goal, str(path))
     occ = read_occupancy_grid(path, topic, time, max_cells=max_cells)
+    where = f"{occ.source}:{topic}"
+    start, goal = (
+        tuple(check_point(p, k, source=where)) for k, p in (("start", start), ("goal", goal))
+    )
     heading, given = start_heading_deg, {"start": start, "goal": goal}
+    if heading is not None:
+        heading = check_number(heading, "start_heading", where)
     if units == "m":
         start, goal = metres_to_cells(occ.frame, [start, goal]).tolist()
         if heading is not None:

@@ -258,6 +258,53 @@ def test_plan_on_a_bag_with_cut_metadata_is_one_line(bags, tmp_path, capsys):
     assert "metadata.yaml: not valid YAML: line 10, column 11: could not find expected ':'" in line
 
 
+def _corrupt_readings(path: Path, storage: Path, offsets) -> list[str]:
+    """What reading the map of the bag ``path`` says with 8 bytes of ``storage`` (its MCAP
+    file) overwritten at each of ``offsets``: "ok", or the InputError's message (any
+    other exception fails the test)."""
+    from fuzzygk.recorders.ros2_map import read_occupancy_grid
+
+    good = storage.read_bytes()
+    said = []
+    for k in offsets:
+        bad = bytearray(good)
+        bad[k : k + 8] = b"\xff" * 8
+        storage.write_bytes(bytes(bad))
+        try:
+            read_occupancy_grid(path)
+            said.append("ok")
+        except InputError as exc:
+            said.append(str(exc))
+    storage.write_bytes(good)
+    return said
+
+
+def test_a_corrupt_bag_is_an_input_error_never_a_reader_traceback(bags, tmp_path, capsys):
+    """rosbags raised UnicodeDecodeError or OverflowError on a corrupt index, mcap a
+    ZstdError on a corrupt chunk."""
+    folder = cut_bag(bags[1], tmp_path / "bag")
+    storage = next(folder.glob("*.mcap"))
+    size = storage.stat().st_size
+    said = _corrupt_readings(folder, storage, range(size - 4000, size - 8, 97))
+    assert any("cannot read the bag: " in m for m in said), said
+    mcap = tmp_path / "map.mcap"
+    shutil.copy(bags[0], mcap)
+    said = _corrupt_readings(mcap, mcap, range(0, mcap.stat().st_size - 8, 211))
+    assert any("cannot read as MCAP: decompression error" in m for m in said), said
+    bad = bytearray(bags[0].read_bytes())
+    bad[len(bad) // 2] ^= 0xFF  # inside the map's compressed chunk
+    mcap.write_bytes(bytes(bad))
+    code, _, err = run(capsys, "plan", mcap, *ENV1_CELLS)
+    assert code == exitcodes.USAGE and "cannot read as MCAP" in one_line(err)
+
+
+def test_a_start_in_metres_that_is_not_finite_is_one_line(bags, capsys):
+    """metres_to_cells warned (numpy's RuntimeWarning, two more lines) before the error."""
+    code, _, err = run(capsys, "plan", bags[0], "--start", "inf", "1", "--goal", "490", "9")
+    assert code == exitcodes.USAGE
+    assert "field 'start': start must be a finite point (x, y)" in one_line(err)
+
+
 def test_a_scenario_yaml_cut_short_is_one_line_with_its_line_and_column(tmp_path, capsys):
     scn = tmp_path / "cut.yaml"
     scn.write_text("name: cut\nstart: [10, 10\n")
