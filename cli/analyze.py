@@ -89,7 +89,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--threshold",
         type=float,
         default=0.05,
-        help="a rule fires when its strength is above this (default 0.05)",
+        help="a rule fires when its strength is above this, in [0, 1] (default 0.05)",
     )
     p.add_argument(
         "--out",

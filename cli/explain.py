@@ -18,7 +18,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--threshold",
         type=float,
         default=0.0,
-        help="a rule fired when its strength is above this (default 0: any strength)",
+        help="a rule fired when its strength is above this, in [0, 1] (default 0: any strength)",
     )
 
 

@@ -316,7 +316,8 @@ def report_many(
 @contextlib.contextmanager
 def built_aside(out: str | os.PathLike) -> Iterator[Path]:
     """Yield an empty folder to build a report in, beside ``out``; move it into ``out``
-    when the block ends without an exception, else remove it (``out`` is left as it was).
+    when the block ends without an exception, else remove it (``out`` is left as it was,
+    and the parent folders made for it are removed).
 
     The folder is ``.<out's name>.<random>.report.tmp`` in ``out``'s parent (made when
     missing; links followed), or inside ``out`` when that parent cannot be written or is
@@ -334,6 +335,7 @@ def built_aside(out: str | os.PathLike) -> Iterator[Path]:
     from fuzzygk.recorders.outputs import OutputError, why
 
     out = Path(os.path.realpath(out))
+    made = [d for d in out.parents if not d.exists()]  # the missing parents, made here
     try:
         if out.is_dir() and os.stat(out).st_dev != os.stat(out.parent).st_dev:
             raise OSError("a mount point: its parent is another file system")
@@ -348,6 +350,9 @@ def built_aside(out: str | os.PathLike) -> Iterator[Path]:
     except BaseException:
         with _sigint_held():
             shutil.rmtree(stage, ignore_errors=True)
+            for d in made:  # innermost first; only while empty
+                with contextlib.suppress(OSError):
+                    d.rmdir()
         raise
     with _sigint_held():
         _move_in(stage, out)

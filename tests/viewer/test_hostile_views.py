@@ -117,7 +117,8 @@ def _umask() -> int:
 
 def test_ctrl_c_during_a_first_report_leaves_no_folder(three, tmp_path, monkeypatch, capsys):
     _interrupt_on(monkeypatch, "rules", 1)
-    code, _, _ = run(capsys, "report", three[0], "--out", tmp_path / "new", "--dpi", "10")
+    out = tmp_path / "new" / "er" / "rep"  # its parents are made, and removed again
+    code, _, _ = run(capsys, "report", three[0], "--out", out, "--dpi", "10")
     assert code == 130
     assert sorted(os.listdir(tmp_path)) == ["in"]
 
