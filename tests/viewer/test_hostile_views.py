@@ -324,12 +324,16 @@ def twenty(env1_mcap, tmp_path_factory) -> list[Path]:
     return sorted(folder.glob("*.mcap"))
 
 
-@pytest.mark.parametrize("delay", [0.5, 1.5, 3.0])
-def test_ctrl_c_during_analyze_of_twenty_recordings_exits_130(twenty, delay):
-    p = _started(["-m", "fuzzygk.cli", "analyze", *map(str, twenty)], twenty[0].parent)
-    time.sleep(delay)
-    p.send_signal(signal.SIGINT)
-    err = p.communicate(timeout=120)[1]
-    if p.returncode == 0:
-        pytest.skip(f"analyze finished within {delay} s, before the signal")
-    assert (p.returncode, err.strip()) == (130, "fuzzygk: interrupted"), err
+def test_ctrl_c_during_analyze_of_twenty_recordings_exits_130(twenty):
+    """SIGINT at a few moments (imports, reading, the Polars queries): exit 130 with one
+    line each time, or done (exit 0) when the signal came after the tables were printed."""
+    codes = []
+    for delay in (0.4, 1.0, 1.8, 2.6):
+        p = _started(["-m", "fuzzygk.cli", "analyze", *map(str, twenty)], twenty[0].parent)
+        time.sleep(delay)
+        p.send_signal(signal.SIGINT)
+        err = p.communicate(timeout=120)[1]
+        codes.append(p.returncode)
+        if p.returncode != 0:
+            assert (p.returncode, err.strip()) == (130, "fuzzygk: interrupted"), (delay, err)
+    assert codes[0] == 130, codes  # 0.4 s is always within the run
