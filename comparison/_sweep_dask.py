@@ -249,23 +249,22 @@ def run_dask(client, tasks: Sequence[Task], on_row: Callable[[Task, dict], None]
 
 
 @contextlib.contextmanager
-def open_client(workers: int = 2, scheduler: str | None = None) -> Iterator:
-    """A dask.distributed Client: of the cluster at ``scheduler`` (reached first, within
-    :func:`~fuzzygk.comparison.sweep.connect_timeout`:
-    :func:`~fuzzygk.comparison.sweep.probe_scheduler`), or of a LocalCluster of ``workers``
-    processes with one thread each (closed on leaving).
+def open_client(
+    workers: int = 2, scheduler: str | None = None, timeout: float | None = None
+) -> Iterator:
+    """A dask.distributed Client: of the cluster at ``scheduler`` (``timeout`` seconds to
+    connect; :func:`fuzzygk.comparison.sweep.open_client` has reached it and heard its
+    identity first), or of a LocalCluster of ``workers`` processes with one thread each
+    (closed on leaving).
 
     The local cluster's workers ignore SIGINT (:func:`_local_cluster`): Ctrl-C stops this
     process, which closes them, and they print nothing of it. Their scratch space (spill
     files, ``*.dirlock`` files) is a temporary folder removed on leaving, however the sweep
     ends."""
     if scheduler:
-        from .sweep import connect_timeout, probe_scheduler
-
-        timeout = connect_timeout()
-        probe_scheduler(scheduler, timeout)
+        kwargs = {} if timeout is None else {"timeout": timeout}
         try:
-            client = Client(scheduler, timeout=timeout)
+            client = Client(scheduler, **kwargs)
         except (TimeoutError, OSError) as exc:
             from fuzzygk.errors import InputError
 

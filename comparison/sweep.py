@@ -758,7 +758,7 @@ def _run(todo, on_row, workers: int, scheduler, client) -> None:
     if client is not None:
         dask.run_dask(client, todo, on_row)
         return
-    with dask.open_client(workers, scheduler) as c:
+    with open_client(workers, scheduler) as c:
         dask.run_dask(c, todo, on_row)
 
 
@@ -769,7 +769,11 @@ def open_client(workers: int = 2, scheduler: str | None = None):
     that cannot be reached or does not answer within :func:`connect_timeout` is an
     InputError in one line (:func:`probe_scheduler`)."""
     workers, scheduler = check_cluster(workers, scheduler)
-    return _dask().open_client(workers, scheduler)
+    dask, timeout = _dask(), None  # PeerUnavailable first, when Dask is not installed
+    if scheduler:
+        timeout = connect_timeout()
+        probe_scheduler(scheduler, timeout)
+    return dask.open_client(workers, scheduler, timeout)
 
 
 def warm_up_workers(client, warm_ups: Sequence[Shared]) -> list:

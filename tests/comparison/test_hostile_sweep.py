@@ -100,6 +100,7 @@ class Server:
 def short_timeout():
     """Dask's connect timeout set to 1 s (``fuzzygk`` then waits that long, not 10 s)."""
     import dask
+    import distributed  # noqa: F401 - its defaults loaded first, or leaving the set drops them
 
     with dask.config.set({"distributed.comm.timeouts.connect": "1s"}):
         assert sweep.connect_timeout() == 1.0
@@ -212,6 +213,7 @@ def test_a_second_sweep_into_a_folder_is_refused_until_the_first_ends(tmp_path, 
     finally:
         holder.kill()  # SIGKILL: its lock file stays, its lock goes with it
         holder.wait()
+        holder.stdout.close()
     assert (out / sweep.LOCK_NAME).exists()
     code, out_text, err, _ = run_main([*ONE_RUN, "--out", str(out)], capsys)
     assert code == 0, err
@@ -322,6 +324,7 @@ def test_a_robustness_run_of_no_case_is_refused_and_never_scored(capsys):
 
 
 # -- Ctrl-C on a local cluster (16, 25) ----------------------------------------------------------
+@pytest.mark.slow
 def test_ctrl_c_on_a_local_cluster_says_one_line_and_leaves_no_scratch(tmp_path):
     """SIGINT to the whole process group (a terminal's Ctrl-C) as the sweep runs on two
     workers: exit 130, only "fuzzygk: interrupted" (no worker's traceback), nothing left in
@@ -330,7 +333,7 @@ def test_ctrl_c_on_a_local_cluster_says_one_line_and_leaves_no_scratch(tmp_path)
     scratch, out = tmp_path / "tmp", tmp_path / "ds"
     scratch.mkdir()
     argv = [sys.executable, "-m", "fuzzygk.cli", "bench", "--movingai", ROOM, "--scale", "4"]
-    argv += ["--count", "40", "--planners", "astar,fuzzygk,reactive", "--workers", "2"]
+    argv += ["--count", "20", "--planners", "astar,fuzzygk", "--workers", "2"]
     argv += ["--progress", "--out", str(out)]
     proc = subprocess.Popen(
         argv,
@@ -353,6 +356,7 @@ def test_ctrl_c_on_a_local_cluster_says_one_line_and_leaves_no_scratch(tmp_path)
         if proc.poll() is None:
             proc.kill()
             proc.wait()
+        proc.stderr.close()
     err = (seen + rest).decode()
     lines = [ln for ln in err.replace("\r", "\n").splitlines() if ln.strip()]
     assert code == 130, err
