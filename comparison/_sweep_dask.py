@@ -272,6 +272,7 @@ def open_client(
                 f"{scheduler}: cannot connect ({exc})", source="command line", field="--scheduler"
             ) from None
         with client:
+            _wait_for_a_worker(client, scheduler, timeout)
             yield client
         return
     scratch = tempfile.mkdtemp(prefix="fuzzygk-dask-")
@@ -288,6 +289,24 @@ def open_client(
             yield client
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _wait_for_a_worker(client, scheduler: str, timeout: float | None) -> None:
+    """Wait up to ``timeout`` seconds for the cluster to have a worker: a scheduler without
+    one would hold the sweep's tasks for ever, saying nothing."""
+    if client.nthreads():
+        return
+    try:
+        client.wait_for_workers(1, timeout=timeout or 10.0)
+    except (TimeoutError, OSError):
+        from fuzzygk.errors import InputError
+
+        raise InputError(
+            f"{scheduler}: the scheduler has no worker (none joined within {timeout or 10:g} s); "
+            f"start one with: dask worker {scheduler} --nthreads 1",
+            source="command line",
+            field="--scheduler",
+        ) from None
 
 
 class _NotIn(logging.Filter):

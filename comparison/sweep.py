@@ -345,7 +345,7 @@ def check_scheduler(address) -> str:
 def check_cluster(workers, scheduler) -> tuple[int, str | None]:
     """``(workers, scheduler)`` of a command checked before any work (:func:`check_workers`,
     :func:`check_scheduler`): what ``fuzzygk bench`` and ``fuzzygk tune`` call first."""
-    return check_workers(workers), (check_scheduler(scheduler) if scheduler else None)
+    return check_workers(workers), (None if scheduler is None else check_scheduler(scheduler))
 
 
 def connect_timeout() -> float:

@@ -160,6 +160,29 @@ def test_a_malformed_address_is_refused_before_connecting(address, said, capsys,
     assert code == 2 and said in one_line(err) and "--scheduler" in err
 
 
+def test_a_scheduler_without_workers_is_one_line_within_the_timeout(short_timeout, capsys):
+    """The sweep's tasks would wait for a worker for ever."""
+    import distributed
+
+    with distributed.LocalCluster(
+        n_workers=0,
+        processes=False,
+        protocol="tcp://",
+        host="127.0.0.1",
+        dashboard_address="127.0.0.1:0",
+        silence_logs=50,
+    ) as cluster:
+        address = cluster.scheduler_address
+        code, _, err, seconds = run_main([*ONE_RUN, "--scheduler", address], capsys)
+    assert code == 2 and f"{address}: the scheduler has no worker" in one_line(err)
+    assert seconds < 20
+
+
+def test_an_empty_address_is_not_taken_for_none(capsys):
+    code, out, err, _ = run_main([*ONE_RUN, "--scheduler", ""], capsys)
+    assert code == 2 and "the address needs a port" in one_line(err) and "runs in" not in out
+
+
 def test_addresses_are_written_in_full():
     assert sweep.check_scheduler("10.0.0.1:8786") == "tcp://10.0.0.1:8786"
     assert sweep.check_scheduler("TLS://[::1]:8786") == "tls://[::1]:8786"
