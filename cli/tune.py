@@ -111,6 +111,8 @@ def check_counts_of(args) -> None:
             raise InputError(f"{option} {value} must be >= {least}", field=option)
     check_counts(args.trials, args.seed, names=("--trials", "--seed"))
     check_cluster(args.workers, args.scheduler)
+    if not args.study_name.strip():
+        raise InputError("--study-name is empty; give a name", field="--study-name")
 
 
 def check_outputs_of(args, shipped) -> None:

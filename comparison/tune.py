@@ -419,6 +419,10 @@ def check_storage(storage, option: str = "--storage") -> None:
     """
     if storage is None or not isinstance(storage, str):
         return
+    if not storage.strip():
+        raise InputError(
+            "the storage URL is empty; give one such as sqlite:///study.db", field=option
+        )
     from sqlalchemy import exc as sa
     from sqlalchemy.engine import make_url
 
@@ -727,12 +731,18 @@ def _storage(storage):
         if db is not None:
             stack.enter_context(study_lock(storage))
         with _refused_by_database(storage):
-            rdb = _rdb(storage, sqlite=db is not None)
-        try:
-            yield rdb, db is not None
+            rdb = _rdb(storage, sqlite=_is_sqlite(storage))
+        try:  # a sqlite file is locked; an in-memory one is this process's alone
+            yield rdb, _is_sqlite(storage)
         finally:
             rdb.remove_session()
             rdb.engine.dispose()
+
+
+def _is_sqlite(storage: str) -> bool:
+    from sqlalchemy.engine import make_url
+
+    return make_url(storage).drivername.startswith("sqlite")
 
 
 def _rdb(storage: str, sqlite: bool):
@@ -928,6 +938,10 @@ def tune(
         (exit 3).
     """
     trials, seed = check_counts(trials, seed)
+    if not str(study_name).strip():
+        raise InputError(
+            "the study name is empty; give one (--study-name NAME)", field="study_name"
+        )
     if not train:
         raise InputError("no training cases", field="train")
     _check_out(out, rule_base, storage, [*train, *validation])

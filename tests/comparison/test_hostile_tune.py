@@ -59,6 +59,8 @@ def _refused(capsys, argv, code: int, *words) -> str:
         ("--validation-count", "-1"),
         ("--workers", "0"),
         ("--workers", "1000000000"),
+        ("--study-name", ""),
+        ("--storage", ""),
     ],
 )
 def test_a_bad_count_is_one_line_before_any_case(capsys, option, value):
@@ -98,6 +100,15 @@ def test_storage_urls_that_are_none(tmp_path, capsys, monkeypatch):
         line = _refused(capsys, ["--storage", "postgresql://u:pw@127.0.0.1:1/x"], 3, "refused")
     assert "pw" not in line  # the password is not shown
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_in_memory_sqlite_storage_runs_without_a_heartbeat(capsys):
+    """sqlite:// is this process's alone: no lock, no heartbeat thread (whose own connection
+    would find no tables in its own in-memory database)."""
+    assert main(["tune", *SMALL, "--trials", "1", "--storage", "sqlite://"]) == 0
+    got = capsys.readouterr()
+    assert "1 trials (1 added" in got.out, got.out
+    assert got.err.splitlines() == ["no --out: the best rule base was not written"], got.err
 
 
 def test_sqlite_storages_that_cannot_be_studies(tmp_path, capsys):
