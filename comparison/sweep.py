@@ -495,7 +495,10 @@ def dataset_lock(root: str | Path) -> Iterator[Path]:
         try:
             fd = os.open(path, os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0), 0o666)
         except OSError as exc:
-            raise OutputError(path, why(exc, path), option="--out") from None
+            problem = why(exc, path)
+            if path.is_symlink():
+                problem = "a symbolic link is in the place of the sweep's lock file; remove it"
+            raise OutputError(path, problem, option="--out") from None
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
