@@ -27,31 +27,58 @@ from ._numba import njit
 #: (``clearance + sqrt(1/2) - 1/2``) plus the half diagonal to the square's corners, and
 #: the bound tests' rounding guard.
 OPEN_SLACK = UB_SLACK + math.sqrt(0.5) + BOUND_EPS
-#: A cell's mark: open and not filled yet, filled by the start's or the goal's side, shut.
-OPEN, START_SIDE, GOAL_SIDE, SHUT = 0, 1, 2, 3
+#: A cell's mark: not looked at yet, filled by the start's or the goal's side, not open.
+UNSEEN, START_SIDE, GOAL_SIDE, SHUT = 0, 1, 2, 3
 
 
 @njit
-def _marks(grid, clearance, radius):
-    """((H + 2) * (W + 2),) uint8: the map with a ring of :data:`SHUT` cells around it,
-    row-major; each cell :data:`OPEN` when open, else :data:`SHUT`."""
-    h, w = grid.shape
+def _marks(h, w):
+    """((H + 2) * (W + 2),) uint8 marks of the map with a ring of :data:`SHUT` cells around
+    it, row-major; the map's cells :data:`UNSEEN` (a cell is tested when a fill reaches it:
+    a fill that runs out soon reads little of the map)."""
     wp = w + 2
-    mark = np.full((h + 2) * wp, SHUT, dtype=np.uint8)
-    for y in range(h):
-        for x in range(w):
-            if grid[y, x] == 0 and clearance[y, x] + OPEN_SLACK > radius:
-                mark[(y + 1) * wp + x + 1] = OPEN
+    mark = np.zeros((h + 2) * wp, dtype=np.uint8)
+    for x in range(wp):
+        mark[x] = SHUT
+        mark[(h + 1) * wp + x] = SHUT
+    for y in range(1, h + 1):
+        mark[y * wp] = SHUT
+        mark[y * wp + w + 1] = SHUT
     return mark
 
 
+def _toward_orders():
+    """(3, 3, 8) int64: for the signs (sx + 1, sy + 1) of the way to a target, the eight
+    neighbour steps (indices into :data:`STEP_DX`, :data:`STEP_DY`) from the farthest from
+    that way to the nearest (the fill pushes them in this order, so the nearest is taken
+    next)."""
+    out = np.empty((3, 3, 8), dtype=np.int64)
+    for sx in (-1, 0, 1):
+        for sy in (-1, 0, 1):
+            dots = [STEP_DX[k] * sx + STEP_DY[k] * sy for k in range(8)]
+            out[sx + 1, sy + 1] = sorted(range(8), key=lambda k: (dots[k], -k))
+    return out
+
+
+#: The eight neighbour steps (dx, dy).
+STEP_DX = np.array([-1, 0, 1, -1, 1, -1, 0, 1], dtype=np.int64)
+STEP_DY = np.array([-1, -1, -1, 0, 0, 1, 1, 1], dtype=np.int64)
+TOWARD = _toward_orders()
+
+
 @njit
-def reach_kernel(grid, clearance, start, goal, radius, queue):
-    """Two breadth-first flood fills over the open cells (8-connected), one from the cell
-    ``start`` and one from the cell ``goal`` ((x, y) int64; each is entered whether open or
-    not), the one with the shorter queue taking the next step, until they meet or one of
-    them runs out. ``queue`` is (H * W,) room for the cells filled (int32 unless the map
-    has 2 ** 31 cells or more).
+def _sign(v):
+    return (v > 0) - (v < 0)
+
+
+@njit
+def reach_kernel(grid, clearance, start, goal, radius, stack):
+    """Two flood fills over the open cells (8-connected), one from the cell ``start`` and
+    one from the cell ``goal`` ((x, y) int64; each is entered whether open or not), the one
+    that has filled fewer cells taking the next step, until they meet or one of them runs
+    out. Each is depth first, the neighbour nearest the way to the other's cell taken first,
+    so that on open ground they run toward each other. ``stack`` is (H * W,) room for the
+    cells filled (int32 unless the padded map has 2 ** 31 cells or more).
 
     Returns
     -------
@@ -66,40 +93,48 @@ def reach_kernel(grid, clearance, start, goal, radius, queue):
     if start[0] == goal[0] and start[1] == goal[1]:
         return 0, 0
     wp = w + 2
-    mark = _marks(grid, clearance, radius)
-    steps = (-wp - 1, -wp, -wp + 1, -1, 1, wp - 1, wp, wp + 1)
+    mark = _marks(h, w)
+    step = STEP_DY * wp + STEP_DX
     n_cells = h * w
     a = (start[1] + 1) * wp + start[0] + 1
     b = (goal[1] + 1) * wp + goal[0] + 1
     mark[a], mark[b] = START_SIDE, GOAL_SIDE
-    # one queue for both: the start's grows up from 0, the goal's down from the end
-    queue[0], queue[n_cells - 1] = a, b
-    head_s, tail_s = 0, 1  # the start's next cell to expand, and where its next goes
-    head_g, tail_g = n_cells - 1, n_cells - 2  # the goal's, downwards
-    for _ in range(n_cells + 1):
-        if tail_s == head_s:
-            return START_SIDE, tail_s
-        if tail_g == head_g:
-            return GOAL_SIDE, n_cells - 1 - tail_g
-        if tail_s - head_s <= head_g - tail_g:
-            mine = START_SIDE
-            c = queue[head_s]
-            head_s += 1
+    # one stack for both: the start's grows up from 0, the goal's down from the end
+    stack[0], stack[n_cells - 1] = a, b
+    top_s, top_g = 1, n_cells - 2  # where each side's next cell goes
+    filled_s = filled_g = 1
+    for _ in range(2 * n_cells + 1):
+        if top_s == 0:
+            return START_SIDE, filled_s
+        if top_g == n_cells - 1:
+            return GOAL_SIDE, filled_g
+        mine = START_SIDE if filled_s <= filled_g else GOAL_SIDE
+        if mine == START_SIDE:
+            top_s -= 1
+            c, target = stack[top_s], b
         else:
-            mine = GOAL_SIDE
-            c = queue[head_g]
-            head_g -= 1
-        for d in steps:
-            n = c + d
+            top_g += 1
+            c, target = stack[top_g], a
+        cy, cx = divmod(c, wp)
+        ty, tx = divmod(target, wp)
+        order = TOWARD[_sign(tx - cx) + 1, _sign(ty - cy) + 1]
+        for k in order:
+            n = c + step[k]
             m = mark[n]
-            if m == OPEN:
+            if m == UNSEEN:
+                y, x = divmod(n, wp)
+                if grid[y - 1, x - 1] != 0 or clearance[y - 1, x - 1] + OPEN_SLACK <= radius:
+                    mark[n] = SHUT
+                    continue
                 mark[n] = mine
                 if mine == START_SIDE:
-                    queue[tail_s] = n
-                    tail_s += 1
+                    stack[top_s] = n
+                    top_s += 1
+                    filled_s += 1
                 else:
-                    queue[tail_g] = n
-                    tail_g -= 1
+                    stack[top_g] = n
+                    top_g -= 1
+                    filled_g += 1
             elif m != mine and m != SHUT:
                 return 0, 0  # a cell of the other side: they meet
     return 0, 0

@@ -391,8 +391,8 @@ def _reach(c, g, start, goal, radius: float) -> Reach:
     radius."""
     n = g.shape[0] * g.shape[1]
     padded = (g.shape[0] + 2) * (g.shape[1] + 2)  # the kernel's cell numbers
-    queue = np.empty(n, dtype=np.int32 if padded < 2**31 else np.int64)
-    side, cells = rk.reach_kernel(g, c, _cell(start, g.shape), _cell(goal, g.shape), radius, queue)
+    stack = np.empty(n, dtype=np.int32 if padded < 2**31 else np.int64)
+    side, cells = rk.reach_kernel(g, c, _cell(start, g.shape), _cell(goal, g.shape), radius, stack)
     if side == 0:
         return Reach(True)
     return Reach(False, "start" if side == rk.START_SIDE else "goal", int(cells))

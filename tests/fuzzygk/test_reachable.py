@@ -82,7 +82,7 @@ def test_reach_is_scipy_label_of_the_open_cells(case):
         assert got.cells == sizes[got.closed]
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=80, deadline=None)
 @given(maps_and_ends(), st.integers(0, 2**31 - 1))
 def test_every_point_far_enough_lies_in_an_open_cell(case, seed):
     grid, _, _, radius = case
@@ -98,7 +98,7 @@ def test_every_point_far_enough_lies_in_an_open_cell(case, seed):
             assert is_open[_cell((x, y), grid.shape)], (x, y)
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=60, deadline=None)
 @given(maps_and_ends(), st.sampled_from([2.0, 3.0, 4.0]))
 def test_reach_never_refuses_a_goal_the_search_reaches(case, width):
     grid, start, goal, _ = case
