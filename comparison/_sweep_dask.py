@@ -10,6 +10,7 @@ import asyncio
 import contextlib
 import logging
 import multiprocessing
+import os
 import shutil
 import signal
 import tempfile
@@ -275,7 +276,8 @@ def open_client(
             _wait_for_a_worker(client, scheduler, timeout)
             yield client
         return
-    scratch = tempfile.mkdtemp(prefix="fuzzygk-dask-")
+    remove_stale_scratch()
+    scratch = tempfile.mkdtemp(prefix=f"{SCRATCH_PREFIX}{os.getpid()}-")
     # the scheduler's scratch folder is removed at exit too, by Dask: not found, once this
     # one is gone
     logging.getLogger("distributed.diskutils").addFilter(_NotIn(scratch))
@@ -307,6 +309,44 @@ def _wait_for_a_worker(client, scheduler: str, timeout: float | None) -> None:
             source="command line",
             field="--scheduler",
         ) from None
+
+
+#: The name of a local cluster's scratch folder in the temporary folder starts with this,
+#: then the pid of the process that made it and ``-``.
+SCRATCH_PREFIX = "fuzzygk-dask-"
+
+
+def remove_stale_scratch(folder: str | None = None) -> list[str]:
+    """Remove the scratch folders of local clusters whose process is gone (killed with
+    SIGKILL or SIGTERM, it could not remove its own) from ``folder`` (the temporary folder);
+    the paths removed. A folder whose pid is alive, or not a number, stays."""
+    import re
+
+    root = folder or tempfile.gettempdir()
+    removed = []
+    try:
+        names = os.listdir(root)
+    except OSError:
+        return removed
+    for name in names:
+        m = re.fullmatch(re.escape(SCRATCH_PREFIX) + r"([0-9]+)-[A-Za-z0-9_]+", name)
+        if m is None or _alive(int(m.group(1))):
+            continue
+        path = os.path.join(root, name)
+        if os.path.isdir(path) and not os.path.islink(path):
+            shutil.rmtree(path, ignore_errors=True)
+            removed.append(path)
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError, OSError):
+        return True  # another user's, or not a pid: not ours to judge
+    return True
 
 
 class _NotIn(logging.Filter):

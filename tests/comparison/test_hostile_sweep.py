@@ -390,3 +390,21 @@ def test_ctrl_c_on_a_local_cluster_says_one_line_and_leaves_no_scratch(tmp_path)
     if sweep.dataset_files(out):
         keys = pl.read_parquet(sweep.dataset_files(out))["key"]
         assert keys.n_unique() == keys.len()
+
+
+def test_the_scratch_of_a_killed_cluster_is_removed_by_the_next(tmp_path):
+    """SIGKILL or SIGTERM leave the process no time to remove its cluster's scratch folder:
+    the next local cluster removes those of processes that are gone, and only those."""
+    from fuzzygk.comparison import _sweep_dask
+
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()
+    prefix = _sweep_dask.SCRATCH_PREFIX
+    dead = tmp_path / f"{prefix}{gone.pid}-abc123"
+    mine = tmp_path / f"{prefix}{os.getpid()}-def456"
+    other = tmp_path / f"{prefix}notapid-x"
+    for d in (dead, mine, other):
+        (d / "dask-scratch-space").mkdir(parents=True)
+        (d / "dask-scratch-space" / "worker-1.dirlock").write_text("")
+    assert _sweep_dask.remove_stale_scratch(str(tmp_path)) == [str(dead)]
+    assert not dead.exists() and mine.exists() and other.exists()
