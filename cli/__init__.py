@@ -203,8 +203,87 @@ def _say_if_compiling():
             print(f"\r\x1b[K  {count[0]} kernels compiled in {seconds:.0f} s", file=sys.stderr)
 
 
+class _StdoutFailed(Exception):
+    """Standard output could not be written (a full disk, an I/O error); ``error`` is the
+    OSError."""
+
+    def __init__(self, error: OSError):
+        super().__init__(error)
+        self.error = error
+
+
+class _GuardedStdout:
+    """``sys.stdout`` while a command runs: a write or flush that fails (other than a closed
+    pipe, which ends the command quietly) raises :class:`_StdoutFailed`, told apart from
+    the OSErrors of the files a command writes."""
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def write(self, text):
+        try:
+            return self._stream.write(text)
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise _StdoutFailed(exc) from None
+
+    def flush(self):
+        try:
+            return self._stream.flush()
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise _StdoutFailed(exc) from None
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
+def _silence_stdout(stream) -> None:
+    """Point standard output's descriptor at /dev/null, so that Python's own flush at exit
+    neither fails again nor prints "Exception ignored ..." (what is buffered is lost)."""
+    import os
+
+    try:
+        fd = stream.fileno()
+    except (AttributeError, OSError, ValueError):
+        return  # not a file (a test's capture): nothing is flushed at exit
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, fd)
+    finally:
+        os.close(devnull)
+
+
 def main(argv=None) -> int:
-    """Run one command; the exit code is one of :data:`fuzzygk.exitcodes.EXIT_CODES`."""
+    """Run one command; the exit code is one of :data:`fuzzygk.exitcodes.EXIT_CODES`.
+
+    Standard output is flushed before the exit code is returned: a full disk or an I/O
+    error there is one line and exit 3, like any output that cannot be written."""
+    stdout = sys.stdout
+    sys.stdout = _GuardedStdout(stdout)
+    try:
+        try:
+            code = _run(argv)
+        except SystemExit:  # argparse's --help or usage error: its text is flushed too
+            sys.stdout.flush()
+            raise
+        sys.stdout.flush()
+        return code
+    except _StdoutFailed as exc:
+        _silence_stdout(stdout)
+        reason = exc.error.strerror or type(exc.error).__name__
+        print(f"fuzzygk: error: cannot write standard output: {reason}", file=sys.stderr)
+        return exitcodes.OUTPUT
+    except BrokenPipeError:  # e.g. `fuzzygk plan ... | head`
+        _silence_stdout(stdout)
+        return 0
+    finally:
+        sys.stdout = stdout
+
+
+def _run(argv) -> int:
     try:
         args = build_parser().parse_args(argv)
         if getattr(args, "command", None) in _COMPILING:
@@ -229,9 +308,8 @@ def main(argv=None) -> int:
         return exitcodes.USAGE
     except KeyboardInterrupt:
         return _interrupted()
-    except BrokenPipeError:  # e.g. `fuzzygk plan ... | head`
-        sys.stderr.close()
-        return 0
+    except (BrokenPipeError, _StdoutFailed):
+        raise  # main's: standard output failed
     except Exception as exc:  # Ctrl-C inside numba: a SystemError or RuntimeError after it
         if _interrupt_in(exc):
             return _interrupted()

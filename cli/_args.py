@@ -22,6 +22,18 @@ def add_json_and_plot_args(p, figure: str) -> None:
     )
 
 
+def add_failure_args(p, outputs: str) -> None:
+    """``--overwrite-on-failure``: a failed run (exit 1) replaces the existing ``outputs``
+    (a sentence's list of options); without it they are written beside them (see
+    :func:`fuzzygk.recorders.outputs.failed_output`)."""
+    p.add_argument(
+        "--overwrite-on-failure",
+        action="store_true",
+        help=f"when the plan fails (exit 1), replace existing {outputs} files; by default "
+        "they are left as they were and this run's go beside them as NAME.failed.SUFFIX",
+    )
+
+
 def add_scenario_args(p):
     p.add_argument(
         "scenario", help="scenario YAML (maps/env1.yaml), or a map file with --start/--goal"

@@ -8,7 +8,14 @@ import sys
 from fuzzygk.jsonout import dumps_strict
 
 from ._args import add_failure_args, add_robot_args, add_ros2_args, add_scenario_args
-from ._scenario import NO_GUIDE, check_scenario_outputs, inputs_of, save_figure, scenario_of
+from ._scenario import (
+    NO_GUIDE,
+    check_scenario_outputs,
+    figure_format,
+    inputs_of,
+    save_figure,
+    scenario_of,
+)
 
 
 def add_arguments(p) -> None:
@@ -31,6 +38,8 @@ def _fmt_pt(p):
 def run(args) -> int:
     from fuzzygk.stages import build_search_space
 
+    if args.plot is not None:
+        figure_format(args.plot)  # before anything is read
     scn = scenario_of(args)
     check_scenario_outputs(scn, args, ("plot",))
     plot_if_failed = _plot_if_failed(scn, args)

@@ -12,8 +12,22 @@ from fuzzygk.errors import InputError
 from fuzzygk.jsonout import dumps_strict
 from fuzzygk.viewer.formats import TABLE_FORMATS, suffix_format
 
-from ._args import add_robot_args, add_ros2_args, add_scenario_args
-from ._scenario import NO_GUIDE, REACTIVE, check_scenario_outputs, save_figure, scenario_and_map
+from ._args import add_failure_args, add_robot_args, add_ros2_args, add_scenario_args
+from ._scenario import (
+    NO_GUIDE,
+    REACTIVE,
+    check_scenario_outputs,
+    figure_format,
+    inputs_of,
+    save_figure,
+    scenario_and_map,
+)
+
+#: The recordings' formats, by the file's suffix (any case).
+RECORDING_FORMATS = {"--mcap": ("mcap",), "--rrd": ("rrd",)}
+#: The outputs a failed plan writes beside an existing file (see
+#: :func:`fuzzygk.recorders.outputs.failed_output`); ``--ros2-bag`` never replaces one.
+REPLACEABLE = ("mcap", "rrd", "plot", "table")
 
 
 def add_arguments(p) -> None:
@@ -40,6 +54,7 @@ def add_arguments(p) -> None:
         help="rule base TOML (default: the packaged fuzzygk/fuzzy/rulebase.toml)",
     )
     p.add_argument("--rows", type=int, default=30, help="table rows to print")
+    add_failure_args(p, "--mcap, --rrd, --plot and --table")
     add_ros2_args(p, output=True)
 
 
@@ -117,23 +132,76 @@ def _open_recorders(stack, args) -> list:
     if args.mcap:
         from fuzzygk.recorders.mcap_recorder import McapRecorder
 
-        recs.append(stack.enter_context(McapRecorder(args.mcap, timings=not args.no_timings)))
+        rec = McapRecorder(args.mcap, timings=not args.no_timings, option="--mcap")
+        recs.append(stack.enter_context(rec))
     if args.rrd:
         from fuzzygk.recorders.rerun_recorder import RerunRecorder
 
-        recs.append(stack.enter_context(RerunRecorder(args.rrd)))
+        recs.append(stack.enter_context(RerunRecorder(args.rrd, option="--rrd")))
     return recs
 
 
-def _tell_kept(recs) -> None:
-    """After an exception: name the partial recordings left by the recorders."""
+def _tell_kept(recs, exc: BaseException) -> None:
+    """After ``exc``: name the partial recordings left by the recorders (those its own
+    message does not name already)."""
     for rec in recs:
-        if getattr(rec, "kept", None) is not None and rec.kept.exists():
+        kept = getattr(rec, "kept", None)
+        if kept is not None and kept.exists() and str(kept) not in str(exc):
             print(
-                f"fuzzygk plan: the recording so far is kept in {rec.kept} "
+                f"fuzzygk plan: the recording so far is kept in {kept} "
                 f"({rec.path} is left as it was)",
                 file=sys.stderr,
             )
+
+
+def check_suffixes(args) -> None:
+    """Every output's format by its suffix, before anything is read: ``--mcap`` .mcap,
+    ``--rrd`` .rrd, ``--table`` and ``--plot`` theirs, ``--ros2-bag`` a folder's name."""
+    for option, formats in RECORDING_FORMATS.items():
+        suffix_format(getattr(args, option[2:]), formats, option)
+    suffix_format(args.table, TABLE_FORMATS, "--table")
+    if args.plot is not None:
+        figure_format(args.plot)
+    if args.ros2_bag is not None:
+        from fuzzygk.recorders.ros2_bag import check_bag_name
+
+        check_bag_name(args.ros2_bag, "--ros2-bag")
+
+
+def _check_failed_outputs(scn, args) -> None:
+    """Before planning: the files a failed plan would write beside existing outputs
+    (``run.failed.mcap``) are checked like the outputs, and a recording an earlier run
+    kept (``run.mcap.partial``) stops the run instead of being written over."""
+    from fuzzygk.recorders.outputs import check_no_partial, check_outputs, failed_path
+
+    for option in RECORDING_FORMATS:
+        path = getattr(args, option[2:])
+        if path is not None:
+            check_no_partial(path, option)
+    if args.overwrite_on_failure:
+        return
+    aside = {}
+    for name in REPLACEABLE:
+        path = getattr(args, name)
+        if path is not None and (path.exists() or path.is_symlink()):
+            aside[f"--{name} (beside the existing file, should the plan fail)"] = failed_path(path)
+    check_outputs(aside, inputs_of(scn, args))
+
+
+def _where(path: Path | None, res, args) -> Path | None:
+    """Where ``path`` is written: beside an existing file when the plan failed."""
+    if path is None or res.success:
+        return path
+    from fuzzygk.recorders.outputs import failed_output
+
+    where = failed_output(path, overwrite=args.overwrite_on_failure)
+    if where != path:
+        print(
+            f"fuzzygk plan: the plan failed, so {path} is left as it was; this run's is "
+            f"{where} (--overwrite-on-failure replaces {path})",
+            file=sys.stderr,
+        )
+    return where
 
 
 def _write_table(table, path: Path) -> None:
@@ -157,14 +225,16 @@ def run(args) -> int:
 
     if args.max_steps is not None and args.max_steps < 1:
         raise InputError(f"{args.max_steps} must be a whole number >= 1", field="--max-steps")
+    check_suffixes(args)
     scn, occupancy = scenario_and_map(args)
     params = PlannerParams(use_guide=not args.reactive, max_steps=args.max_steps)
     fuzzy = _rule_base(args.rule_base)
+    check_scenario_outputs(scn, args, ("plot", "table", "mcap", "rrd", "ros2_bag"))
     if args.ros2_bag:
         from fuzzygk.recorders.ros2_bag import check_new_bag
 
         check_new_bag(args.ros2_bag)  # before planning: a bag is never overwritten
-    check_scenario_outputs(scn, args, ("plot", "table", "mcap", "rrd", "ros2_bag"))
+    _check_failed_outputs(scn, args)
     recs = []
     try:
         with ExitStack() as stack:
@@ -172,15 +242,17 @@ def run(args) -> int:
             res = plan(
                 scn, params=params, recorder=TeeRecorder(*recs) if recs else None, fuzzy=fuzzy
             )
-    except BaseException:
-        _tell_kept(recs)
+            for rec in recs:  # renamed there when the recorders close
+                rec.target = _where(rec.path, res, args)
+    except BaseException as exc:
+        _tell_kept(recs, exc)
         raise
     if args.ros2_bag:
         from fuzzygk.recorders.ros2_bag import write_plan_bag
 
-        write_plan_bag(args.ros2_bag, res, occupancy=occupancy)
+        write_plan_bag(args.ros2_bag, res, occupancy=occupancy, option="--ros2-bag")
     if args.table:
-        _write_table(res.table, args.table)
+        _write_table(res.table, _where(args.table, res, args))
     summ = _summary_dict(res)
     if args.json:
         summ["table"] = _table_rows(res.table)
@@ -199,5 +271,5 @@ def run(args) -> int:
     if args.plot:
         from fuzzygk.viewer.plotting import plan_figure
 
-        save_figure(plan_figure(res, zoom=args.zoom), args.plot)
+        save_figure(plan_figure(res, zoom=args.zoom), _where(args.plot, res, args))
     return 0 if res.success else 1

@@ -14,7 +14,9 @@ Layout (each record's topics, schemas and payloads are its codec's, :mod:`fuzzyg
   (:func:`fuzzygk.recorders.outputs.partial_path`), renamed to ``path`` when the plan ends, so an
   existing ``path`` is replaced only by a whole recording. Leaving the ``with`` block
   always finishes the file; an exception (or Ctrl-C) is logged on ``/events`` first and
-  the finished, readable file stays ``<path>.partial`` (:attr:`McapRecorder.kept`). The
+  the finished, readable file stays ``<path>.partial`` (:attr:`McapRecorder.kept`), and a
+  failed write's :class:`~fuzzygk.errors.OutputError` names it. An existing
+  ``<path>.partial`` is never written over: :meth:`McapRecorder.open` refuses it. The
   metadata record ``fuzzygk.recording`` tells whether the plan's summary arrived.
 
 Example::
@@ -38,7 +40,7 @@ from . import codec
 from ._json import dumps
 from .codec import STEP_NS
 from .codec.base import Attachment, EncodeState, Message, Metadata
-from .outputs import commit_partial, partial_path, refuse_special, why
+from .outputs import commit_partial, partial_exists, partial_path, refuse_special, why
 from .sink import Sink
 
 __all__ = ["STEP_NS", "McapRecorder"]
@@ -57,6 +59,8 @@ class McapRecorder(Sink):
     ----------
     path : str or Path
         The file to write (replaced when the recording is complete).
+    option : str, optional
+        The command-line option that named ``path`` (``--mcap``), for error messages.
     timings : bool
         Record wall-clock stage timings (``/planner/timings`` and the summary's
         ``stage_seconds``). False gives files that depend only on the plan.
@@ -72,6 +76,9 @@ class McapRecorder(Sink):
     kept : Path or None
         After an exception: the finished recording of what came before it
         (``<path>.partial``); ``path`` itself is left as it was.
+    target : Path
+        Where the complete recording is renamed when the recorder closes (default
+        ``path``); set it before then to put the recording elsewhere.
     """
 
     def __init__(
@@ -82,8 +89,11 @@ class McapRecorder(Sink):
         step_ns: int = STEP_NS,
         chunk_size: int = 64 * 1024,
         compression: str = "zstd",
+        option: str | None = None,
     ) -> None:
         self.path = Path(path)
+        self.target = self.path
+        self.option = option
         self.timings = bool(timings)
         self.step_ns = int(step_ns)
         self.chunk_size = int(chunk_size)
@@ -108,12 +118,15 @@ class McapRecorder(Sink):
             if self._closed:
                 raise RuntimeError(f"{self.path}: recorder already closed")
             partial = partial_path(self.path)
-            refuse_special(partial, None)  # a FIFO would block, and then be renamed
+            refuse_special(partial, self.option)  # a FIFO would block, and then be renamed
             try:
                 partial.parent.mkdir(parents=True, exist_ok=True)
-                self._file = open(partial, "wb")  # noqa: SIM115 - closed in close()
+                # "x": a partial file there is a kept recording (or one being written)
+                self._file = open(partial, "xb")  # noqa: SIM115 - closed in close()
+            except FileExistsError:
+                raise OutputError(self.path, partial_exists(partial), option=self.option) from None
             except OSError as exc:
-                raise OutputError(self.path, why(exc, partial.parent)) from None
+                raise OutputError(self.path, why(exc, partial.parent), option=self.option) from None
             self._writer = Writer(
                 self._file,
                 chunk_size=self.chunk_size,
@@ -147,7 +160,7 @@ class McapRecorder(Sink):
             self._file.close()
         except OSError as exc:  # a full disk: the partial file stays as far as it got
             self._failed = True
-            raise OutputError(self.path, why(exc)) from None
+            raise self._write_error(exc) from None
         except BaseException:
             self._failed = True
             raise
@@ -159,7 +172,16 @@ class McapRecorder(Sink):
             if self._failed:
                 self.kept = partial_path(self.path)
         if not self._failed:
-            commit_partial(self.path)
+            commit_partial(self.path, self.target)
+
+    def _write_error(self, exc: OSError) -> OutputError:
+        """The OutputError of a failed write, naming the partial file that stays."""
+        partial = partial_path(self.path)
+        return OutputError(
+            self.path,
+            f"{why(exc)}; the recording so far stays in {partial}",
+            option=self.option,
+        )
 
     # -- protocol (Sink.record) ------------------------------------------------------
     def take(self, kind_codec: codec.Codec, record) -> None:
@@ -170,7 +192,8 @@ class McapRecorder(Sink):
             for item in kind_codec.encode(record, self._state):
                 self._put(item)
         except OSError as exc:  # a full disk, a vanished folder: one line, exit 3
-            raise OutputError(self.path, why(exc)) from None
+            self._failed = True
+            raise self._write_error(exc) from None
 
     # -- plumbing --------------------------------------------------------------------
     def _put(self, item: Message | Metadata | Attachment) -> None:

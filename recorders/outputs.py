@@ -14,7 +14,11 @@
   as it was; it refuses a target that is not a regular file, as :func:`commit_partial`
   does.
 * The recorders stream into :func:`partial_path` (``run.mcap.partial``) and rename it when
-  the plan ends; an interrupted recording stays there, readable.
+  the plan ends; an interrupted recording stays there, readable, and is never written over
+  (:func:`check_no_partial`: a later run to the same output refuses to start until it is
+  moved away).
+* :func:`failed_output`: a failed plan's output goes beside an existing file
+  (``run.failed.mcap``) instead of replacing it, unless asked.
 """
 
 from __future__ import annotations
@@ -30,10 +34,15 @@ from pathlib import Path
 from fuzzygk.errors import InputError, OutputError
 
 __all__ = [
+    "FAILED_TAG",
     "PARTIAL_SUFFIX",
     "atomic",
+    "check_no_partial",
     "check_outputs",
     "commit_partial",
+    "failed_output",
+    "failed_path",
+    "partial_exists",
     "partial_path",
     "refuse_special",
     "same_file",
@@ -44,6 +53,9 @@ __all__ = [
 
 #: The suffix of a recording that was cut short (``run.mcap.partial``).
 PARTIAL_SUFFIX = ".partial"
+#: What a failed plan's output beside an existing file has before its suffix
+#: (``run.failed.mcap``).
+FAILED_TAG = ".failed"
 
 
 def same_file(a: str | os.PathLike, b: str | os.PathLike) -> bool:
@@ -269,8 +281,49 @@ def partial_path(path: str | os.PathLike) -> Path:
     return p.with_name(p.name + PARTIAL_SUFFIX)
 
 
-def commit_partial(path: str | os.PathLike) -> Path:
-    """Rename the finished :func:`partial_path` of ``path`` to ``path``.
+def check_no_partial(path: str | os.PathLike, option: str | None = None) -> None:
+    """Refuse to record ``path`` while its :func:`partial_path` exists: that is the
+    recording an earlier run kept when it was cut short (or one being written now), and
+    streaming into it would destroy it.
+
+    Raises
+    ------
+    OutputError
+        The partial file exists (exit 3), naming it and what to do.
+    """
+    partial = partial_path(path)
+    if partial.exists() or partial.is_symlink():
+        raise OutputError(path, partial_exists(partial), option=option)
+
+
+def partial_exists(partial: Path) -> str:
+    """Why a recording cannot stream into ``partial``, which exists."""
+    return (
+        f"{partial} exists (the recording kept by an earlier run that was cut short, or one "
+        "being written now); move it away or remove it, then run again"
+    )
+
+
+def failed_path(path: str | os.PathLike) -> Path:
+    """Where a failed plan's ``path`` goes when ``path`` exists: :data:`FAILED_TAG` before
+    the suffix (``run.mcap`` -> ``run.failed.mcap``), so the file keeps its format."""
+    p = Path(path)
+    return p.with_name(f"{p.stem}{FAILED_TAG}{p.suffix}")
+
+
+def failed_output(path: str | os.PathLike, *, overwrite: bool = False) -> Path:
+    """Where a failed plan writes its output ``path``: ``path`` itself when nothing is
+    there or ``overwrite``, else :func:`failed_path` (an earlier failed plan's file there
+    is replaced), so a failed plan never replaces an existing output unless asked."""
+    p = Path(path)
+    if overwrite or not (p.exists() or p.is_symlink()):
+        return p
+    return failed_path(p)
+
+
+def commit_partial(path: str | os.PathLike, target: str | os.PathLike | None = None) -> Path:
+    """Rename the finished :func:`partial_path` of ``path`` to ``target`` (default
+    ``path``).
 
     Raises
     ------
@@ -280,10 +333,10 @@ def commit_partial(path: str | os.PathLike) -> Path:
     OutputError
         The rename failed; the partial file is left in place.
     """
-    target = Path(path)
+    target = Path(path if target is None else target)
     refuse_special(target, None)
     try:
-        os.replace(partial_path(target), target)
+        os.replace(partial_path(path), target)
     except OSError as exc:
         raise OutputError(target, _why(exc)) from None
     return target

@@ -37,6 +37,7 @@ buffered and sent with ``send_columns`` every ``flush_every`` steps and at close
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import math
@@ -48,6 +49,7 @@ import numpy as np
 import rerun as rr
 
 from fuzzygk.angles import unwrap
+from fuzzygk.errors import OutputError
 
 from . import rerun_scene as scene
 from ._json import dumps
@@ -55,7 +57,14 @@ from .blueprint import default_blueprint
 from .codec import Codec, describe_error, sanitize, summary_text
 from .codec.base import RunLayout
 from .footprint import footprint_corners
-from .outputs import commit_partial, partial_path, refuse_special
+from .outputs import (
+    check_no_partial,
+    commit_partial,
+    partial_exists,
+    partial_path,
+    refuse_special,
+    why,
+)
 from .sink import Sink
 from .trail import trail
 from .why import explain_step, markdown
@@ -76,6 +85,24 @@ DEGREES = {
     "turn_deg": "turn taken (deg)",
     "fuzzy_turn_deg": "fuzzy turn (deg)",
 }
+
+
+#: Bytes that must be free where a recording starts (a plan's .rrd is about 0.5 MB).
+MIN_FREE = 1 << 20
+#: Longest wait for a flush to reach the file (one takes milliseconds): after a failed
+#: write, Rerun's flush can wait for its writer thread forever.
+FLUSH_SECONDS = 10.0
+
+
+def _abandon(rec: rr.RecordingStream) -> None:
+    """Never finish ``rec``, whose file writer died (a full disk): Rerun's exit handler, and
+    dropping the stream, wait for that thread for good. The stream is kept alive to the
+    end of the process (one reference more that is never released), and the exit handler
+    unregistered (each recorder finishes its own streams in close())."""
+    import ctypes
+
+    rr.unregister_shutdown()
+    ctypes.pythonapi.Py_IncRef(ctypes.py_object(rec.to_native()))
 
 
 class _Line(NamedTuple):
@@ -104,8 +131,12 @@ class RerunRecorder(Sink):
     ----------
     path : str or Path
         The .rrd file to write. It is streamed into ``<path>.partial`` and renamed when
-        the recorder closes; after an exception the partial file stays (:attr:`kept`) and
-        ``path`` is left as it was.
+        the recorder closes; after an exception the partial file stays (:attr:`kept`),
+        ``path`` is left as it was, and a failed write's OutputError names the partial
+        file. An existing ``<path>.partial`` (a kept recording) is refused, never written
+        over.
+    option : str, optional
+        The command-line option that named ``path`` (``--rrd``), for error messages.
     application_id : str
     recording_id : str, optional
         Default: ``"fuzzygk-"`` + the first 32 hex digits of the config's hash.
@@ -113,19 +144,30 @@ class RerunRecorder(Sink):
         Seconds of ``sim_time`` per step.
     flush_every : int
         Send buffered step data every this many steps (an interrupted run keeps them).
+
+    Attributes
+    ----------
+    target : Path
+        Where the complete recording is renamed when the recorder closes (default
+        ``path``); set it before then to put the recording elsewhere.
     """
 
     def __init__(
         self,
         path: str | os.PathLike,
         *,
+        option: str | None = None,
         application_id: str = "fuzzygk",
         recording_id: str | None = None,
         dt: float = 0.1,
         flush_every: int = 250,
     ) -> None:
         self.path = Path(path)
-        refuse_special(partial_path(self.path), None)  # before the plan, not at its first step
+        self.target = self.path
+        self.option = option
+        # before the plan, not at its first step
+        refuse_special(partial_path(self.path), option)
+        check_no_partial(self.path, option)
         self.application_id = application_id
         self.recording_id = recording_id
         self.dt = float(dt)
@@ -142,6 +184,7 @@ class RerunRecorder(Sink):
         self._last_step = 0
         self._closed = False
         self._failed = False
+        self._dead: str | None = None  # why Rerun's file writer stopped
         self.kept: Path | None = None  # the .partial recording left by an exception
 
     # -- lifecycle -------------------------------------------------------------------
@@ -155,8 +198,15 @@ class RerunRecorder(Sink):
             rec.set_log_tick_enabled(False)
             inputs = [sanitize(i) for i in self._layout.inputs]
             partial = partial_path(self.path)
-            refuse_special(partial, None)  # a FIFO would block, and then be renamed
-            partial.parent.mkdir(parents=True, exist_ok=True)
+            refuse_special(partial, self.option)  # a FIFO would block, and then be renamed
+            try:  # made here, exclusively: a partial file there is a kept recording
+                partial.parent.mkdir(parents=True, exist_ok=True)
+                os.close(os.open(partial, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+            except FileExistsError:
+                raise OutputError(self.path, partial_exists(partial), option=self.option) from None
+            except OSError as exc:
+                raise OutputError(self.path, why(exc, partial.parent), option=self.option) from None
+            self._refuse_full_disk(partial)
             rec.save(partial, default_blueprint=default_blueprint(inputs))
             self._rec = rec
             self._static("/", scene.annotation_context())
@@ -200,13 +250,49 @@ class RerunRecorder(Sink):
         finally:
             self._closed = True
             if self._rec is not None:
-                self._rec.flush()
-                self._rec.disconnect()
-                self._rec = None
-                if self._failed:
-                    self.kept = partial_path(self.path)
+                rec, self._rec = self._rec, None
+                try:
+                    self._flush(rec)
+                    rec.disconnect()  # after a failed write it can wait forever: not then
+                finally:
+                    if self._failed:
+                        self.kept = partial_path(self.path)
         if partial_path(self.path).exists() and not self._failed:
-            commit_partial(self.path)
+            commit_partial(self.path, self.target)
+
+    def _refuse_full_disk(self, partial: Path) -> None:
+        """Refuse to start a recording on a device with less than :data:`MIN_FREE` bytes
+        free: Rerun's save can block for good when its first writes fail."""
+        try:
+            st = os.statvfs(partial.parent)
+        except OSError:
+            return
+        free = st.f_bavail * st.f_frsize
+        if free < MIN_FREE:
+            partial.unlink(missing_ok=True)
+            raise OutputError(
+                self.path,
+                f"no space left on the device ({free} bytes free in {partial.parent})",
+                option=self.option,
+            )
+
+    def _flush(self, rec: rr.RecordingStream) -> None:
+        """``rec.flush()``; Rerun's file writer gone (a full disk: it logs why and stops)
+        is an OutputError naming the partial file that stays."""
+        if self._dead is None:
+            try:
+                rec.flush(timeout_sec=FLUSH_SECONDS)  # a writer that died can leave it waiting
+            except RuntimeError as exc:
+                self._failed = True
+                _abandon(rec)
+                partial = partial_path(self.path)
+                reason = f"Rerun's file writer stopped ({exc})"
+                with contextlib.suppress(OSError):
+                    if os.statvfs(partial.parent).f_bavail == 0:
+                        reason = "no space left on the device"
+                self._dead = f"{reason}; the recording so far stays in {partial}"
+        if self._dead is not None:
+            raise OutputError(self.path, self._dead, option=self.option)
 
     def _send_whole_run(self) -> None:
         """The whole path (faint, as in the paper's fig. 5), the rule heatmap, and only
@@ -247,7 +333,7 @@ class RerunRecorder(Sink):
         rec.log(entity, *archetypes, static=True)
         # Rerun's batcher writes the entities it holds in no fixed order: hand it one at a
         # time, so that two recordings of one plan have their chunks in the same order
-        rec.flush()
+        self._flush(rec)
 
     def _points(self, entity, pts, kind: str, **kw) -> None:
         """Points of class ``kind`` with its size and draw order."""
@@ -264,7 +350,7 @@ class RerunRecorder(Sink):
         self._layout = layout = RunLayout.of(c)
         rec = self._stream()
         rec.send_recording_name(c.scenario_name)
-        rec.flush()
+        self._flush(rec)
         doc = rr.TextDocument(scene.config_markdown(c), media_type="text/markdown")
         self._static("config", doc)
         self._static_start_goal(c)

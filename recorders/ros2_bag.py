@@ -38,13 +38,23 @@ from pathlib import Path
 
 import numpy as np
 
-from fuzzygk.errors import InputError
+from fuzzygk.errors import InputError, OutputError
 from fuzzygk.frames import MapFrame, cells_to_metres, grid_to_occupancy, heading_to_yaw
 
 from .codec import STEP_NS
 from .footprint import footprint_corners
+from .outputs import why
 
-__all__ = ["TOPICS", "FRAME", "CHILD_FRAME", "check_new_bag", "plan_messages", "write_plan_bag"]
+__all__ = [
+    "CHILD_FRAME",
+    "FILE_SUFFIXES",
+    "FRAME",
+    "TOPICS",
+    "check_bag_name",
+    "check_new_bag",
+    "plan_messages",
+    "write_plan_bag",
+]
 
 FRAME = "map"
 CHILD_FRAME = "base_link"
@@ -77,6 +87,34 @@ class BagMessage:
     msg: object
 
 
+#: Suffixes of files (this project's outputs and inputs, rosbag2's storage): a bag folder
+#: named with one of them is a mistake (``--ros2-bag run.mcap`` for ``--mcap run.mcap``).
+FILE_SUFFIXES = (
+    ".mcap", ".db3", ".rrd", ".csv", ".parquet", ".png", ".pdf", ".svg", ".toml", ".json",
+    ".yaml", ".yml", ".txt", ".md", ".html",
+)  # fmt: skip
+
+
+def check_bag_name(path: str | os.PathLike, option: str | None = None) -> Path:
+    """``path`` as a Path, when its name is a folder's: not ending in one of
+    :data:`FILE_SUFFIXES` (any case).
+
+    Raises
+    ------
+    InputError
+        The name ends in a file's suffix (exit 2), naming ``option``, the suffix and what
+        a bag folder is named.
+    """
+    p = Path(path)
+    if p.suffix.lower() in FILE_SUFFIXES:
+        raise InputError(
+            f"{p}: {p.suffix!r} is a file's suffix, and a rosbag2 bag is a folder (its "
+            "MCAP file is made inside it); give a folder name without a file's suffix",
+            field=option,
+        )
+    return p
+
+
 def check_new_bag(path: str | os.PathLike) -> Path:
     """``path`` as a Path, when nothing is there yet.
 
@@ -95,7 +133,9 @@ def check_new_bag(path: str | os.PathLike) -> Path:
     return p
 
 
-def write_plan_bag(path, result, *, occupancy=None, step_ns: int = STEP_NS) -> Path:
+def write_plan_bag(
+    path, result, *, occupancy=None, step_ns: int = STEP_NS, option: str | None = None
+) -> Path:
     """Write ``result`` as a rosbag2 folder (MCAP storage, ``metadata.yaml``) at ``path``.
 
     Parameters
@@ -109,11 +149,20 @@ def write_plan_bag(path, result, *, occupancy=None, step_ns: int = STEP_NS) -> P
         its resolution and origin.
     step_ns : int
         Nanoseconds per step.
+    option : str, optional
+        The command-line option that named ``path`` (``--ros2-bag``), for error messages.
 
     Returns
     -------
     Path
         The bag folder.
+
+    Raises
+    ------
+    InputError
+        Something exists at ``path``.
+    OutputError
+        The bag could not be written (a full disk); nothing is left at ``path``.
     """
     from rosbags.interfaces import QosDurability
     from rosbags.rosbag2 import StoragePlugin, Writer
@@ -121,8 +170,11 @@ def write_plan_bag(path, result, *, occupancy=None, step_ns: int = STEP_NS) -> P
     out = check_new_bag(path)
     ts = _typestore()
     messages = plan_messages(result, occupancy=occupancy, step_ns=step_ns, types=ts.types)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    work = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        work = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    except OSError as exc:
+        raise OutputError(out, why(exc, out.parent), option=option) from None
     try:
         tmp = work / out.name  # the storage file is named after the folder
         # metadata version 8: its QoS profiles are the YAML string Humble's rosbag2 reads
@@ -142,6 +194,8 @@ def write_plan_bag(path, result, *, occupancy=None, step_ns: int = STEP_NS) -> P
                 writer.write(conns[m.topic], m.log_time, ts.serialize_cdr(m.msg, TOPICS[m.topic]))
         check_new_bag(out)
         tmp.rename(out)
+    except OSError as exc:  # a full disk: nothing is left, the work folder goes
+        raise OutputError(out, why(exc), option=option) from None
     finally:
         shutil.rmtree(work, ignore_errors=True)
     return out

@@ -76,12 +76,14 @@ def test_a_bag_folder_plans_as_a_bag(bags, capsys):
 
 
 @pytest.mark.parametrize("option", ["--mcap", "--rrd"])
-def test_the_mcap_bag_read_is_not_an_output(bags, option, capsys):
+def test_the_mcap_bag_read_is_not_an_output(bags, option, tmp_path, capsys):
+    """Given as it is to --mcap; to --rrd (which takes .rrd names only) through a link."""
     mcap, _ = bags
     before = snapshot(mcap)
-    code, out, err = run(capsys, "plan", mcap, *ENV1_M, option, mcap)
+    target = mcap if option == "--mcap" else link("symlink", mcap, tmp_path / "bag.rrd")
+    code, out, err = run(capsys, "plan", mcap, *ENV1_M, option, target)
     assert code == 2, err
-    assert f"field '{option}'" in err and "env1_map.mcap is also the bag" in err
+    assert f"field '{option}'" in err and f"{target.name} is also the bag" in err
     assert out == "" and snapshot(mcap) == before
 
 
@@ -118,8 +120,10 @@ def test_a_link_into_the_bag_folder_is_not_an_output(bags, tmp_path, kind, capsy
 def test_the_ros2_bag_clashing_with_another_output_is_refused_before_planning(
     tiny_yaml, tmp_path, capsys
 ):
-    out = tmp_path / "same"
-    code, stdout, err = run(capsys, "plan", tiny_yaml, "--ros2-bag", out, "--mcap", out)
+    out = tmp_path / "same"  # --mcap takes .mcap names only: the same path through a link
+    same = tmp_path / "same.mcap"
+    same.symlink_to(out)
+    code, stdout, err = run(capsys, "plan", tiny_yaml, "--ros2-bag", out, "--mcap", same)
     assert code == 2, err
     assert "is also the output of --ros2-bag" in err or "is also the output of --mcap" in err
     assert stdout == "" and not out.exists()
