@@ -25,6 +25,8 @@ Verdicts, the first that applies:
   a SIGTERM may end a command by its signal);
 - ``unclear``: an exit 2 or 3 whose first line does not name the file, field or option at
   fault;
+- ``wrong result``: a check after the case failed (stdout is not strict JSON, an output two
+  runs wrote at once does not read back, a resumed sweep holds a run twice);
 - ``fine``.
 
 Ctrl-C and SIGTERM go to the command's process group at a delay drawn from ``--seed``; the
