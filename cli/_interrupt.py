@@ -21,7 +21,9 @@ from contextlib import contextmanager
 @contextmanager
 def one_interrupt() -> Iterator[None]:
     """While the block runs, SIGINT raises one :class:`KeyboardInterrupt` (a SIGINT while
-    one is being handled is dropped), and an exception the block raises after a SIGINT is
+    one is being handled is dropped). One that a ctypes callback swallowed (llvmlite's, as
+    numba loads a kernel) is not printed ("Exception ignored on calling ctypes callback")
+    and is raised when the block ends; an exception the block raises after a SIGINT is
     raised as a KeyboardInterrupt (an import of a C extension that the signal interrupted
     fails with an ImportError: numpy's). Only in the main thread and over Python's default
     handler; any other handler is left alone."""
@@ -38,9 +40,17 @@ def one_interrupt() -> Iterator[None]:
         if len(got) == 1 or not isinstance(sys.exception(), KeyboardInterrupt):
             raise KeyboardInterrupt
 
+    def unraisable(info):
+        if not isinstance(info.exc_value, KeyboardInterrupt):
+            hook(info)  # a KeyboardInterrupt a ctypes callback swallowed is raised below
+
+    hook = sys.unraisablehook
     signal.signal(signal.SIGINT, handler)
+    sys.unraisablehook = unraisable
     try:
         yield
+        if got:  # a SIGINT whose KeyboardInterrupt was swallowed: the work went on to its end
+            raise KeyboardInterrupt
     except KeyboardInterrupt:
         _forget_unhandled()
         raise
@@ -50,6 +60,7 @@ def one_interrupt() -> Iterator[None]:
             raise KeyboardInterrupt from exc
         raise
     finally:
+        sys.unraisablehook = hook
         signal.signal(signal.SIGINT, signal.default_int_handler)
 
 

@@ -316,6 +316,38 @@ def test_ctrl_c_inside_exec_of_a_string_exits_130_under_python_m(tmp_path):
     assert (p.returncode, err.strip()) == (130, "fuzzygk: interrupted"), err
 
 
+def test_ctrl_c_swallowed_by_a_ctypes_callback_still_interrupts(env1_mcap, tmp_path):
+    """A KeyboardInterrupt raised inside a ctypes callback (llvmlite's, as numba loads a
+    kernel) was printed as "Exception ignored" and dropped: the command ended 0."""
+    script = tmp_path / "callback.py"
+    script.write_text(
+        textwrap.dedent(
+            f"""
+            import ctypes, os, signal, sys
+            from fuzzygk import cli
+            from fuzzygk.viewer import stats
+
+            def notify():
+                os.kill(os.getpid(), signal.SIGINT)
+                for _ in range(1000):
+                    pass
+
+            tables = stats.tables_from_mcaps
+
+            def load_a_kernel(*args, **kwargs):
+                ctypes.CFUNCTYPE(None)(notify)()
+                return tables(*args, **kwargs)
+
+            stats.tables_from_mcaps = load_a_kernel
+            sys.exit(cli.main(["analyze", {str(env1_mcap)!r}]))
+            """
+        )
+    )
+    p = _started([str(script)], tmp_path)
+    err = p.communicate(timeout=60)[1]
+    assert (p.returncode, err.strip()) == (130, "fuzzygk: interrupted"), err
+
+
 @pytest.fixture(scope="module")
 def twenty(env1_mcap, tmp_path_factory) -> list[Path]:
     folder = tmp_path_factory.mktemp("twenty")
