@@ -488,7 +488,8 @@ def _png_header(path: Path, w: int, h: int) -> Path:
 
 
 @pytest.mark.parametrize(
-    ("w", "says"), [(9000, "over the limit of 64,000,000"), (20000, "too large")]
+    ("w", "says"),
+    [(9000, "over the limit of 64,000,000"), (20000, "400,000,000 cells is over the limit")],
 )
 def test_huge_images_are_refused_before_decoding(scen, w, says, capsys):
     _png_header(scen.parent / "tiny.png", w, w)
