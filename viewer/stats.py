@@ -498,24 +498,33 @@ def check_tables_out(out, fmt, inputs) -> None:
 
 
 def write_tables(tables: dict[str, pl.DataFrame], out: str | os.PathLike, fmt: str | None = None):
-    """Write each table to its own file, each atomically.
+    """Write each table to its own file: every one aside first, then all renamed into
+    place (Ctrl-C held back for the renames), so an error or a Ctrl-C leaves the old set
+    of tables whole.
 
     ``out`` ending in ``.parquet`` or ``.csv`` (any case) names the files
     ``<stem>_<table>.<format>`` beside it; any other ``out`` without a suffix is a
     directory receiving ``<table>.<fmt>`` (``fmt`` default ``parquet``). Returns the paths
     written.
     """
+    import contextlib
+
     from fuzzygk.recorders.outputs import atomic
+
+    from .report import _sigint_held
 
     o, fmt, folder = tables_layout(out, fmt)
     targets = _table_targets(o, fmt, folder, tables)
-    for t, path in targets.items():
-        df = tables[t]
-        with atomic(path, option="--out") as tmp:
+    with contextlib.ExitStack() as stack:
+        for t, path in targets.items():
+            tmp = stack.enter_context(atomic(path, option="--out"))
             if fmt == "csv":
-                df.write_csv(tmp)
+                tables[t].write_csv(tmp)
             else:
-                df.write_parquet(tmp)
+                tables[t].write_parquet(tmp)
+        written = stack.pop_all()  # renamed below, all at once
+    with _sigint_held():
+        written.close()
     return list(targets.values())
 
 

@@ -140,6 +140,28 @@ def test_an_error_while_drawing_leaves_the_old_report_and_no_temporary_folder(
     assert sorted(os.listdir(tmp_path)) == ["in", "rep"]
 
 
+def test_ctrl_c_while_analyze_writes_its_tables_leaves_the_old_tables(
+    env1_mcap, tmp_path, monkeypatch, capsys
+):
+    import polars as pl
+
+    out = tmp_path / "tables"
+    assert run(capsys, "analyze", env1_mcap, "--out", out, "--threshold", "0.1")[0] == 0
+    old = snapshot(out)
+    write, calls = pl.DataFrame.write_parquet, []
+
+    def interrupted(self, *args, **kwargs):
+        calls.append(1)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return write(self, *args, **kwargs)
+
+    monkeypatch.setattr(pl.DataFrame, "write_parquet", interrupted)
+    code, _, err = run(capsys, "analyze", env1_mcap, "--out", out, "--threshold", "0.5")
+    assert (code, err.strip()) == (130, "fuzzygk: interrupted")
+    assert snapshot(out) == old  # the first two tables (other numbers) were not renamed in
+
+
 # -- thresholds and counts ----------------------------------------------------------------
 @pytest.mark.parametrize("value", ["2", "nan", "-1", "1.5", "inf", "-inf"])
 @pytest.mark.parametrize("command", ["explain", "analyze", "report"])
