@@ -86,7 +86,14 @@ def open_recording(
 
     p = Path(path)
     if not p.is_file():
-        raise InputError("no such recording file", source=str(p))
+        what = (
+            "no such recording file"
+            if not p.exists()
+            else "a folder, not a recording file (give its .mcap files)"
+            if p.is_dir()
+            else f"{_kind(p)}, not a recording file: give an .mcap file"
+        )
+        raise InputError(what, source=str(p))
     rec = read_recording(p)
     loaded = Loaded(**{f.name: getattr(rec, f.name) for f in dataclasses.fields(rec)})
     if steps_required:
@@ -107,6 +114,18 @@ def _steps_used(rec: Loaded) -> str:
         return ""
     lo, hi = int(st["step"].min()), int(st["step"].max())
     return f"\n  the {st.height} steps read ({lo} to {hi}) are used; the rest is lost"
+
+
+def _kind(p: Path) -> str:
+    """What stands at ``p`` that is neither a file nor a folder, in words."""
+    import stat
+
+    mode = p.stat().st_mode
+    if stat.S_ISFIFO(mode):
+        return "a FIFO (named pipe)"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device"
+    return "a socket" if stat.S_ISSOCK(mode) else "not a regular file"
 
 
 def require_steps(rec: Recording):

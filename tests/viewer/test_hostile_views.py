@@ -237,6 +237,18 @@ def test_another_programs_mcap_is_not_a_fuzzygk_recording(command, kind, tmp_pat
     assert sorted(os.listdir(tmp_path)) == ["other.mcap"]  # no report folder, no .rrd
 
 
+@pytest.mark.parametrize("command", COMMANDS)
+def test_a_folder_or_a_fifo_given_as_a_recording_is_named_as_such(command, tmp_path, capsys):
+    folder, fifo = tmp_path / "runs", tmp_path / "pipe.mcap"
+    folder.mkdir()
+    os.mkfifo(fifo)
+    for path, said in ((folder, "a folder, not a recording file"), (fifo, "a FIFO")):
+        code, out, err = run(capsys, *argv_of(command, path, tmp_path))
+        assert (code, out) == (2, "")
+        line = one_line(err)
+        assert str(path) in line and said in line and "no such" not in line
+
+
 def _cut(src: Path, dst: Path, fraction: float) -> Path:
     data = src.read_bytes()
     dst.write_bytes(data[: int(len(data) * fraction)])
