@@ -405,13 +405,38 @@ def lazy_guide_end(state, found, start, start_heading, r):
 
 
 @njit
+def lazy_guide_first(grid, clearance, nodes, radius, spacing, start, goal, start_heading, r,
+                     bucket, prune_checks, budget):  # fmt: skip
+    """A lazy guide search started (:func:`lazy_guide_begin`) and run for at most ``budget``
+    passes and segment tests (:func:`lazy_guide_step`), in one call: a search that ends
+    within it loads and runs one kernel. Returns ``(found, path, cost, length, turning,
+    state)``: the path and costs of :func:`lazy_guide_end` unless ``found`` is
+    :data:`PAUSED` (then empty and infinite: go on with ``state``)."""
+    state = lazy_guide_begin(nodes, goal, bucket)
+    found = np.int64(-1)
+    if start == goal:  # already there
+        found = np.int64(-4)
+    else:
+        found, state = lazy_guide_step(
+            grid, clearance, nodes, radius, spacing, start, start_heading, r, prune_checks,
+            state, budget,
+        )  # fmt: skip
+    if found == -4:
+        path = np.full(1, start, dtype=np.int64)
+        return found, path, 0.0, 0.0, 0.0, state
+    if found == PAUSED:
+        return found, np.empty(0, dtype=np.int64), np.inf, np.inf, np.inf, state
+    path, cost, length, turning = lazy_guide_end(state, found, start, start_heading, r)
+    return found, path, cost, length, turning, state
+
+
+@njit
 def lazy_guide_kernel(
     grid, clearance, nodes, radius, spacing, start, goal, start_heading, r, bucket, prune_checks
 ):
     """The minimum of :func:`fuzzygk._graph_kernels.guide_kernel` on the visibility graph
     of ``nodes``, testing only the pairs the search needs (see the module docstring): the
-    search of :func:`lazy_guide_begin`, :func:`lazy_guide_step` and :func:`lazy_guide_end`
-    in one call.
+    search of :func:`lazy_guide_first` with no limit, in one call.
 
     Returns
     -------
@@ -422,15 +447,8 @@ def lazy_guide_kernel(
         states expanded, pairs tested with :func:`segment_clear_kernel`, nodes that have
         been current, continuations pushed, relaxations, states pushed, stale heap entries
     """
-    state = lazy_guide_begin(nodes, goal, bucket)
-    vis, stats = state[0], state[1]
-    if start == goal:
-        return np.full(1, start, dtype=np.int64), 0.0, 0.0, 0.0, vis, stats
-    found = PAUSED
-    while found == PAUSED:
-        found, state = lazy_guide_step(
-            grid, clearance, nodes, radius, spacing, start, start_heading, r, prune_checks,
-            state, 1 << 62,
-        )  # fmt: skip
-    path, cost, length, turning = lazy_guide_end(state, found, start, start_heading, r)
-    return path, cost, length, turning, vis, stats
+    _, path, cost, length, turning, state = lazy_guide_first(
+        grid, clearance, nodes, radius, spacing, start, goal, start_heading, r, bucket,
+        prune_checks, 1 << 62,
+    )  # fmt: skip
+    return path, cost, length, turning, state[0], state[1]

@@ -250,7 +250,8 @@ def _lazy_guide(c, g, robot: Robot, nd, h, bucket: float = lz.DETOUR_BUCKET, giv
     that is finite or None (free).
 
     The search runs in slices of :data:`SLICE_WORK` passes and segment tests
-    (:func:`fuzzygk._lazy_kernels.lazy_guide_step`), so that Python sees Ctrl-C between
+    (:func:`fuzzygk._lazy_kernels.lazy_guide_first`, then
+    :func:`~fuzzygk._lazy_kernels.lazy_guide_step`), so that Python sees Ctrl-C between
     them (numba's code does not); the answer does not depend on the slicing. ``give_up``,
     when given, is called once if the first slice did not end the search: when it returns
     True the search stops there, the goal not found."""
@@ -263,9 +264,7 @@ def _lazy_guide(c, g, robot: Robot, nd, h, bucket: float = lz.DETOUR_BUCKET, giv
         st = np.zeros(7, dtype=np.int64)
         guide = GuideSequence(nd[path].copy(), path, 0.0, 0.0, 0.0, found=True)
     else:
-        state = lz.lazy_guide_begin(nd, GOAL_INDEX, bucket)
-        found, state = _sliced_search(g, c, nd, 0.5 * robot.width, h, r, state, give_up)
-        path, _, length, turning = lz.lazy_guide_end(state, found, START_INDEX, h, r)
+        path, length, turning, state = _sliced_search(g, c, nd, robot, h, bucket, give_up)
         vis, st = state[0], state[1]
         guide = _guide_record(nd, path, length, turning)
     keys = ("expanded", "pair_tests", "current_nodes", "continuations", "relaxations")
@@ -290,19 +289,28 @@ def _interrupt_as_such():
         raise
 
 
-def _sliced_search(g, c, nd, radius, h, r, state, give_up):
-    """The lazy search of ``state`` run to its end in slices (:func:`_lazy_guide`); returns
-    (the state into the goal, or -1: none, or given up; the search's state)."""
-    found, first = lz.PAUSED, True
+def _sliced_search(g, c, nd, robot: Robot, h: float, bucket: float, give_up):
+    """The lazy search run to its end in slices (:func:`_lazy_guide`): the first slice and
+    the search's start in one kernel (:func:`fuzzygk._lazy_kernels.lazy_guide_first`), the
+    next ones each in a call of its own. Returns ``(path, length, turning, state)``, the
+    path empty when the goal was not found (or the search given up)."""
+    radius, r = 0.5 * robot.width, float(robot.min_turning_radius)
+    with _interrupt_as_such():
+        found, path, _, length, turning, state = lz.lazy_guide_first(
+            g, c, nd, radius, SAMPLE_SPACING, START_INDEX, GOAL_INDEX, h, r, bucket, True,
+            SLICE_WORK,
+        )  # fmt: skip
+    if found != lz.PAUSED:
+        return path, length, turning, state
+    if give_up is not None and give_up():
+        return np.empty(0, dtype=np.int64), math.inf, math.inf, state
     while found == lz.PAUSED:
         with _interrupt_as_such():
             found, state = lz.lazy_guide_step(
                 g, c, nd, radius, SAMPLE_SPACING, START_INDEX, h, r, True, state, SLICE_WORK
             )
-        if found == lz.PAUSED and first and give_up is not None and give_up():
-            return -1, state
-        first = False
-    return found, state
+    path, _, length, turning = lz.lazy_guide_end(state, found, START_INDEX, h, r)
+    return path, length, turning, state
 
 
 class Reach(NamedTuple):
