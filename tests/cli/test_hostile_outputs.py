@@ -150,6 +150,18 @@ def test_a_kept_partial_stops_a_plan_before_any_recording_starts(tiny_yaml, tmp_
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r.rrd.partial"]
 
 
+def test_replay_does_not_write_over_a_kept_partial(tiny_yaml, tmp_path, capsys):
+    mcap = tmp_path / "r.mcap"
+    code, _, err = run(capsys, "plan", tiny_yaml, "--mcap", mcap, "--no-timings")
+    assert code == 0, err
+    partial = tmp_path / "replay.rrd.partial"
+    partial.write_bytes(b"kept")
+    code, out, err = run(capsys, "replay", mcap, "--rrd", tmp_path / "replay.rrd")
+    assert code == 3, err
+    assert f"{partial} exists" in error_line(err) and partial.read_bytes() == b"kept"
+    assert not (tmp_path / "replay.rrd").exists() and out == ""
+
+
 # -- a failed write names the partial file it keeps -----------------------------------------
 
 
