@@ -29,7 +29,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from .formats import FIGURE_FORMATS
-from .page import CSS, SUMMARY, number, png_bytes
+from .page import CSS, SUMMARY, number, png_bytes, sigint_held
 
 #: Formats of the figure files (the page embeds PNG).
 FORMATS = FIGURE_FORMATS
@@ -348,13 +348,13 @@ def built_aside(out: str | os.PathLike) -> Iterator[Path]:
     try:
         yield stage
     except BaseException:
-        with _sigint_held():
+        with sigint_held():
             shutil.rmtree(stage, ignore_errors=True)
             for d in made:  # innermost first; only while empty
                 with contextlib.suppress(OSError):
                     d.rmdir()
         raise
-    with _sigint_held():
+    with sigint_held():
         _move_in(stage, out)
 
 
@@ -404,23 +404,3 @@ def _move_in(stage: Path, out: Path) -> None:
                 option="--out",
             ) from None
     shutil.rmtree(stage, ignore_errors=True)
-
-
-@contextlib.contextmanager
-def _sigint_held() -> Iterator[None]:
-    """Hold SIGINT back for the block, then act on it (in the main thread; elsewhere
-    Python delivers no signal anyway)."""
-    import signal
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    got = []
-    old = signal.signal(signal.SIGINT, lambda *a: got.append(a))
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, old)
-    if got and callable(old):
-        old(*got[0])

@@ -511,7 +511,7 @@ def write_tables(tables: dict[str, pl.DataFrame], out: str | os.PathLike, fmt: s
 
     from fuzzygk.recorders.outputs import atomic
 
-    from .report import _sigint_held
+    from .page import sigint_held
 
     o, fmt, folder = tables_layout(out, fmt)
     targets = _table_targets(o, fmt, folder, tables)
@@ -523,7 +523,7 @@ def write_tables(tables: dict[str, pl.DataFrame], out: str | os.PathLike, fmt: s
             else:
                 tables[t].write_parquet(tmp)
         written = stack.pop_all()  # renamed below, all at once
-    with _sigint_held():
+    with sigint_held():
         written.close()
     return list(targets.values())
 
