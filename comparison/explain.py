@@ -36,12 +36,14 @@ _KINDS = (
     (re.compile(r"^stalled"), "stalled"),
     (re.compile(r"^step budget"), "step budget"),
     (re.compile(r"guide sequence"), "no guide sequence"),
+    (re.compile(r"not reachable from the start"), "goal not reachable"),
 )
 _AT_STEP = re.compile(r"at step (\d+)")
 
 
 def failure_kind(reason: str) -> str:
-    """``boxed in``, ``stalled``, ``step budget``, ``no guide sequence``, or the reason's
+    """``boxed in``, ``stalled``, ``step budget``, ``no guide sequence``, ``goal not
+    reachable`` (the reach test closed the goal off), or the reason's
     text before its first colon."""
     for pattern, kind in _KINDS:
         if pattern.search(reason):
@@ -95,6 +97,8 @@ def _limit(kind: str, stats: dict, end_speed: float, robot, top, he: float) -> s
     turn = math.degrees(robot.turn_limit(end_speed))
     if kind == "no guide sequence":
         return "footprint: no guide sequence the footprint fits"
+    if kind == "goal not reachable":
+        return "footprint: no way from start to goal as wide as the robot"
     if stats["rows"].size == 0:
         return (
             f"start: no clear first step from speed {end_speed:g} (at least {floor:g}, "

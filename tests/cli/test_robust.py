@@ -37,7 +37,7 @@ robot: {length: 4, width: 4, max_speed: 4, max_acceleration: 1.5, max_rotation_d
 
 
 def write_walled(directory):
-    """A scenario whose goal lies in a closed room: it fails, with no guide sequence."""
+    """A scenario whose goal lies in a closed room: it fails: the reach test finds the goal closed off."""
     from PIL import Image
 
     g = np.zeros((30, 40), np.uint8)
@@ -64,12 +64,12 @@ def test_robustness_report_parquet_markdown_and_failure_figures(tmp_path, moving
     text = capsys.readouterr().out
     assert "room-32-32-4: 2 scenarios (scale 8, 4 x 4 robot)" in text
     assert "[NOT met] success >= 99 %" in text and "score " in text
-    assert "walled: no guide sequence at step 1; footprint" in text
+    assert "walled: goal not reachable at step 1; footprint: no way" in text
     assert (figs / "walled.png").exists() and str(figs / "walled.png") in text
     report = md.read_text()
     assert report.startswith("`the command`\n\n- room-32-32-4: 2 scenarios (scale 8")
     assert "| walled | x1 | 0/1 | 0 / 0 / 1 |" in report
-    assert "- walled: no guide sequence at step 1" in report
+    assert "- walled: goal not reachable at step 1" in report
 
 
 def test_the_markdown_names_a_fuzzygk_command_line_only(monkeypatch):

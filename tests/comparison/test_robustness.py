@@ -94,7 +94,7 @@ def test_run_cases_one_row_per_plan(small, den, tmp_path):
 
 
 def boxed_small():
-    """The small scenario of conftest with a goal walled in: no guide sequence."""
+    """The small scenario of conftest with a goal walled in: not reachable."""
     g = np.zeros((30, 40), np.uint8)
     g[0:16, 24:40] = 1
     g[2:14, 26:38] = 0  # a closed 12 x 12 room: the robot fits there, but cannot get in
@@ -114,7 +114,7 @@ def test_a_failure_is_explained_with_its_step_rules_and_limit(small, tmp_path):
     assert why["limit"] and why["text"].startswith("step budget at step 6; ")
     walled = run_cases(shipped_cases([boxed_small()]), warm_up=False, plot_dir=tmp_path)
     row = walled.row(0, named=True)
-    assert not row["success"] and row["kind"] == "no guide sequence"
+    assert not row["success"] and row["kind"] == "goal not reachable"
     assert row["limit"].startswith("footprint") and row["optimum_length"] is None
     assert (tmp_path / "walled.png").stat().st_size > 1000 and row["plot"].endswith("walled.png")
 
