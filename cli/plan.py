@@ -256,7 +256,8 @@ def run(args) -> int:
     summ = _summary_dict(res)
     if args.json:
         summ["table"] = _table_rows(res.table)
-        why = REACTIVE if args.reactive else NO_GUIDE
+        # no guide cost: the reactive planner has none, else the guide search found none
+        why = REACTIVE if args.reactive else (res.reason if not res.success else NO_GUIDE)
         print(dumps_strict(summ, {"guide_cost": why}))
     else:
         _print_table(res.table, args.rows)

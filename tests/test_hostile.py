@@ -154,26 +154,38 @@ def test_a_system_error_without_ctrl_c_is_a_bug(monkeypatch):
 @pytest.mark.parametrize(
     ("option", "target"),
     [
-        ("--mcap", "tiny.yaml"),
-        ("--rrd", "tiny.yaml"),
-        ("--table", "tiny.png"),
+        ("--mcap", "tiny.mcap"),
+        ("--rrd", "tiny.rrd"),
+        ("--table", "tiny.csv"),
         ("--plot", "tiny.png"),
-        ("--mcap", "link.yaml"),
-        ("--mcap", "hard.yaml"),
+        ("--mcap", "link.mcap"),
+        ("--mcap", "hard.mcap"),
     ],
 )
 def test_plan_never_overwrites_its_inputs(scen, option, target, capsys):
+    """Each output names an input under a suffix the option takes: the scenario through a
+    symlink (tiny.mcap, tiny.rrd), a symlink to a symlink (link.mcap), a hard link
+    (hard.mcap), the map image itself (--plot) and through a symlink (tiny.csv)."""
     folder = scen.parent
     (folder / "link.yaml").symlink_to(scen)
-    os.link(scen, folder / "hard.yaml")
-    if option in ("--table", "--plot"):  # a suffix the option takes, naming the map image
-        (folder / "tiny.csv").symlink_to(folder / "tiny.png")
-        target = "tiny.csv" if option == "--table" else target
+    (folder / "link.mcap").symlink_to(folder / "link.yaml")
+    os.link(scen, folder / "hard.mcap")
+    (folder / "tiny.mcap").symlink_to(scen)
+    (folder / "tiny.rrd").symlink_to(scen)
+    (folder / "tiny.csv").symlink_to(folder / "tiny.png")
     before = snapshot(folder)
     code, out, err = run(capsys, "plan", scen, option, folder / target)
     assert code == 2, err
     assert "would destroy the input" in err and "Traceback" not in err
     assert snapshot(folder) == before
+
+
+@pytest.mark.parametrize(("option", "target"), [("--mcap", "tiny.yaml"), ("--rrd", "tiny.png")])
+def test_an_input_under_another_suffix_is_refused_by_its_suffix(scen, option, target, capsys):
+    before = snapshot(scen.parent)
+    code, _, err = run(capsys, "plan", scen, option, scen.parent / target)
+    assert code == 2 and "unknown suffix" in err and "Traceback" not in err
+    assert snapshot(scen.parent) == before
 
 
 def test_rule_base_and_two_outputs_clash(scen, capsys):
@@ -183,10 +195,14 @@ def test_rule_base_and_two_outputs_clash(scen, capsys):
     shutil.copy(default_rulebase_path(), rb)
     before = snapshot(scen.parent)
     assert run(capsys, "plan", scen, "--rule-base", rb, "--plot", rb.with_suffix(".png"))[0] == 0
-    code, _, err = run(capsys, "plan", scen, "--rule-base", rb, "--mcap", rb)
+    (scen.parent / "rules.mcap").symlink_to(rb)
+    code, _, err = run(
+        capsys, "plan", scen, "--rule-base", rb, "--mcap", scen.parent / "rules.mcap"
+    )
     assert code == 2 and "the rule base" in err
-    both = scen.parent / "a.x"
-    code, _, err = run(capsys, "plan", scen, "--mcap", both, "--rrd", both)
+    both = scen.parent / "a.mcap"
+    (scen.parent / "a.rrd").symlink_to(both)
+    code, _, err = run(capsys, "plan", scen, "--mcap", both, "--rrd", scen.parent / "a.rrd")
     assert code == 2 and "also the output of --mcap" in err
     after = snapshot(scen.parent)
     assert {k: v for k, v in after.items() if k in before} == before
@@ -387,7 +403,7 @@ def test_unreachable_goal_is_strict_json(command, tmp_path, capsys):
     assert code == 1
     doc = strict_json(out)
     key = "cost" if command == "guide" else "guide_cost"
-    assert doc[key] is None and "cannot be reached" in doc[f"{key}_reason"]
+    assert doc[key] is None and "not reachable from the start" in doc[f"{key}_reason"]
 
 
 def test_reactive_plan_is_strict_json(scen, capsys):
@@ -614,6 +630,7 @@ def test_a_full_disk_is_one_line_exit_3_and_keeps_the_old_file(
     code, out, err = run(capsys, "plan", scen, "--mcap", keep)
     assert code == 3, err
     assert (
-        err.splitlines()[-1] == f"fuzzygk: error: cannot write {keep}: no space left on the device"
+        err.splitlines()[-1] == f"fuzzygk: error: cannot write --mcap {keep}: no space left on "
+        f"the device; the recording so far stays in {keep}.partial"
     )
     assert "Traceback" not in err and keep.read_bytes() == data
