@@ -135,12 +135,12 @@ def _interrupt_in(exc: BaseException) -> bool:
     surfaces as ``SystemError: ... returned a result with an exception set``, and during a
     kernel's compilation as ``RuntimeError: no compiled object yet ...``, each with the
     KeyboardInterrupt as its context (or cause)."""
-    seen = 0
-    while exc is not None and seen < 16:
+    seen = set()  # the whole chain (a kernel returning many arrays nests one per array)
+    while exc is not None and id(exc) not in seen:
         if isinstance(exc, KeyboardInterrupt):
             return True
+        seen.add(id(exc))
         exc = exc.__cause__ or exc.__context__
-        seen += 1
     return False
 
 
@@ -284,12 +284,15 @@ def main(argv=None) -> int:
 
 
 def _run(argv) -> int:
+    from ._interrupt import one_interrupt
+
     try:
         args = build_parser().parse_args(argv)
-        if getattr(args, "command", None) in _COMPILING:
-            with _say_if_compiling():
-                return int(args.func(args) or 0)
-        return int(args.func(args) or 0)
+        with one_interrupt():  # one KeyboardInterrupt per Ctrl-C, in every command
+            if getattr(args, "command", None) in _COMPILING:
+                with _say_if_compiling():
+                    return int(args.func(args) or 0)
+            return int(args.func(args) or 0)
     except OutputError as exc:
         print(f"fuzzygk: error: {exc}", file=sys.stderr)
         return exitcodes.OUTPUT

@@ -1,5 +1,6 @@
-"""Ctrl-C as one :class:`KeyboardInterrupt` in the commands that run Polars queries
-(``analyze``, ``report``, ``explain``, ``replay``).
+"""Ctrl-C as one :class:`KeyboardInterrupt`: the command line runs every command under
+:func:`one_interrupt`, and so do the ``run`` functions of the commands that run Polars
+queries (``analyze``, ``report``, ``explain``, ``replay``) when called on their own.
 
 With Python's own SIGINT handler in place, a SIGINT that lands inside a Polars query
 (``pl.read_ndjson``, ``LazyFrame.collect``; polars 2.2) raises twice: Polars stops the

@@ -141,6 +141,54 @@ def test_ctrl_c_inside_a_kernel_is_an_interrupt(error, monkeypatch, capsys):
     assert run(capsys, "guide", MAPS / "env1.yaml")[::2] == (130, "fuzzygk: interrupted\n")
 
 
+def test_ctrl_c_under_a_long_chain_of_errors_is_an_interrupt(monkeypatch, capsys):
+    """A kernel returning many arrays, stopped by Ctrl-C, nests one SystemError per array
+    (23 deep in the guide search): the whole chain is searched for the KeyboardInterrupt."""
+
+    def cmd(args):
+        def nest(depth):
+            if depth == 0:
+                raise KeyboardInterrupt
+            try:
+                nest(depth - 1)
+            except BaseException:
+                raise SystemError(f"returned a result with an exception set ({depth})")  # noqa: B904
+
+        nest(40)
+
+    monkeypatch.setattr(guide_cli, "run", cmd)
+    assert run(capsys, "guide", MAPS / "env1.yaml")[::2] == (130, "fuzzygk: interrupted\n")
+
+
+@pytest.mark.parametrize("delay", [1.0, 1.5, 2.0, 4.0])
+def test_ctrl_c_during_a_plan_exits_130_under_python_m(tmp_path, delay):
+    """``python -m fuzzygk.cli plan``, Ctrl-C while it imports, loads its kernels or steps:
+    exit 130 and one line. Not exit 0 with a traceback (a KeyboardInterrupt that llvmlite's
+    ctypes callback swallowed while numba loaded a kernel: the plan went on to its end), nor
+    death by SIGINT (CPython's choice after a KeyboardInterrupt raised in exec'd code)."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    np.save(tmp_path / "free.npy", np.zeros((40, 40), np.uint8))
+    slow = ["free.npy", "--start", "5", "5", "--goal", "35", "35", "--length", "2", "--width"]
+    slow += ["2", "--max-speed", "0.01", "--max-acceleration", "0.01", "--rows", "0"]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "fuzzygk.cli", "plan", *slow, "--mcap", "r.mcap"],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    time.sleep(delay)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, (proc.returncode, err[-800:])
+    assert err.splitlines()[-1] == "fuzzygk: interrupted" and "Traceback" not in err
+
+
 def test_a_system_error_without_ctrl_c_is_a_bug(monkeypatch):
     def other(args):
         raise SystemError("a real bug")
