@@ -8,6 +8,7 @@ import math
 import sys
 from pathlib import Path
 
+from fuzzygk.checks import check_count
 from fuzzygk.errors import InputError
 from fuzzygk.jsonout import dumps_strict
 from fuzzygk.viewer.formats import TABLE_FORMATS, suffix_format
@@ -226,6 +227,7 @@ def run(args) -> int:
     if args.max_steps is not None and args.max_steps < 1:
         raise InputError(f"{args.max_steps} must be a whole number >= 1", field="--max-steps")
     check_suffixes(args)
+    check_count(args.rows, "--rows", minimum=0)
     scn, occupancy = scenario_and_map(args)
     params = PlannerParams(use_guide=not args.reactive, max_steps=args.max_steps)
     fuzzy = _rule_base(args.rule_base)

@@ -211,6 +211,16 @@ def _samples_arg(text: str) -> int:
     return n
 
 
+def _seed_arg(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        n = -1
+    if not 0 <= n < 2**32:
+        raise argparse.ArgumentTypeError(f"{text!r} must be a whole number from 0 to 2**32 - 1")
+    return n
+
+
 def _tolerance_arg(text: str) -> float:
     try:
         t = float(text)
@@ -242,7 +252,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         metavar="N",
         help=f"sampled inputs (default {SAMPLES})",
     )
-    c.add_argument("--seed", type=int, default=0, help="of the samples (default 0)")
+    c.add_argument("--seed", type=_seed_arg, default=0, help="of the samples (default 0)")
     c.add_argument(
         "--tolerance",
         type=_tolerance_arg,

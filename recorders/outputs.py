@@ -36,9 +36,12 @@ from fuzzygk.errors import InputError, OutputError
 __all__ = [
     "FAILED_TAG",
     "PARTIAL_SUFFIX",
+    "aside_path",
     "atomic",
+    "check_name_length",
     "check_no_partial",
     "check_outputs",
+    "check_replaceable",
     "commit_partial",
     "failed_output",
     "failed_path",
@@ -180,6 +183,7 @@ def refuse_special(path: str | os.PathLike, option: str | None, *, folder: bool 
 
 
 def _check_writable(path: Path, option: str, *, folder: bool) -> None:
+    check_name_length(path, option)
     if folder:
         if path.exists() and not path.is_dir():
             raise OutputError(path, "it is a file, not a folder", option=option)
@@ -187,15 +191,129 @@ def _check_writable(path: Path, option: str, *, folder: bool) -> None:
     else:
         if path.is_dir():
             raise OutputError(path, "it is a folder; give a file name", option=option)
+        check_replaceable(path, option)
         where = path.parent
     up = _existing_folder(where, path, option)
     try:  # the one reliable test of "can I create a file here" (as root, too)
-        probe = up / f".{path.name}.{secrets.token_hex(4)}.probe"
+        probe = aside_path(up / path.name, ".probe")
         fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
         os.close(fd)
         probe.unlink()
     except OSError as exc:
         raise OutputError(path, _why(exc, up), option=option) from None
+
+
+#: FS_IOC_GETFLAGS (Linux) and its immutable and append-only flags (chattr +i, +a).
+_GETFLAGS, _FIXED = 0x80086601, 0x10 | 0x20
+
+
+def check_replaceable(path: str | Path, option: str | None) -> None:
+    """An existing file at ``path`` can be written and replaced: it is not immutable or
+    append-only (``chattr +i`` / ``+a``, which stop root too), nor another user's file in a
+    sticky folder (``/tmp``).
+
+    Raises
+    ------
+    OutputError
+        Naming ``option`` and why (exit 3).
+    """
+    import os
+    import stat
+    import sys
+
+    p = Path(path)
+    try:
+        st = p.stat()
+    except OSError:
+        return  # nothing there
+    if not stat.S_ISREG(st.st_mode):
+        return
+    if sys.platform.startswith("linux"):
+        import fcntl
+        import struct
+
+        flags = 0
+        try:
+            fd = os.open(p, os.O_RDONLY | os.O_NONBLOCK)
+            try:
+                buf = fcntl.ioctl(fd, _GETFLAGS, struct.pack("l", 0))
+                flags = struct.unpack("l", buf)[0]
+            finally:
+                os.close(fd)
+        except OSError:
+            pass  # unreadable, or a file system without such flags
+        if flags & _FIXED:
+            raise OutputError(
+                p,
+                "it is immutable or append-only (chattr +i or +a), which stops root too; "
+                "lift that (chattr -i -a) or choose another file",
+                option=option,
+            )
+    try:
+        up = p.parent.stat()
+    except OSError:
+        return
+    me = os.geteuid()
+    if up.st_mode & stat.S_ISVTX and me not in (0, st.st_uid, up.st_uid):
+        raise OutputError(
+            p,
+            f"it is another user's file in the sticky folder {p.parent}: it cannot be replaced",
+            option=option,
+        )
+
+
+#: The longest file name most file systems take (bytes), when the folder cannot say.
+NAME_MAX = 255
+
+
+def name_max(folder: Path) -> int:
+    """The longest file name ``folder``'s file system takes, in bytes (:data:`NAME_MAX` when
+    it cannot be asked)."""
+    try:
+        return int(os.pathconf(folder, "PC_NAME_MAX"))
+    except (OSError, ValueError, AttributeError):
+        return NAME_MAX
+
+
+def check_name_length(path: Path, option: str | None) -> None:
+    """``path``'s name leaves room for what is written beside it (``NAME.partial`` while a
+    recording streams, ``NAME.failed.SUFFIX`` after a failed plan).
+
+    Raises
+    ------
+    OutputError
+        The name is too long for its folder's file system (exit 3).
+    """
+    up = path.parent
+    while not _is_dir(up) and up != up.parent:
+        up = up.parent
+    limit = name_max(up) - max(len(PARTIAL_SUFFIX), len(FAILED_TAG))
+    size = len(os.fsencode(path.name))
+    if size > limit:
+        raise OutputError(
+            path.parent / (path.name[:40] + "..."),
+            f"its name is {size} bytes; at most {limit} here (the file system takes "
+            f"{limit + max(len(PARTIAL_SUFFIX), len(FAILED_TAG))}, and room is kept for "
+            f"{PARTIAL_SUFFIX} and {FAILED_TAG} beside it)",
+            option=option,
+        )
+
+
+def _is_dir(path: Path) -> bool:
+    try:
+        return path.is_dir()
+    except OSError:  # a name too long to ask about
+        return False
+
+
+def aside_path(target: Path, tag: str) -> Path:
+    """A new hidden name beside ``target`` ending in ``tag``: ``.NAME.<hex>TAG``, or
+    ``.fuzzygk-<hex>TAG`` when that would be too long a name."""
+    token = secrets.token_hex(4)
+    name = f".{target.name}.{token}{tag}"
+    if len(os.fsencode(name)) > name_max(target.parent if _is_dir(target.parent) else Path(".")):
+        name = f".fuzzygk-{token}{tag}"
+    return target.with_name(name)
 
 
 def _existing_folder(where: Path, path: Path, option: str) -> Path:
@@ -245,7 +363,7 @@ def atomic(path: str | os.PathLike, *, option: str | None = None) -> Iterator[Pa
     """
     target = Path(path)
     refuse_special(target, option)
-    tmp = target.with_name(f".{target.name}.{secrets.token_hex(4)}.tmp{target.suffix}")
+    tmp = aside_path(target, f".tmp{target.suffix}")
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
         os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))

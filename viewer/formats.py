@@ -28,7 +28,11 @@ def suffix_format(path: Path | None, formats, option: str) -> str | None:
     """
     if path is None:
         return None
-    if path.is_dir():
+    try:
+        folder = path.is_dir()
+    except OSError:  # a name too long to ask about: the output checks say so
+        folder = False
+    if folder:
         raise OutputError(path, "it is a folder; give a file name", option=option)
     fmt = path.suffix.lower().lstrip(".")
     if fmt not in formats:
