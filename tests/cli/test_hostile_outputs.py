@@ -283,7 +283,6 @@ def test_explain_plot_takes_figure_names_only(tmp_path, monkeypatch, capsys):
 FULL = Path("/dev/full")
 
 
-@pytest.mark.skipif(not FULL.exists(), reason="no /dev/full here")
 @pytest.mark.parametrize(
     "argv",
     [
@@ -311,7 +310,6 @@ def test_standard_output_on_a_full_disk_is_exit_3_and_one_line(tiny_yaml, argv):
     assert done.stderr == "fuzzygk: error: cannot write standard output: No space left on device\n"
 
 
-@pytest.mark.skipif(not FULL.exists(), reason="no /dev/full here")
 def test_explain_json_on_a_full_disk_is_exit_3(tiny_yaml, tmp_path, capsys):
     mcap = tmp_path / "r.mcap"
     code, _, err = run(capsys, "plan", tiny_yaml, "--mcap", mcap, "--no-timings")
