@@ -8,7 +8,10 @@ are not numbers here.
 from __future__ import annotations
 
 import math
+import os
 import reprlib
+import stat
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -25,6 +28,11 @@ __all__ = [
     "check_seed",
     "nearest_cell",
     "short_repr",
+    "file_kind",
+    "check_input_file",
+    "read_input_bytes",
+    "read_input_text",
+    "parse_guard",
 ]
 
 _NUMBER_TYPES = (int, float, np.integer, np.floating)
@@ -185,3 +193,134 @@ def short_repr(value) -> str:
 
 
 _short = short_repr
+
+
+# -- input files ------------------------------------------------------------------------------
+#: What stands at a path that is not a regular file, in words (``os.stat`` mode tests).
+_KINDS = (
+    (stat.S_ISDIR, "a folder"),
+    (stat.S_ISFIFO, "a FIFO"),
+    (stat.S_ISCHR, "a character device"),
+    (stat.S_ISBLK, "a block device"),
+    (stat.S_ISSOCK, "a socket"),
+)
+
+
+def file_kind(mode: int) -> str:
+    """``"a FIFO"``, ``"a folder"``, ``"a character device"`` ... for an ``st_mode`` that is
+    not a regular file's (``"a regular file"`` for one)."""
+    if stat.S_ISREG(mode):
+        return "a regular file"
+    return next((kind for test, kind in _KINDS if test(mode)), "not a file")
+
+
+def check_input_file(
+    path: str | os.PathLike,
+    source: str | None = None,
+    *,
+    error: type[InputError] = InputError,
+    referenced_by: str | None = None,
+    allow_empty: bool = False,
+) -> os.stat_result:
+    """Refuse an input ``path`` that is missing, not a regular file or empty, from its
+    ``stat`` alone: a FIFO or a device is never opened (opening a FIFO blocks, reading
+    ``/dev/zero`` never ends).
+
+    ``referenced_by`` names the file that named this one (a map_server YAML's image).
+
+    Raises
+    ------
+    InputError (or ``error``)
+        Naming ``source`` (default ``path``) and the problem: ``file not found``, ``is a
+        FIFO, not a regular file``, ``file is empty`` ...
+    """
+    source = str(path) if source is None else source
+    via = f" (named by {referenced_by})" if referenced_by else ""
+    try:
+        st = os.stat(path)
+    except FileNotFoundError:
+        raise error(f"file not found{via}", source=source) from None
+    except (OSError, ValueError) as exc:  # a loop of links, a name too long, a NUL byte
+        why = getattr(exc, "strerror", None) or str(exc)
+        raise error(f"cannot read: {why}{via}", source=source) from None
+    if not stat.S_ISREG(st.st_mode):
+        raise error(f"is {file_kind(st.st_mode)}, not a regular file{via}", source=source)
+    if st.st_size == 0 and not allow_empty:
+        raise error(f"file is empty{via}", source=source)
+    return st
+
+
+def read_input_bytes(
+    path: str | os.PathLike,
+    source: str | None = None,
+    *,
+    error: type[InputError] = InputError,
+    max_bytes: int | None = None,
+    referenced_by: str | None = None,
+) -> bytes:
+    """The bytes of the regular input file ``path`` (see :func:`check_input_file`), read
+    once; a file of more than ``max_bytes`` bytes is refused before it is read.
+
+    The file is opened without blocking and checked again once open, so a FIFO put in its
+    place after the check is refused too, never waited on.
+    """
+    source = str(path) if source is None else source
+    st = check_input_file(path, source, error=error, referenced_by=referenced_by)
+    if max_bytes is not None and st.st_size > max_bytes:
+        raise error(
+            f"file of {st.st_size:,} bytes is over the limit of {max_bytes:,} bytes for this "
+            "kind of file",
+            source=source,
+        )
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError as exc:
+        raise error(f"cannot read: {exc.strerror}", source=source) from None
+    with os.fdopen(fd, "rb") as f:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):
+            raise error(f"is {file_kind(mode)}, not a regular file", source=source)
+        try:
+            data = f.read() if max_bytes is None else f.read(max_bytes + 1)
+        except OSError as exc:
+            raise error(f"cannot read: {exc.strerror}", source=source) from None
+    if max_bytes is not None and len(data) > max_bytes:
+        raise error(f"file is over the limit of {max_bytes:,} bytes", source=source)
+    return data
+
+
+def read_input_text(
+    path: str | os.PathLike,
+    source: str | None = None,
+    *,
+    error: type[InputError] = InputError,
+    max_bytes: int | None = None,
+    what: str = "file",
+) -> str:
+    """The UTF-8 text of the regular input file ``path`` (see :func:`read_input_bytes`)."""
+    source = str(path) if source is None else source
+    data = read_input_bytes(path, source, error=error, max_bytes=max_bytes)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(
+            f"{what} is not UTF-8 text (byte {exc.start}: {exc.reason})", source=source
+        ) from None
+
+
+@contextmanager
+def parse_guard(source: str | None, *, error: type[InputError] = InputError, what: str):
+    """Inside: a parser's ``RecursionError`` (a value nested thousands deep) becomes one
+    ``error`` naming ``source``, saying ``what`` (``"YAML"``) could not be read."""
+    try:
+        yield
+    except RecursionError:
+        raise error(
+            f"{what} nested too deeply to read (a list or table inside thousands of others)",
+            source=source,
+        ) from None
+
+
+#: A rule base, a scenario or map_server YAML, a .scen file: text read whole. None of them
+#: is near this size; a larger one is not what it says it is.
+MAX_TEXT_BYTES = 64 * 2**20

@@ -29,7 +29,15 @@ from typing import Any
 
 import numpy as np
 
-from .checks import check_count, check_grid, short_repr
+from .checks import (
+    MAX_TEXT_BYTES,
+    check_count,
+    check_grid,
+    check_input_file,
+    parse_guard,
+    read_input_text,
+    short_repr,
+)
 from .errors import InputError, MapError
 
 #: The largest map read by default, in cells (8000 x 8000); ``max_cells=`` or
@@ -349,16 +357,16 @@ def _mapserver_keys(doc: dict[str, Any], source: str):
             field="resolution",
         )
     origin = doc.get("origin", [0.0, 0.0, 0.0])
-    if not isinstance(origin, (list, tuple)) or len(origin) not in (2, 3):
+    if not isinstance(origin, (list, tuple)) or len(origin) != 3:
         raise MapError(
-            f"origin must be [x, y] or [x, y, yaw], got {short_repr(origin)}",
+            f"origin must be [x, y, yaw] (three numbers, as map_server reads it), got "
+            f"{short_repr(origin)}",
             source=source,
             field="origin",
         )
     ox = _number(origin[0], "origin", source)
     oy = _number(origin[1], "origin", source)
-    if len(origin) == 3:
-        _number(origin[2], "origin", source)  # the yaw, ignored as map_server does
+    _number(origin[2], "origin", source)  # the yaw, ignored as map_server does
     negate = doc.get("negate", MAPSERVER_DEFAULTS["negate"])
     if isinstance(negate, bool) or negate in (0, 1):
         negate = bool(negate)
@@ -425,17 +433,23 @@ class MovingAIScenario:
     optimal_length: float
 
 
+#: The MovingAI .scen versions read: ``1`` (tab-separated) and ``1.0`` (whitespace).
+SCEN_VERSIONS = ("1", "1.0")
+
+
 def load_movingai_scen(path: str | os.PathLike) -> list[MovingAIScenario]:
     """Read a MovingAI ``.scen`` file.
 
-    ``version 1`` files separate fields by tabs (a map name may hold spaces); older
-    ``version 1.0`` files (and files without a version line) by any whitespace. Each data
-    line is ``bucket map width height start_x start_y goal_x goal_y optimal_length``.
+    The first line is the version: ``version 1`` files separate fields by tabs (a map name
+    may hold spaces), older ``version 1.0`` files by any whitespace; no other version is
+    read (a file without the line is refused too: its format is not known). Each data line
+    is ``bucket map width height start_x start_y goal_x goal_y optimal_length``.
 
     Raises
     ------
     InputError
-        Missing or empty file, or a bad line (the error names the file and line number).
+        Missing or empty file, no or another version line, or a bad line (the error names
+        the file and line number).
     """
     path = Path(path)
     source = str(path)
@@ -444,18 +458,17 @@ def load_movingai_scen(path: str | os.PathLike) -> list[MovingAIScenario]:
     lines = text.splitlines()
     if not any(line.strip() for line in lines):
         raise InputError("scenario file is empty", source=source)
-    first = 0
-    tabs = False
     head = lines[0].strip().split()
-    if head and head[0].lower() == "version":
-        if len(head) != 2:
-            raise InputError(
-                f"bad version line {short_repr(lines[0])}", source=source, field="line 1"
-            )
-        tabs = head[1] != "1.0"
-        first = 1
+    if len(head) != 2 or head[0].lower() != "version" or head[1] not in SCEN_VERSIONS:
+        raise InputError(
+            f"the first line must be {' or '.join(repr(f'version {v}') for v in SCEN_VERSIONS)}, "
+            f"got {short_repr(lines[0])}",
+            source=source,
+            field="line 1",
+        )
+    tabs = head[1] != "1.0"
     out: list[MovingAIScenario] = []
-    for i in range(first, len(lines)):
+    for i in range(1, len(lines)):
         line = lines[i].rstrip("\r\n")
         if not line.strip():
             continue
@@ -530,36 +543,44 @@ def _check_upscale(upscale: Any, source: str) -> int:
 def check_file(
     path: Path, source: str, *, error: type[InputError] = MapError, referenced_by: str | None = None
 ) -> None:
-    """Refuse a ``path`` that is missing, not a regular file (a folder) or empty."""
-    via = f" (named by {referenced_by})" if referenced_by else ""
-    if not path.exists():
-        raise error(f"file not found{via}", source=source)
-    if not path.is_file():
-        raise error(f"not a regular file{via}", source=source)
-    if path.stat().st_size == 0:
-        raise error(f"file is empty{via}", source=source)
+    """Refuse a ``path`` that is missing, not a regular file (a folder, a FIFO, a device)
+    or empty (:func:`fuzzygk.checks.check_input_file`)."""
+    check_input_file(path, source, error=error, referenced_by=referenced_by)
 
 
-def _read_text(path: Path, source: str, *, error: type[InputError] = MapError) -> str:
-    try:
-        return path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise error(f"cannot read text: {exc}", source=source) from exc
+def _read_text(
+    path: Path, source: str, *, error: type[InputError] = MapError, max_bytes=MAX_TEXT_BYTES
+) -> str:
+    return read_input_text(path, source, error=error, max_bytes=max_bytes)
 
 
 def read_yaml_mapping(
     path: Path, source: str, *, error: type[InputError] = MapError
 ) -> dict[str, Any]:
+    """The mapping of the YAML file ``path`` (:func:`parse_yaml_mapping`)."""
+    return parse_yaml_mapping(_read_text(path, source, error=error), source, error=error)
+
+
+def parse_yaml_mapping(
+    text: str, source: str, *, error: type[InputError] = MapError
+) -> dict[str, Any]:
+    """The mapping of YAML ``text`` read from ``source``: safe tags only, at most
+    :data:`MAX_YAML_ALIASES` aliases; a value nested thousands deep, or an integer of more
+    digits than Python converts, is refused naming ``source``."""
     import yaml
 
-    check_file(path, source, error=error)
-    text = _read_text(path, source, error=error)
     try:
-        doc = yaml.load(text, Loader=_bounded_loader(yaml))  # noqa: S506 - a SafeLoader
+        with parse_guard(source, error=error, what="YAML"):
+            doc = yaml.load(text, Loader=_bounded_loader(yaml))  # noqa: S506 - a SafeLoader
     except _TooManyAliases as exc:
         raise error(str(exc), source=source) from None
     except yaml.YAMLError as exc:
         raise error(f"not valid YAML: {yaml_problem(exc)}", source=source) from exc
+    except ValueError as exc:  # a constructor's: an integer of more than 4300 digits
+        if isinstance(exc, InputError):
+            raise
+        why = str(exc).split(";")[0]  # not Python's advice on raising its limit
+        raise error(f"a value that cannot be read: {why}", source=source) from None
     if doc is None:
         raise error("YAML file is empty", source=source)
     if not isinstance(doc, dict):
@@ -710,7 +731,8 @@ def _read_npy(path: Path, source: str, max_cells: int = MAX_CELLS) -> np.ndarray
 
 def _read_movingai_map(path: Path, source: str, max_cells: int = MAX_CELLS) -> np.ndarray:
     """(H, W) uint8 grid of a MovingAI ``.map`` file."""
-    lines = _read_text(path, source).splitlines()
+    # a map of max_cells cells: a row of w characters and its line end per w cells, and a header
+    lines = _read_text(path, source, max_bytes=3 * max_cells + 2**16).splitlines()
     h, w, i = _movingai_header(lines, source)
     check_cells(h, w, max_cells, source)
     rows = lines[i : i + h]
@@ -758,6 +780,13 @@ def _movingai_header(lines: list[str], source: str) -> tuple[int, int, int]:
                 field=f"line {i}",
             )
         header[key] = words[1]
+        if key == "type" and words[1].lower() != "octile":
+            raise MapError(
+                f"type {short_repr(words[1])} is not read: the MovingAI grid format is "
+                "'type octile'",
+                source=source,
+                field="type",
+            )
     else:
         raise MapError("no 'map' line ending the header", source=source, field="header")
     dims = {}
@@ -771,7 +800,9 @@ def _movingai_header(lines: list[str], source: str) -> tuple[int, int, int]:
                 f"{key} must be an integer, got {short_repr(header[key])}", source=source, field=key
             ) from None
         if dims[key] <= 0:
-            raise MapError(f"{key} = {dims[key]} must be > 0", source=source, field=key)
+            raise MapError(
+                f"the header's {key} = {dims[key]} must be > 0", source=source, field=key
+            )
     return dims["height"], dims["width"], i
 
 

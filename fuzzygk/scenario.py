@@ -31,7 +31,14 @@ from typing import Any
 import numpy as np
 
 from .angles import bearing
-from .checks import check_grid, check_number, nearest_cell, short_repr
+from .checks import (
+    MAX_TEXT_BYTES,
+    check_grid,
+    check_number,
+    nearest_cell,
+    read_input_text,
+    short_repr,
+)
 from .clearance import clearance_map
 from .errors import InputError, ScenarioError
 from .maps import (
@@ -43,7 +50,7 @@ from .maps import (
     load_map,
     make_gridmap,
     mapserver_map,
-    read_yaml_mapping,
+    parse_yaml_mapping,
 )
 from .robot import SMALLEST as ROBOT_SMALLEST
 from .robot import Robot
@@ -150,7 +157,8 @@ def load_scenario(
     source = str(path)
     if path.suffix.lower() not in YAML_SUFFIXES:
         return _plain_map_scenario(path, start, goal, robot_overrides, max_cells)
-    doc = _read_scenario_doc(path, source)
+    text = read_input_text(path, source, max_bytes=MAX_TEXT_BYTES, what="scenario file")
+    doc = _scenario_doc(text, source)
     gmap = mapserver_map(doc, path, source, max_cells=max_cells)
     name, description = (
         _string(doc.get(key, default), key, source)
@@ -159,7 +167,6 @@ def load_scenario(
     p_start, p_goal = _start_and_goal(doc, start, goal, source)
     robot = _robot(doc.get("robot", {}), robot_overrides, source)
     heading, speed = _start_state(doc, robot, source)
-    text = path.read_text(encoding="utf-8")
     s = Scenario(name, gmap, p_start, p_goal, heading, speed, robot, source, text, description)
     return _validated(s)
 
@@ -170,9 +177,9 @@ def _validated(s: Scenario) -> Scenario:
     return s
 
 
-def _read_scenario_doc(path: Path, source: str) -> dict[str, Any]:
-    """The scenario file's mapping, every key known."""
-    doc = read_yaml_mapping(path, source, error=InputError)
+def _scenario_doc(text: str, source: str) -> dict[str, Any]:
+    """The mapping of a scenario file's ``text``, every key known."""
+    doc = parse_yaml_mapping(text, source, error=InputError)
     allowed = SCENARIO_KEYS + MAPSERVER_KEYS
     for key in doc:
         if key not in allowed:
@@ -352,6 +359,12 @@ def footprint_path_exists(
 # -- helpers -------------------------------------------------------------------------------------
 def _plain_map_scenario(path, start, goal, robot_overrides, max_cells=MAX_CELLS) -> Scenario:
     source = str(path)
+    if path.suffix.lower() == ".mcap" or (path / "metadata.yaml").exists():
+        raise InputError(
+            "a rosbag2 bag: load_scenario reads scenario YAML and map files; read a bag with "
+            "fuzzygk.recorders.ros2_map.bag_scenario(path, start, goal), as fuzzygk plan does",
+            source=source,
+        )
     check_file(path, source)  # a missing file is that, before the missing start and goal
     for key, value in (("start", start), ("goal", goal)):
         if value is None:

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from fuzzygk import exitcodes
-from fuzzygk.checks import short_repr
+from fuzzygk.checks import check_input_file, short_repr
 from fuzzygk.errors import InputError
 from fuzzygk.maps import read_yaml_mapping
 
@@ -51,9 +51,10 @@ def bag_files(path: str | os.PathLike) -> list[Path]:
     if not p.exists():
         raise InputError("no such file or folder", source=str(p))
     if not p.is_dir():
+        check_input_file(p, str(p))  # a FIFO or a device is not opened
         return [p]
     meta = p / "metadata.yaml"
-    if not meta.is_file():
+    if not os.path.lexists(meta):
         raise InputError("a folder, but not a rosbag2 bag (no metadata.yaml)", source=str(p))
     doc = read_yaml_mapping(meta, str(meta), error=InputError)
     info = doc.get("rosbag2_bagfile_information")
@@ -73,6 +74,8 @@ def bag_files(path: str | os.PathLike) -> list[Path]:
             field=f"{_INFO}.storage_identifier",
         )
     files = [p / Path(name).name for name in names]
+    for f in files:
+        check_input_file(f, str(f), referenced_by=str(meta))
     return files
 
 

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from fuzzygk.checks import check_number, check_point, short_repr
+from fuzzygk.checks import check_input_file, check_number, check_point, short_repr
 from fuzzygk.errors import InputError, ScenarioError
 from fuzzygk.frames import (
     MapFrame,
@@ -193,7 +193,8 @@ def _folder_messages(path: Path, topic: str, source: str):
 
     _check_bag_path(path)
     meta = path / "metadata.yaml"
-    read_yaml_mapping(meta, str(meta), error=InputError)  # cut short or empty, said plainly
+    doc = read_yaml_mapping(meta, str(meta), error=InputError)  # cut short or empty, said plainly
+    _check_storage_files(path, doc, str(meta))
     try:
         with Reader(path) as reader:
             conns = [c for c in reader.connections if c.topic == topic]
@@ -207,6 +208,17 @@ def _folder_messages(path: Path, topic: str, source: str):
         raise
     except Exception as exc:  # noqa: BLE001 - rosbags' any failure on a corrupt storage file
         raise InputError(f"cannot read the bag: {_why(exc)}", source=source) from exc
+
+
+def _check_storage_files(folder: Path, doc: Mapping[str, Any], meta: str) -> None:
+    """Each storage file the bag's metadata names is a regular file, said before rosbags
+    opens it (a FIFO there would block it, a device never end)."""
+    info = doc.get("rosbag2_bagfile_information")
+    names = info.get("relative_file_paths") if isinstance(info, Mapping) else None
+    for name in names if isinstance(names, list) else []:
+        if isinstance(name, str):
+            f = folder / Path(name).name  # as rosbags finds it
+            check_input_file(f, str(f), referenced_by=meta)
 
 
 def _why(exc: Exception) -> str:
@@ -391,7 +403,9 @@ def _check_bag_path(p: Path) -> None:
     else (the start and goal it would need)."""
     if not p.exists():
         raise InputError("no such file or folder", source=str(p))
-    if p.is_dir() and not (p / "metadata.yaml").is_file():
+    if not p.is_dir():
+        check_input_file(p, str(p))  # a FIFO or a device is not opened
+    elif not os.path.lexists(p / "metadata.yaml"):
         raise InputError(
             "a folder, but not a rosbag2 bag (no metadata.yaml): give a scenario YAML, a map "
             "file, a rosbag2 folder or an .mcap file",

@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..checks import MAX_TEXT_BYTES, parse_guard, read_input_bytes
 from ..errors import InputError
 
 #: The operators this system implements (and the only ones a rule base may name).
@@ -263,9 +264,9 @@ def load_rulebase(path) -> Rulebase:
     """
     path = Path(path)
     try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise InputError(f"cannot read rule base: {exc.strerror}", source=str(path)) from None
+        raw = read_input_bytes(path, str(path), max_bytes=MAX_TEXT_BYTES)
+    except InputError as exc:  # missing, a FIFO or a device (never opened), too big
+        raise InputError(f"cannot read rule base: {exc.problem}", source=str(path)) from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
@@ -276,7 +277,8 @@ def load_rulebase(path) -> Rulebase:
 def parse_rulebase(text: str, source: str = "<string>") -> Rulebase:
     """Validate rule base TOML ``text``; ``source`` names it in errors."""
     try:
-        data = tomllib.loads(text)
+        with parse_guard(source, what="TOML"):
+            data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"not valid TOML: {exc}", source=source) from None
 
