@@ -56,11 +56,14 @@ _BAG_OPTIONS = {
 
 def _option_of(field: str | None, overrides, args) -> str | None:
     """The flag an error's ``field`` (``robot.max_speed``) names, when the value came from
-    it: a robot override, or a ROS 2 flag (which applies to a bag only)."""
+    it: a robot override, or a ROS 2 flag (which applies to a bag only). A field of the same
+    name in a file (a MovingAI header's ``width``) is the file's."""
     if field in _BAG_OPTIONS:
         name, option = _BAG_OPTIONS[field]
         return option if getattr(args, name, None) is not None else None
-    key = (field or "").removeprefix("robot.")
+    if not (field or "").startswith("robot."):
+        return None
+    key = field.removeprefix("robot.")
     key = "max_rotation_deg" if key == "max_rotation" else key
     return ROBOT_OPTIONS[key] if key in overrides else None
 

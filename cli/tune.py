@@ -77,10 +77,29 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _maps(args) -> list[Path]:
+    """The MovingAI maps, each a regular file (named before its ``.scen`` is looked for)."""
+    from fuzzygk.maps import check_file
+
     maps = list(args.movingai) or sorted((REPO / "data" / "movingai").glob("*.map"))
     if not maps and args.no_shipped:
         raise InputError("no MovingAI maps and --no-shipped: nothing to tune on", field="movingai")
+    for mp in maps:
+        check_file(Path(mp), str(mp))
     return maps
+
+
+def _inputs(args) -> list[str] | None:
+    """The input names of ``--inputs`` (None: every input); an empty list or name is refused."""
+    if args.inputs is None:
+        return None
+    names = [v.strip() for v in args.inputs.split(",")]
+    if not all(names):
+        raise InputError(
+            f"--inputs {args.inputs!r} names an empty input: give comma-separated input names "
+            "(default: every input)",
+            field="--inputs",
+        )
+    return names
 
 
 def _shipped(args) -> list:
@@ -111,6 +130,7 @@ def check_counts_of(args) -> None:
             raise InputError(f"{option} {value} must be >= {least}", field=option)
     check_counts(args.trials, args.seed, names=("--trials", "--seed"))
     check_cluster(args.workers, args.scheduler)
+    _inputs(args)
     if not args.study_name.strip():
         raise InputError("--study-name is empty; give a name", field="--study-name")
 
@@ -130,9 +150,12 @@ def check_outputs_of(args, shipped) -> None:
     OutputError
         An output that cannot be written (exit 3).
     """
+    from fuzzygk.fuzzy.rulebase import load_rulebase
     from fuzzygk.fuzzy.system import default_rulebase_path
     from fuzzygk.recorders.outputs import check_outputs
 
+    if args.rule_base is not None:
+        load_rulebase(args.rule_base)  # read and checked before the cases are built
     inputs = {"the rule base": args.rule_base or default_rulebase_path()}
     for mp in _maps(args):
         inputs[f"the MovingAI map {mp}"] = mp
@@ -216,7 +239,7 @@ def _tune(args, train, validation, client):
         train,
         validation,
         **{name: getattr(args, name) for name in same},  # tune's options, as the CLI's
-        variables=[v.strip() for v in args.inputs.split(",")] if args.inputs else None,
+        variables=_inputs(args),
         progress=not args.no_progress,
         client=client,
     )

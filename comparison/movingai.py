@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from fuzzygk.errors import InputError, ScenarioError
-from fuzzygk.maps import GridMap, load_map, load_movingai_scen
+from fuzzygk.maps import GridMap, check_file, load_map, load_movingai_scen
 from fuzzygk.robot import Robot
 from fuzzygk.scenario import Scenario, make_scenario
 
@@ -66,6 +66,7 @@ def movingai_scenarios(
     Scenario names are ``<map>-b<bucket>-<entry>``.
     """
     robot = robot or Robot(length=4, width=4, max_speed=4, max_acceleration=2)
+    check_file(Path(map_path), str(map_path))  # the map named first when both are missing
     entries = load_movingai_scen(scen_path)
     gmap = load_map(map_path, upscale=scale)
     _check_scen_size(entries, gmap.width // scale, gmap.height // scale, scen_path, map_path)

@@ -119,6 +119,12 @@ def _groups(rb: Rulebase, variables: Sequence[str] | None) -> list[tuple[str, ..
     """The tuned inputs, mirrored pairs together, in declaration order."""
     by_name = {v.name: v for v in rb.inputs}
     wanted = list(by_name) if variables is None else list(variables)
+    if not wanted:
+        raise InputError(
+            "no inputs to tune (variables is empty; None tunes every input)",
+            source=rb.source,
+            field="variables",
+        )
     unknown = [n for n in wanted if n not in by_name]
     if unknown:
         raise InputError(
