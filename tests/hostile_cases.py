@@ -443,6 +443,8 @@ def setup_two(w: Path) -> None:
 
     ros2_maps.env1_bag(w / "bag.mcap")
     folder_bag(w / "bag.mcap", w / "bagdir")
+    (w / "bag.rrd").symlink_to("bag.mcap")  # the bag under a name --rrd takes
+    (w / "meta.rrd").symlink_to("bagdir/metadata.yaml")
     data = (w / "run.mcap").read_bytes()
     (w / "cut.mcap").write_bytes(data[: len(data) // 2])
     bag = (w / "bag.mcap").read_bytes()
@@ -554,6 +556,9 @@ def _failed_run_kept(r: Runner):
     return rc, line, "kept" if same else "LOST good.mcap (replaced by the failed plan's)", dt
 
 
+#: A sweep of many runs: a Ctrl-C lands in the middle.
+LONG_BENCH = ("bench", "--movingai", "mai/den312d.map", "--scale", "4", "--count", "1000")
+LONG_BENCH += ("--planners", "astar,fuzzygk", "--seeds", "1", "--no-progress", "--out", "lb")
 SLOW = ("free.npy", "--start", "5", "5", "--goal", "35", "35", "--length", "2", "--width", "2")
 SLOW += ("--max-speed", "0.01", "--max-acceleration", "0.01", "--rows", "0")
 
@@ -575,14 +580,14 @@ def _partial_named(r: Runner):
     """A plan whose folder turns read-only while it records: exit 3, and the message names
     the .partial it keeps."""
     (r.work / "o").mkdir()
-    cmd = [sys.executable, "-m", "fuzzygk.cli", "plan", *SLOW, "--max-steps", "3000"]
+    cmd = [sys.executable, "-m", "fuzzygk.cli", "plan", *SLOW]
     t0 = time.monotonic()
     p = subprocess.Popen([*cmd, "--mcap", "o/r.mcap"], cwd=r.work, env=r.env,
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
-    time.sleep(6)
+    time.sleep(3)
     subprocess.run(["chattr", "+i", str(r.work / "o")], check=True)
     try:
-        out, err = p.communicate(timeout=TIMEOUT)
+        out, err = p.communicate(timeout=3 * TIMEOUT)
     finally:
         _mutable(r.work / "o")
     line = _first_line(err) or _first_line(out)
@@ -686,7 +691,7 @@ def _two_tunes(r: Runner):
 def _killed_tune(r: Runner):
     """A tune killed with SIGKILL mid-trial, then resumed: no trial stays RUNNING."""
     cmd = [sys.executable, "-m", "fuzzygk.cli", *TUNE, "--storage", "sqlite:///k.db"]
-    cmd[cmd.index("--trials") + 1] = "50"
+    cmd[cmd.index("--trials") + 1] = "100000"
     p = subprocess.Popen(cmd, cwd=r.work, env=r.env, stdout=subprocess.DEVNULL,
                          stderr=subprocess.DEVNULL)  # fmt: skip
     time.sleep(8)
@@ -710,8 +715,7 @@ def _dask_ctrl_c(r: Runner):
     env = r.env
     r.env = dict(env, TMPDIR=str(tmp))
     try:
-        args = ("bench", "--planners", "fuzzygk,astar", "--seeds", "2", "--no-progress")
-        rc, line, check, dt = r.cli(*args, "--workers", "2", sigint_after=25, timeout=90)
+        rc, line, check, dt = r.cli(*LONG_BENCH, "--workers", "2", sigint_after=20, timeout=90)
     finally:
         r.env = env
     locks = [p.name for p in tmp.rglob("*.dirlock")]
@@ -800,13 +804,11 @@ def round_two(r: Runner):
 
     p = "plan s/env2.yaml --rows 0"
     yield cli("L1a", "plan bag.mcap", *BAG_M, "--mcap", "bag.mcap", keep=["bag.mcap"])
-    yield cli("L1b", "plan bag.mcap", *BAG_M, "--rrd", "bag.mcap", keep=["bag.mcap"])
+    yield cli("L1b", "plan bag.mcap", *BAG_M, "--rrd", "bag.rrd", keep=["bag.mcap"])
     yield cli(
         "L1c", "plan bagdir", *BAG_M, "--mcap", "bagdir/bagdir.mcap", keep=["bagdir/bagdir.mcap"]
     )
-    yield cli(
-        "L1d", "plan bagdir", *BAG_M, "--rrd", "bagdir/metadata.yaml", keep=["bagdir/metadata.yaml"]
-    )
+    yield cli("L1d", "plan bagdir", *BAG_M, "--rrd", "meta.rrd", keep=["bagdir/metadata.yaml"])
     for num, kind, opt, name in (
         ("L2a", "device", "--mcap", "null.mcap"),
         ("L2b", "fifo", "--rrd", "fifo.rrd"),
@@ -863,7 +865,7 @@ def round_two(r: Runner):
     ):
         yield cli(num, cmd)
     yield "W16a", "plan --mcap o/r.mcap, its folder made read-only", lambda: _partial_named(r)
-    yield "W16b", "bench --workers 2, Ctrl-C after 25 s (TMPDIR)", lambda: _dask_ctrl_c(r)
+    yield "W16b", "bench --workers 2, Ctrl-C after 20 s (TMPDIR)", lambda: _dask_ctrl_c(r)
     yield "W16c", "tune SIGKILLed, then resumed", lambda: _killed_tune(r)
     yield (
         "T17a",
@@ -929,14 +931,13 @@ def round_two(r: Runner):
     yield (
         "T25a",
         "tune, Ctrl-C after 6 s",
-        lambda: _lines_of(r, *TUNE[:-3], "--trials", "50", "--no-progress", sigint_after=6),
+        lambda: _lines_of(r, *TUNE[:-3], "--trials", "100000", "--no-progress", sigint_after=6),
     )
-    yield "T25b", "bench --workers 2, Ctrl-C after 25 s", lambda: _lines_of(
-        r, "bench", "--planners", "fuzzygk,astar", "--seeds", "2", "--no-progress",
-        "--workers", "2", sigint_after=25,
+    yield "T25b", "bench --workers 2, Ctrl-C after 20 s", lambda: _lines_of(
+        r, *LONG_BENCH, "--workers", "2", sigint_after=20
     )  # fmt: skip
     recs = [f"recs/r{i:02d}.mcap" for i in range(20)]
-    for delay in (1.5, 3, 5):
+    for delay in (0.5, 1.0, 1.5):
         yield (
             f"T25c@{delay}",
             f"analyze 20 recordings, Ctrl-C after {delay} s",
