@@ -30,9 +30,6 @@ ENV1 = MAPS / "env1.yaml"
 DEVICE = Path(os.devnull)
 ROWS = ["." * 32] * 32
 
-pytestmark = pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs FIFOs")
-
-
 class Hung(AssertionError):
     pass
 
