@@ -19,6 +19,7 @@ from __future__ import annotations
 import hashlib
 import math
 import os
+import sys
 import threading
 import warnings
 from contextlib import contextmanager
@@ -574,13 +575,10 @@ def parse_yaml_mapping(
             doc = yaml.load(text, Loader=_bounded_loader(yaml))  # noqa: S506 - a SafeLoader
     except _TooManyAliases as exc:
         raise error(str(exc), source=source) from None
+    except _UnreadableValue as exc:
+        raise error(f"{yaml_problem(exc)}", source=source, field=exc.key) from None
     except yaml.YAMLError as exc:
         raise error(f"not valid YAML: {yaml_problem(exc)}", source=source) from exc
-    except ValueError as exc:  # a constructor's: an integer of more than 4300 digits
-        if isinstance(exc, InputError):
-            raise
-        why = str(exc).split(";")[0]  # not Python's advice on raising its limit
-        raise error(f"a value that cannot be read: {why}", source=source) from None
     if doc is None:
         raise error("YAML file is empty", source=source)
     if not isinstance(doc, dict):
@@ -624,6 +622,16 @@ class _TooManyAliases(ValueError):
     pass
 
 
+class _UnreadableValue(Exception):
+    """A scalar YAML resolves but Python cannot convert (an integer of more digits than
+    ``sys.get_int_max_str_digits``): where it is (``problem_mark``, as PyYAML's errors) and
+    the key it is the value of, when a mapping's."""
+
+    def __init__(self, node, problem: str):
+        super().__init__(problem)
+        self.node, self.problem, self.problem_mark, self.key = node, problem, node.start_mark, None
+
+
 def _bounded_loader(yaml):
     """A ``yaml.SafeLoader`` subclass that refuses more than :data:`MAX_YAML_ALIASES`."""
 
@@ -640,6 +648,26 @@ def _bounded_loader(yaml):
                     )
             return super().compose_node(parent, index)
 
+        def construct_yaml_int(self, node):
+            try:
+                return super().construct_yaml_int(node)
+            except ValueError:
+                digits = sum(c.isdigit() for c in str(node.value))
+                raise _UnreadableValue(
+                    node,
+                    f"an integer of {digits} digits: Python reads at most "
+                    f"{sys.get_int_max_str_digits()}",
+                ) from None
+
+        def construct_mapping(self, node, deep=False):
+            try:
+                return super().construct_mapping(node, deep=deep)
+            except _UnreadableValue as exc:
+                if exc.key is None:
+                    exc.key = next((str(k.value) for k, v in node.value if v is exc.node), None)
+                raise
+
+    BoundedLoader.add_constructor("tag:yaml.org,2002:int", BoundedLoader.construct_yaml_int)
     return BoundedLoader
 
 

@@ -30,6 +30,7 @@ ENV1 = MAPS / "env1.yaml"
 DEVICE = Path(os.devnull)
 ROWS = ["." * 32] * 32
 
+
 class Hung(AssertionError):
     pass
 
@@ -216,9 +217,8 @@ def test_an_integer_of_thousands_of_digits_is_one_line(tmp_path, capsys):
     big.write_text(big.read_text().replace("resolution: 1.0", "resolution: " + "1" * 5000))
     code, line = run(capsys, "plan", big)
     assert code == exitcodes.USAGE
-    assert line.startswith(f"fuzzygk: error: {big}: a value that cannot be read: ") and (
-        "set_int_max_str_digits" not in line
-    )
+    assert line.startswith(f"fuzzygk: error: {big}, field 'resolution': line 10, column 13: ")
+    assert line.endswith("an integer of 5000 digits: Python reads at most 4300"), line
 
 
 def test_a_map_server_origin_needs_three_values(tmp_path, capsys):
