@@ -173,6 +173,8 @@ def _check_failed_outputs(scn, args) -> None:
     """Before planning: the files a failed plan would write beside existing outputs
     (``run.failed.mcap``) are checked like the outputs, and a recording an earlier run
     kept (``run.mcap.partial``) stops the run instead of being written over."""
+    if not any(getattr(args, name) is not None for name in REPLACEABLE):
+        return  # no output: the recorders are not loaded
     from fuzzygk.recorders.outputs import check_no_partial, check_outputs, failed_path
 
     for option in RECORDING_FORMATS:
