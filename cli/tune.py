@@ -21,7 +21,6 @@ from fuzzygk.comparison.tune import (
     FRACTION,
     check_counts,
     check_out_suffix,
-    check_replaceable,
     check_storage,
     sqlite_file,
     study_lock,
@@ -167,9 +166,7 @@ def check_outputs_of(args, shipped) -> None:
     check_outputs({"--storage": db}, inputs)
     check_storage(args.storage)
     check_outputs({"--out": args.out}, inputs | {"the Optuna study of --storage": db})
-    check_out_suffix(args.out)
-    if args.out is not None:
-        check_replaceable(args.out, "--out")
+    check_out_suffix(args.out)  # check_outputs found it replaceable (not immutable)
 
 
 def collect(args, shipped=None):

@@ -405,8 +405,6 @@ def shown(storage) -> str:
 _SQLITE_MAGIC = b"SQLite format 3\x00"
 #: A table every Optuna RDB study database has.
 _OPTUNA_TABLE = "studies"
-#: FS_IOC_GETFLAGS (Linux) and its immutable and append-only flags (chattr +i, +a).
-_GETFLAGS, _FIXED = 0x80086601, 0x10 | 0x20
 
 
 def check_storage(storage, option: str = "--storage") -> None:
@@ -471,8 +469,7 @@ def _check_sqlite(db: Path, option: str) -> None:
             "it: make it first)",
             option=option,
         )
-    check_outputs({option: db})  # a folder, a FIFO or a device there; a folder not writable
-    check_replaceable(db, option)
+    check_outputs({option: db})  # a folder, FIFO, device or immutable file; a folder not writable
     if not db.is_file() or db.stat().st_size == 0:
         return  # new, or empty: sqlite makes an empty database of it
     try:
@@ -488,12 +485,14 @@ def _check_sqlite(db: Path, option: str) -> None:
     import sqlite3
 
     try:
-        con = sqlite3.connect(f"{db.resolve().as_uri()}?mode=ro", uri=True)
         try:
-            rows = con.execute("SELECT name FROM sqlite_master WHERE type = 'table'")
-            tables = sorted(r[0] for r in rows)
-        finally:
-            con.close()
+            tables = _sqlite_tables(db, "ro")
+        except sqlite3.OperationalError:
+            if not Path(f"{db}-journal").exists():
+                raise
+            # a hot journal (a run killed mid-write): a reader must roll it back first,
+            # as Optuna's own connection would
+            tables = _sqlite_tables(db, "rw")
     except sqlite3.Error as exc:
         raise InputError(f"{db} is not a readable sqlite database: {exc}", field=option) from None
     if tables and _OPTUNA_TABLE not in tables:
@@ -505,59 +504,16 @@ def _check_sqlite(db: Path, option: str) -> None:
         )
 
 
-def check_replaceable(path: str | Path, option: str | None) -> None:
-    """An existing file at ``path`` can be written and replaced: it is not immutable or
-    append-only (``chattr +i`` / ``+a``, which stop root too), nor another user's file in a
-    sticky folder (``/tmp``).
+def _sqlite_tables(db: Path, mode: str) -> list[str]:
+    """The table names of the sqlite file ``db``, opened in ``mode`` (``ro`` or ``rw``)."""
+    import sqlite3
 
-    Raises
-    ------
-    OutputError
-        Naming ``option`` and why (exit 3).
-    """
-    import os
-    import stat
-    import sys
-
-    p = Path(path)
+    con = sqlite3.connect(f"{db.resolve().as_uri()}?mode={mode}", uri=True)
     try:
-        st = p.stat()
-    except OSError:
-        return  # nothing there
-    if not stat.S_ISREG(st.st_mode):
-        return
-    if sys.platform.startswith("linux"):
-        import fcntl
-        import struct
-
-        flags = 0
-        try:
-            fd = os.open(p, os.O_RDONLY | os.O_NONBLOCK)
-            try:
-                buf = fcntl.ioctl(fd, _GETFLAGS, struct.pack("l", 0))
-                flags = struct.unpack("l", buf)[0]
-            finally:
-                os.close(fd)
-        except OSError:
-            pass  # unreadable, or a file system without such flags
-        if flags & _FIXED:
-            raise OutputError(
-                p,
-                "it is immutable or append-only (chattr +i or +a), which stops root too; "
-                "lift that (chattr -i -a) or choose another file",
-                option=option,
-            )
-    try:
-        up = p.parent.stat()
-    except OSError:
-        return
-    me = os.geteuid()
-    if up.st_mode & stat.S_ISVTX and me not in (0, st.st_uid, up.st_uid):
-        raise OutputError(
-            p,
-            f"it is another user's file in the sticky folder {p.parent}: it cannot be replaced",
-            option=option,
-        )
+        rows = con.execute("SELECT name FROM sqlite_master WHERE type = 'table'")
+        return sorted(r[0] for r in rows)
+    finally:
+        con.close()
 
 
 def _check_out(out, rule_base, storage, cases) -> None:
@@ -576,8 +532,6 @@ def _check_out(out, rule_base, storage, cases) -> None:
     check_outputs({"--storage": db}, inputs)
     check_outputs({"--out": out}, inputs | {"the Optuna study of --storage": db})
     check_out_suffix(out)
-    if out is not None:
-        check_replaceable(out, "--out")
 
 
 def check_out_suffix(out, option: str = "--out") -> None:
@@ -1088,7 +1042,6 @@ __all__ = [
     "TuneResult",
     "check_counts",
     "check_out_suffix",
-    "check_replaceable",
     "check_storage",
     "evaluate",
     "knot_map",

@@ -334,3 +334,34 @@ def test_two_runs_on_one_study_draw_different_trials_and_count_their_own():
     again = optuna.create_study(sampler=_sampler(0))
     again.optimize(objective, n_trials=1)
     assert tuple(again.trials[0].params.values()) == params[0]  # trial 0: seed 0, as a's
+
+
+def test_a_study_left_with_a_hot_journal_is_still_a_study(tmp_path):
+    """A run killed in the middle of a write leaves ``study.db-journal`` (a hot journal): a
+    read-only look cannot roll it back ('attempt to write a readonly database'), so the
+    storage check reads it as Optuna's own connection would, and the resume goes on."""
+    from fuzzygk.comparison.tune import check_storage
+
+    db = tmp_path / "study.db"
+    con = sqlite3.connect(db)
+    con.execute("CREATE TABLE studies (x)")
+    con.executemany("INSERT INTO studies VALUES (?)", [(i,) for i in range(20000)])
+    con.commit()
+    con.close()
+    killed = (
+        "import os, sqlite3\n"
+        f"con = sqlite3.connect({str(db)!r}, isolation_level=None)\n"
+        "con.execute('PRAGMA cache_size=1')\n"
+        "con.execute('BEGIN IMMEDIATE')\n"
+        "con.execute('UPDATE studies SET x = x + 1')\n"
+        "os._exit(0)\n"
+    )
+    subprocess.run([sys.executable, "-c", killed], check=True)
+    assert (tmp_path / "study.db-journal").stat().st_size > 0
+    with pytest.raises(sqlite3.OperationalError, match="readonly"):
+        sqlite3.connect(f"{db.as_uri()}?mode=ro", uri=True).execute(
+            "SELECT name FROM sqlite_master"
+        ).fetchall()
+    check_storage(f"sqlite:///{db}")  # no error: an Optuna study, rolled back
+    rows = sqlite3.connect(db).execute("SELECT min(x), max(x) FROM studies").fetchone()
+    assert rows == (0, 19999)  # the killed run's half-done update undone
