@@ -531,8 +531,8 @@ def cases(seed: int):
         )
         out.append(Case(cid, ["-c", wrapped], _codes(expect), label=label, names=names, **kw))
 
-    def ctrl_c(cid, command, lo, hi, expect=(0, 1, 130, -2), **kw):
-        """-2: ended by SIGINT after saying so (a shell shows 130), as a Unix tool should."""
+    def ctrl_c(cid, command, lo, hi, expect=(0, 1, 130), **kw):
+        """0 or 1: the command ended before the signal; else 130 ("interrupted")."""
         after = round(rng.uniform(lo, hi), 2)
         c(
             cid,
@@ -1278,9 +1278,10 @@ def cases(seed: int):
     )
     api(
         "API14",
-        OK,
+        USAGE,
         "s = fuzzygk.load_scenario('bag', start=(10, 10), goal=(490, 490)); print(s)",
-        "load_scenario('bag', start, goal)",
+        "load_scenario('bag', start, goal): says which function reads bags",
+        names=("bag",),
     )
     api(
         "API15",
