@@ -120,10 +120,17 @@ def is_rosbag(path: str) -> bool:
 
 
 def save_figure(fig, path: Path):
+    """Write ``fig`` to ``path`` (aside, then renamed) and close it, an error or not: pyplot
+    keeps every figure it made open until it is closed."""
+    import matplotlib.pyplot as plt
+
     from fuzzygk.recorders.outputs import atomic
 
-    with atomic(path, option="--plot") as tmp:
-        fig.savefig(tmp, dpi=150, bbox_inches="tight", format=figure_format(path))
+    try:
+        with atomic(path, option="--plot") as tmp:
+            fig.savefig(tmp, dpi=150, bbox_inches="tight", format=figure_format(path))
+    finally:
+        plt.close(fig)
 
 
 def figure_format(path: Path) -> str:

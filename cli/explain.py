@@ -47,12 +47,17 @@ def _run(args) -> int:
     else:
         print(format_text(rec, w))
     if args.plot:
+        import matplotlib.pyplot as plt
+
         from fuzzygk.recorders.outputs import atomic
         from fuzzygk.viewer.explain_plot import rule_viewer
 
         fig = rule_viewer(rec, w)
-        with atomic(args.plot, option="--plot") as tmp:
-            fig.savefig(tmp, dpi=150, format=fmt)
+        try:  # closed, an error or not: pyplot keeps every figure open until it is closed
+            with atomic(args.plot, option="--plot") as tmp:
+                fig.savefig(tmp, dpi=150, format=fmt)
+        finally:
+            plt.close(fig)
         if not args.json:
             print(f"\nwrote {args.plot}", file=sys.stderr)
     return 0

@@ -435,7 +435,10 @@ def _local_cluster(workers: int, scratch: str) -> Iterator:
                 threads_per_worker=1,
                 processes=True,
                 dashboard_address="127.0.0.1:0",
-                silence_logs=logging.ERROR,
+                # a worker's own log lines are not for the user: a task's error reaches the
+                # client as an exception, and at Ctrl-C a worker whose scheduler closed first
+                # logs "Failed to communicate with scheduler" (ERROR) with a traceback
+                silence_logs=logging.CRITICAL,
                 local_directory=scratch,
             )
         except BaseException as exc:  # noqa: BLE001 - raised again in the caller's thread

@@ -22,6 +22,18 @@ MOVINGAI = DATA / "movingai"
 FOXGLOVE_SCHEMAS = DATA / "foxglove-jsonschema"
 
 
+@pytest.fixture(autouse=True)
+def _no_open_figures():
+    """Figures a test made itself are closed after it (pyplot keeps every figure open, and
+    past 20 warns, which the strict suite turns into an error in a later test)."""
+    yield
+    import sys
+
+    plt = sys.modules.get("matplotlib.pyplot")
+    if plt is not None:
+        plt.close("all")
+
+
 @pytest.fixture(scope="session")
 def movingai() -> Path:
     """The real MovingAI benchmark maps and scenarios (``data/movingai``, ODC-By)."""

@@ -682,3 +682,22 @@ def test_a_full_disk_is_one_line_exit_3_and_keeps_the_old_file(
         f"the device; the recording so far stays in {keep}.partial"
     )
     assert "Traceback" not in err and keep.read_bytes() == data
+
+
+@pytest.mark.parametrize("command", ["plan", "plan-failed", "guide", "explain", "report"])
+def test_commands_close_the_figures_they_draw(command, scen, recording, tmp_path, capsys):
+    """In one process (the Python API, a notebook, this suite) a command leaves no figure
+    open, a failed plan's included: pyplot keeps every figure until it is closed."""
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
+    argv = {
+        "plan": ["plan", scen, "--rows", "0", "--plot", tmp_path / "p.png"],
+        "plan-failed": ["plan", scen, "--max-steps", "2", "--plot", tmp_path / "f.png"],
+        "guide": ["guide", scen, "--plot", tmp_path / "g.png"],
+        "explain": ["explain", recording, "--step", "3", "--plot", tmp_path / "e.png"],
+        "report": ["report", recording, "--out", tmp_path / "rep", "--dpi", "30"],
+    }[command]
+    code = run(capsys, *argv)[0]
+    assert code == (1 if command == "plan-failed" else 0)
+    assert plt.get_fignums() == []

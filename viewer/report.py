@@ -271,14 +271,16 @@ def _report_of(rec, out: Path, threshold, dpi, fmt, zoom) -> dict[str, Path]:
     images = {}
     for name, (make, caption) in FIGURES.items():
         fig = path_figure(rec, zoom=zoom) if name == "path" else make(rec)
-        png = png_bytes(fig, dpi)
-        path = files[name]
-        if fmt == "png":
-            write_bytes(path, png, option="--out")
-        else:
-            with atomic(path, option="--out") as tmp:
-                fig.savefig(tmp, format=fmt, dpi=dpi, bbox_inches="tight")
-        plt.close(fig)
+        try:  # closed on an error or Ctrl-C too: pyplot keeps every open figure
+            png = png_bytes(fig, dpi)
+            path = files[name]
+            if fmt == "png":
+                write_bytes(path, png, option="--out")
+            else:
+                with atomic(path, option="--out") as tmp:
+                    fig.savefig(tmp, format=fmt, dpi=dpi, bbox_inches="tight")
+        finally:
+            plt.close(fig)
         written[name] = path
         images[name] = (png, caption)
     tables = {}
