@@ -16,6 +16,7 @@ import argparse
 import importlib
 import importlib.util
 import sys
+import threading
 from contextlib import contextmanager
 from types import MappingProxyType
 
@@ -281,6 +282,18 @@ def main(argv=None) -> int:
         return 0
     finally:
         sys.stdout = stdout
+
+
+def console() -> int:
+    """The ``fuzzygk`` program (``python -m fuzzygk.cli``, the console script): :func:`main`,
+    then a Ctrl-C that comes once the exit code is known is ignored (the work is over; it
+    would end the process by SIGINT, with no word, instead of with that code)."""
+    import signal
+
+    code = main()
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+    return code
 
 
 def _run(argv) -> int:

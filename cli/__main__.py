@@ -2,6 +2,6 @@
 
 import sys
 
-from fuzzygk.cli import main
+from fuzzygk.cli import console
 
-sys.exit(main())
+sys.exit(console())

@@ -172,7 +172,7 @@ class McapRecorder(Sink):
             if self._failed:
                 self.kept = partial_path(self.path)
         if not self._failed:
-            commit_partial(self.path, self.target)
+            commit_partial(self.path, self.target, option=self.option)
 
     def _write_error(self, exc: OSError) -> OutputError:
         """The OutputError of a failed write, naming the partial file that stays."""

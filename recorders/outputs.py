@@ -439,9 +439,14 @@ def failed_output(path: str | os.PathLike, *, overwrite: bool = False) -> Path:
     return failed_path(p)
 
 
-def commit_partial(path: str | os.PathLike, target: str | os.PathLike | None = None) -> Path:
+def commit_partial(
+    path: str | os.PathLike,
+    target: str | os.PathLike | None = None,
+    *,
+    option: str | None = None,
+) -> Path:
     """Rename the finished :func:`partial_path` of ``path`` to ``target`` (default
-    ``path``).
+    ``path``); ``option`` names the output in messages (``--mcap``).
 
     Raises
     ------
@@ -449,12 +454,15 @@ def commit_partial(path: str | os.PathLike, target: str | os.PathLike | None = N
         ``path`` exists and is not a regular file (see :func:`refuse_special`); the
         partial file is left in place.
     OutputError
-        The rename failed; the partial file is left in place.
+        The rename failed; the partial file is left in place, and the message names it.
     """
     target = Path(path if target is None else target)
-    refuse_special(target, None)
+    refuse_special(target, option)
+    partial = partial_path(path)
     try:
-        os.replace(partial_path(path), target)
+        os.replace(partial, target)
     except OSError as exc:
-        raise OutputError(target, _why(exc)) from None
+        raise OutputError(
+            target, f"{_why(exc, target.parent)}; the recording stays in {partial}", option=option
+        ) from None
     return target

@@ -258,7 +258,7 @@ class RerunRecorder(Sink):
                     if self._failed:
                         self.kept = partial_path(self.path)
         if partial_path(self.path).exists() and not self._failed:
-            commit_partial(self.path, self.target)
+            commit_partial(self.path, self.target, option=self.option)
 
     def _refuse_full_disk(self, partial: Path) -> None:
         """Refuse to start a recording on a device with less than :data:`MIN_FREE` bytes

@@ -701,3 +701,25 @@ def test_commands_close_the_figures_they_draw(command, scen, recording, tmp_path
     code = run(capsys, *argv)[0]
     assert code == (1 if command == "plan-failed" else 0)
     assert plt.get_fignums() == []
+
+
+def test_a_ctrl_c_after_the_work_keeps_the_exit_code(tmp_path):
+    """The program (``console``, behind ``python -m fuzzygk.cli`` and the console script)
+    ignores a Ctrl-C that comes once the exit code is known: without that it ended the
+    process by SIGINT with no word, though the work was done."""
+    import subprocess
+    import sys
+
+    script = (
+        "import os, signal, sys\n"
+        "import fuzzygk.cli as cli\n"
+        "cli.main = lambda argv=None: 3\n"
+        "code = cli.console()\n"
+        "os.kill(os.getpid(), signal.SIGINT)\n"
+        "sys.exit(code)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert (done.returncode, done.stderr) == (3, "")
+    entry = (REPO / "pyproject.toml").read_text(encoding="utf-8")
+    assert 'fuzzygk = "fuzzygk.cli:console"' in entry
+    assert "console()" in (REPO / "cli" / "__main__.py").read_text(encoding="utf-8")

@@ -122,3 +122,31 @@ def test_numbers_out_of_range_are_usage_errors(scen, argv, says, capsys):
     except SystemExit as stop:  # argparse's own usage error
         code, err = stop.code, capsys.readouterr().err
     assert code == 2 and says in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize(("option", "suffix"), [("--mcap", ".mcap"), ("--rrd", ".rrd")])
+def test_a_recording_that_cannot_be_renamed_into_place_names_its_partial(
+    scen, option, suffix, monkeypatch, capsys
+):
+    """The folder turns read-only (or the target immutable) while the plan runs: the
+    rename at the end fails, exit 3, and the one line names the option and the .partial
+    that keeps the recording."""
+    import errno
+
+    from fuzzygk.recorders import outputs
+
+    real = os.replace
+
+    def refused(src, dst):
+        if str(src).endswith(".partial"):
+            raise PermissionError(errno.EPERM, "Operation not permitted")
+        return real(src, dst)
+
+    monkeypatch.setattr(outputs.os, "replace", refused)
+    target = scen.parent / f"r{suffix}"
+    code, _, err = run(capsys, "plan", scen, "--rows", "0", option, target)
+    assert code == 3, err
+    last = err.strip().splitlines()[-1]
+    assert last.startswith(f"fuzzygk: error: cannot write {option} {target}: permission denied")
+    assert last.endswith(f"the recording stays in {target}.partial")
+    assert (scen.parent / f"r{suffix}.partial").stat().st_size > 0 and not target.exists()
