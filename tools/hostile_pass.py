@@ -1335,7 +1335,8 @@ def cases(seed: int):
         2.0,
         post=_interrupted_kept("keep.mcap"),
     )
-    ctrl_c("K03", "report run.mcap nostep.mcap keep.mcap --out krep --dpi 30", 1.0, 4.0)
+    # nostep.mcap is refused (exit 2) when it is read before the signal comes
+    ctrl_c("K03", "report run.mcap nostep.mcap keep.mcap --out krep --dpi 30", 1.0, 4.0, (2, 130))
     ctrl_c("K04", "analyze run.mcap keep.mcap a/run.mcap b/run.mcap --out kan", 0.5, 2.0)
     ctrl_c("K05", "replay run.mcap --rrd keep.rrd", 0.3, 1.5)
     ctrl_c("K06", f"{BENCH1} --out kdir", 0.5, 2.0, post=_rerun_ok(f"{BENCH1} --out kdir"))
