@@ -26,6 +26,8 @@ from pathlib import Path
 
 import numba
 
+from ._signals import sigint_held
+
 #: Every kernel is compiled with these options: cached on disk, no Python fallback, no
 #: fastmath (results match the plain numpy/Python references bit for bit where tested).
 NJIT_OPTIONS = {"cache": True, "nogil": True, "fastmath": False, "error_model": "numpy"}
@@ -80,7 +82,10 @@ try:  # numba's cache machinery (private names)
 
         def load_overload(self, sig, target_context):
             rtsys.initialize(target_context)
-            with self._guard_against_spurious_io_errors():
+            # a KeyboardInterrupt raised inside llvmlite's object-cache callback, as LLVM
+            # reads the cached code, is swallowed there and LLVM goes on with no buffer (a
+            # segfault): Ctrl-C waits the milliseconds of the load, then acts
+            with sigint_held(), self._guard_against_spurious_io_errors():
                 return self._load_overload(sig, target_context)
 
     from numba.core.runtime import rtsys

@@ -5,10 +5,8 @@ bytes."""
 
 from __future__ import annotations
 
-import contextlib
 import io
 import math
-from collections.abc import Iterator
 
 #: Summary fields: (label, unit, scale) as the report shows them.
 SUMMARY = {
@@ -57,23 +55,3 @@ def png_bytes(fig, dpi: int) -> bytes:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
     return buf.getvalue()
-
-
-@contextlib.contextmanager
-def sigint_held() -> Iterator[None]:
-    """Hold SIGINT back for the block, then act on it (in the main thread; elsewhere
-    Python delivers no signal anyway)."""
-    import signal
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    got = []
-    old = signal.signal(signal.SIGINT, lambda *a: got.append(a))
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, old)
-    if got and callable(old):
-        old(*got[0])

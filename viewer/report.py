@@ -28,8 +28,10 @@ import shutil
 from collections.abc import Iterator
 from pathlib import Path
 
+from fuzzygk._signals import sigint_held
+
 from .formats import FIGURE_FORMATS
-from .page import CSS, SUMMARY, number, png_bytes, sigint_held
+from .page import CSS, SUMMARY, number, png_bytes
 
 #: Formats of the figure files (the page embeds PNG).
 FORMATS = FIGURE_FORMATS

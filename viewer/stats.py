@@ -509,9 +509,8 @@ def write_tables(tables: dict[str, pl.DataFrame], out: str | os.PathLike, fmt: s
     """
     import contextlib
 
+    from fuzzygk._signals import sigint_held
     from fuzzygk.recorders.outputs import atomic
-
-    from .page import sigint_held
 
     o, fmt, folder = tables_layout(out, fmt)
     targets = _table_targets(o, fmt, folder, tables)

@@ -132,3 +132,33 @@ def test_ctrl_c_as_numba_hands_back_a_slice_is_a_keyboard_interrupt(monkeypatch)
     with pytest.raises(KeyboardInterrupt) as caught:
         plan(scn)
     assert caught.type is KeyboardInterrupt
+
+
+def test_ctrl_c_during_a_kernel_load_waits_for_the_load(monkeypatch):
+    """A SIGINT as numba loads a cached kernel is acted on when the load is done: raised in
+    llvmlite's object-cache callback, the KeyboardInterrupt was swallowed there and LLVM
+    went on with no buffer (the process died by SIGSEGV)."""
+    import contextlib
+    import os
+    import signal
+    import time
+
+    from fuzzygk import _numba
+
+    done = []
+
+    class Cache:
+        def _guard_against_spurious_io_errors(self):
+            return contextlib.nullcontext()
+
+        def _load_overload(self, sig, target_context):
+            os.kill(os.getpid(), signal.SIGINT)  # Ctrl-C while LLVM reads the cached code
+            time.sleep(0.05)  # Python would run the handler here
+            done.append("loaded")
+            return "the compiled kernel"
+
+    monkeypatch.setattr(_numba.rtsys, "initialize", lambda ctx: None)
+    with pytest.raises(KeyboardInterrupt):
+        _numba._Cache.load_overload(Cache(), None, None)
+    assert done == ["loaded"]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
