@@ -37,7 +37,7 @@ robot: {length: 4, width: 4, max_speed: 4, max_acceleration: 1.5, max_rotation_d
 
 
 def write_walled(directory):
-    """A scenario whose goal lies in a closed room: it fails: the reach test finds the goal closed off."""
+    """A scenario whose goal lies in a closed room: the reach test finds the goal closed off."""
     from PIL import Image
 
     g = np.zeros((30, 40), np.uint8)
