@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 from pathlib import Path
 
 import pytest
@@ -13,6 +14,12 @@ from hypothesis import settings
 settings.register_profile("ci", derandomize=True, print_blob=True)
 if os.environ.get("CI"):
     settings.load_profile("ci")
+
+#: Ctrl-C as at a terminal: a suite started in the background (``cmd &``, a CI runner) inherits
+#: SIGINT ignored, and then neither this process nor the commands it starts would see the
+#: Ctrl-C the interrupt tests send. Python's own handler here; a child gets the default.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 #: The repository root; the data the tests read is carried in it (``data/``, ``maps/``).
 REPO = Path(__file__).resolve().parents[1]
