@@ -31,6 +31,7 @@ import stat
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 
+from fuzzygk.checks import file_kind
 from fuzzygk.errors import InputError, OutputError
 
 __all__ = [
@@ -148,15 +149,6 @@ def _inside(path: Path, folder: Path) -> bool:
         return False
 
 
-#: What stands at a path that is neither a regular file nor a folder, by its stat mode.
-_KINDS = (
-    (stat.S_ISFIFO, "a FIFO (named pipe)"),
-    (stat.S_ISCHR, "a character device"),
-    (stat.S_ISBLK, "a block device"),
-    (stat.S_ISSOCK, "a socket"),
-)
-
-
 def refuse_special(path: str | os.PathLike, option: str | None, *, folder: bool = False) -> None:
     """Refuse an output ``path`` that exists (links followed) and is neither a regular file
     nor, when ``folder``, a folder: a FIFO or a device would be replaced by the renamed
@@ -173,11 +165,10 @@ def refuse_special(path: str | os.PathLike, option: str | None, *, folder: bool 
         return  # nothing there (or a dangling link): the rename makes a regular file
     if stat.S_ISREG(mode) or stat.S_ISDIR(mode):
         return
-    kind = next((k for test, k in _KINDS if test(mode)), "not a regular file")
     want = "a folder" if folder else "a regular file"
     raise InputError(
-        f"{path} is {kind}, not {want}: outputs are written aside and renamed into place, "
-        "which would replace it; give a file name",
+        f"{path} is {file_kind(mode)}, not {want}: outputs are written aside and renamed into "
+        "place, which would replace it; give a file name",
         field=option,
     )
 
