@@ -22,6 +22,11 @@ from ._numba import njit
 BRAKE_MODES = 3
 #: Turn shares (of the limit at the cruise floor) tried by :func:`can_drive_off`.
 DRIVE_OFF_SHARES = (0.0, 0.5, -0.5, 1.0, -1.0)
+#: The least distance, cells, of the drive-off :func:`can_drive_off` tests: one cell, the
+#: map's own grain. A robot whose step is under a cell (a TurtleBot on a 5 cm map moves
+#: half a cell) would otherwise count a pose as one it can leave when a single crawl
+#: step is clear, and creep a step at a time into a wedge it cannot turn or drive out of.
+DRIVE_OFF_CELLS = 1.0
 
 
 @njit
@@ -57,7 +62,8 @@ def can_drive_off(grid, clearance, x, y, a, limits, sweep):
     """True when a robot stopped at (x, y, a) can get going again without reversing: its
     disc of half the diagonal fits (it can turn on the spot to any heading: the cell's
     clearance, less half a cell's diagonal, is at least the half diagonal), or it can drive
-    off at the cruise floor speed with some turn of :data:`DRIVE_OFF_SHARES`."""
+    off at the cruise floor speed with some turn of :data:`DRIVE_OFF_SHARES`, the swept
+    footprint clear for the cruise floor's step or :data:`DRIVE_OFF_CELLS`, the longer."""
     h, w = clearance.shape
     cx = int(math.floor(x + 0.5))
     cy = int(math.floor(y + 0.5))
@@ -65,8 +71,9 @@ def can_drive_off(grid, clearance, x, y, a, limits, sweep):
         return True
     s = limits[6]
     lim = turn_limit(s, limits)
+    reach = max(s, DRIVE_OFF_CELLS)
     for k in DRIVE_OFF_SHARES:
-        if step_clear(grid, clearance, x, y, a, k * lim, s, limits, sweep):
+        if step_clear(grid, clearance, x, y, a, k * lim, reach, limits, sweep):
             return True
     return False
 

@@ -240,6 +240,116 @@ def governor(stop, robot, pose, v_next, turn_prop, n_turns, move=False, keep=Non
     return None
 
 
+class Escape:
+    """A committed way out for a robot at rest that cannot drive toward its target.
+
+    A robot at rest whose governor finds no safe step that moves it (the fuzzy turn and
+    every turn near it drive into the obstacle ahead, or leave no way to stop) would
+    otherwise turn on the spot to and fro for ever: each spot turn makes the other side
+    look better. The escape decides once (:meth:`start`): of the headings the robot can
+    turn to on the spot, sweeping clear, the one nearest the target's bearing from which
+    it can drive a body length straight ahead (half of one, one drive-off step, when none
+    can), and holds it: it turns on the spot to that heading and then drives straight
+    ahead that distance (:meth:`step`), before the fuzzy controller steers again. It lets
+    go only when a step of its own would collide or leave no way to stop.
+
+    Parameters
+    ----------
+    stop : StopCheck
+    robot : Robot
+    rate : float
+        Radians per step of its turns on the spot (the planner's spot rate).
+    """
+
+    def __init__(self, stop, robot, rate: float):
+        self.stop, self.robot = stop, robot
+        self.rate = float(rate)
+        self.heading: float | None = None  # the heading turned to, then driven along
+        self.left = 0.0  # cells still to drive
+        self.count = 0  # escapes started in this plan
+
+    @property
+    def active(self) -> bool:
+        return self.heading is not None
+
+    def cancel(self) -> None:
+        self.heading, self.left = None, 0.0
+
+    def start(self, pose, deviation: float) -> bool:
+        """Choose the escape from ``pose`` = (x, y, heading, speed) for a target
+        ``deviation`` radians off the heading; False when there is none."""
+        x, y, a, _ = pose
+        rb = self.robot
+        fp = self.stop.footprint
+        go = min(rb.max_acceleration, rb.max_speed)  # the drive-off speed
+        step = max(self.rate / 2.0, 1e-3)
+        k = int(math.ceil(math.pi / step))
+        turns = [0.0] + [s * i * step for i in range(1, k + 1) for s in (1.0, -1.0)]
+        turns = [t for t in turns if abs(t) <= math.pi + 1e-12]
+        # rotations whose sweep on the spot is clear, nearest first: a blocked rotation
+        # blocks every larger one of its side
+        open_turns, blocked = [], {1.0: False, -1.0: False}
+        for t in turns:
+            side = 1.0 if t >= 0.0 else -1.0
+            if t != 0.0 and blocked[side]:
+                continue
+            if t != 0.0 and fp.step_collides(x, y, a, x, y, a + t):
+                blocked[side] = True
+                continue
+            open_turns.append(t)
+        for reach in (rb.length, 0.5 * rb.length, go):
+            best = None
+            for t in open_turns:
+                h = a + t
+                sx, sy = math.sin(h), math.cos(h)
+                if fp.step_collides(x, y, h, x + reach * sx, y + reach * sy, h):
+                    continue
+                if self.stop.level(x + go * sx, y + go * sy, h, go, 0.0) != 2:
+                    continue
+                off = abs(_wrap(t - deviation))
+                if best is None or (off, abs(t)) < best[0]:
+                    best = ((off, abs(t)), t)
+            if best is not None:
+                self.heading, self.left = a + best[1], float(reach)
+                self.count += 1
+                return True
+        return False
+
+    def step(self, pose, law: SpeedLaw) -> StepChoice | None:
+        """The escape's next step from ``pose``: a turn on the spot toward its heading,
+        then straight ahead; None (and the escape let go) when that step would collide or
+        leave no way to stop, or the distance is driven."""
+        if self.heading is None:
+            return None
+        x, y, a, v = pose
+        rb = self.robot
+        off = _wrap(self.heading - a)
+        if v <= 0.0 and abs(off) > 1e-9:
+            turn = math.copysign(min(abs(off), self.rate), off)
+            if not step_clear(self.stop.footprint, x, y, a, turn, 0.0):
+                self.cancel()
+                return None
+            why = f"escape: turn on the spot to {math.degrees(_wrap(self.heading)):.1f} deg"
+            return StepChoice(turn, 0.0, x, y, a + turn, law.target, why, "escape")
+        turn = off if abs(off) <= rb.turn_limit(v) else 0.0
+        speed = min(v + rb.max_acceleration, rb.max_speed, max(self.left, 1e-9))
+        x1, y1, a1 = advance(x, y, a, turn, speed)
+        if not step_clear(self.stop.footprint, x, y, a, turn, speed) or (
+            self.stop.level(x1, y1, a1, speed, turn) != 2
+        ):
+            self.cancel()
+            return None
+        self.left -= speed
+        if self.left <= 1e-9:
+            self.cancel()
+        return StepChoice(turn, speed, x1, y1, a1, law.target, "escape: straight ahead", "escape")
+
+
+def _wrap(angle: float) -> float:
+    """``angle`` in [-pi, pi)."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
 class StepChoice(NamedTuple):
     """The step taken: its turn and speed, the pose it ends in, and why it differs from
     the fuzzy one."""
@@ -271,6 +381,9 @@ class StepOptions(NamedTuple):
     speed_cap: float
     #: Settling at a held corner (:meth:`fuzzygk.target.GuideFollower.settling`).
     settling: bool
+    #: The plan's :class:`Escape` (None: a robot at rest that cannot drive off stays
+    #: with the governor's spot turns).
+    escape: Escape | None = None
 
 
 def choose_step(
@@ -295,8 +408,12 @@ def choose_step(
         None when no collision-free step within the limits exists (boxed in).
     """
     x, y, a, v = pose
-    n_turns, spot_rate, cap, settle = options
+    n_turns, spot_rate, cap, settle, escape = options
     law = speed_law(robot, v, turn_prop, front, goal_dist, cap)
+    if escape is not None and escape.active:
+        held = escape.step(pose, law)
+        if held is not None:
+            return held
     spot = spot_turn(robot, deviation, spot_rate) if v <= 0.0 else None
     if spot is not None:
         turn, v_next, how, bound = spot, 0.0, "turn on the spot", "spot"
@@ -307,7 +424,9 @@ def choose_step(
             turn, how = 0.0, "settling at a held corner: straight"
     x1, y1, a1 = advance(x, y, a, turn, v_next)
     ok = step_clear(stop.footprint, x, y, a, turn, v_next)
-    standing = robot.turn_in_place and v <= 0.0 and v_next <= 0.0 and abs(turn) < 1e-2
+    # at rest, the robot turns on the spot toward its target (spot) or drives off: a fuzzy
+    # turn at speed 0 (the speed law braking for an obstacle ahead) is no step of its own
+    standing = robot.turn_in_place and v <= 0.0 and v_next <= 0.0 and spot is None
     safe = ok and not standing and stop.level(x1, y1, a1, v_next, turn) == 2
     if safe and (keep is None or settle or keep(x1, y1)):
         return StepChoice(turn, v_next, x1, y1, a1, law.target, how, bound)
@@ -323,6 +442,12 @@ def choose_step(
     at_rest = robot.turn_in_place and v <= 0.0 and v_next <= 0.0
     target_turn = deviation if at_rest else turn_prop
     alt = governor(stop, robot, pose, v_next, target_turn, n_turns, move=at_rest, keep=keep)
+    if at_rest and escape is not None and (alt is None or alt[1] <= 0.0):
+        # no safe step drives off: a committed escape rather than spot turns to and fro
+        if escape.start(pose, deviation):
+            held = escape.step(pose, law)
+            if held is not None:
+                return held
     if alt is None:
         return None
     if standing:

@@ -41,7 +41,7 @@ from .controller import StepContext, TurnController, measure
 from .errors import InputError
 from .footprint import FootprintOnGrid
 from .fuzzy import FuzzySystem
-from .motion import StepOptions, StopCheck, choose_step
+from .motion import Escape, StepOptions, StopCheck, choose_step
 from .params import PlannerParams, ResolvedParams
 from .recorder import Recorder, emitter
 from .records import Event, GuideSequence, MapRecord, PlanSummary, RunConfig, StageTiming
@@ -266,6 +266,7 @@ def _follow(fp: FootprintOnGrid, scn: Scenario, controller, p: ResolvedParams, g
     guard = _Progress(follower.remaining(x, y), p, search, fp)
     stop = StopCheck(fp, robot)
     spot_rate = p.spot_turn_share * robot.max_rotation
+    escape = Escape(stop, robot, spot_rate) if robot.turn_in_place else None
     price, prev_turn, distances = 0.0, 0.0, np.zeros(6)
     for step in range(2, p.max_steps + 1):
         target = follower.target(x, y, v, a)
@@ -278,7 +279,11 @@ def _follow(fp: FootprintOnGrid, scn: Scenario, controller, p: ResolvedParams, g
         proposal = controller.propose(readings)
         goal_dist = math.hypot(goal[0] - x, goal[1] - y) - goal_r
         options = StepOptions(
-            p.governor_turns, spot_rate, follower.speed_cap(x, y), follower.settling(x, y)
+            p.governor_turns,
+            spot_rate,
+            follower.speed_cap(x, y),
+            follower.settling(x, y),
+            escape,
         )
         keep = follower.sees_guide if follower.sees_guide(x, y) else None
         choice = choose_step(
