@@ -6,7 +6,8 @@ reads
 
 * images (``.png``, ``.pgm``, ``.ppm``, ``.bmp``, ``.jpg``): grey < 128 is obstacle;
 * ``.npy`` arrays of 0/1 or bool;
-* ROS ``map_server`` YAML files (``.yaml`` / ``.yml``), with their thresholds;
+* ROS ``map_server`` YAML files (``.yaml`` / ``.yml``), with their thresholds, modes and
+  alpha channel as nav2's ``map_server`` reads them (:func:`mapserver_image`);
 * MovingAI ``.map`` files (N. Sturtevant, "Benchmarks for Grid-Based Pathfinding", 2012).
 
 :func:`load_movingai_scen` reads MovingAI ``.scen`` scenario lists. Every problem with a
@@ -87,6 +88,14 @@ class GridMap:
         map_server origin (x, y) of the lower-left cell, in metres.
     name : str
         A short name (the file's stem by default).
+    yaw : float
+        map_server origin yaw in radians (the map's rotation about its lower-left corner in
+        the ``map`` frame, :class:`fuzzygk.frames.MapFrame`); 0 when the file gives none.
+        The planner works in cells and never uses it.
+    occupancy : (H, W) ndarray of int8, optional
+        The occupancy values a ROS ``map_server`` publishes for this map (-1 unknown,
+        0..100), in the grid's row order (row 0 at the top); None for a map of no such
+        values (an image or array read as 0/1). Stored read-only.
     """
 
     grid: np.ndarray
@@ -94,6 +103,8 @@ class GridMap:
     resolution: float = 1.0
     origin: tuple[float, float] = (0.0, 0.0)
     name: str = "map"
+    yaw: float = 0.0
+    occupancy: np.ndarray | None = field(default=None, repr=False)
     _sha256: str = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -107,6 +118,8 @@ class GridMap:
         object.__setattr__(self, "grid", grid)
         object.__setattr__(self, "origin", _origin(self.origin, self.source))
         object.__setattr__(self, "resolution", _resolution(self.resolution, self.source))
+        object.__setattr__(self, "yaw", _yaw(self.yaw, self.source))
+        object.__setattr__(self, "occupancy", _occupancy(self.occupancy, grid.shape, self.source))
         object.__setattr__(self, "_sha256", grid_sha256(grid))
 
     @property
@@ -161,10 +174,18 @@ class GridMap:
             and self.resolution == other.resolution
             and self.origin == other.origin
             and self.name == other.name
+            and self.yaw == other.yaw
+            and _same_occupancy(self.occupancy, other.occupancy)
         )
 
     def __hash__(self) -> int:
-        return hash((self.sha256, self.source, self.resolution, self.origin, self.name))
+        return hash((self.sha256, self.source, self.resolution, self.origin, self.name, self.yaw))
+
+
+def _same_occupancy(a: np.ndarray | None, b: np.ndarray | None) -> bool:
+    if a is None or b is None:
+        return a is b
+    return a.shape == b.shape and bool(np.array_equal(a, b))
 
 
 def grid_sha256(grid: np.ndarray) -> str:
@@ -208,14 +229,16 @@ def load_map(path: str | os.PathLike, upscale: int = 1, *, max_cells: int = MAX_
     max_cells = check_count(max_cells, "max_cells", minimum=1, source=source)
     check_file(path, source)
     suffix = path.suffix.lower()
-    resolution, origin = 1.0, (0.0, 0.0)
+    resolution, origin, yaw, occupancy = 1.0, (0.0, 0.0), 0.0, None
     if suffix in IMAGE_SUFFIXES:
         grid = _read_image_grey(path, source, max_cells) < 128
     elif suffix == ".npy":
         grid = _read_npy(path, source, max_cells)
     elif suffix in YAML_SUFFIXES:
         doc = read_yaml_mapping(path, source, error=MapError)
-        grid, resolution, origin = mapserver_grid(doc, path.parent, source, max_cells=max_cells)
+        image = mapserver_image(doc, path.parent, source, max_cells=max_cells)
+        grid, resolution, origin = image.grid, image.resolution, image.origin
+        yaw, occupancy = image.yaw, image.occupancy
     elif suffix == ".map":
         grid = _read_movingai_map(path, source, max_cells)
     else:
@@ -227,9 +250,19 @@ def load_map(path: str | os.PathLike, upscale: int = 1, *, max_cells: int = MAX_
     h, w = np.shape(grid)
     check_cells(h * upscale, w * upscale, max_cells, source, f" (upscaled {upscale} times)")
     grid = upscale_grid(np.asarray(grid, dtype=np.uint8), upscale)
+    if occupancy is not None:
+        occupancy = upscale_grid(occupancy, upscale)
     if upscale > 1:
         resolution = resolution / upscale
-    return make_gridmap(grid, source=source, resolution=resolution, origin=origin, name=path.stem)
+    return make_gridmap(
+        grid,
+        source=source,
+        resolution=resolution,
+        origin=origin,
+        name=path.stem,
+        yaw=yaw,
+        occupancy=occupancy,
+    )
 
 
 def _resolution(value, source: str | None) -> float:
@@ -261,6 +294,39 @@ def _origin(value, source: str | None) -> tuple[float, float]:
     return x, y
 
 
+def _yaw(value, source: str | None) -> float:
+    """A map's origin yaw: a finite number of radians."""
+    ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+    if not (ok and math.isfinite(float(value))):
+        raise MapError(
+            f"origin yaw must be a finite number of radians, got {short_repr(value)}",
+            source=source,
+            field="origin",
+        )
+    return float(value)
+
+
+def _occupancy(value, shape: tuple[int, ...], source: str | None) -> np.ndarray | None:
+    """A map's occupancy values: None, or an (H, W) array of -1..100 the grid's shape, kept
+    as a read-only int8 copy."""
+    if value is None:
+        return None
+    a = np.asarray(value)
+    if a.shape != shape or not (np.issubdtype(a.dtype, np.integer) and a.size):
+        raise MapError(
+            f"occupancy must be integers of the grid's shape {shape}, got {a.dtype} {a.shape}",
+            source=source,
+            field="occupancy",
+        )
+    if ((a < -1) | (a > 100)).any():
+        raise MapError(
+            "occupancy values must be -1 (unknown) .. 100", source=source, field="occupancy"
+        )
+    out = a.astype(np.int8)  # a copy
+    out.setflags(write=False)
+    return out
+
+
 def make_gridmap(
     grid: np.ndarray,
     *,
@@ -268,10 +334,18 @@ def make_gridmap(
     resolution: float = 1.0,
     origin: tuple[float, float] = (0.0, 0.0),
     name: str = "map",
+    yaw: float = 0.0,
+    occupancy: np.ndarray | None = None,
 ) -> GridMap:
     """Build a :class:`GridMap` from a 2-D array, checking that it has a free cell."""
     m = GridMap(
-        grid=np.asarray(grid), source=source, resolution=resolution, origin=origin, name=name
+        grid=np.asarray(grid),
+        source=source,
+        resolution=resolution,
+        origin=origin,
+        name=name,
+        yaw=yaw,
+        occupancy=occupancy,
     )
     if not (m.grid == 0).any():
         raise MapError(
@@ -289,57 +363,111 @@ def upscale_grid(grid: np.ndarray, upscale: int) -> np.ndarray:
     return np.repeat(np.repeat(grid, upscale, axis=0), upscale, axis=1)
 
 
+@dataclass(frozen=True, eq=False)
+class MapServerImage:
+    """A map_server map as read (:func:`mapserver_image`).
+
+    Attributes
+    ----------
+    grid : (H, W) ndarray of bool
+        True = obstacle: everything but free (unknown included).
+    occupancy : (H, W) ndarray of int8
+        The values nav2's map_server publishes (-1 unknown, 0..100), row 0 at the top.
+    resolution : float
+    origin : (float, float)
+    yaw : float
+        The origin's yaw, radians.
+    """
+
+    grid: np.ndarray
+    occupancy: np.ndarray
+    resolution: float
+    origin: tuple[float, float]
+    yaw: float
+
+
+def mapserver_image(
+    doc: dict[str, Any], base_dir: Path, source: str, *, max_cells: int = MAX_CELLS
+) -> MapServerImage:
+    """The map of a ROS map_server description (already parsed from YAML), as nav2's
+    ``map_server`` (``map_io``) reads it.
+
+    A pixel's shade is the mean of its red, green and blue (its grey level for a grey
+    image) over 255, and ``p = 1 - shade`` (``p = shade`` if ``negate``). By ``mode``:
+
+    * ``trinary`` (the default): occupied (100) if ``p > occupied_thresh``, free (0) if
+      ``p < free_thresh``, else unknown (-1). An image with an alpha channel (or a
+      transparent colour) averages the alpha in with the three colours, so a transparent
+      white pixel has shade 0.75 (unknown with the default thresholds) and a transparent
+      black one 0 (occupied).
+    * ``scale``: a pixel not fully opaque is unknown; else occupied and free as in
+      ``trinary``, and in between ``rint((p - free) / (occupied - free) * 100)``.
+    * ``raw``: the shade times 255, rounded, is the value when in 0..100 (unknown above);
+      neither ``negate`` nor alpha is used.
+
+    The planner's grid counts a cell free when ``p < free_thresh`` (raw: value / 100) and
+    the cell is not unknown; everything else, unknown included, is an obstacle. Keys other
+    than the map_server ones are ignored (a scenario file adds its own).
+    """
+    image, resolution, origin, negate, occ_t, free_t, mode = _mapserver_keys(doc, source)
+    image_path = Path(image) if Path(image).is_absolute() else base_dir / image
+    check_file(image_path, str(image_path), referenced_by=source)
+    colour, alpha = _read_image_channels(image_path, str(image_path), max_cells)
+    if mode == "trinary" and alpha is not None:
+        shade = (colour * 3.0 + alpha) / (4.0 * 255.0)
+    else:
+        shade = colour / 255.0
+    occupancy = np.full(shade.shape, -1, dtype=np.int8)
+    if mode == "raw":
+        value = np.floor(shade * 255.0 + 0.5)  # std::round: half away from zero (>= 0 here)
+        known = value <= 100
+        occupancy[known] = value[known].astype(np.int8)
+        free = known & (value / 100.0 < free_t)
+    else:
+        p = shade if negate else 1.0 - shade
+        known = np.ones(shade.shape, dtype=bool)
+        if mode == "scale" and alpha is not None:
+            known = alpha == 255
+        occupied, free = known & (p > occ_t), known & (p < free_t)
+        occupancy[occupied] = 100
+        occupancy[free] = 0
+        if mode == "scale":
+            between = known & ~occupied & ~free
+            span = occ_t - free_t
+            occupancy[between] = np.rint((p[between] - free_t) / span * 100.0).astype(np.int8)
+    return MapServerImage(~free, occupancy, resolution, origin[:2], origin[2])
+
+
 def mapserver_grid(
     doc: dict[str, Any], base_dir: Path, source: str, *, max_cells: int = MAX_CELLS
 ) -> tuple[np.ndarray, float, tuple[float, float]]:
-    """Occupancy grid of a ROS map_server description (already parsed from YAML).
-
-    Follows map_server: ``p = (255 - grey) / 255`` (``p = grey / 255`` if ``negate``);
-    occupied if ``p > occupied_thresh``, free if ``p < free_thresh``, unknown in between,
-    which counts as obstacle here. ``mode: raw`` takes the grey value as an occupancy
-    percentage (``p = grey / 100``; above 100 is unknown). Keys other than the map_server
-    ones are ignored (a scenario file adds its own).
-
-    Returns
-    -------
-    grid : (H, W) ndarray of bool
-        True = obstacle.
-    resolution : float
-    origin : (float, float)
-        x and y of the origin; a yaw, if given, is ignored as map_server does.
-    """
-    image, resolution, origin, negate, _occupied, free_t, mode = _mapserver_keys(doc, source)
-    image_path = Path(image) if Path(image).is_absolute() else base_dir / image
-    check_file(image_path, str(image_path), referenced_by=source)
-    grey = _read_image_grey(image_path, str(image_path), max_cells).astype(np.float64)
-    if mode == "raw":
-        p = grey / 100.0
-        unknown_raw = grey > 100
-    else:
-        p = grey / 255.0 if negate else (255.0 - grey) / 255.0
-        unknown_raw = np.zeros(grey.shape, dtype=bool)
-    free = (p < free_t) & ~unknown_raw
-    return ~free, resolution, origin
+    """``(grid, resolution, (x, y))`` of :func:`mapserver_image`: the obstacle grid (True =
+    obstacle, unknown included), metres per cell and the origin's x and y."""
+    m = mapserver_image(doc, base_dir, source, max_cells=max_cells)
+    return m.grid, m.resolution, m.origin
 
 
 def mapserver_map(
     doc: dict[str, Any], path: Path, source: str, *, max_cells: int = MAX_CELLS
 ) -> GridMap:
     """The map of the map_server description ``doc`` read from the YAML file ``path``
-    (:func:`mapserver_grid`): named after the file, its source the image it names."""
-    grid, resolution, origin = mapserver_grid(doc, path.parent, source, max_cells=max_cells)
+    (:func:`mapserver_image`): named after the file, its source the image it names, its
+    origin yaw and occupancy values kept."""
+    m = mapserver_image(doc, path.parent, source, max_cells=max_cells)
     return make_gridmap(
-        grid,
+        m.grid,
         source=str(path.parent / doc["image"]),
-        resolution=resolution,
-        origin=origin,
+        resolution=m.resolution,
+        origin=m.origin,
         name=path.stem,
+        yaw=m.yaw,
+        occupancy=m.occupancy,
     )
 
 
 def _mapserver_keys(doc: dict[str, Any], source: str):
-    """(image, resolution, (ox, oy), negate, occupied_thresh, free_thresh, mode) of a
-    map_server description, each checked."""
+    """(image, resolution, (ox, oy, yaw), negate, occupied_thresh, free_thresh, mode) of
+    a map_server description, each checked."""
     if "image" not in doc:
         raise MapError("map_server file has no 'image' key", source=source, field="image")
     image = doc["image"]
@@ -367,7 +495,7 @@ def _mapserver_keys(doc: dict[str, Any], source: str):
         )
     ox = _number(origin[0], "origin", source)
     oy = _number(origin[1], "origin", source)
-    _number(origin[2], "origin", source)  # the yaw, ignored as map_server does
+    yaw = _number(origin[2], "origin", source)
     negate = doc.get("negate", MAPSERVER_DEFAULTS["negate"])
     if isinstance(negate, bool) or negate in (0, 1):
         negate = bool(negate)
@@ -395,7 +523,7 @@ def _mapserver_keys(doc: dict[str, Any], source: str):
             source=source,
             field="mode",
         )
-    return image, resolution, (ox, oy), negate, occ_t, free_t, mode
+    return image, resolution, (ox, oy, yaw), negate, occ_t, free_t, mode
 
 
 def _threshold_to_blame(doc, occ_t: float, free_t: float) -> str:
@@ -686,12 +814,7 @@ def _read_image_grey(path: Path, source: str, max_cells: int = MAX_CELLS) -> np.
             check_cells(im.height, im.width, max_cells, source)
             with _pillow_limit(Image, max_cells):
                 im.load()
-            if im.mode in ("I", "I;16", "I;16B", "F"):
-                a = np.asarray(im, dtype=np.float64)
-                hi = 65535.0 if im.mode.startswith("I;16") or a.max(initial=0) > 255 else 255.0
-                grey = np.clip(np.rint(a * (255.0 / hi)), 0, 255).astype(np.uint8)
-            else:
-                grey = np.asarray(im.convert("L"), dtype=np.uint8)
+            grey = _grey_levels(im)
     except MapError:
         raise
     except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
@@ -699,6 +822,49 @@ def _read_image_grey(path: Path, source: str, max_cells: int = MAX_CELLS) -> np.
     if grey.ndim != 2 or grey.size == 0:
         raise MapError(f"image has no pixels (shape {grey.shape})", source=source)
     return grey
+
+
+def _grey_levels(im) -> np.ndarray:
+    """(H, W) uint8 grey levels of a loaded Pillow image: 16-bit and integer images scaled
+    to 0..255, others through Pillow's ``L`` conversion."""
+    if im.mode in ("I", "I;16", "I;16B", "F"):
+        a = np.asarray(im, dtype=np.float64)
+        hi = 65535.0 if im.mode.startswith("I;16") or a.max(initial=0) > 255 else 255.0
+        return np.clip(np.rint(a * (255.0 / hi)), 0, 255).astype(np.uint8)
+    return np.asarray(im.convert("L"), dtype=np.uint8)
+
+
+def _read_image_channels(
+    path: Path, source: str, max_cells: int = MAX_CELLS
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """``(colour, alpha)`` of an image file as nav2's map_server sees it: ``colour`` the
+    (H, W) float64 mean of red, green and blue (a grey image's level), 0..255; ``alpha``
+    the (H, W) uint8 opacity (255 opaque) when the image has an alpha channel or a
+    transparent colour, else None. Sizes are checked as :func:`_read_image_grey`'s."""
+    from PIL import Image, UnidentifiedImageError
+
+    try:
+        with _pillow_limit(Image, None):
+            im = Image.open(path)
+        with im:
+            check_cells(im.height, im.width, max_cells, source)
+            with _pillow_limit(Image, max_cells):
+                im.load()
+            has_alpha = "A" in im.getbands() or "a" in im.getbands() or "transparency" in im.info
+            if has_alpha:
+                rgba = np.asarray(im.convert("RGBA"), dtype=np.float64)
+                colour, alpha = rgba[..., :3].mean(axis=-1), rgba[..., 3].astype(np.uint8)
+            elif im.mode in ("RGB", "P", "CMYK", "YCbCr", "LAB", "HSV"):
+                colour, alpha = np.asarray(im.convert("RGB"), dtype=np.float64).mean(-1), None
+            else:  # a grey image (8 or 16 bits): its level
+                colour, alpha = _grey_levels(im).astype(np.float64), None
+    except MapError:
+        raise
+    except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
+        raise MapError(f"cannot read image: {exc}", source=source) from exc
+    if colour.ndim != 2 or colour.size == 0:
+        raise MapError(f"image has no pixels (shape {colour.shape})", source=source)
+    return colour, alpha
 
 
 #: Pillow's decompression-bomb limit is one number for the whole process: changed (and

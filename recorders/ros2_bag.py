@@ -1,47 +1,61 @@
-"""A plan as a ROS 2 recording: a rosbag2 folder (MCAP storage) that ``ros2 bag play`` plays
-into RViz, nav2 tools and Foxglove.
+"""A plan as a ROS 2 recording: a rosbag2 folder (MCAP storage) that ``ros2 bag play``
+plays into RViz, nav2 tools and Foxglove.
 
 :func:`write_plan_bag` writes one :class:`~fuzzygk.planner.PlanResult` with ROS 2 message
-types (serialised by ``rosbags``, CDR), every position in metres in the ``map`` frame and
-every angle in radians per REP 103 (:mod:`fuzzygk.frames` converts from cells):
+types (serialised by ``rosbags``, CDR), every position in metres and every angle in radians
+per REP 103 (:mod:`fuzzygk.frames` converts from cells), its frames the REP 105 tree
+``map -> odom -> base_link`` (names set by :class:`Frames`):
 
-=============  =================================  ======  ================================
-topic          type                               count   what
-=============  =================================  ======  ================================
-/map           nav_msgs/msg/OccupancyGrid         1       the map as read (transient local)
-/plan          nav_msgs/msg/Path                  1       every step's pose
-/guide         nav_msgs/msg/Path                  1       the guide sequence
-/markers       visualization_msgs/msg/MarkerArray 1       boundary points, markers, graph
-                                                          edges, footprints, goal region
-/robot_pose    geometry_msgs/msg/PoseStamped      steps   the pose after each step
-/cmd_vel       geometry_msgs/msg/Twist            steps   each step's speed and turn rate
-/tf            tf2_msgs/msg/TFMessage             steps   map -> base_link
-=============  =================================  ======  ================================
+============  ==================================  =====  ==================================
+topic         type                                count  what
+============  ==================================  =====  ==================================
+/clock        rosgraph_msgs/msg/Clock             n + 1  each step, then the end
+/tf_static    tf2_msgs/msg/TFMessage              1      map -> odom, the identity (latched)
+/map          nav_msgs/msg/OccupancyGrid          1      the map as read (latched)
+/plan         nav_msgs/msg/Path                   1      every step's pose
+/guide        nav_msgs/msg/Path                   1      the guide sequence
+/markers      visualization_msgs/msg/MarkerArray  1      boundary points, markers, graph
+                                                         edges, footprints, goal region
+/robot_pose   geometry_msgs/msg/PoseStamped       n      the pose after each step (map)
+/odom         nav_msgs/msg/Odometry               n      that pose (odom) and its twist
+/cmd_vel      geometry_msgs/msg/Twist             n + 1  each step's speed and turn rate,
+                                                         then zero (the robot stops)
+/tf           tf2_msgs/msg/TFMessage              n      odom -> base_link
+/rosout       rcl_interfaces/msg/Log              1      the outcome: INFO, or ERROR and
+                                                         the failure's reason
+/diagnostics  diagnostic_msgs/msg/DiagnosticArray 1      the outcome: OK or ERROR
+============  ==================================  =====  ==================================
 
-Times are those of the MCAP log (:mod:`fuzzygk.recorders.mcap_recorder`): the one-off topics at 0,
-step k at ``k * step_ns`` (100 ms), header stamps equal to log times, so the same plan
-always gives the same messages. ``/cmd_vel`` at step k is the step that ends at the pose of
-step k: ``linear.x = speed * resolution / dt`` (m/s), ``angular.z = turn / dt`` (rad/s).
+Times start at ``start_ns`` (nanoseconds since the epoch): the one-off topics and step 1
+(the start) then, step k at ``start_ns + (k - 1) * step_ns`` (``step_ns`` the robot's
+``period``, 0.1 s by default), the outcome and the zero ``/cmd_vel`` one step after the
+last; header stamps equal log times
+(the map's keeps the input bag's), so the same plan and start time always give the same
+bytes. ``/cmd_vel`` at step k is the step that ends at the pose of step k:
+``linear.x = speed * resolution / period`` (m/s), ``angular.z = turn / period`` (rad/s).
 
 The bag is written into a hidden folder beside the target and renamed when complete; an
-existing target is never overwritten.
+existing target is never overwritten. Beside the storage file the folder holds an RViz
+config sized for the map and the robot (:mod:`fuzzygk.recorders.ros2_rviz`).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import shutil
 import tempfile
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from fuzzygk.checks import short_repr
 from fuzzygk.errors import InputError, OutputError
 from fuzzygk.frames import MapFrame, cells_to_metres, grid_to_occupancy, heading_to_yaw
 
-from .codec import STEP_NS
 from .footprint import footprint_corners
 from .outputs import why
 
@@ -49,25 +63,43 @@ __all__ = [
     "CHILD_FRAME",
     "FILE_SUFFIXES",
     "FRAME",
+    "ODOM_FRAME",
     "TOPICS",
+    "Frames",
+    "bag_options",
     "check_bag_name",
+    "check_frames",
     "check_new_bag",
+    "check_start_time",
     "plan_messages",
+    "step_ns_of",
     "write_plan_bag",
 ]
 
 FRAME = "map"
+ODOM_FRAME = "odom"
 CHILD_FRAME = "base_link"
 #: Topic -> message type, in the order the bag lists them.
 TOPICS = {
+    "/clock": "rosgraph_msgs/msg/Clock",
+    "/tf_static": "tf2_msgs/msg/TFMessage",
     "/map": "nav_msgs/msg/OccupancyGrid",
     "/plan": "nav_msgs/msg/Path",
     "/guide": "nav_msgs/msg/Path",
     "/markers": "visualization_msgs/msg/MarkerArray",
     "/robot_pose": "geometry_msgs/msg/PoseStamped",
+    "/odom": "nav_msgs/msg/Odometry",
     "/cmd_vel": "geometry_msgs/msg/Twist",
     "/tf": "tf2_msgs/msg/TFMessage",
+    "/rosout": "rcl_interfaces/msg/Log",
+    "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
 }
+#: Topics recorded as latched (transient local), as map_server and static_transform_publisher.
+LATCHED = ("/map", "/tf_static")
+#: The node name of /rosout and /diagnostics.
+NODE = "fuzzygk"
+#: The latest start time a bag takes: its clock is int64 nanoseconds (year 2262).
+LATEST_START = 9.2e9
 #: RGBA of each marker namespace.
 COLORS = {
     "boundary_points": (0.55, 0.55, 0.55, 1.0),
@@ -76,6 +108,124 @@ COLORS = {
     "footprints": (0.84, 0.15, 0.16, 0.6),
     "goal_region": (0.17, 0.63, 0.17, 0.35),
 }
+
+
+@dataclass(frozen=True)
+class Frames:
+    """The REP 105 frame names of a bag: ``map -> odom -> base_link``.
+
+    ``map`` None: the input bag's map frame (its OccupancyGrid's ``frame_id``), else ``map``.
+    """
+
+    map: str | None = None
+    odom: str = ODOM_FRAME
+    base: str = CHILD_FRAME
+
+    def resolved(self, occupancy=None) -> Frames:
+        """These frames with ``map`` filled in from ``occupancy`` (or ``map``)."""
+        if self.map is not None:
+            return self
+        given = getattr(occupancy, "frame_id", "") or FRAME
+        return Frames(given, self.odom, self.base)
+
+
+def check_frames(
+    map_frame: str | None = None,
+    odom_frame: str | None = None,
+    base_frame: str | None = None,
+    *,
+    options: tuple[str, str, str] = ("map_frame", "odom_frame", "base_frame"),
+) -> Frames:
+    """:class:`Frames` of the given names (None: the default), each a tf2 frame id: not
+    empty, no white space, no leading ``/``, and the three different.
+
+    Raises
+    ------
+    InputError
+        Naming the option (``options``) of the bad name.
+    """
+    names = (map_frame, odom_frame or ODOM_FRAME, base_frame or CHILD_FRAME)
+    for name, option in zip(names, options, strict=True):
+        if name is None:
+            continue
+        if not isinstance(name, str) or not name or name != "".join(name.split()):
+            raise InputError(
+                f"frame {short_repr(name)} must be a name without white space", field=option
+            )
+        if name.startswith("/"):
+            raise InputError(
+                f"frame {short_repr(name)} starts with '/', which tf2 refuses in a frame id",
+                field=option,
+            )
+    given = [(n, o) for n, o in zip(names, options, strict=True) if n is not None]
+    for i, (name, option) in enumerate(given):
+        for other, other_option in given[:i]:
+            if name == other:
+                raise InputError(
+                    f"frame {short_repr(name)} is also {other_option}'s: the tree map -> odom -> "
+                    "base_link needs three different frames",
+                    field=option,
+                )
+    return Frames(*names)
+
+
+def check_start_time(seconds, option: str | None = None) -> int:
+    """Nanoseconds since the epoch of a bag's start time given in seconds (None: now).
+
+    Raises
+    ------
+    InputError
+        Not a finite number in ``[0, 9.2e9]`` seconds (a bag's clock is int64 nanoseconds).
+    """
+    if seconds is None:
+        return time.time_ns()
+    ok = isinstance(seconds, (int, float, np.number)) and not isinstance(seconds, bool)
+    if not (ok and math.isfinite(seconds) and 0 <= seconds <= LATEST_START):
+        raise InputError(
+            f"start time {short_repr(seconds)} must be seconds since the epoch in "
+            f"[0, {LATEST_START:g}] (a bag's clock is int64 nanoseconds)",
+            field=option,
+        )
+    return round(float(seconds) * 1e9)
+
+
+#: The command-line options of :func:`bag_options`: argument name -> flag.
+BAG_FLAGS = {
+    "map_frame": "--map-frame",
+    "odom_frame": "--odom-frame",
+    "base_frame": "--base-frame",
+    "bag_start_time": "--bag-start-time",
+}
+
+
+def bag_options(args) -> dict:
+    """The keyword arguments of :func:`write_plan_bag` from ``fuzzygk plan``'s parsed
+    arguments (``--map-frame``, ``--odom-frame``, ``--base-frame``, ``--bag-start-time``),
+    checked before planning.
+
+    Raises
+    ------
+    InputError
+        A bad frame name or start time, naming its flag; one of these flags without
+        ``--ros2-bag``.
+    """
+    given = [flag for name, flag in BAG_FLAGS.items() if getattr(args, name, None) is not None]
+    if given and getattr(args, "ros2_bag", None) is None:
+        raise InputError(f"{given[0]} applies to --ros2-bag only", field=given[0])
+    frames = check_frames(
+        getattr(args, "map_frame", None),
+        getattr(args, "odom_frame", None),
+        getattr(args, "base_frame", None),
+        options=("--map-frame", "--odom-frame", "--base-frame"),
+    )
+    start = getattr(args, "bag_start_time", None)
+    start_ns = None if start is None else check_start_time(start, "--bag-start-time")
+    return {"frames": frames, "start_ns": start_ns}
+
+
+def step_ns_of(robot) -> int:
+    """Nanoseconds per step: the robot's ``period`` (seconds per step, 0.1 by default)."""
+    return max(1, round(float(getattr(robot, "period", 0.1)) * 1e9))
 
 
 @dataclass(frozen=True)
@@ -134,7 +284,14 @@ def check_new_bag(path: str | os.PathLike) -> Path:
 
 
 def write_plan_bag(
-    path, result, *, occupancy=None, step_ns: int = STEP_NS, option: str | None = None
+    path,
+    result,
+    *,
+    occupancy=None,
+    frames: Frames | None = None,
+    start_ns: int | None = None,
+    step_ns: int | None = None,
+    option: str | None = None,
 ) -> Path:
     """Write ``result`` as a rosbag2 folder (MCAP storage, ``metadata.yaml``) at ``path``.
 
@@ -145,10 +302,16 @@ def write_plan_bag(
     result : fuzzygk.planner.PlanResult
     occupancy : fuzzygk.recorders.ros2_map.OccupancyMap, optional
         The map message the scenario came from: written to ``/map`` as read (unknown cells
-        stay unknown) and its origin yaw used. Default: the scenario's grid as 0/100 with
-        its resolution and origin.
-    step_ns : int
-        Nanoseconds per step.
+        stay unknown, its frame id and stamp kept) and its origin yaw used. Default: the
+        scenario's map, its map_server occupancy values when it has them (else its grid
+        as 0/100), resolution, origin and yaw.
+    frames : Frames, optional
+        The frame names (default: ``map`` or the input bag's, ``odom``, ``base_link``).
+    start_ns : int, optional
+        The bag's start in nanoseconds since the epoch (:func:`check_start_time`; default:
+        now).
+    step_ns : int, optional
+        Nanoseconds per step (default: the robot's ``period``, :func:`step_ns_of`).
     option : str, optional
         The command-line option that named ``path`` (``--ros2-bag``), for error messages.
 
@@ -167,9 +330,20 @@ def write_plan_bag(
     from rosbags.interfaces import QosDurability
     from rosbags.rosbag2 import StoragePlugin, Writer
 
+    from .ros2_rviz import rviz_config
+
     out = check_new_bag(path)
     ts = _typestore()
-    messages = plan_messages(result, occupancy=occupancy, step_ns=step_ns, types=ts.types)
+    frames = (frames or Frames()).resolved(occupancy)
+    start_ns = check_start_time(None) if start_ns is None else int(start_ns)
+    messages = plan_messages(
+        result,
+        occupancy=occupancy,
+        frames=frames,
+        start_ns=start_ns,
+        step_ns=step_ns,
+        types=ts.types,
+    )
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
         work = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
@@ -185,13 +359,16 @@ def write_plan_bag(
                     msgtype,
                     typestore=ts,
                     offered_qos_profiles=_qos(QosDurability.TRANSIENT_LOCAL)
-                    if topic == "/map"
+                    if topic in LATCHED
                     else (),
                 )
                 for topic, msgtype in TOPICS.items()
             }
-            for m in sorted(messages, key=lambda m: m.log_time):
+            for m in sorted(messages, key=lambda m: m.log_time):  # stable: /clock first
                 writer.write(conns[m.topic], m.log_time, ts.serialize_cdr(m.msg, TOPICS[m.topic]))
+        (tmp / f"{out.name}.rviz").write_text(
+            rviz_config(result.scenario, frames=frames, occupancy=occupancy), encoding="utf-8"
+        )
         check_new_bag(out)
         tmp.rename(out)
     except OSError as exc:  # a full disk: nothing is left, the work folder goes
@@ -201,7 +378,9 @@ def write_plan_bag(
     return out
 
 
+@functools.lru_cache(maxsize=1)
 def _typestore():
+    """The ROS 2 Humble typestore, made once: its serialisers are compiled on first use."""
     from rosbags.typesys import Stores, get_typestore
 
     return get_typestore(Stores.ROS2_HUMBLE)
@@ -227,25 +406,47 @@ def _qos(durability):
     )
 
 
-def plan_messages(result, *, occupancy=None, step_ns: int = STEP_NS, types=None) -> list:
+def plan_messages(
+    result,
+    *,
+    occupancy=None,
+    frames: Frames | None = None,
+    start_ns: int = 0,
+    step_ns: int | None = None,
+    types=None,
+) -> list:
     """The :class:`BagMessage` list of :func:`write_plan_bag` (``types``: a rosbags
-    typestore's ``types``), unsorted."""
-    m = _Messages(types if types is not None else _typestore().types, result, occupancy)
+    typestore's ``types``): ``/clock`` first, then the rest; sorted by log time, a
+    clock tick comes before the messages of its time."""
+    frames = (frames or Frames()).resolved(occupancy)
+    step_ns = step_ns_of(result.scenario.robot) if step_ns is None else int(step_ns)
+    m = _Messages(types if types is not None else _typestore().types, result, occupancy, frames)
     t = result.table
-    times = [int(k) * int(step_ns) for k in t.step]
+    t0 = int(start_ns)
+    times = [t0 + (int(k) - 1) * step_ns for k in t.step]  # step 1, the start, at t0
+    end = (times[-1] if times else t0) + step_ns
     guide = result.search.guide.points if result.search is not None else np.zeros((0, 2))
-    out = [
-        BagMessage("/map", 0, m.occupancy_grid()),
-        BagMessage("/plan", 0, m.path(np.column_stack([t.x, t.y]), t.angle)),
-        BagMessage("/guide", 0, m.path(guide, _guide_headings(guide))),
-        BagMessage("/markers", 0, m.marker_array()),
+    out = [BagMessage("/clock", c, m.clock(c)) for c in sorted({t0, *times, end})]
+    out += [
+        BagMessage("/tf_static", t0, m.static_tf(t0)),
+        BagMessage("/map", t0, m.occupancy_grid(t0)),
+        BagMessage("/plan", t0, m.path(np.column_stack([t.x, t.y]), t.angle, t0)),
+        BagMessage("/guide", t0, m.path(guide, _guide_headings(guide), t0)),
+        BagMessage("/markers", t0, m.marker_array(t0)),
     ]
     poses = m.poses(np.column_stack([t.x, t.y]), t.angle, times)
     dt = step_ns / 1e9
     for k, stamp in enumerate(times):
+        v, w = float(t.speed[k]) * m.res / dt, float(t.turn[k]) / dt
         out.append(BagMessage("/robot_pose", stamp, poses[k]))
-        out.append(BagMessage("/cmd_vel", stamp, m.twist(t.speed[k] * m.res / dt, t.turn[k] / dt)))
+        out.append(BagMessage("/odom", stamp, m.odometry(poses[k], v, w)))
+        out.append(BagMessage("/cmd_vel", stamp, m.twist(v, w)))
         out.append(BagMessage("/tf", stamp, m.tf(poses[k])))
+    out += [
+        BagMessage("/cmd_vel", end, m.twist(0.0, 0.0)),
+        BagMessage("/rosout", end, m.log(end)),
+        BagMessage("/diagnostics", end, m.diagnostics(end)),
+    ]
     return out
 
 
@@ -262,22 +463,29 @@ def _guide_headings(points: np.ndarray) -> np.ndarray:
 class _Messages:
     """Builds rosbags message objects for one plan in its map frame."""
 
-    def __init__(self, types, result, occupancy) -> None:
+    def __init__(self, types, result, occupancy, frames: Frames) -> None:
         self.T = types
         self.result = result
         self.occupancy = occupancy
+        self.frames = frames
         gmap = result.scenario.map
         if occupancy is not None:
             self.frame = occupancy.frame
         else:
-            self.frame = MapFrame(gmap.resolution, (*gmap.origin, 0.0), gmap.height)
+            yaw = float(getattr(gmap, "yaw", 0.0))
+            self.frame = MapFrame(gmap.resolution, (*gmap.origin, yaw), gmap.height)
         self.res = self.frame.resolution
 
     # -- small pieces ------------------------------------------------------------------------
-    def header(self, t_ns: int, frame: str = FRAME):
-        T = self.T
-        stamp = T["builtin_interfaces/msg/Time"](sec=t_ns // 10**9, nanosec=t_ns % 10**9)
-        return T["std_msgs/msg/Header"](stamp=stamp, frame_id=frame)
+    def time(self, t_ns: int):
+        return self.T["builtin_interfaces/msg/Time"](sec=t_ns // 10**9, nanosec=t_ns % 10**9)
+
+    def header(self, t_ns: int, frame: str | None = None):
+        frame = self.frames.map if frame is None else frame
+        return self.T["std_msgs/msg/Header"](stamp=self.time(t_ns), frame_id=frame)
+
+    def vector(self, x: float = 0.0, y: float = 0.0, z: float = 0.0):
+        return self.T["geometry_msgs/msg/Vector3"](x=float(x), y=float(y), z=float(z))
 
     def point(self, x: float, y: float, z: float = 0.0):
         return self.T["geometry_msgs/msg/Point"](x=float(x), y=float(y), z=float(z))
@@ -296,62 +504,140 @@ class _Messages:
         return [PS(header=self.header(t), pose=self.pose(p, a)) for p, a, t in zip(xy, yaw, times)]
 
     # -- messages ----------------------------------------------------------------------------
-    def occupancy_grid(self):
+    def clock(self, t_ns: int):
+        return self.T["rosgraph_msgs/msg/Clock"](clock=self.time(t_ns))
+
+    def transform(self, header, child: str, xyz, q):
+        T = self.T
+        tr = T["geometry_msgs/msg/Transform"](translation=self.vector(*xyz), rotation=q)
+        return T["geometry_msgs/msg/TransformStamped"](
+            header=header, child_frame_id=child, transform=tr
+        )
+
+    def static_tf(self, t_ns: int):
+        """map -> odom, the identity: the plan is odometry without drift."""
+        q = self.T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)
+        tr = self.transform(self.header(t_ns), self.frames.odom, (0.0, 0.0, 0.0), q)
+        return self.T["tf2_msgs/msg/TFMessage"](transforms=[tr])
+
+    def occupancy_grid(self, t_ns: int):
         T, f, occ = self.T, self.frame, self.occupancy
         gmap = self.result.scenario.map
-        data = occ.data if occ is not None else grid_to_occupancy(gmap.grid)
+        if occ is not None:
+            data, stamp = occ.data, self.header(occ.stamp_ns)
+        else:
+            values = getattr(gmap, "occupancy", None)
+            data = grid_to_occupancy(gmap.grid) if values is None else np.flipud(values).ravel()
+            stamp = self.header(t_ns)
         info = T["nav_msgs/msg/MapMetaData"](
-            map_load_time=self.header(0).stamp,
+            map_load_time=stamp.stamp,
             resolution=f.resolution,
             width=gmap.width,
             height=gmap.height,
             origin=self.pose(f.origin[:2], f.yaw),
         )
         return T["nav_msgs/msg/OccupancyGrid"](
-            header=self.header(0), info=info, data=np.asarray(data, dtype=np.int8)
+            header=stamp, info=info, data=np.asarray(data, dtype=np.int8)
         )
 
-    def path(self, cells, headings):
-        poses = self.poses(cells, headings, [0] * len(cells))
-        return self.T["nav_msgs/msg/Path"](header=self.header(0), poses=poses)
+    def path(self, cells, headings, t_ns: int):
+        poses = self.poses(cells, headings, [t_ns] * len(cells))
+        return self.T["nav_msgs/msg/Path"](header=self.header(t_ns), poses=poses)
 
     def twist(self, v: float, w: float):
-        V = self.T["geometry_msgs/msg/Vector3"]
-        return self.T["geometry_msgs/msg/Twist"](
-            linear=V(x=float(v), y=0.0, z=0.0), angular=V(x=0.0, y=0.0, z=float(w))
+        return self.T["geometry_msgs/msg/Twist"](linear=self.vector(x=v), angular=self.vector(z=w))
+
+    def odometry(self, pose_stamped, v: float, w: float):
+        """The pose in the odom frame (which is the map frame, map -> odom being the
+        identity) and the twist in base_link's, as a drive's odometry."""
+        T = self.T
+        stamp = pose_stamped.header.stamp
+        header = T["std_msgs/msg/Header"](stamp=stamp, frame_id=self.frames.odom)
+        cov = np.zeros(36, dtype=np.float64)
+        return T["nav_msgs/msg/Odometry"](
+            header=header,
+            child_frame_id=self.frames.base,
+            pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=pose_stamped.pose, covariance=cov),
+            twist=T["geometry_msgs/msg/TwistWithCovariance"](
+                twist=self.twist(v, w), covariance=cov.copy()
+            ),
         )
 
     def tf(self, pose_stamped):
-        T = self.T
+        """odom -> base_link at the pose."""
         p, q = pose_stamped.pose.position, pose_stamped.pose.orientation
-        tr = T["geometry_msgs/msg/Transform"](
-            translation=T["geometry_msgs/msg/Vector3"](x=p.x, y=p.y, z=p.z), rotation=q
+        header = self.T["std_msgs/msg/Header"](
+            stamp=pose_stamped.header.stamp, frame_id=self.frames.odom
         )
-        stamped = T["geometry_msgs/msg/TransformStamped"](
-            header=pose_stamped.header, child_frame_id=CHILD_FRAME, transform=tr
+        tr = self.transform(header, self.frames.base, (p.x, p.y, p.z), q)
+        return self.T["tf2_msgs/msg/TFMessage"](transforms=[tr])
+
+    def marker_array(self, t_ns: int):
+        return self.T["visualization_msgs/msg/MarkerArray"](markers=_scene_markers(self, t_ns))
+
+    def outcome(self) -> tuple[bool, str, list[tuple[str, str]]]:
+        """(success, the sentence of /rosout, the key-value pairs of /diagnostics)."""
+        r = self.result
+        length_m = float(r.path_length) * self.res
+        said = (
+            f"plan succeeded: {r.reason}" if r.success else f"plan failed: {r.reason}"
+        ) + f" ({r.steps} steps, {length_m:.3f} m)"
+        values = [
+            ("success", str(bool(r.success)).lower()),
+            ("reason", str(r.reason)),
+            ("steps", str(r.steps)),
+            ("path_length_m", f"{length_m:.6g}"),
+            ("scenario", str(r.scenario.name)),
+        ]
+        return bool(r.success), said, values
+
+    def log(self, t_ns: int):
+        """/rosout: INFO on success, ERROR with the reason on failure."""
+        Log = self.T["rcl_interfaces/msg/Log"]
+        ok, said, _ = self.outcome()
+        return Log(
+            stamp=self.time(t_ns),
+            level=Log.INFO if ok else Log.ERROR,
+            name=NODE,
+            msg=said,
+            file="fuzzygk/planner.py",
+            function="plan",
+            line=0,
         )
-        return T["tf2_msgs/msg/TFMessage"](transforms=[stamped])
 
-    def marker_array(self):
-        return self.T["visualization_msgs/msg/MarkerArray"](markers=_scene_markers(self))
+    def diagnostics(self, t_ns: int):
+        """/diagnostics: one status, OK on success, ERROR with the reason on failure."""
+        T = self.T
+        Status = T["diagnostic_msgs/msg/DiagnosticStatus"]
+        ok, said, values = self.outcome()
+        status = Status(
+            level=Status.OK if ok else Status.ERROR,
+            name=f"{NODE}: plan",
+            message=said,
+            hardware_id=NODE,
+            values=[T["diagnostic_msgs/msg/KeyValue"](key=k, value=v) for k, v in values],
+        )
+        return T["diagnostic_msgs/msg/DiagnosticArray"](
+            header=self.header(t_ns, ""), status=[status]
+        )
 
 
-def _scene_markers(m: _Messages) -> list:
+def _scene_markers(m: _Messages, t_ns: int = 0) -> list:
     """The /markers of a plan: one Marker per namespace of :data:`COLORS`."""
     res, search, t = m.res, m.result.search, m.result.table
     robot = m.result.scenario.robot
     out = []
     if search is not None:
-        out.append(_marker(m, "boundary_points", "POINTS", search.boundary.points, res))
-        out.append(_marker(m, "markers", "SPHERE_LIST", search.markers.points, 3 * res))
+        out.append(_marker(m, "boundary_points", "POINTS", search.boundary.points, res, t_ns))
+        out.append(_marker(m, "markers", "SPHERE_LIST", search.markers.points, 3 * res, t_ns))
         nodes, edges = search.graph.nodes, np.asarray(search.graph.edges, dtype=np.int64)
         ends = nodes[edges.reshape(-1)] if len(edges) else np.zeros((0, 2))
-        out.append(_marker(m, "graph", "LINE_LIST", ends, 0.3 * res))
+        out.append(_marker(m, "graph", "LINE_LIST", ends, 0.3 * res, t_ns))
     corners = footprint_corners(np.column_stack([t.x, t.y]), t.angle, robot.length, robot.width)
     sides = np.stack([corners[:, :-1], corners[:, 1:]], axis=2).reshape(-1, 2)
-    out.append(_marker(m, "footprints", "LINE_LIST", sides, 0.3 * res))
+    out.append(_marker(m, "footprints", "LINE_LIST", sides, 0.3 * res, t_ns))
     goal = _marker(
-        m, "goal_region", "CYLINDER", np.zeros((0, 2)), 2 * robot.goal_region_radius * res
+        m, "goal_region", "CYLINDER", np.zeros((0, 2)), 2 * robot.goal_region_radius * res, t_ns
     )
     goal.pose = m.pose(cells_to_metres(m.frame, m.result.scenario.goal), 0.0)
     goal.scale.z = 0.05
@@ -361,7 +647,7 @@ def _scene_markers(m: _Messages) -> list:
     return out
 
 
-def _marker(m: _Messages, ns: str, kind: str, cells, scale: float):
+def _marker(m: _Messages, ns: str, kind: str, cells, scale: float, t_ns: int = 0):
     """A Marker of ``kind`` (the name of a visualization_msgs Marker type) in namespace
     ``ns`` through the ``(N, 2)`` cell points ``cells``, lines and points ``scale`` metres
     wide."""
@@ -370,7 +656,7 @@ def _marker(m: _Messages, ns: str, kind: str, cells, scale: float):
     xy = cells_to_metres(m.frame, np.asarray(cells, dtype=np.float64).reshape(-1, 2))
     r, g, b, a = COLORS[ns]
     return marker(
-        header=m.header(0),
+        header=m.header(t_ns),
         ns=ns,
         id=0,
         type=getattr(marker, kind),
@@ -384,7 +670,7 @@ def _marker(m: _Messages, ns: str, kind: str, cells, scale: float):
         colors=[],
         texture_resource="",
         texture=T["sensor_msgs/msg/CompressedImage"](
-            header=m.header(0), format="", data=np.zeros(0, dtype=np.uint8)
+            header=m.header(t_ns), format="", data=np.zeros(0, dtype=np.uint8)
         ),
         uv_coordinates=[],
         text="",
