@@ -17,6 +17,9 @@ report's table into block ``robustness`` of ``docs/robustness.md`` (``benchmarks
 The default ``N = 25`` takes about four minutes on the 2-core development machine (the
 scenario choice and the optimum about a minute of it, mostly orz900d's); ``--count 5``
 about a minute.
+
+``--ros`` runs the benchmark of real robots on the ROS maps instead
+(``benchmarks.bench_ros_robots``, whose options follow ``--ros``).
 """
 
 from __future__ import annotations
@@ -91,6 +94,12 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--seed", type=int, default=0, help="entry order and headings (default 0)")
     ap.add_argument("--maps", help="comma-separated names from data/movingai (default: all nine)")
     ap.add_argument("--no-shipped", action="store_true", help="leave maps/*.yaml out")
+    ap.add_argument(
+        "--ros",
+        action="store_true",
+        help="the real robots on the ROS maps instead (python -m benchmarks.bench_ros_robots "
+        "--help: the options after it)",
+    )
     ap.add_argument("--rule-base", type=Path, metavar="FILE")
     ap.add_argument("--out", type=Path, metavar="RUNS.parquet")
     ap.add_argument("--markdown", type=Path, metavar="REPORT.md")
@@ -119,6 +128,11 @@ def report_table(report: str) -> str:
 
 
 def main(argv=None) -> int:
+    given = sys.argv[1:] if argv is None else list(argv)
+    if "--ros" in given:  # the real robots on the ROS maps: that script's options
+        from benchmarks import bench_ros_robots
+
+        return bench_ros_robots.main([a for a in given if a != "--ros"])
     args = parser().parse_args(argv)
     if args.print_command:
         print(shlex.join(["fuzzygk", *bench_argv(args)]))

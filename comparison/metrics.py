@@ -13,6 +13,8 @@ pose, each further row one step):
 * **speed chatter** (:func:`speed_chatter`): the mean |change of speed| per step (the start
   row included, so accelerating from a standing start counts too), and the share of steps
   where the change of speed changes sign (faster, then slower, or the other way round);
+* **longest stop** (:func:`longest_stop`): the most consecutive steps at speed 0, the
+  turn on the spot that starts a plan from rest left out;
 * **ratio** (:func:`plan_measures`): (path length + the straight rest from the last step
   to the goal) / the footprint-aware string-pulled optimum
   (:func:`fuzzygk.comparison.optimum.footprint_optimum`), for a successful plan; a **detour** is a
@@ -147,6 +149,38 @@ def speed_chatter(speeds) -> dict:
     }
 
 
+def longest_stop(speeds, turns) -> int:
+    """The most consecutive steps at speed 0, the start's turn on the spot left out.
+
+    Parameters
+    ----------
+    speeds, turns : (K,) array_like
+        The speed and the turn of every row of a step table, the start row first
+        (``table.speed``, ``table.turn``).
+
+    Returns
+    -------
+    int
+        The longest run of steps (rows 2..) whose speed is 0 (within
+        :data:`SIGN_DEADBAND`). The steps at speed 0 that follow a start row at rest and
+        each turn (the robot turning toward its route before it drives off) are the start's
+        spot turn and do not count; a step at speed 0 that does not turn ends it, and
+        counts, with the rest of its run. 0 for a plan that never stops.
+    """
+    v = np.asarray(speeds, dtype=np.float64)
+    t = np.asarray(turns, dtype=np.float64)[1:]
+    still = np.abs(v[1:]) <= SIGN_DEADBAND
+    k = 0
+    at_rest = v.size > 0 and abs(v[0]) <= SIGN_DEADBAND
+    while at_rest and k < still.size and still[k] and abs(t[k]) > SIGN_DEADBAND:
+        k += 1  # the start's spot turn
+    best = run = 0
+    for s in still[k:]:
+        run = run + 1 if s else 0
+        best = max(best, run)
+    return int(best)
+
+
 def plan_measures(result, optimum_length: float) -> dict:
     """Every measure of one plan (:class:`fuzzygk.planner.PlanResult`).
 
@@ -156,7 +190,8 @@ def plan_measures(result, optimum_length: float) -> dict:
         ``steps``, ``path_length``, ``end_gap`` (straight distance from the last step to
         the goal), ``ratio`` ((path_length + end_gap) / ``optimum_length``; None unless the
         plan succeeded and the optimum is known), ``detour`` (ratio over
-        :data:`DETOUR_RATIO`), ``loops`` (:func:`self_crossings` count), and those of
+        :data:`DETOUR_RATIO`), ``loops`` (:func:`self_crossings` count),
+        ``longest_stop`` (:func:`longest_stop`), and those of
         :func:`turn_chatter` and :func:`speed_chatter`.
     """
     t = result.table
@@ -173,6 +208,7 @@ def plan_measures(result, optimum_length: float) -> dict:
         "ratio": ratio,
         "detour": ratio is not None and ratio > DETOUR_RATIO,
         "loops": int(len(self_crossings(np.column_stack([t.x, t.y])))),
+        "longest_stop": longest_stop(t.speed, t.turn),
     }
     out.update(turn_chatter(t.turn[1:]))
     out.update(speed_chatter(t.speed))

@@ -12,6 +12,12 @@
   <= 5 deg in the median run and <= 10 deg at p95; no step outside a limit.
 * :func:`score`: one number, lower is better, for ``fuzzygk tune`` (:class:`ScoreWeights`).
 * :func:`format_summary` (under 100 columns), :func:`markdown`, :func:`failure_lines`.
+* The real robots on ROS maps (``suite == "ros"``): :func:`family_summary`, one line per map
+  and robot family, then one per family over every map and ``all``: success, the failures
+  by kind, the ratio, detours, loops, turn chatter, the longest stop (steps at speed 0 in a
+  row, the start's spot turn left out: median and max over the runs) and time per plan;
+  :func:`format_family_summary`, :func:`family_markdown_table`, :func:`ros_markdown`,
+  :func:`failure_cases` (map, family, start, goal, heading and why, one line per failure).
 """
 
 from __future__ import annotations
@@ -315,5 +321,196 @@ def markdown(rows, notes: Sequence[str] = (), command: str | None = None) -> str
         f"Score (lower is better, `fuzzygk.comparison.robust_report.score`): {score(rows):.3f}"
     )
     fails = failure_lines(rows)
+    parts.append("Failures:\n\n" + ("\n".join(f"- {f}" for f in fails) if fails else "none"))
+    return "\n\n".join(parts) + "\n"
+
+
+# -- real robots on ROS maps -----------------------------------------------------------------
+#: Columns of :func:`family_summary`, in order.
+FAMILY_COLUMNS = (
+    "map",
+    "family",
+    "runs",
+    "success",
+    "success_rate",
+    "failures",
+    "ratio_median",
+    "ratio_p95",
+    "ratio_max",
+    "detours",
+    "loops",
+    "dturn_median_deg",
+    "dturn_p95_deg",
+    "turn_sign_share",
+    "stop_median",
+    "stop_max",
+    "ms_median",
+    "violations",
+)
+
+
+def _family_aggregates():
+    import polars as pl
+
+    ok = pl.col("success")
+    ratio = pl.col("ratio").filter(ok)
+    dturn = pl.col("mean_abs_dturn_deg")
+    return [
+        pl.len().alias("runs"),
+        ok.sum().alias("success"),
+        ok.cast(pl.Float64).mean().alias("success_rate"),
+        pl.col("kind").filter(~ok).alias("fail_kinds"),
+        ratio.median().alias("ratio_median"),
+        ratio.quantile(0.95, "linear").alias("ratio_p95"),
+        ratio.max().alias("ratio_max"),
+        pl.col("detour").sum().alias("detours"),
+        (pl.col("loops") > 0).sum().alias("loops"),
+        dturn.median().alias("dturn_median_deg"),
+        dturn.quantile(0.95, "linear").alias("dturn_p95_deg"),
+        pl.col("turn_sign_change_share").median().alias("turn_sign_share"),
+        pl.col("longest_stop").median().alias("stop_median"),
+        pl.col("longest_stop").max().alias("stop_max"),
+        (pl.col("seconds").median() * 1e3).alias("ms_median"),
+        pl.col("violations").sum().alias("violations"),
+    ]
+
+
+def failure_counts(kinds) -> str:
+    """``"stalled 2, boxed in 1"``: the failure kinds, most common first (``"-"`` for
+    none)."""
+    from collections import Counter
+
+    found = Counter(k or "?" for k in kinds).most_common()
+    return ", ".join(f"{k} {n}" for k, n in found) if found else "-"
+
+
+def family_summary(rows):
+    """One line per map and robot family of the ``"ros"`` rows (in their order), then one
+    per family over every map (map ``all maps``) and ``all`` (every row).
+
+    Returns
+    -------
+    polars.DataFrame
+        Columns :data:`FAMILY_COLUMNS`; ``failures`` as :func:`failure_counts`.
+    """
+    import polars as pl
+
+    _check_rows(rows)
+    rows = rows.filter(pl.col("suite") == "ros")
+    parts = [
+        rows.group_by("group", "family", maintain_order=True)
+        .agg(_family_aggregates())
+        .rename({"group": "map"})
+    ]
+    if rows["group"].n_unique() > 1:
+        per = rows.group_by("family", maintain_order=True).agg(_family_aggregates())
+        parts.append(per.with_columns(pl.lit("all maps").alias("map")))
+    if rows.height and (rows["group"].n_unique() > 1 or rows["family"].n_unique() > 1):
+        whole = (
+            rows.with_columns(pl.lit("all").alias("map"), pl.lit("all").alias("family"))
+            .group_by("map", "family")
+            .agg(_family_aggregates())
+        )
+        parts.append(whole)
+    out = pl.concat([p.select(["map", "family", *_FAMILY_AGG]) for p in parts], how="vertical")
+    kinds = [failure_counts(k) for k in out["fail_kinds"].to_list()]
+    return out.with_columns(pl.Series("failures", kinds, dtype=pl.String)).select(FAMILY_COLUMNS)
+
+
+_FAMILY_AGG = [c for c in FAMILY_COLUMNS if c not in ("map", "family", "failures")]
+_FAMILY_AGG.insert(_FAMILY_AGG.index("ratio_median"), "fail_kinds")
+
+_FAMILY_HEADER = (
+    f"{'map':<18} {'family':<17} {'ok':>7} {'ratio med/p95/max':>17} {'det':>3} {'loop':>4} "
+    f"{'dturn':>9} {'stop':>6} {'ms':>5}"
+)
+
+
+def format_family_summary(summary) -> str:
+    """:func:`family_summary` as text (under 100 columns, the failures on a line of their
+    own): ok = successes / runs, det = detours, loop = runs that cross themselves, dturn =
+    the runs' mean |change of turn| median / p95 (deg), stop = the longest stop in steps
+    (median / max), ms = median time per plan."""
+    lines = [_FAMILY_HEADER, "-" * len(_FAMILY_HEADER)]
+    for r in summary.iter_rows(named=True):
+        ratio = "/".join(_num(r[c], ".2f") for c in ("ratio_median", "ratio_p95", "ratio_max"))
+        dturn = "/".join(_num(r[c], ".1f") for c in ("dturn_median_deg", "dturn_p95_deg"))
+        stop = f"{_num(r['stop_median'], '.0f')}/{_num(r['stop_max'], '.0f')}"
+        lines.append(
+            f"{r['map'][:18]:<18} {r['family'][:17]:<17} {r['success']:>3}/{r['runs']:<3} "
+            f"{ratio:>17} {r['detours']:>3} {r['loops']:>4} {dturn:>9} {stop:>6} "
+            f"{_num(r['ms_median'], '.0f'):>5}"
+        )
+        if r["failures"] != "-":
+            lines.append(f"{'':<18} failures: {r['failures']}")
+    return "\n".join(lines)
+
+
+#: The header of :func:`family_markdown_table`.
+FAMILY_MARKDOWN_HEADER = (
+    "| map | robot family | success | failures | ratio median / p95 / max | detours | loops "
+    "| mean \\|dturn\\| median / p95 run (deg) | turn sign changes "
+    "| longest stop median / max (steps) | ms per plan median | steps outside limits |"
+)
+
+
+def family_markdown_table(summary) -> str:
+    """:func:`family_summary` as a markdown table."""
+    head = FAMILY_MARKDOWN_HEADER
+    lines = [head, "|" + "---|" * (head.count(" | ") + 1)]
+    for r in summary.iter_rows(named=True):
+        ratio = " / ".join(_num(r[c], ".3f") for c in ("ratio_median", "ratio_p95", "ratio_max"))
+        dturn = " / ".join(_num(r[c], ".1f") for c in ("dturn_median_deg", "dturn_p95_deg"))
+        sign = _num(None if r["turn_sign_share"] is None else 100 * r["turn_sign_share"], ".0f")
+        cells = [
+            r["map"],
+            r["family"],
+            f"{r['success']}/{r['runs']} ({_num(100 * r['success_rate'], '.0f')} %)",
+            r["failures"],
+            ratio,
+            str(r["detours"]),
+            str(r["loops"]),
+            dturn,
+            f"{sign} %",
+            f"{_num(r['stop_median'], '.0f')} / {_num(r['stop_max'], '.0f')}",
+            _num(r["ms_median"], ".0f"),
+            str(r["violations"]),
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def failure_cases(rows) -> list[str]:
+    """One line per failed ``"ros"`` run: map, family, start, goal (cells), start heading
+    (deg), the failure's kind and its explanation."""
+    import polars as pl
+
+    lines = []
+    fails = rows.filter((pl.col("suite") == "ros") & ~pl.col("success"))
+    for r in fails.iter_rows(named=True):
+        lines.append(
+            f"{r['group']} {r['family']} start ({r['start_x']:g}, {r['start_y']:g}) goal "
+            f"({r['goal_x']:g}, {r['goal_y']:g}) heading {r['start_heading_deg']:.1f} deg "
+            f"[{r['scenario']}]: {r['explanation']}" + (f" -> {r['plot']}" if r["plot"] else "")
+        )
+    return lines
+
+
+def ros_markdown(rows, notes: Sequence[str] = (), command: str | None = None) -> str:
+    """The real-robot report as markdown: the command, the notes, the table per map and
+    family, the targets over every run, and every failure."""
+    parts = []
+    if command:
+        parts.append(f"`{command}`")
+    if notes:
+        parts.append("\n".join(f"- {n}" for n in notes))
+    parts.append(family_markdown_table(family_summary(rows)))
+    parts.append(
+        "Targets (every run together):\n\n"
+        + "\n".join(
+            f"- {'met' if t.met else '**not met**'}: {t.name}: {t.value}" for t in targets(rows)
+        )
+    )
+    fails = failure_cases(rows)
     parts.append("Failures:\n\n" + ("\n".join(f"- {f}" for f in fails) if fails else "none"))
     return "\n\n".join(parts) + "\n"

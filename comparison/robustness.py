@@ -22,6 +22,16 @@ validation part by a hash of the map's name and the entry (:func:`entry_split`),
 ``fuzzygk tune``. The shipped scenarios (``maps/*.yaml``) run as they are
 (:func:`shipped_cases`).
 
+**Real robots on ROS maps** (:func:`ros_cases`): a robot family of :data:`ROBOT_FAMILIES`
+(sizes in metres, speeds in metres and radians per second) in cells of a map_server map
+at its resolution, one control step every :data:`CONTROL_PERIOD` seconds
+(:func:`family_robot`); start and goal drawn with ``rng([seed, crc32(map name),
+crc32(family)])`` among the cells whose clearance holds the robot's disc, at least
+:data:`MIN_DISTANCE_M` metres or four robot diagonals apart, kept when footprint-feasible
+(as above), until ``count`` are kept (the first ``n`` of a larger ``count`` are those of
+``count = n``). The robot starts at rest facing a random heading at least
+:data:`AWAY_FROM_ROUTE_DEG` off the optimum's first segment (it must turn before it drives).
+
 **Times** are wall times of :func:`fuzzygk.planner.plan` alone, after one untimed plan.
 """
 
@@ -61,6 +71,59 @@ VALIDATION_SHARE = 0.2
 PLANNERS = ("fuzzygk", "reactive")
 
 
+#: One control step of the real-robot families, seconds.
+CONTROL_PERIOD = 0.1
+#: Robot families in SI units: footprint length (along the heading) and width in metres,
+#: top speed m/s, acceleration m/s^2, turn rate rad/s at rest, cruise floor m/s (None: the
+#: planner's default, one step's change of speed), turn in place. At 5 cm per cell and 0.1 s
+#: per step: waffle 6 x 6 cells, 0.52 cells a step, 0.2 cells a step per step, 10.4 deg a
+#: step; burger 2.8 x 3.6, 0.44, 0.2, 16.3 deg; slow-long 12 x 6, 0.2, 0.1, 5 deg; fast
+#: 6 x 6, 6, 1.5, 60 deg; car 9 x 6, 1.0 (floor 0.2), 0.2, 20 deg, no turn on the spot.
+ROBOT_FAMILIES = {
+    "turtlebot3-waffle": dict(length=0.3, width=0.3, speed=0.26, accel=1.0, rate=1.82),
+    "turtlebot3-burger": dict(length=0.14, width=0.18, speed=0.22, accel=1.0, rate=2.84),
+    "slow-long": dict(length=0.6, width=0.3, speed=0.1, accel=0.5, rate=math.radians(50.0)),
+    "fast": dict(length=0.3, width=0.3, speed=3.0, accel=7.5, rate=math.radians(600.0)),
+    "car": dict(
+        length=0.45,
+        width=0.3,
+        speed=0.5,
+        accel=1.0,
+        rate=math.radians(200.0),
+        floor=0.1,
+        turn_in_place=False,
+    ),
+}
+#: The random start heading of a real-robot case is at least this far off the route.
+AWAY_FROM_ROUTE_DEG = 45.0
+#: Start and goal of a real-robot case lie at least this far apart (metres), and at least
+#: four robot diagonals.
+MIN_DISTANCE_M = 1.0
+
+
+def family_robot(family: str, resolution: float, period: float = CONTROL_PERIOD) -> Robot:
+    """The robot of :data:`ROBOT_FAMILIES` ``family`` in cells of ``resolution`` metres,
+    one step every ``period`` seconds: sizes / resolution, speed * period / resolution,
+    acceleration * period^2 / resolution (cells a step, per step), rotation rate * period
+    (radians a step)."""
+    if family not in ROBOT_FAMILIES:
+        raise InputError(
+            f"robot family {family!r}: choose from {', '.join(ROBOT_FAMILIES)}", field="family"
+        )
+    f = ROBOT_FAMILIES[family]
+    res, dt = float(resolution), float(period)
+    floor = f.get("floor")
+    return Robot(
+        length=f["length"] / res,
+        width=f["width"] / res,
+        max_speed=f["speed"] * dt / res,
+        max_acceleration=f["accel"] * dt * dt / res,
+        max_rotation=min(f["rate"] * dt, math.pi),
+        min_speed=None if floor is None else floor * dt / res,
+        turn_in_place=f.get("turn_in_place", True),
+    )
+
+
 def benchmark_robot() -> Robot:
     """:data:`ISSUE_ROBOT` as a Robot."""
     r = dict(ISSUE_ROBOT)
@@ -77,13 +140,15 @@ class Case:
     group : str
         The MovingAI map's name, or the shipped scenario's.
     suite : str
-        ``"movingai"`` or ``"shipped"``.
+        ``"movingai"``, ``"shipped"`` or ``"ros"``.
     entry : int or None
         The entry's index in the ``.scen`` file (0-based).
     scale : int
         Upscale factor of the map.
     optimum : Optimum
         The footprint-aware optimum.
+    family : str
+        The robot family of a ``"ros"`` case (:data:`ROBOT_FAMILIES`), else ``""``.
     """
 
     scenario: Scenario
@@ -92,6 +157,7 @@ class Case:
     entry: int | None
     scale: int
     optimum: Optimum
+    family: str = ""
 
 
 @dataclass(frozen=True)
@@ -303,14 +369,111 @@ def shipped_cases(scenarios: Sequence[str | Path | Scenario]) -> list[Case]:
     return out
 
 
+def ros_map_name(map_path: str | Path) -> str:
+    """The name of a map_server map: its folder's (``data/ros-maps/NAME/map.yaml``) when
+    the file is a generic ``map.yaml``, else its stem."""
+    p = Path(map_path)
+    return p.parent.name if p.stem == "map" and p.parent.name else p.stem
+
+
+def away_heading(route: float, rng) -> float:
+    """A heading drawn uniformly among those at least :data:`AWAY_FROM_ROUTE_DEG` off
+    ``route`` (radians), in [-pi, pi)."""
+    away = math.radians(AWAY_FROM_ROUTE_DEG)
+    off = float(rng.uniform(away, 2.0 * math.pi - away))
+    return (route + off + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def route_heading(optimum: Optimum) -> float:
+    """The heading along the optimum's first segment (radians)."""
+    (x0, y0), (x1, y1) = optimum.path[0], optimum.path[1]
+    return math.atan2(x1 - x0, y1 - y0)
+
+
+def ros_cases(
+    map_path: str | Path,
+    *,
+    family: str,
+    count: int,
+    seed: int = 0,
+    period: float = CONTROL_PERIOD,
+    max_tries: int | None = None,
+    gmap=None,
+    name: str | None = None,
+) -> Selection:
+    """``count`` footprint-feasible cases of robot ``family`` on a map_server map (see the
+    module notes).
+
+    Parameters
+    ----------
+    map_path : path
+        The map_server ``.yaml``; its resolution sizes the robot (:func:`family_robot`).
+    family : str
+        A key of :data:`ROBOT_FAMILIES`.
+    count : int
+        Cases wanted (fewer when ``max_tries`` draws find no more).
+    seed : int
+        Seeds the draws of the starts, the goals and the headings.
+    period : float
+        Seconds per control step.
+    max_tries : int, optional
+        Draws of a start and a goal at most (default ``50 * count + 100``).
+    gmap : GridMap, optional
+        The map already loaded from ``map_path``.
+    name : str, optional
+        The map's name in the cases and the seed (default :func:`ros_map_name`).
+
+    Returns
+    -------
+    Selection
+        Its ``scale`` is 1; ``unfit`` counts the draws :func:`make_scenario` refused,
+        ``unreachable`` those with no footprint-aware path.
+    """
+    name = ros_map_name(map_path) if name is None else str(name)
+    gmap = load_map(map_path) if gmap is None else gmap
+    robot = family_robot(family, gmap.resolution, period)
+    pre = _Prefilter(gmap, robot)
+    ys, xs = np.nonzero(pre.clear >= robot.half_diagonal)
+    tries = 50 * int(count) + 100 if max_tries is None else int(max_tries)
+    rng = np.random.default_rng([int(seed), _crc(name), _crc(family)])
+    apart = max(MIN_DISTANCE_M / gmap.resolution, 4.0 * robot.diagonal)
+    cases, tried, unfit, unreachable = [], 0, 0, 0
+    while len(cases) < count and tried < tries and xs.size:
+        tried += 1
+        i, j = rng.integers(xs.size, size=2)
+        start, goal = (float(xs[i]), float(ys[i])), (float(xs[j]), float(ys[j]))
+        if math.dist(start, goal) < apart or not pre.connected(start, goal):
+            unreachable += 1
+            continue
+        try:
+            scn = make_scenario(
+                gmap, start, goal, robot, start_speed=0.0, name=f"{name}-{family}-{len(cases)}"
+            )
+        except ScenarioError:
+            unfit += 1
+            continue
+        opt = footprint_optimum(scn)
+        if not opt.found or len(opt.path) < 2:
+            unreachable += 1
+            continue
+        scn = replace(scn, start_heading=away_heading(route_heading(opt), rng))
+        cases.append(Case(scn, name, "ros", len(cases), 1, opt, family))
+    return Selection(cases, 1, tried, unfit, unreachable)
+
+
 # -- running ------------------------------------------------------------------------------------
 #: Columns of :func:`run_cases`'s rows, in order.
 ROW_COLUMNS = (
     "group",
+    "family",
     "suite",
     "scenario",
     "entry",
     "scale",
+    "start_x",
+    "start_y",
+    "goal_x",
+    "goal_y",
     "planner",
     "start_heading_deg",
     "start_speed",
@@ -326,6 +489,7 @@ ROW_COLUMNS = (
     "ratio",
     "detour",
     "loops",
+    "longest_stop",
     "mean_abs_dturn_deg",
     "max_abs_dturn_deg",
     "turn_sign_change_share",
@@ -364,7 +528,12 @@ def run_case(case: Case, fis, planner: str = "fuzzygk", plot_dir: Path | None = 
     row = dict.fromkeys(ROW_COLUMNS)
     row.update(
         group=case.group,
+        family=case.family,
         suite=case.suite,
+        start_x=float(scn.start[0]),
+        start_y=float(scn.start[1]),
+        goal_x=float(scn.goal[0]),
+        goal_y=float(scn.goal[1]),
         scenario=scn.name,
         entry=case.entry,
         scale=case.scale,
@@ -481,14 +650,16 @@ def run_cases(
     fis = fuzzy if fuzzy is not None else FuzzySystem.from_toml()
     if warm_up and cases:
         run_case(cases[0], fis, planner)
-    footprints: dict[int, FootprintOnGrid] = {}  # one per map: the grid check runs once
+    # one per map and footprint: the grid check runs once
+    footprints: dict[tuple, FootprintOnGrid] = {}
     rows = []
     for case in cases:
         scn = case.scenario
-        fp = footprints.get(id(scn.map))
+        key = (id(scn.map), scn.robot.length, scn.robot.width)
+        fp = footprints.get(key)
         if fp is None:
             fp = FootprintOnGrid(scn.map.grid, scn.robot.length, scn.robot.width)
-            footprints[id(scn.map)] = fp
+            footprints[key] = fp
         rows.append(run_case(case, fis, planner, plot_dir, fp)[0])
         if progress is not None:
             progress(scn.name)
@@ -499,8 +670,17 @@ def row_schema() -> dict:
     """The polars dtypes of :data:`ROW_COLUMNS`."""
     import polars as pl
 
-    ints = ("entry", "scale", "fail_step", "steps", "loops", "violations")
-    strings = ("group", "suite", "scenario", "planner", "reason", "kind", "first_violation")
+    ints = ("entry", "scale", "fail_step", "steps", "loops", "longest_stop", "violations")
+    strings = (
+        "group",
+        "family",
+        "suite",
+        "scenario",
+        "planner",
+        "reason",
+        "kind",
+        "first_violation",
+    )
     strings += ("limit", "rules", "explanation", "plot")
     out = {}
     for c in ROW_COLUMNS:
