@@ -27,6 +27,10 @@ DRIVE_OFF_SHARES = (0.0, 0.5, -0.5, 1.0, -1.0)
 #: half a cell) would otherwise count a pose as one it can leave when a single crawl
 #: step is clear, and creep a step at a time into a wedge it cannot turn or drive out of.
 DRIVE_OFF_CELLS = 1.0
+#: ... and at least this share of the robot's length: room to move off, not to inch into
+#: a wedge (a robot stopped with a corner on an obstacle, a cell clear ahead and its
+#: rotation blocked both ways, can only creep on into it).
+DRIVE_OFF_LENGTHS = 0.5
 
 
 @njit
@@ -71,7 +75,7 @@ def can_drive_off(grid, clearance, x, y, a, limits, sweep):
         return True
     s = limits[6]
     lim = turn_limit(s, limits)
-    reach = max(s, DRIVE_OFF_CELLS)
+    reach = max(s, DRIVE_OFF_CELLS, DRIVE_OFF_LENGTHS * limits[0])
     for k in DRIVE_OFF_SHARES:
         if step_clear(grid, clearance, x, y, a, k * lim, reach, limits, sweep):
             return True

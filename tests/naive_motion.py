@@ -24,7 +24,7 @@ def can_drive_off(grid, clearance, robot, x, y, a):
         return True
     s = robot.cruise_floor
     lim = robot.turn_limit(s)
-    reach = max(s, 1.0)  # at least one cell of room
+    reach = max(s, 1.0, 0.5 * robot.length)  # room to move off
     return any(clear(grid, robot, x, y, a, k * lim, reach) for k in (0.0, 0.5, -0.5, 1.0, -1.0))
 
 
