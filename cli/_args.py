@@ -124,3 +124,21 @@ def add_ros2_args(p, output: bool = False):
             metavar="DIR",
             help="write the plan as a new rosbag2 folder (MCAP) for ros2 bag play, RViz, Foxglove",
         )
+        g.add_argument(
+            "--map-frame",
+            metavar="FRAME",
+            help="--ros2-bag's map frame (default: the input bag map's frame_id, else map)",
+        )
+        g.add_argument(
+            "--odom-frame", metavar="FRAME", help="--ros2-bag's odometry frame (default odom)"
+        )
+        g.add_argument(
+            "--base-frame", metavar="FRAME", help="--ros2-bag's robot frame (default base_link)"
+        )
+        g.add_argument(
+            "--bag-start-time",
+            type=float,
+            metavar="SECONDS",
+            help="--ros2-bag's first stamp, seconds since the epoch (default: now; give one "
+            "for a bag that is the same byte for byte each run)",
+        )

@@ -115,8 +115,11 @@ def refuse_ros2_flags(args) -> None:
 
 
 def is_rosbag(path: str) -> bool:
-    """A rosbag2 recording as the scenario: a folder, or an .mcap file."""
-    return Path(path).is_dir() or Path(path).suffix.lower() == ".mcap"
+    """A rosbag2 recording as the scenario: a folder, an .mcap file, or a .db3 file (its
+    folder's bag), as :func:`fuzzygk.recorders.ros2_map.is_rosbag` says (not imported: a
+    plan on a map loads no recorder)."""
+    p = Path(path)
+    return p.is_dir() or p.name.lower().endswith((".mcap", ".db3", ".mcap.zstd", ".db3.zstd"))
 
 
 def save_figure(fig, path: Path):

@@ -234,6 +234,12 @@ def run(args) -> int:
     params = PlannerParams(use_guide=not args.reactive, max_steps=args.max_steps)
     fuzzy = _rule_base(args.rule_base)
     check_scenario_outputs(scn, args, ("plot", "table", "mcap", "rrd", "ros2_bag"))
+    bag = {}
+    bag_flags = ("map_frame", "odom_frame", "base_frame", "bag_start_time")
+    if args.ros2_bag or any(getattr(args, f, None) is not None for f in bag_flags):
+        from fuzzygk.recorders.ros2_bag import bag_options
+
+        bag = bag_options(args)  # frames and start time, checked before planning
     if args.ros2_bag:
         from fuzzygk.recorders.ros2_bag import check_new_bag
 
@@ -254,7 +260,7 @@ def run(args) -> int:
     if args.ros2_bag:
         from fuzzygk.recorders.ros2_bag import write_plan_bag
 
-        write_plan_bag(args.ros2_bag, res, occupancy=occupancy, option="--ros2-bag")
+        write_plan_bag(args.ros2_bag, res, occupancy=occupancy, option="--ros2-bag", **bag)
     if args.table:
         _write_table(res.table, _where(args.table, res, args))
     summ = _summary_dict(res)

@@ -1,8 +1,9 @@
 """Maps from ROS 2 recordings: one ``nav_msgs/msg/OccupancyGrid`` out of a rosbag2 bag.
 
-A bag is a rosbag2 folder (``metadata.yaml`` beside its storage files, MCAP or sqlite3, read
-with ``rosbags``) or a single ``.mcap`` file (read with ``mcap``); either way the messages
-are CDR and ``rosbags`` deserialises them (no CDR code here). :func:`read_occupancy_grid`
+A bag is a rosbag2 folder (``metadata.yaml`` beside its storage files, MCAP or sqlite3,
+compressed with zstd or not, read with ``rosbags``), a ``.db3`` storage file in one (read as
+that folder), or a single ``.mcap`` file (read with ``mcap``); either way the messages are
+CDR and ``rosbags`` deserialises them (no CDR code here). :func:`read_occupancy_grid`
 takes the last map on a topic (or the last one at or before a time), :func:`bag_scenario`
 turns it into a :class:`~fuzzygk.scenario.Scenario` with the start and goal given in metres
 in the map frame (or in cells). The conversions are :mod:`fuzzygk.frames`'.
@@ -87,7 +88,8 @@ class OccupancyMap:
         return MapFrame(self.resolution, self.origin, self.height)
 
     def grid_map(self) -> GridMap:
-        """The map the planner uses (unknown cells are obstacles, :mod:`fuzzygk.frames`)."""
+        """The map the planner uses (unknown cells are obstacles, :mod:`fuzzygk.frames`),
+        with the origin's yaw and the occupancy values as read."""
         grid = occupancy_to_grid(self.data, self.width, self.height, source=self.source)
         return make_gridmap(
             grid,
@@ -95,14 +97,22 @@ class OccupancyMap:
             resolution=self.resolution,
             origin=self.origin[:2],
             name=Path(self.source).stem,
+            yaw=self.origin[2],
+            occupancy=np.flipud(self.data.reshape(self.height, self.width)),
         )
 
 
+#: Names of bags given as one file: an MCAP file, a sqlite3 storage file (its folder is the
+#: bag), and the zstd-compressed storage files (refused: their folder says the compression).
+BAG_FILE_SUFFIXES = (".mcap", ".db3", ".mcap.zstd", ".db3.zstd")
+
+
 def is_rosbag(path: str | os.PathLike) -> bool:
-    """Whether ``path`` names a bag: a folder (rosbag2, with ``metadata.yaml``) or an
-    ``.mcap`` file. Checks names only; reading tells what is wrong."""
+    """Whether ``path`` names a bag: a folder (rosbag2, with ``metadata.yaml``), an
+    ``.mcap`` file or a ``.db3`` file (the folder it is in). Checks names only; reading
+    tells what is wrong."""
     p = Path(path)
-    return p.is_dir() or p.suffix.lower() == ".mcap"
+    return p.is_dir() or p.name.lower().endswith(BAG_FILE_SUFFIXES)
 
 
 def read_occupancy_grid(
@@ -132,7 +142,7 @@ def read_occupancy_grid(
         lists the topics there are), a topic of another type, no map (at or before
         ``time``), or a map that makes no sense.
     """
-    p = Path(path)
+    p = _bag_path(Path(path))
     source = str(p)
     if time is not None and not _finite(time):
         raise InputError(
@@ -398,9 +408,26 @@ def bag_scenario(
     return scn, occ
 
 
+def _bag_path(p: Path) -> Path:
+    """``p``, or the bag folder of a ``.db3`` file (:func:`fuzzygk.recorders.ros2_info.bag_folder`);
+    a compressed storage file alone is refused in one line."""
+    from .ros2_info import bag_folder
+
+    if p.name.lower().endswith((".mcap.zstd", ".db3.zstd")) and not p.is_dir():
+        if not p.exists():
+            raise InputError("no such file or folder", source=str(p))
+        raise InputError(
+            "a zstd-compressed storage file: give the rosbag2 bag folder it is in (its "
+            "metadata.yaml says how it was compressed)",
+            source=str(p),
+        )
+    return bag_folder(p)
+
+
 def _check_bag_path(p: Path) -> None:
     """A bag that is not there, or a folder that is no rosbag2 bag, said before anything
     else (the start and goal it would need)."""
+    p = _bag_path(p)
     if not p.exists():
         raise InputError("no such file or folder", source=str(p))
     if not p.is_dir():

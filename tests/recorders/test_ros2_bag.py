@@ -31,6 +31,8 @@ from tests.recorders.ros2_maps import env1_bag  # noqa: E402
 #: 60 deg (paper) as a map yaw, and the rest of its scenario as robot flags.
 ENV1_M = ["--start", "10.5", "489.5", "--goal", "490.5", "9.5", "--start-heading", "-30"]
 ENV1_REST = ["--start-speed", "4", "--goal-radius", "20"]
+#: The bags' start (2023-11-14 22:13:20 UTC): a fixed one, so the bytes are the same each run.
+START = 1_700_000_000 * 10**9
 
 
 @pytest.fixture(scope="module")
@@ -76,7 +78,9 @@ def env1_written(env1_map_bag, tmp_path_factory):
     """(plan result, the bag folder written from env1's map bag)."""
     scn, occ = _env1_scenario(env1_map_bag)
     res = plan(scn)
-    out = write_plan_bag(tmp_path_factory.mktemp("out") / "env1_plan", res, occupancy=occ)
+    out = write_plan_bag(
+        tmp_path_factory.mktemp("out") / "env1_plan", res, occupancy=occ, start_ns=START
+    )
     return res, out
 
 
@@ -98,6 +102,10 @@ def _decoded(folder) -> dict[str, list]:
     return out
 
 
+def _ns(stamp) -> int:
+    return stamp.sec * 10**9 + stamp.nanosec
+
+
 def _xy_yaw(pose):
     q = pose.orientation
     assert (q.x, q.y) == (0.0, 0.0)
@@ -109,20 +117,28 @@ def test_written_bag_read_back_by_the_other_library(env1_written):
     got = _decoded(out)
     n = len(res.table)
     assert {t: len(v) for t, v in got.items()} == {
+        "/clock": n + 1,
+        "/tf_static": 1,
         "/map": 1,
         "/plan": 1,
         "/guide": 1,
         "/markers": 1,
         "/robot_pose": n,
-        "/cmd_vel": n,
+        "/odom": n,
+        "/cmd_vel": n + 1,
         "/tf": n,
+        "/rosout": 1,
+        "/diagnostics": 1,
     }
+    step = 100_000_000  # the robot's period, 0.1 s
+    end = START + n * step  # a step after the last; step 1, the start, is at START
     frame = MapFrame(1.0, (0.0, 0.0, 0.0), 500)
     xy = cells_to_metres(frame, np.column_stack([res.table.x, res.table.y]))
     yaw = heading_to_yaw(frame, res.table.angle)
     # /map: the map as read, row 0 at the origin
     ((t, m),) = got["/map"]
-    assert (t, m.header.frame_id, m.info.width, m.info.height) == (0, "map", 500, 500)
+    assert (t, m.header.frame_id, m.info.width, m.info.height) == (START, "map", 500, 500)
+    assert _ns(m.header.stamp) == 0  # the input bag's stamp (0) kept, not START
     assert m.info.resolution == 1.0 and m.info.origin.position.x == 0.0
     np.testing.assert_array_equal(
         np.asarray(m.data, np.int8), grid_to_occupancy(res.scenario.map.grid)
@@ -131,20 +147,46 @@ def test_written_bag_read_back_by_the_other_library(env1_written):
     plan_poses = [_xy_yaw(p.pose) for p in got["/plan"][0][1].poses]
     np.testing.assert_allclose(plan_poses, np.column_stack([xy, yaw]), atol=1e-12)
     for k, (t, p) in enumerate(got["/robot_pose"]):
-        assert t == (k + 1) * 100_000_000 == p.header.stamp.sec * 10**9 + p.header.stamp.nanosec
+        assert t == START + k * step == _ns(p.header.stamp)
         assert p.header.frame_id == "map"
         np.testing.assert_allclose(_xy_yaw(p.pose), [*xy[k], yaw[k]], atol=1e-12)
     # the start pose of env1 by hand: (10.5, 489.5) heading -30 deg
     assert _xy_yaw(got["/robot_pose"][0][1].pose) == pytest.approx((10.5, 489.5, math.radians(-30)))
-    # /cmd_vel: m/s and rad/s over a 100 ms step
-    for k, (_, tw) in enumerate(got["/cmd_vel"]):
+    # /cmd_vel: m/s and rad/s over a 100 ms step, then zero: the robot stops
+    for k, (_, tw) in enumerate(got["/cmd_vel"][:n]):
         assert tw.linear.x == pytest.approx(res.table.speed[k] * 10.0, abs=1e-12)
         assert tw.angular.z == pytest.approx(res.table.turn[k] * 10.0, abs=1e-12)
-    # /tf: map -> base_link at the poses
+    t, stop = got["/cmd_vel"][-1]
+    assert t == end and (stop.linear.x, stop.angular.z) == (0.0, 0.0)
+    # /clock: each step, then the end, each equal to its log time
+    clock = got["/clock"]
+    assert [t for t, _ in clock] == [START + k * step for k in range(n + 1)]
+    assert all(_ns(c.clock) == t for t, c in clock)
+    # /tf_static: map -> odom, the identity; /tf: odom -> base_link at the poses (REP 105)
+    ((t, static),) = got["/tf_static"]
+    (tr,) = static.transforms
+    assert (t, tr.header.frame_id, tr.child_frame_id) == (START, "map", "odom")
+    r, q = tr.transform.translation, tr.transform.rotation
+    assert (r.x, r.y, r.z, q.x, q.y, q.z, q.w) == (0, 0, 0, 0, 0, 0, 1)
     for k, (_, tf) in enumerate(got["/tf"]):
         (tr,) = tf.transforms
-        assert (tr.header.frame_id, tr.child_frame_id) == ("map", "base_link")
+        assert (tr.header.frame_id, tr.child_frame_id) == ("odom", "base_link")
         assert (tr.transform.translation.x, tr.transform.translation.y) == pytest.approx(xy[k])
+    # /odom: the pose in odom (= map) and the step's twist in base_link
+    for k, (t, od) in enumerate(got["/odom"]):
+        assert (od.header.frame_id, od.child_frame_id) == ("odom", "base_link")
+        assert t == _ns(od.header.stamp) == START + k * step
+        np.testing.assert_allclose(_xy_yaw(od.pose.pose), [*xy[k], yaw[k]], atol=1e-12)
+        assert od.twist.twist.linear.x == pytest.approx(res.table.speed[k] * 10.0, abs=1e-12)
+        assert od.twist.twist.angular.z == pytest.approx(res.table.turn[k] * 10.0, abs=1e-12)
+    # /rosout and /diagnostics: the outcome, at the end
+    ((t, log),) = got["/rosout"]
+    assert (t, _ns(log.stamp), log.level, log.name) == (end, end, 20, "fuzzygk")  # INFO
+    assert log.msg.startswith(f"plan succeeded: {res.reason}") and res.success
+    ((t, diag),) = got["/diagnostics"]
+    (status,) = diag.status
+    assert (t, status.level, status.name) == (end, 0, "fuzzygk: plan")  # OK
+    assert {kv.key: kv.value for kv in status.values}["steps"] == str(n)
     # /guide: the guide sequence in metres
     guide = [_xy_yaw(p.pose)[:2] for p in got["/guide"][0][1].poses]
     np.testing.assert_allclose(guide, cells_to_metres(frame, res.search.guide.points), atol=1e-12)
@@ -176,10 +218,13 @@ def test_metadata_and_our_own_reader(env1_written):
     res, out = env1_written
     with Reader(out) as r:
         assert {c.topic: c.msgtype for c in r.connections} == TOPICS
-        assert r.message_count == 4 + 3 * len(res.table)
+        assert r.message_count == 5 + 5 * len(res.table) + 4
         qos = {c.topic: c.ext.offered_qos_profiles for c in r.connections}
     assert qos["/map"][0].durability.name == "TRANSIENT_LOCAL"  # latched, as map_server's
-    assert sorted(p.name for p in out.iterdir()) == ["env1_plan.mcap", "metadata.yaml"]
+    assert qos["/tf_static"][0].durability.name == "TRANSIENT_LOCAL"  # as static tf's
+    assert qos["/tf"] == []
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["env1_plan.mcap", "env1_plan.rviz", "metadata.yaml"]
     assert [p.name for p in out.parent.iterdir()] == ["env1_plan"]  # no work folder left
 
 
@@ -187,10 +232,12 @@ def test_bag_info_lists_topics_types_counts(env1_written):
     res, out = env1_written
     text = format_info(out)
     n = len(res.table)
-    assert f"Messages:          {4 + 3 * n}" in text
-    assert "Topic: /map        | Type: nav_msgs/msg/OccupancyGrid         | Count:    1" in text
-    assert f"Topic: /tf         | Type: tf2_msgs/msg/TFMessage             | Count: {n:>4}" in text
-    assert "Frame: map -> base_link" in text
+    assert f"Messages:          {5 + 5 * n + 4}" in text
+    map_line = "Topic: /map         | Type: nav_msgs/msg/OccupancyGrid          | Count:    1"
+    assert map_line in text
+    tf_line = "Topic: /tf          | Type: tf2_msgs/msg/TFMessage              | Count: "
+    assert f"{tf_line}{n:>4}" in text
+    assert "Frame: map -> odom" in text and "Frame: odom -> base_link" in text
 
 
 def test_plan_command_writes_a_bag_and_never_overwrites(tmp_path, capsys):
@@ -228,12 +275,18 @@ def test_guide_on_a_bag(env1_map_bag, capsys):
     assert on_bag["cost"] == on_png["cost"]
 
 
-def test_the_rviz_config_shows_the_topics_in_the_map_frame():
+def test_the_rviz_config_shows_the_topics_in_the_map_frame(env1_written):
     import yaml
 
+    from fuzzygk.recorders.ros2_rviz import rviz_config
+    from fuzzygk.scenario import load_scenario
     from tests.conftest import REPO
 
-    doc = yaml.safe_load((REPO / "docs" / "fuzzygk.rviz").read_text(encoding="utf-8"))
+    text = (REPO / "docs" / "fuzzygk.rviz").read_text(encoding="utf-8")
+    assert text == rviz_config(load_scenario(MAPS / "env1.yaml"))  # the shipped one is env1's
+    res, out = env1_written
+    assert (out / "env1_plan.rviz").read_text(encoding="utf-8") == rviz_config(res.scenario)
+    doc = yaml.safe_load(text)
     manager = doc["Visualization Manager"]
     assert manager["Global Options"]["Fixed Frame"] == "map"
     shown = {d["Topic"]["Value"]: d["Class"] for d in manager["Displays"] if "Topic" in d}
@@ -253,6 +306,6 @@ def test_the_rviz_config_shows_the_topics_in_the_map_frame():
 def test_the_same_plan_gives_the_same_bytes(env1_written, env1_map_bag, tmp_path):
     res, out = env1_written
     _, occ = bag_scenario(env1_map_bag, (10.5, 489.5), (490.5, 9.5))
-    again = write_plan_bag(tmp_path / out.name, res, occupancy=occ)
-    for name in (f"{out.name}.mcap", "metadata.yaml"):
+    again = write_plan_bag(tmp_path / out.name, res, occupancy=occ, start_ns=START)
+    for name in (f"{out.name}.mcap", "metadata.yaml", f"{out.name}.rviz"):
         assert (again / name).read_bytes() == (out / name).read_bytes()
