@@ -38,8 +38,49 @@ def add_scenario_args(p):
     p.add_argument(
         "scenario", help="scenario YAML (maps/env1.yaml), or a map file with --start/--goal"
     )
-    p.add_argument("--start", nargs=2, type=float, metavar=("X", "Y"))
-    p.add_argument("--goal", nargs=2, type=float, metavar=("X", "Y"))
+    p.add_argument(
+        "--start", nargs=2, type=float, metavar=("X", "Y"), help="in --frame (default: cells)"
+    )
+    p.add_argument("--goal", nargs=2, type=float, metavar=("X", "Y"), help="in --frame")
+    g = p.add_argument_group("frames, start state and goal pose")
+    g.add_argument(
+        "--frame",
+        choices=("image", "map"),
+        help="of --start, --goal, --start-heading, --goal-heading: image (default, every map "
+        "kind): cells, x column, y row from the top-left, the paper's heading (0 down the "
+        "rows, 90 along +x); map: metres in the ROS map frame and the yaw (REP 103, "
+        "counter-clockwise from +x), for a map_server YAML or a rosbag2 map",
+    )
+    g.add_argument(
+        "--start-heading",
+        type=float,
+        metavar="DEG",
+        help="default: the file's, else straight at the goal",
+    )
+    g.add_argument(
+        "--start-speed",
+        type=float,
+        metavar="CELLS",
+        help="cells per step (default: the file's, else 0, at rest)",
+    )
+    g.add_argument(
+        "--goal-heading",
+        type=float,
+        metavar="DEG",
+        help="heading wanted at the goal (default: any)",
+    )
+    g.add_argument(
+        "--goal-heading-tolerance",
+        type=float,
+        metavar="DEG",
+        help="in (0, 180] (default 14.32, i.e. 0.25 rad, nav2's yaw_goal_tolerance)",
+    )
+    g.add_argument(
+        "--clearance",
+        metavar="VALUE",
+        help="safety margin kept off obstacles: 0.05m or 3cells; a bare number is metres with "
+        "an SI robot or --frame map, else cells (default 0)",
+    )
     add_json_and_plot_args(p, "a figure")
     p.add_argument("--zoom", action="store_true", help="zoom the --plot map to the path")
     p.add_argument(
@@ -85,7 +126,14 @@ def check_threshold(value, option: str = "--threshold") -> float:
 
 
 def add_robot_args(p):
-    g = p.add_argument_group("robot overrides")
+    g = p.add_argument_group("robot (the cell flags are cells and steps and override --robot)")
+    g.add_argument(
+        "--robot",
+        metavar="PRESET|FILE",
+        help="a robot in SI units converted with the map's resolution: turtlebot3-burger, "
+        "turtlebot3-waffle, f1tenth, or a robot YAML file (units: si or units: cells); "
+        "see docs/robots.md",
+    )
     g.add_argument("--length", type=float)
     g.add_argument("--width", type=float)
     g.add_argument("--max-speed", dest="max_speed", type=float)
@@ -106,16 +154,6 @@ def add_ros2_args(p, output: bool = False):
         type=float,
         metavar="SECONDS",
         help="the last map at or before this time from the bag's start (default: the last)",
-    )
-    g.add_argument(
-        "--units",
-        choices=("m", "cells"),
-        help="of --start, --goal, --start-heading: metres and map-frame yaw (default), or "
-        "cells and the paper's heading; robot limits are always cells and steps",
-    )
-    g.add_argument("--start-heading", type=float, metavar="DEG", help="default: at the goal")
-    g.add_argument(
-        "--start-speed", type=float, metavar="CELLS", help="cells per step (default: cruise floor)"
     )
     if output:
         g.add_argument(

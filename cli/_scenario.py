@@ -46,20 +46,24 @@ def scenario_and_map(args):
         raise InputError(exc.problem, source="command line", field=option) from None
 
 
-#: Fields of a bag scenario's errors -> the ROS 2 flag that gives them.
-_BAG_OPTIONS = {
+#: Fields of a scenario's errors -> (the argument, the flag that gives it).
+_FLAG_FIELDS = {
     "time": ("map_time", "--map-time"),  # fuzzygk.recorders.ros2_map.read_occupancy_grid's
     "start_heading": ("start_heading", "--start-heading"),
+    "start_heading_deg": ("start_heading", "--start-heading"),
     "start_speed": ("start_speed", "--start-speed"),
+    "goal_heading_deg": ("goal_heading", "--goal-heading"),
+    "goal_heading_tolerance_deg": ("goal_heading_tolerance", "--goal-heading-tolerance"),
+    "clearance": ("clearance", "--clearance"),
 }
 
 
 def _option_of(field: str | None, overrides, args) -> str | None:
     """The flag an error's ``field`` (``robot.max_speed``) names, when the value came from
-    it: a robot override, or a ROS 2 flag (which applies to a bag only). A field of the same
-    name in a file (a MovingAI header's ``width``) is the file's."""
-    if field in _BAG_OPTIONS:
-        name, option = _BAG_OPTIONS[field]
+    it: a robot override, or a flag of :data:`_FLAG_FIELDS`. A field of the same name in a
+    file (a MovingAI header's ``width``) is the file's."""
+    if field in _FLAG_FIELDS:
+        name, option = _FLAG_FIELDS[field]
         return option if getattr(args, name, None) is not None else None
     if not (field or "").startswith("robot."):
         return None
@@ -71,6 +75,16 @@ def _option_of(field: str | None, overrides, args) -> str | None:
 def _scenario_and_map(args, overrides):
     from fuzzygk.scenario import load_scenario
 
+    frame = getattr(args, "frame", None) or "image"
+    pose = {
+        "start_heading_deg": args.start_heading,
+        "start_speed": args.start_speed,
+        "goal_heading_deg": args.goal_heading,
+        "goal_heading_tolerance_deg": args.goal_heading_tolerance,
+        "clearance": args.clearance,
+        "robot": args.robot,
+    }
+    max_cells = {} if args.max_cells is None else {"max_cells": args.max_cells}
     if is_rosbag(args.scenario):
         from fuzzygk.recorders.ros2_map import bag_scenario
 
@@ -80,11 +94,10 @@ def _scenario_and_map(args, overrides):
             args.goal,
             topic=args.map_topic or "/map",
             time=args.map_time,
-            units=args.units or "m",
-            start_heading_deg=args.start_heading,
-            start_speed=args.start_speed,
+            frame=frame,
             robot_overrides=overrides or None,
-            **({} if args.max_cells is None else {"max_cells": args.max_cells}),
+            **pose,
+            **max_cells,
         )
     refuse_ros2_flags(args)
     scn = load_scenario(
@@ -92,20 +105,16 @@ def _scenario_and_map(args, overrides):
         start=args.start,
         goal=args.goal,
         robot_overrides=overrides or None,
-        **({} if args.max_cells is None else {"max_cells": args.max_cells}),
+        frame=frame,
+        **pose,
+        **max_cells,
     )
     return scn, None
 
 
 def refuse_ros2_flags(args) -> None:
     """The ROS 2 map flags name nothing on a map that is not a bag: say so."""
-    given = [
-        f
-        for f in ("map_topic", "map_time", "start_heading", "start_speed")
-        if getattr(args, f, None) is not None
-    ]
-    if getattr(args, "units", None) == "m":
-        given.append("units m")
+    given = [f for f in ("map_topic", "map_time") if getattr(args, f, None) is not None]
     if given:
         raise InputError(
             f"--{given[0].replace('_', '-')} applies to a rosbag2 map only (a folder with "

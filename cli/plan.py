@@ -88,9 +88,45 @@ TABLE_COLUMNS = (
 )
 
 
-def _table_rows(table) -> list[dict]:
+def _table_rows(table, si: dict | None = None) -> list[dict]:
     cols = {name: getattr(table, attr).tolist() for name, attr, _ in TABLE_COLUMNS}
+    cols.update({k: v.tolist() for k, v in (si or {}).items()})
     return [dict(zip(cols, vals)) for vals in zip(*cols.values())]
+
+
+def in_si(scn) -> bool:
+    """Whether the outputs carry metres and seconds: the robot or the start and goal came
+    in SI units, on a map with a map frame."""
+    return scn.units == "si" and scn.map_frame is not None
+
+
+def si_columns(scn, table) -> dict:
+    """The step table in metres and seconds (:mod:`fuzzygk.frames`): ``t_s`` =
+    ``(step - 1) * period``, ``x_m``, ``y_m`` in the map frame, ``yaw_rad`` (REP 103) and
+    ``speed_mps`` = cells per step * resolution / period."""
+    import numpy as np
+
+    from fuzzygk.frames import cells_to_metres, heading_to_yaw
+
+    frame, period = scn.map_frame, scn.robot.period
+    xy = cells_to_metres(frame, np.stack([table.x, table.y], axis=-1).reshape(-1, 2))
+    return {
+        "t_s": (np.asarray(table.step, dtype=np.float64) - 1.0) * period,
+        "x_m": xy[:, 0],
+        "y_m": xy[:, 1],
+        "yaw_rad": np.asarray(heading_to_yaw(frame, np.asarray(table.angle, dtype=np.float64))),
+        "speed_mps": np.asarray(table.speed, dtype=np.float64) * frame.resolution / period,
+    }
+
+
+def si_summary(scn, summ: dict, si: dict) -> dict:
+    """``path_length_m``, ``min_clearance_m`` and ``duration_s`` of a summary."""
+    res = scn.map_frame.resolution
+    return {
+        "path_length_m": summ["path_length"] * res,
+        "min_clearance_m": summ["min_clearance"] * res,
+        "duration_s": float(si["t_s"][-1]) if len(si["t_s"]) else 0.0,
+    }
 
 
 def _print_table(table, rows: int) -> None:
@@ -207,12 +243,17 @@ def _where(path: Path | None, res, args) -> Path | None:
     return where
 
 
-def _write_table(table, path: Path) -> None:
-    """The step table as CSV or Parquet (by suffix), written atomically."""
+def _write_table(table, path: Path, si: dict | None = None) -> None:
+    """The step table as CSV or Parquet (by suffix), written atomically; with ``si``, its
+    metres-and-seconds columns after the paper's."""
     from fuzzygk.recorders.outputs import atomic
 
     fmt = suffix_format(path, TABLE_FORMATS, "--table")
     df = table.to_polars()  # polars only when a file is asked for (0.4 s import)
+    if si:
+        import polars as pl
+
+        df = df.with_columns(pl.Series(k, v) for k, v in si.items())
     with atomic(path, option="--table") as tmp:
         if fmt == "parquet":
             df.write_parquet(tmp)
@@ -261,11 +302,16 @@ def run(args) -> int:
         from fuzzygk.recorders.ros2_bag import write_plan_bag
 
         write_plan_bag(args.ros2_bag, res, occupancy=occupancy, option="--ros2-bag", **bag)
+    si = si_columns(scn, res.table) if in_si(scn) else None
     if args.table:
-        _write_table(res.table, _where(args.table, res, args))
+        _write_table(res.table, _where(args.table, res, args), si)
     summ = _summary_dict(res)
+    if si is not None:
+        summ.update(si_summary(scn, summ, si))
+        summ["period_s"] = scn.robot.period
+        summ["resolution_m"] = scn.map_frame.resolution
     if args.json:
-        summ["table"] = _table_rows(res.table)
+        summ["table"] = _table_rows(res.table, si)
         # no guide cost: the reactive planner has none, else the guide search found none
         why = REACTIVE if args.reactive else (res.reason if not res.success else NO_GUIDE)
         print(dumps_strict(summ, {"guide_cost": why}))
@@ -278,6 +324,12 @@ def run(args) -> int:
             f"max |turn| {summ['max_abs_turn_deg']:.1f} deg, max |dv| "
             f"{summ['max_abs_speed_change']:.3f}"
         )
+        if si is not None:
+            print(
+                f"in SI: path length {summ['path_length_m']:.3f} m, min clearance "
+                f"{summ['min_clearance_m']:.3f} m, duration {summ['duration_s']:.1f} s "
+                f"({summ['resolution_m']:g} m a cell, {summ['period_s']:g} s a step)"
+            )
         print("stage times " + ", ".join(f"{k} {v:.2f} ms" for k, v in summ["stage_ms"].items()))
     if args.plot:
         from fuzzygk.viewer.plotting import plan_figure

@@ -50,13 +50,18 @@ class Robot:
         toward its route, stops before a narrow sharp corner and turns there, and keeps a
         way to stop clear at every step. False: a car-like robot that never drives slower
         than ``min_speed`` once moving and turns only on arcs.
+    period : float
+        Seconds per step (default 0.1, the recordings' step): what turns cells per step
+        into metres per second (with the map's resolution, :mod:`fuzzygk.units`) in the
+        outputs. The planner itself works in steps and never reads it.
 
     Raises
     ------
     InputError
         Naming the field: a number that is not finite or out of its range; the sizes,
         speeds, acceleration and goal radius lie in [:data:`SMALLEST`, :data:`LARGEST`]
-        = [1e-6, 1e6] cells, ``max_rotation`` in [1e-6, pi] radians.
+        = [1e-6, 1e6] cells, ``max_rotation`` in [1e-6, pi] radians, ``period`` in
+        (0, 1e6] seconds.
     """
 
     length: float = 10.0
@@ -68,6 +73,7 @@ class Robot:
     min_speed: float | None = None
     goal_radius: float | None = None
     turn_in_place: bool = True
+    period: float = 0.1
 
     def __post_init__(self):
         for name in self.__dataclass_fields__:  # numpy scalars are stored as Python numbers
@@ -91,6 +97,11 @@ class Robot:
                 raise InputError(
                     f"robot {name} = {short_repr(value)} {problem}", source=source, field=name
                 )
+        problem = _range_problem(self.period, 0.0, LARGEST, f"(0, {LARGEST:g}] seconds")
+        if problem is not None:
+            raise InputError(
+                f"robot period = {short_repr(self.period)} {problem}", source=source, field="period"
+            )
         if not isinstance(self.turn_in_place, (bool, np.bool_)):
             raise InputError(
                 f"robot turn_in_place = {short_repr(self.turn_in_place)} must be true or false",

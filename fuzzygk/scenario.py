@@ -41,6 +41,7 @@ from .checks import (
 )
 from .clearance import clearance_map
 from .errors import InputError, ScenarioError
+from .frames import MapFrame, cells_to_metres, metres_to_cells, yaw_to_heading, yaw_to_heading_deg
 from .maps import (
     MAPSERVER_KEYS,
     MAX_CELLS,
@@ -64,6 +65,10 @@ SCENARIO_KEYS = (
     "start_heading_deg",
     "start_speed",
     "robot",
+    "frame",
+    "goal_heading_deg",
+    "goal_heading_tolerance_deg",
+    "clearance",
 )
 
 #: Robot keys in a scenario file (angles in degrees) and the Robot fields they fill.
@@ -77,9 +82,16 @@ ROBOT_KEYS = {
     "min_speed": "min_speed",
     "goal_radius": "goal_radius",
     "turn_in_place": "turn_in_place",
+    "period": "period",
 }
 #: Robot keys whose values are true/false rather than numbers.
 _ROBOT_FLAGS = ("turn_in_place",)
+
+
+#: nav2's ``yaw_goal_tolerance`` default, radians: the goal heading tolerance by default.
+GOAL_HEADING_TOLERANCE = 0.25
+#: The frames start and goal may be given in (see :func:`load_scenario`).
+FRAMES = ("image", "map")
 
 
 @dataclass(frozen=True)
@@ -101,6 +113,21 @@ class Scenario:
         The scenario file (or the plain map file), when there is one.
     text : str or None
         The scenario file's text, for attaching to a recording.
+    goal_heading : float or None
+        Radians, paper convention: the heading wanted at the goal; None, any heading.
+    goal_heading_tolerance : float
+        Radians in (0, pi]: how far the heading at the goal may be from ``goal_heading``
+        (default 0.25, nav2's ``yaw_goal_tolerance``).
+    clearance : float
+        Cells >= 0: the safety margin the planner keeps between the footprint and the
+        obstacles.
+    units : str
+        ``"si"`` when the robot or the start and goal came in metres (the outputs then
+        carry metres and seconds too), else ``"cells"``.
+    map_frame : MapFrame or None
+        Where the grid lies in the ROS ``map`` frame (:mod:`fuzzygk.frames`), for a map
+        with one (a map_server YAML, a rosbag2 map); None for a plain image, ``.npy`` or
+        MovingAI map.
     """
 
     name: str
@@ -113,6 +140,11 @@ class Scenario:
     source: str | None = None
     text: str | None = None
     description: str = ""
+    goal_heading: float | None = None
+    goal_heading_tolerance: float = GOAL_HEADING_TOLERANCE
+    clearance: float = 0.0
+    units: str = "cells"
+    map_frame: MapFrame | None = None
 
 
 # -- building scenarios ------------------------------------------------------------------------
@@ -123,6 +155,13 @@ def load_scenario(
     goal: Sequence[float] | None = None,
     robot_overrides: Mapping[str, Any] | None = None,
     max_cells: int = MAX_CELLS,
+    robot: str | Mapping[str, Any] | None = None,
+    frame: str = "image",
+    start_heading_deg: float | None = None,
+    start_speed: float | None = None,
+    goal_heading_deg: float | None = None,
+    goal_heading_tolerance_deg: float | None = None,
+    clearance: float | str | None = None,
 ) -> Scenario:
     """Read a scenario file (or a plain map file plus ``start`` and ``goal``) and validate it.
 
@@ -131,18 +170,32 @@ def load_scenario(
     path : str or path-like
         A ``.yaml``/``.yml`` scenario file, or any map :func:`fuzzygk.maps.load_map` reads.
     start, goal : (x, y), optional
-        Override the file's start and goal; required for a plain map file.
+        Override the file's start and goal, in ``frame``; required for a plain map file.
     robot_overrides : mapping, optional
-        Robot keys as in the file's ``robot`` section (``max_rotation_deg`` in degrees, or
-        ``max_rotation`` in radians); ``None`` values are ignored.
+        Robot keys as in the file's ``robot`` section, in cells and steps
+        (``max_rotation_deg`` in degrees, or ``max_rotation`` in radians); ``None`` values
+        are ignored. Applied over ``robot``.
     max_cells : int
         The largest map read (see :func:`fuzzygk.maps.load_map`).
+    robot : str or mapping, optional
+        Replaces the file's ``robot`` section: a preset name or a robot YAML file
+        (:func:`fuzzygk.units.robot_spec`), or a mapping like the section (``units: si``
+        for SI keys, :mod:`fuzzygk.units`).
+    frame : "image" or "map"
+        Of the arguments ``start``, ``goal`` and the headings: ``image``, cells (x column,
+        y row from the top-left) and the paper's heading; ``map``, metres in the ROS map
+        frame and the yaw (REP 103, counter-clockwise from +x). The file's own values are
+        in the file's ``frame`` key (default ``image``).
+    start_heading_deg, start_speed, goal_heading_deg, goal_heading_tolerance_deg, clearance
+        Override the file's keys of those names (speed in cells per step; ``clearance`` as
+        :func:`parse_clearance` reads it).
 
     Returns
     -------
     Scenario
-        For a plain map file: the default :class:`~fuzzygk.robot.Robot`, heading straight at
-        the goal, speed ``robot.cruise_floor``.
+        Defaults, for every kind of map: at rest (speed 0), heading straight at the goal,
+        no goal heading, no clearance. A plain map file gets the default
+        :class:`~fuzzygk.robot.Robot`.
 
     Raises
     ------
@@ -155,8 +208,17 @@ def load_scenario(
     """
     path = Path(path)
     source = str(path)
+    given = {
+        "start": start,
+        "goal": goal,
+        "start_heading_deg": start_heading_deg,
+        "start_speed": start_speed,
+        "goal_heading_deg": goal_heading_deg,
+        "goal_heading_tolerance_deg": goal_heading_tolerance_deg,
+        "clearance": clearance,
+    }
     if path.suffix.lower() not in YAML_SUFFIXES:
-        return _plain_map_scenario(path, start, goal, robot_overrides, max_cells)
+        return _plain_map_scenario(path, given, frame, robot, robot_overrides, max_cells)
     text = read_input_text(path, source, max_bytes=MAX_TEXT_BYTES, what="scenario file")
     doc = _scenario_doc(text, source)
     gmap = mapserver_map(doc, path, source, max_cells=max_cells)
@@ -164,10 +226,32 @@ def load_scenario(
         _string(doc.get(key, default), key, source)
         for key, default in (("name", path.stem), ("description", ""))
     )
-    p_start, p_goal = _start_and_goal(doc, start, goal, source)
-    robot = _robot(doc.get("robot", {}), robot_overrides, source)
-    heading, speed = _start_state(doc, robot, source)
-    s = Scenario(name, gmap, p_start, p_goal, heading, speed, robot, source, text, description)
+    map_frame = MapFrame(gmap.resolution, (*gmap.origin, gmap.yaw), gmap.height)
+    file_frame = _frame(doc.get("frame", "image"), "frame", source)
+    block, block_source = _robot_block(robot, doc.get("robot", {}), source)
+    for key in ("start", "goal"):
+        if given[key] is None and key not in doc:
+            raise InputError(
+                f"no '{key}' given (in the file or as an argument)", source=source, field=key
+            )
+    values = {}
+    for key, value in given.items():
+        if value is not None:
+            values[key] = (value, frame, "command line" if key != "clearance" else source)
+        elif key in doc:
+            values[key] = (doc[key], file_frame, source)
+    s = _assemble(
+        gmap,
+        map_frame,
+        values,
+        block=block,
+        block_source=block_source,
+        overrides=robot_overrides,
+        source=source,
+        name=name,
+        description=description,
+        text=text,
+    )
     return _validated(s)
 
 
@@ -192,28 +276,6 @@ def _scenario_doc(text: str, source: str) -> dict[str, Any]:
     return doc
 
 
-def _start_and_goal(doc, start, goal, source: str):
-    """Start and goal: the arguments when given, else the file's."""
-    given = {
-        k: _point(v, k, source) for k, v in (("start", start), ("goal", goal)) if v is not None
-    }
-    for key in ("start", "goal"):
-        if key not in given and key not in doc:
-            raise InputError(
-                f"no '{key}' given (in the file or as an argument)", source=source, field=key
-            )
-    return tuple(given.get(k) or _point(doc[k], k, source) for k in ("start", "goal"))
-
-
-def _start_state(doc, robot: Robot, source: str) -> tuple[float, float]:
-    """(start heading in radians, start speed) from the file; the speed defaults to the
-    robot's cruise floor."""
-    heading_deg = check_number(doc.get("start_heading_deg", 0.0), "start_heading_deg", source)
-    speed = doc.get("start_speed")
-    speed = robot.cruise_floor if speed is None else check_number(speed, "start_speed", source)
-    return math.radians(heading_deg), speed
-
-
 def make_scenario(
     grid: np.ndarray | GridMap,
     start: Sequence[float],
@@ -223,8 +285,12 @@ def make_scenario(
     start_speed: float | None = None,
     name: str = "custom",
     description: str = "",
+    *,
+    goal_heading: float | None = None,
+    goal_heading_tolerance: float = GOAL_HEADING_TOLERANCE,
+    clearance: float = 0.0,
 ) -> Scenario:
-    """Build and validate a scenario in code.
+    """Build and validate a scenario in code (cells, steps, radians).
 
     Parameters
     ----------
@@ -236,7 +302,13 @@ def make_scenario(
     start_heading : float
         Radians, paper convention.
     start_speed : float, optional
-        Default: ``robot.cruise_floor``.
+        Default: ``robot.cruise_floor`` (the file and command-line default is 0, at rest).
+    goal_heading : float, optional
+        Radians, paper convention; None: any heading at the goal.
+    goal_heading_tolerance : float
+        Radians in (0, pi].
+    clearance : float
+        Cells >= 0.
     """
     gmap = grid if isinstance(grid, GridMap) else make_gridmap(np.asarray(grid), name=name)
     robot = Robot() if robot is None else robot
@@ -254,6 +326,13 @@ def make_scenario(
             start_speed=speed,
             robot=robot,
             description=str(description),
+            goal_heading=None
+            if goal_heading is None
+            else check_number(goal_heading, "goal_heading"),
+            goal_heading_tolerance=_tolerance(
+                goal_heading_tolerance, "goal_heading_tolerance", None, degrees=False
+            ),
+            clearance=parse_clearance(clearance, gmap, None),
         )
     )
 
@@ -312,6 +391,33 @@ def validate_scenario(s: Scenario) -> None:
             source=s.source,
             field="start_speed",
         )
+    if s.goal_heading is not None and not _finite(s.goal_heading):
+        raise ScenarioError(
+            f"goal_heading = {short_repr(s.goal_heading)} must be finite or None",
+            source=s.source,
+            field="goal_heading",
+        )
+    tol = s.goal_heading_tolerance
+    if not (_finite(tol) and 0.0 < tol <= math.pi):
+        raise ScenarioError(
+            f"goal_heading_tolerance = {short_repr(tol)} must be in (0, pi] radians",
+            source=s.source,
+            field="goal_heading_tolerance",
+        )
+    if not (_finite(s.clearance) and 0.0 <= s.clearance <= max(gmap.shape)):
+        raise ScenarioError(
+            f"clearance = {short_repr(s.clearance)} must be in [0, {max(gmap.shape)}] cells",
+            source=s.source,
+            field="clearance",
+        )
+    if s.units not in ("cells", "si"):
+        raise ScenarioError(
+            f"units = {short_repr(s.units)} must be cells or si", source=s.source, field="units"
+        )
+
+
+def _finite(v) -> bool:
+    return isinstance(v, (int, float, np.floating)) and not isinstance(v, bool) and math.isfinite(v)
 
 
 def footprint_path_exists(
@@ -357,7 +463,7 @@ def footprint_path_exists(
 
 
 # -- helpers -------------------------------------------------------------------------------------
-def _plain_map_scenario(path, start, goal, robot_overrides, max_cells=MAX_CELLS) -> Scenario:
+def _plain_map_scenario(path, given, frame, robot, robot_overrides, max_cells) -> Scenario:
     source = str(path)
     if path.suffix.lower() == ".mcap" or (path / "metadata.yaml").exists():
         raise InputError(
@@ -366,21 +472,29 @@ def _plain_map_scenario(path, start, goal, robot_overrides, max_cells=MAX_CELLS)
             source=source,
         )
     check_file(path, source)  # a missing file is that, before the missing start and goal
-    for key, value in (("start", start), ("goal", goal)):
-        if value is None:
+    for key in ("start", "goal"):
+        if given[key] is None:
             raise InputError(
                 f"a plain map file needs '{key}' given as an argument (or use a .yaml "
                 f"scenario file)",
                 source=source,
                 field=key,
             )
-    return map_scenario(
-        load_map(path, max_cells=max_cells),
-        start,
-        goal,
-        robot_overrides=robot_overrides,
-        source=source,
-        description=f"{path.name} with start and goal from the command line",
+    gmap = load_map(path, max_cells=max_cells)
+    block, block_source = _robot_block(robot, {}, source)
+    values = {k: (v, frame, "command line") for k, v in given.items() if v is not None}
+    return _validated(
+        _assemble(
+            gmap,
+            None,
+            values,
+            block=block,
+            block_source=block_source,
+            overrides=robot_overrides,
+            source=source,
+            name=gmap.name,
+            description=f"{path.name} with start and goal from the command line",
+        )
     )
 
 
@@ -394,6 +508,15 @@ def map_scenario(
     start_speed: float | None = None,
     source: str | None = None,
     description: str = "",
+    start_heading_deg: float | None = None,
+    goal_heading_deg: float | None = None,
+    goal_heading_tolerance_deg: float | None = None,
+    robot: str | Mapping[str, Any] | None = None,
+    map_frame: MapFrame | None = None,
+    frame: str = "image",
+    goal_heading: float | None = None,
+    goal_heading_tolerance: float | None = None,
+    clearance: float | str | None = None,
 ) -> Scenario:
     """A validated scenario on a map read elsewhere (a plain map file, a rosbag2 map).
 
@@ -401,71 +524,370 @@ def map_scenario(
     ----------
     gmap : GridMap
     start, goal : (x, y)
-        Cells.
+        In ``frame``: cells (``image``) or map-frame metres (``map``, needs ``map_frame``).
     robot_overrides : mapping, optional
-        As for :func:`load_scenario`, over the default :class:`~fuzzygk.robot.Robot`.
+        As for :func:`load_scenario`, over ``robot`` (default: :class:`~fuzzygk.robot.Robot`).
     start_heading : float, optional
-        Radians, paper convention; default: straight at the goal.
+        Radians: the paper's heading (``image``) or the map-frame yaw (``map``); default:
+        straight at the goal.
     start_speed : float, optional
-        Cells per step; default: ``robot.cruise_floor``.
+        Cells per step; default 0 (at rest).
     source : str, optional
         The file the map came from (named in errors).
+    robot : str or mapping, optional
+        As for :func:`load_scenario` (an SI robot needs ``map_frame``).
+    map_frame : MapFrame, optional
+        Where ``gmap`` lies in the ROS map frame; None: it has no map frame.
+    frame : "image" or "map"
+    goal_heading, goal_heading_tolerance : float, optional
+        Radians (the goal heading in ``frame`` as ``start_heading``); tolerance default 0.25.
+    start_heading_deg, goal_heading_deg, goal_heading_tolerance_deg : float, optional
+        The same in degrees, instead (a whole-degree yaw converts exactly, as
+        :func:`fuzzygk.frames.yaw_to_heading_deg` says).
+    clearance : float or str, optional
+        As :func:`parse_clearance` reads it; default 0.
     """
-    robot = _robot({}, robot_overrides, source)
-    p_start = _point(start, "start", source)
-    p_goal = _point(goal, "goal", source)
-    if start_heading is None:
-        start_heading = bearing(p_start[0], p_start[1], p_goal[0], p_goal[1])
+    block, block_source = _robot_block(robot, {}, source)
+    given = {
+        "start": start,
+        "goal": goal,
+        "start_heading": start_heading,
+        "start_heading_deg": start_heading_deg,
+        "start_speed": start_speed,
+        "goal_heading": goal_heading,
+        "goal_heading_deg": goal_heading_deg,
+        "goal_heading_tolerance": goal_heading_tolerance,
+        "goal_heading_tolerance_deg": goal_heading_tolerance_deg,
+        "clearance": clearance,
+    }
+    for key in ("start_heading", "goal_heading", "goal_heading_tolerance"):
+        if given[key] is not None and given[f"{key}_deg"] is not None:
+            raise InputError(f"give {key} or {key}_deg, not both", source=source, field=key)
+    values = {k: (v, frame, source) for k, v in given.items() if v is not None}
     return _validated(
-        Scenario(
-            name=gmap.name,
-            map=gmap,
-            start=p_start,
-            goal=p_goal,
-            start_heading=check_number(start_heading, "start_heading", source),
-            start_speed=robot.cruise_floor
-            if start_speed is None
-            else check_number(start_speed, "start_speed", source),
-            robot=robot,
+        _assemble(
+            gmap,
+            map_frame,
+            values,
+            block=block,
+            block_source=block_source,
+            overrides=robot_overrides,
             source=source,
+            name=gmap.name,
             description=description,
         )
     )
 
 
-def _robot(doc: Mapping[str, Any], overrides: Mapping[str, Any] | None, source: str) -> Robot:
-    """The Robot of a scenario's ``robot`` section, with the overrides applied."""
+def _assemble(
+    gmap: GridMap,
+    map_frame: MapFrame | None,
+    values: Mapping[str, tuple[Any, str, str | None]],
+    *,
+    block: Mapping[str, Any],
+    block_source: str | None,
+    overrides: Mapping[str, Any] | None,
+    source: str | None,
+    name: str,
+    description: str,
+    text: str | None = None,
+) -> Scenario:
+    """The Scenario of ``values``: key -> (value, its frame, where it came from); headings
+    as ``*_deg`` keys in degrees or as plain keys in radians."""
+    for _, fr, where in values.values():
+        _frame(fr, "frame", where)
+    robot, si_robot = _robot(block, overrides, block_source, map_frame)
+    points = {}
+    for key in ("start", "goal"):
+        value, fr, where = values[key]
+        points[key] = _to_cells(_point(value, key, where), key, fr, gmap, map_frame, where)
+    headings: dict[str, float | None] = {}
+    for key in ("start_heading", "goal_heading"):
+        headings[key] = _heading(values, key, map_frame)
+    if headings["start_heading"] is None:  # straight at the goal
+        (sx, sy), (gx, gy) = points["start"], points["goal"]
+        headings["start_heading"] = bearing(sx, sy, gx, gy)
+    speed = 0.0
+    if "start_speed" in values:
+        value, _, where = values["start_speed"]
+        speed = check_number(value, "start_speed", where)
+    tolerance = GOAL_HEADING_TOLERANCE
+    if "goal_heading_tolerance_deg" in values:
+        value, _, where = values["goal_heading_tolerance_deg"]
+        tolerance = _tolerance(value, "goal_heading_tolerance_deg", where, degrees=True)
+    elif "goal_heading_tolerance" in values:
+        value, _, where = values["goal_heading_tolerance"]
+        tolerance = _tolerance(value, "goal_heading_tolerance", where, degrees=False)
+    in_map = any(values[k][1] == "map" for k in values if k != "clearance")
+    clearance = 0.0
+    if "clearance" in values:
+        value, fr, where = values["clearance"]
+        metres = si_robot or fr == "map"
+        clearance = parse_clearance(value, gmap, map_frame, metres=metres, source=where)
+    return Scenario(
+        name=str(name),
+        map=gmap,
+        start=points["start"],
+        goal=points["goal"],
+        start_heading=headings["start_heading"],
+        start_speed=speed,
+        robot=robot,
+        source=source,
+        text=text,
+        description=str(description),
+        goal_heading=headings["goal_heading"],
+        goal_heading_tolerance=tolerance,
+        clearance=clearance,
+        units="si" if (si_robot or in_map) else "cells",
+        map_frame=map_frame,
+    )
+
+
+def _frame(value: Any, field: str, source: str | None) -> str:
+    if value not in FRAMES:
+        raise InputError(
+            f"{field} = {short_repr(value)} must be image (cells, the paper's) or map "
+            "(metres in the ROS map frame)",
+            source=source,
+            field=field,
+        )
+    return value
+
+
+def _robot_block(robot, file_block, source) -> tuple[Mapping[str, Any], str | None]:
+    """(the robot section in use, the file it came from): ``robot`` (a preset name, a
+    robot YAML file or a mapping) when given, else the scenario file's section."""
+    if robot is None:
+        return file_block, source
+    if isinstance(robot, str):
+        from .units import robot_spec
+
+        return robot_spec(robot)
+    return robot, source
+
+
+def _heading(values, key: str, map_frame: MapFrame | None) -> float | None:
+    """The paper heading (radians) of ``key`` in ``values`` (``key_deg`` in degrees, or
+    ``key`` in radians), from the map-frame yaw when its frame is ``map``."""
+    if f"{key}_deg" in values:
+        value, fr, where = values[f"{key}_deg"]
+        deg = check_number(value, f"{key}_deg", where)
+        if fr == "map":
+            _need_frame(map_frame, f"{key}_deg", where)
+            deg = yaw_to_heading_deg(map_frame, deg)
+        return math.radians(deg)
+    if key in values:
+        value, fr, where = values[key]
+        rad = check_number(value, key, where)
+        if fr == "map":
+            _need_frame(map_frame, key, where)
+            rad = yaw_to_heading(map_frame, rad)
+        return rad
+    return None
+
+
+def _need_frame(map_frame: MapFrame | None, field: str, source: str | None) -> None:
+    if map_frame is None:
+        raise InputError(
+            f"{field} is given in the map frame (metres, yaw), but this map has no map frame "
+            "(no resolution and origin: a plain image, .npy or MovingAI map): give cells and "
+            "the paper's heading (--frame image), or a map_server YAML",
+            source=source,
+            field=field,
+        )
+
+
+def _to_cells(point, key, fr, gmap: GridMap, map_frame, source) -> tuple[float, float]:
+    """``point`` in ``fr`` as cells, refused with a hint when it lies off the map but would
+    lie on it in the other frame."""
+    x, y = point
+    shown = f"{key} ({_fmt(x)}, {_fmt(y)})"
+    if fr == "map":
+        _need_frame(map_frame, key, source)
+        cx, cy = (float(v) for v in metres_to_cells(map_frame, [x, y]))
+        if gmap.in_bounds(cx, cy):
+            return (cx, cy)
+        hint = (
+            "; it looks like cells: give --frame image (frame: image in a scenario file)"
+            if gmap.in_bounds(x, y)
+            else ""
+        )
+        raise ScenarioError(
+            f"{shown} m in the map frame lies outside the map ({_extent(gmap, map_frame)}){hint}",
+            source=source,
+            field=key,
+        )
+    if gmap.in_bounds(x, y):
+        return (x, y)
+    hint = ""
+    if map_frame is not None:
+        cx, cy = (float(v) for v in metres_to_cells(map_frame, [x, y]))
+        if gmap.in_bounds(cx, cy):
+            hint = (
+                "; it looks like metres in the map frame: give --frame map (frame: map in a "
+                "scenario file)"
+            )
+    elif x < -0.5 or y < -0.5:
+        hint = "; cells count from 0 at the top-left corner"
+    raise ScenarioError(
+        f"{shown} lies outside the {gmap.width} x {gmap.height} map (cells: x in "
+        f"[0, {gmap.width - 1}], y in [0, {gmap.height - 1}]){hint}",
+        source=source,
+        field=key,
+    )
+
+
+def _extent(gmap: GridMap, map_frame: MapFrame) -> str:
+    """The map's extent in the map frame, for a message."""
+    w, h = gmap.width - 0.5, gmap.height - 0.5
+    c = cells_to_metres(map_frame, [[-0.5, -0.5], [w, -0.5], [-0.5, h], [w, h]])
+    return (
+        f"x in [{c[:, 0].min():.3f}, {c[:, 0].max():.3f}] m, y in "
+        f"[{c[:, 1].min():.3f}, {c[:, 1].max():.3f}] m"
+    )
+
+
+def _tolerance(value, field: str, source, *, degrees: bool) -> float:
+    """A goal heading tolerance: radians in (0, pi], given in degrees (0, 180] or radians."""
+    v = check_number(value, field, source)
+    top = 180.0 if degrees else math.pi
+    if not 0.0 < v <= top:
+        raise InputError(
+            f"{field} = {_fmt(v)} must be in (0, {'180] degrees' if degrees else 'pi] radians'}",
+            source=source,
+            field=field,
+        )
+    return math.radians(v) if degrees else v
+
+
+_UNIT_SUFFIXES = (("cells", False), ("cell", False), ("m", True))
+
+
+def parse_clearance(
+    value: Any,
+    gmap: GridMap,
+    map_frame: MapFrame | None,
+    *,
+    metres: bool = False,
+    source: str | None = None,
+    field: str = "clearance",
+) -> float:
+    """A clearance in cells: the safety margin the planner keeps off the obstacles.
+
+    ``value`` is a number, or a string with a unit: ``"0.05m"``, ``"0.05 m"``, ``"3cells"``,
+    ``"3 cells"``. A bare number is metres when ``metres`` (an SI robot, or the start and
+    goal in the map frame), else cells. Metres need ``map_frame`` (the resolution).
+
+    Raises
+    ------
+    InputError
+        Naming ``field``: not a number, not finite, negative, metres on a map with no
+        resolution, or more than the map's larger side (no point of the map keeps it).
+    """
+    shown = short_repr(value)
+    if isinstance(value, str):
+        text = value.strip().lower()
+        for suffix, is_metres in _UNIT_SUFFIXES:
+            if text.endswith(suffix):
+                text, metres = text[: -len(suffix)].strip(), is_metres
+                break
+        try:
+            number = float(text)
+        except ValueError:
+            raise InputError(
+                f"{field} = {shown} must be a number, optionally with a unit: 0.05m, 3cells",
+                source=source,
+                field=field,
+            ) from None
+    else:
+        number = check_number(value, field, source)
+    if not (math.isfinite(number) and number >= 0):
+        raise InputError(
+            f"{field} = {shown} must be a finite number >= 0", source=source, field=field
+        )
+    if metres:
+        if map_frame is None:
+            raise InputError(
+                f"{field} = {shown} is in metres, but this map has no resolution (a plain "
+                "image, .npy or MovingAI map): give it in cells (3cells)",
+                source=source,
+                field=field,
+            )
+        number = number / map_frame.resolution
+    largest = max(gmap.width, gmap.height)
+    if number > largest:
+        raise InputError(
+            f"{field} = {shown} is {number:g} cells, more than the {gmap.width} x "
+            f"{gmap.height} map holds",
+            source=source,
+            field=field,
+        )
+    return float(number)
+
+
+def _robot(
+    doc: Mapping[str, Any],
+    overrides: Mapping[str, Any] | None,
+    source: str | None,
+    map_frame: MapFrame | None = None,
+) -> tuple[Robot, bool]:
+    """(the Robot of a scenario's ``robot`` section with the overrides applied, whether
+    the section is in SI units)."""
     if not isinstance(doc, Mapping):
         raise InputError(
             f"robot must be a mapping of robot keys, got {short_repr(doc)}",
             source=source,
             field="robot",
         )
-    kwargs: dict[str, Any] = {}
-    for key, value in doc.items():
-        if key not in ROBOT_KEYS:
+    units = doc.get("units", "cells")
+    if units not in ("si", "cells"):
+        raise InputError(
+            f"robot units = {short_repr(units)} must be si (metres, seconds) or cells",
+            source=source,
+            field="robot.units",
+        )
+    body = {k: v for k, v in doc.items() if k != "units"}
+    if units == "si":
+        if map_frame is None:
             raise InputError(
-                f"unknown robot key '{key}'{_did_you_mean(key, ROBOT_KEYS)}; allowed: "
-                f"{', '.join(ROBOT_KEYS)}",
+                "an SI robot (units: si) needs the map's resolution: plan on a map_server "
+                "YAML or a rosbag2 map, or give the robot in cells",
                 source=source,
-                field=f"robot.{key}",
+                field="robot.units",
             )
-        kwargs[key] = value
-    for key, value in (overrides or {}).items():
-        if value is None:
-            continue
+        from .units import si_robot_fields
+
+        fields = si_robot_fields(body, map_frame.resolution, source=source, prefix="robot.")
+    else:
+        for key in body:
+            if key not in ROBOT_KEYS:
+                raise InputError(
+                    f"unknown robot key '{key}'{_did_you_mean(key, ROBOT_KEYS)}; allowed: "
+                    f"units, {', '.join(ROBOT_KEYS)}",
+                    source=source,
+                    field=f"robot.{key}",
+                )
+        fields = _cell_fields(body, source, from_flags=False)
+    given = {k: v for k, v in (overrides or {}).items() if v is not None}
+    for key in given:
         if key not in ROBOT_KEYS and key != "max_rotation":
             raise InputError(
                 f"unknown robot override '{key}'{_did_you_mean(key, ROBOT_KEYS)}; allowed: "
                 f"{', '.join(ROBOT_KEYS)}, max_rotation",
                 field=f"robot.{key}",
             )
-        if key in ("max_rotation", "max_rotation_deg"):  # one replaces the other
-            kwargs.pop("max_rotation", None)
-            kwargs.pop("max_rotation_deg", None)
-        kwargs[key] = value
+    fields.update(_cell_fields(given, source, from_flags=True))
+    try:
+        return Robot(**fields), units == "si"
+    except InputError as exc:
+        raise InputError(exc.problem, source=source, field=f"robot.{exc.field}") from exc
+
+
+def _cell_fields(keys: Mapping[str, Any], source, *, from_flags: bool) -> dict[str, Any]:
+    """Robot fields of robot keys in cells and steps (``max_rotation_deg`` in degrees,
+    ``max_rotation`` in radians)."""
     fields: dict[str, Any] = {}
-    for key, value in kwargs.items():
+    for key, value in keys.items():
         if key in _ROBOT_FLAGS:
             if not isinstance(value, bool):
                 raise InputError(
@@ -477,13 +899,10 @@ def _robot(doc: Mapping[str, Any], overrides: Mapping[str, Any] | None, source: 
             continue
         number = check_number(value, f"robot.{key}", source)
         if key == "max_rotation_deg":
-            _check_degrees(number, key in (overrides or {}), source)
-        target = ROBOT_KEYS.get(key, key)
-        fields[target] = math.radians(number) if key == "max_rotation_deg" else number
-    try:
-        return Robot(**fields)
-    except InputError as exc:
-        raise InputError(exc.problem, source=source, field=f"robot.{exc.field}") from exc
+            _check_degrees(number, from_flags, source)
+            number = math.radians(number)
+        fields[ROBOT_KEYS.get(key, key)] = number
+    return fields
 
 
 def _check_degrees(deg: float, from_flag: bool, source: str) -> None:

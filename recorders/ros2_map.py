@@ -25,17 +25,15 @@ from typing import Any
 
 import numpy as np
 
-from fuzzygk.checks import check_input_file, check_number, check_point, short_repr
+from fuzzygk.checks import check_input_file, check_point, short_repr
 from fuzzygk.errors import InputError, ScenarioError
 from fuzzygk.frames import (
     MapFrame,
-    metres_to_cells,
     occupancy_to_grid,
     quaternion_to_yaw,
-    yaw_to_heading_deg,
 )
 from fuzzygk.maps import MAX_CELLS, GridMap, check_cells, make_gridmap, read_yaml_mapping
-from fuzzygk.scenario import Scenario, map_scenario
+from fuzzygk.scenario import FRAMES, Scenario, map_scenario
 
 __all__ = [
     "OCCUPANCY_GRID",
@@ -46,7 +44,6 @@ __all__ = [
 ]
 
 OCCUPANCY_GRID = "nav_msgs/msg/OccupancyGrid"
-UNITS = ("m", "cells")
 #: Seconds: longer than a bag's int64 nanosecond clock runs.
 _LONGEST_BAG = 1e10
 
@@ -344,11 +341,15 @@ def bag_scenario(
     *,
     topic: str = "/map",
     time: float | None = None,
-    units: str = "m",
+    frame: str = "map",
     start_heading_deg: float | None = None,
     start_speed: float | None = None,
     robot_overrides: Mapping[str, Any] | None = None,
     max_cells: int = MAX_CELLS,
+    robot: str | Mapping[str, Any] | None = None,
+    goal_heading_deg: float | None = None,
+    goal_heading_tolerance_deg: float | None = None,
+    clearance: float | str | None = None,
 ) -> tuple[Scenario, OccupancyMap]:
     """A scenario on the map of a bag, and the map message it came from.
 
@@ -357,20 +358,21 @@ def bag_scenario(
     path, topic, time
         As for :func:`read_occupancy_grid`.
     start, goal : (x, y)
-        Metres in the map frame (``units="m"``) or cells (``units="cells"``: x = column,
+        Metres in the map frame (``frame="map"``) or cells (``frame="image"``: x = column,
         y = row from the top, as everywhere in fuzzygk).
-    start_heading_deg : float, optional
-        Degrees: the map-frame yaw (counter-clockwise from x) in metres, the paper's heading
-        in cells. Default: straight at the goal.
+    start_heading_deg, goal_heading_deg : float, optional
+        Degrees: the map-frame yaw (counter-clockwise from x) in the map frame, the paper's
+        heading in cells. Default start heading: straight at the goal; goal heading: any.
     start_speed : float, optional
-        Cells per step (default: the robot's cruise floor).
-    robot_overrides : mapping, optional
-        As for :func:`fuzzygk.scenario.load_scenario`; cells and steps.
+        Cells per step (default 0, at rest).
+    robot_overrides, robot, goal_heading_tolerance_deg, clearance
+        As for :func:`fuzzygk.scenario.map_scenario` (an SI ``robot`` converts with the
+        map's resolution).
     max_cells : int
         The largest map read (see :func:`fuzzygk.maps.load_map`).
     """
-    if units not in UNITS:
-        raise InputError(f"units must be one of {', '.join(UNITS)}, got {units!r}", field="units")
+    if frame not in FRAMES:
+        raise InputError(f"frame must be one of {', '.join(FRAMES)}, got {frame!r}", field="frame")
     _check_bag_path(Path(path))
     _need_start_and_goal(start, goal, str(path))
     occ = read_occupancy_grid(path, topic, time, max_cells=max_cells)
@@ -378,26 +380,26 @@ def bag_scenario(
     start, goal = (
         tuple(check_point(p, k, source=where)) for k, p in (("start", start), ("goal", goal))
     )
-    heading, given = start_heading_deg, {"start": start, "goal": goal}
-    if heading is not None:
-        heading = check_number(heading, "start_heading", where)
-    if units == "m":
-        start, goal = metres_to_cells(occ.frame, [start, goal]).tolist()
-        if heading is not None:
-            heading = yaw_to_heading_deg(occ.frame, heading)
+    given = {"start": start, "goal": goal}
     try:
         scn = map_scenario(
             occ.grid_map(),
             start,
             goal,
             robot_overrides=robot_overrides,
-            start_heading=None if heading is None else math.radians(heading),
+            start_heading_deg=start_heading_deg,
             start_speed=start_speed,
-            source=f"{occ.source}:{topic}",
+            source=where,
             description=f"the {occ.width} x {occ.height} map on {topic} of {Path(occ.source).name}",
+            robot=robot,
+            map_frame=occ.frame,
+            frame=frame,
+            goal_heading_deg=goal_heading_deg,
+            goal_heading_tolerance_deg=goal_heading_tolerance_deg,
+            clearance=clearance,
         )
     except ScenarioError as exc:
-        if units != "m" or exc.field not in given:
+        if frame != "map" or exc.field not in given or "map frame" in exc.problem:
             raise
         x, y = given[exc.field]
         raise ScenarioError(
@@ -444,7 +446,7 @@ def _need_start_and_goal(start, goal, source: str) -> None:
     for key, value in (("start", start), ("goal", goal)):
         if value is None:
             raise InputError(
-                f"a rosbag2 map needs --{key} (in the map frame, or cells with --units cells)",
+                f"a rosbag2 map needs --{key} (cells, or metres with --frame map)",
                 source=source,
                 field=key,
             )

@@ -28,7 +28,7 @@ from tests.recorders.ros2_maps import env1_bag, occupancy_message, write_map_mca
 
 ENV1 = MAPS / "env1.yaml"
 #: env1's start and goal in the cells of its bag.
-ENV1_CELLS = ["--units", "cells", "--start", "10", "10", "--goal", "490", "490"]
+ENV1_CELLS = ["--frame", "image", "--start", "10", "10", "--goal", "490", "490"]
 
 
 def run(capsys, *argv) -> tuple[int, str, str]:

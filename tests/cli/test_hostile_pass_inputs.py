@@ -166,7 +166,7 @@ def test_a_bag_folder_whose_storage_file_is_a_fifo_is_refused(tmp_path, capsys):
     (storage,) = bag.glob("*.mcap")
     storage.unlink()
     os.mkfifo(storage)
-    cells = ["--units", "cells", "--start", "10", "10", "--goal", "490", "490"]
+    cells = ["--frame", "image", "--start", "10", "10", "--goal", "490", "490"]
     code, line = run(capsys, "plan", bag, *cells, "--rows", "0")
     assert code == exitcodes.USAGE
     assert f"{storage}: is a FIFO, not a regular file (named by {bag / 'metadata.yaml'})" in line

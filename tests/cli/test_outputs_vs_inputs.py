@@ -24,7 +24,18 @@ from fuzzygk.recorders.outputs import atomic, check_outputs, commit_partial, par
 from tests.recorders.ros2_maps import env1_bag
 
 #: env1's start and goal in the map frame of its bag (1 m cells, origin 0).
-ENV1_M = ["--start", "10.5", "489.5", "--goal", "490.5", "9.5", "--start-heading", "-30"]
+ENV1_M = [
+    "--frame",
+    "map",
+    "--start",
+    "10.5",
+    "489.5",
+    "--goal",
+    "490.5",
+    "9.5",
+    "--start-heading",
+    "-30",
+]
 
 
 def run(capsys, *argv) -> tuple[int, str, str]:

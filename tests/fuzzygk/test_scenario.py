@@ -80,7 +80,8 @@ def test_defaults(tmp_path):
     path = write_scenario(tmp_path, start_speed=None, start_heading_deg=None, robot=None)
     s = load_scenario(path)
     assert s.robot == Robot()
-    assert s.start_speed == Robot().cruise_floor and s.start_heading == 0.0
+    assert s.start_speed == 0.0  # at rest
+    assert s.start_heading == pytest.approx(math.pi / 4)  # straight at the goal (50, 50)
     assert s.name == "s"
 
 
@@ -89,7 +90,7 @@ def test_plain_map_file(tmp_path):
     s = load_scenario(tmp_path / "g.npy", start=(8, 8), goal=(50, 8))
     assert s.name == "g" and s.text is None and s.source == str(tmp_path / "g.npy")
     assert s.start_heading == pytest.approx(math.pi / 2)  # straight at the goal, +x
-    assert s.robot == Robot() and s.start_speed == Robot().cruise_floor
+    assert s.robot == Robot() and s.start_speed == 0.0
     with pytest.raises(InputError, match="needs 'goal'") as e:
         load_scenario(tmp_path / "g.npy", start=(8, 8))
     assert "g.npy" in str(e.value)

@@ -29,7 +29,18 @@ from tests.recorders.ros2_maps import env1_bag  # noqa: E402
 
 #: env1's start and goal in the map frame (1 m cells, origin 0, 500 rows), its start heading
 #: 60 deg (paper) as a map yaw, and the rest of its scenario as robot flags.
-ENV1_M = ["--start", "10.5", "489.5", "--goal", "490.5", "9.5", "--start-heading", "-30"]
+ENV1_M = [
+    "--frame",
+    "map",
+    "--start",
+    "10.5",
+    "489.5",
+    "--goal",
+    "490.5",
+    "9.5",
+    "--start-heading",
+    "-30",
+]
 ENV1_REST = ["--start-speed", "4", "--goal-radius", "20"]
 #: The bags' start (2023-11-14 22:13:20 UTC): a fixed one, so the bytes are the same each run.
 START = 1_700_000_000 * 10**9
@@ -53,8 +64,12 @@ def _env1_scenario(bag):
 
 
 def _cli_table(capsys, *argv) -> list[dict]:
+    """The paper's columns of ``plan --json``'s table (a plan in metres has SI ones too)."""
+    from fuzzygk.cli.plan import TABLE_COLUMNS
+
     assert cli.main(["plan", *map(str, argv), "--json"]) == 0
-    return json.loads(capsys.readouterr().out)["table"]
+    table = json.loads(capsys.readouterr().out)["table"]
+    return [{name: row[name] for name, _, _ in TABLE_COLUMNS} for row in table]
 
 
 def test_a_bag_of_env1_plans_the_steps_of_env1_yaml(env1_map_bag, capsys):
@@ -262,8 +277,8 @@ def test_plan_command_writes_a_bag_and_never_overwrites(tmp_path, capsys):
 def test_ros2_flags_need_a_bag(capsys):
     assert cli.main(["plan", str(MAPS / "env1.yaml"), "--map-topic", "/map"]) == 2
     assert "--map-topic applies to a rosbag2 map only" in capsys.readouterr().err
-    assert cli.main(["guide", str(MAPS / "env1.yaml"), "--units", "m"]) == 2
-    assert "--units m applies to a rosbag2 map only" in capsys.readouterr().err
+    assert cli.main(["guide", str(MAPS / "env1.yaml"), "--map-time", "1"]) == 2
+    assert "--map-time applies to a rosbag2 map only" in capsys.readouterr().err
 
 
 def test_guide_on_a_bag(env1_map_bag, capsys):

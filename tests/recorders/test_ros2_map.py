@@ -72,7 +72,7 @@ def test_scenario_in_metres_on_a_rotated_map(tmp_path):
     assert scn.start_heading == pytest.approx(math.radians(75), abs=1e-12)
     assert occ.origin[2] == pytest.approx(yaw0, abs=1e-12)
     cells, _ = bag_scenario(
-        path, start_c, goal_c, units="cells", robot_overrides={"length": 2, "width": 2}
+        path, start_c, goal_c, frame="image", robot_overrides={"length": 2, "width": 2}
     )
     assert cells.start == start_c and cells.goal == goal_c
 
