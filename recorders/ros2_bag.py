@@ -157,14 +157,18 @@ def check_frames(
                 f"frame {short_repr(name)} starts with '/', which tf2 refuses in a frame id",
                 field=option,
             )
-    given = [(n, o) for n, o in zip(names, options, strict=True) if n is not None]
-    for i, (name, option) in enumerate(given):
-        for other, other_option in given[:i]:
-            if name == other:
+    raw = (map_frame, odom_frame, base_frame)
+    named = [
+        (n, o, r is not None) for n, o, r in zip(names, options, raw, strict=True) if n is not None
+    ]
+    for i, (name, option, given) in enumerate(named):
+        for other, other_option, _ in named[:i]:
+            if name == other:  # blame the name given, not the default it clashes with
+                blame, clash = (option, other_option) if given else (other_option, option)
                 raise InputError(
-                    f"frame {short_repr(name)} is also {other_option}'s: the tree map -> odom -> "
+                    f"frame {short_repr(name)} is also {clash}'s: the tree map -> odom -> "
                     "base_link needs three different frames",
-                    field=option,
+                    field=blame,
                 )
     return Frames(*names)
 
