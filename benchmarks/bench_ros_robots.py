@@ -8,8 +8,9 @@
 (``python -m benchmarks.bench_robustness --ros ...`` runs the same.) Fuzzy-GK on the four
 map_server maps of ``data/ros-maps`` (turtlebot3_world, nav2_tb3_sandbox and nav2_depot at
 5 cm, aws_small_warehouse_002 at 2 cm), each robot family of
-``fuzzygk.comparison.robustness.ROBOT_FAMILIES`` (TurtleBot3 waffle and burger, a slow long
-robot, a fast one, a car-like one that cannot turn on the spot) in cells of the map's
+``fuzzygk.comparison.robustness.DEFAULT_FAMILIES`` (the TurtleBot3 waffle and burger presets
+of ``fuzzygk.units``, a slow long robot, a fast one, a small car-like one that cannot turn
+on the spot; ``--families`` may name the F1TENTH preset ``f1tenth`` too) in cells of the map's
 resolution with a control step of 0.1 s: from 0.2 to 6 cells a step, 5 to 60 deg a step.
 ``N`` footprint-feasible cases per map and family (``--tb3-count`` for the two TurtleBot3
 families), start and goal drawn from the free space with a seeded generator, the robot at
@@ -26,6 +27,7 @@ a file); writes the runs as Parquet, the report as markdown and a figure of each
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import time
 from pathlib import Path
@@ -47,16 +49,17 @@ def map_file(name: str) -> Path:
     return found[0]
 
 
-def _names(spec: str | None, default, what: str) -> list[str]:
+def _names(spec: str | None, default, what: str, allowed=None) -> list[str]:
+    allowed = default if allowed is None else allowed
     names = list(default) if not spec else [m.strip() for m in spec.split(",") if m.strip()]
-    bad = [n for n in names if n not in default]
+    bad = [n for n in names if n not in allowed]
     if bad or not names:
-        raise SystemExit(f"--{what}: {', '.join(bad) or '-'}: choose from {', '.join(default)}")
+        raise SystemExit(f"--{what}: {', '.join(bad) or '-'}: choose from {', '.join(allowed)}")
     return names
 
 
 def parser() -> argparse.ArgumentParser:
-    from fuzzygk.comparison.robustness import ROBOT_FAMILIES
+    from fuzzygk.comparison.robustness import DEFAULT_FAMILIES, ROBOT_FAMILIES
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--count", type=int, default=10, help="cases per map and family (10)")
@@ -69,7 +72,9 @@ def parser() -> argparse.ArgumentParser:
     ap.add_argument("--seed", type=int, default=0, help="starts, goals, headings (0)")
     ap.add_argument("--maps", help=f"comma-separated, of {', '.join(MAPS)} (default: all)")
     ap.add_argument(
-        "--families", help=f"comma-separated, of {', '.join(ROBOT_FAMILIES)} (default: all)"
+        "--families",
+        help=f"comma-separated, of {', '.join(ROBOT_FAMILIES)} (default: "
+        f"{', '.join(DEFAULT_FAMILIES)})",
     )
     ap.add_argument("--rule-base", type=Path, metavar="FILE")
     ap.add_argument("--out", type=Path, metavar="RUNS.parquet")
@@ -83,11 +88,16 @@ def parser() -> argparse.ArgumentParser:
 
 def collect(args) -> tuple[list, list[str]]:
     """(cases, notes) of every map and family asked for."""
-    from fuzzygk.comparison.robustness import ROBOT_FAMILIES, family_robot, ros_cases
+    from fuzzygk.comparison.robustness import (
+        DEFAULT_FAMILIES,
+        ROBOT_FAMILIES,
+        family_robot,
+        ros_cases,
+    )
     from fuzzygk.maps import load_map
 
     maps = _names(args.maps, MAPS, "maps")
-    families = _names(args.families, tuple(ROBOT_FAMILIES), "families")
+    families = _names(args.families, DEFAULT_FAMILIES, "families", tuple(ROBOT_FAMILIES))
     cases, notes = [], []
     for name in maps:
         path = map_file(name)
@@ -100,7 +110,8 @@ def collect(args) -> tuple[list, list[str]]:
             notes.append(
                 f"{name} ({gmap.resolution:g} m) {fam} ({r.length:.1f} x {r.width:.1f} cells, "
                 f"{r.max_speed:.2f} cells/step, {r.max_acceleration:.2f} per step, "
-                f"{r.cruise_floor:.2f} floor, {r.max_rotation * 57.29578:.1f} deg/step"
+                f"{r.cruise_floor:.2f} floor, {math.degrees(r.max_rotation):.1f} deg/step, "
+                f"goal radius {r.goal_region_radius:.1f}"
                 f"{'' if r.turn_in_place else ', no turn on the spot'}): {len(sel.cases)} "
                 f"cases from {sel.tried} draws ({sel.unfit} did not hold the robot, "
                 f"{sel.unreachable} too close or no footprint-aware path)"

@@ -23,14 +23,14 @@ validation part by a hash of the map's name and the entry (:func:`entry_split`),
 (:func:`shipped_cases`).
 
 **Real robots on ROS maps** (:func:`ros_cases`): a robot family of :data:`ROBOT_FAMILIES`
-(sizes in metres, speeds in metres and radians per second) in cells of a map_server map
-at its resolution, one control step every :data:`CONTROL_PERIOD` seconds
-(:func:`family_robot`); start and goal drawn with ``rng([seed, crc32(map name),
-crc32(family)])`` among the cells whose clearance holds the robot's disc, at least
-:data:`MIN_DISTANCE_M` metres or four robot diagonals apart, kept when footprint-feasible
-(as above), until ``count`` are kept (the first ``n`` of a larger ``count`` are those of
-``count = n``). The robot starts at rest facing a random heading at least
-:data:`AWAY_FROM_ROUTE_DEG` off the optimum's first segment (it must turn before it drives).
+(in SI units, :mod:`fuzzygk.units`) in cells of a map_server map at its resolution, one
+control step every :data:`CONTROL_PERIOD` seconds (:func:`family_robot`); start and goal
+drawn with ``rng([seed, crc32(map name), crc32(family)])`` among the cells whose
+clearance holds the robot's disc, at least :data:`MIN_DISTANCE_M` metres and four robot
+diagonals apart, kept when footprint-feasible (as above), until ``count`` are kept (the
+first ``n`` of a larger ``count`` are those of ``count = n``). The robot starts at rest
+facing a random heading at least :data:`AWAY_FROM_ROUTE_DEG` off the optimum's first
+segment (it must turn before it drives).
 
 **Times** are wall times of :func:`fuzzygk.planner.plan` alone, after one untimed plan.
 """
@@ -51,6 +51,7 @@ from fuzzygk.errors import InputError, ScenarioError
 from fuzzygk.maps import load_map, load_movingai_scen
 from fuzzygk.robot import Robot
 from fuzzygk.scenario import Scenario, make_scenario
+from fuzzygk.units import DEFAULT_PERIOD, GOAL_TOLERANCE, PRESETS, si_robot_fields
 
 from .optimum import Optimum, footprint_optimum
 from .scaling import scale_of, upscaled_point
@@ -72,28 +73,48 @@ PLANNERS = ("fuzzygk", "reactive")
 
 
 #: One control step of the real-robot families, seconds.
-CONTROL_PERIOD = 0.1
-#: Robot families in SI units: footprint length (along the heading) and width in metres,
-#: top speed m/s, acceleration m/s^2, turn rate rad/s at rest, cruise floor m/s (None: the
-#: planner's default, one step's change of speed), turn in place. At 5 cm per cell and 0.1 s
-#: per step: waffle 6 x 6 cells, 0.52 cells a step, 0.2 cells a step per step, 10.4 deg a
-#: step; burger 2.8 x 3.6, 0.44, 0.2, 16.3 deg; slow-long 12 x 6, 0.2, 0.1, 5 deg; fast
-#: 6 x 6, 6, 1.5, 60 deg; car 9 x 6, 1.0 (floor 0.2), 0.2, 20 deg, no turn on the spot.
+CONTROL_PERIOD = DEFAULT_PERIOD
+#: Robot families in SI units (the keys of :data:`fuzzygk.units.SI_KEYS`): the two
+#: TurtleBot3 presets of :mod:`fuzzygk.units` as they are, and three more: a slow long
+#: robot, a fast one and a small car-like one that cannot turn on the spot. At 5 cm a cell
+#: and 0.1 s a step: waffle 5.6 x 6.1 cells, 0.52 cells a step, 0.2 cells a step per step,
+#: 10.4 deg a step; burger 2.8 x 3.6, 0.44, 0.2, 16.3 deg; slow-long 12 x 6, 0.2, 0.1,
+#: 5 deg; fast 6 x 6, 6, 1.5, 60 deg; car 9 x 6, 1.0 (never below 0.2), 0.2, 20 deg.
+#: ``f1tenth`` (the :mod:`fuzzygk.units` preset: a turning radius of 0.74 m) is a family
+#: too, left out of :data:`DEFAULT_FAMILIES`: most pairs on the 384 x 384 maps are out of
+#: its reach.
 ROBOT_FAMILIES = {
-    "turtlebot3-waffle": dict(length=0.3, width=0.3, speed=0.26, accel=1.0, rate=1.82),
-    "turtlebot3-burger": dict(length=0.14, width=0.18, speed=0.22, accel=1.0, rate=2.84),
-    "slow-long": dict(length=0.6, width=0.3, speed=0.1, accel=0.5, rate=math.radians(50.0)),
-    "fast": dict(length=0.3, width=0.3, speed=3.0, accel=7.5, rate=math.radians(600.0)),
-    "car": dict(
-        length=0.45,
-        width=0.3,
-        speed=0.5,
-        accel=1.0,
-        rate=math.radians(200.0),
-        floor=0.1,
-        turn_in_place=False,
-    ),
+    "turtlebot3-waffle": PRESETS["turtlebot3-waffle"],
+    "turtlebot3-burger": PRESETS["turtlebot3-burger"],
+    "slow-long": {
+        "length": 0.6,
+        "width": 0.3,
+        "max_speed": 0.1,
+        "max_acceleration": 0.5,
+        "max_rotation_rate_deg": 50.0,
+        "goal_radius": GOAL_TOLERANCE,
+    },
+    "fast": {  # the goal region: its diagonal (0.42 m), more than one step at full speed
+        "length": 0.3,
+        "width": 0.3,
+        "max_speed": 3.0,
+        "max_acceleration": 7.5,
+        "max_rotation_rate_deg": 600.0,
+    },
+    "car": {
+        "length": 0.45,
+        "width": 0.3,
+        "max_speed": 0.5,
+        "min_speed": 0.1,
+        "max_acceleration": 1.0,
+        "max_rotation_rate_deg": 200.0,
+        "turn_in_place": False,
+        "goal_radius": GOAL_TOLERANCE,
+    },
+    "f1tenth": PRESETS["f1tenth"],
 }
+#: The families the benchmark runs unless told otherwise.
+DEFAULT_FAMILIES = ("turtlebot3-waffle", "turtlebot3-burger", "slow-long", "fast", "car")
 #: The random start heading of a real-robot case is at least this far off the route.
 AWAY_FROM_ROUTE_DEG = 45.0
 #: Start and goal of a real-robot case lie at least this far apart (metres), and at least
@@ -103,25 +124,17 @@ MIN_DISTANCE_M = 1.0
 
 def family_robot(family: str, resolution: float, period: float = CONTROL_PERIOD) -> Robot:
     """The robot of :data:`ROBOT_FAMILIES` ``family`` in cells of ``resolution`` metres,
-    one step every ``period`` seconds: sizes / resolution, speed * period / resolution,
-    acceleration * period^2 / resolution (cells a step, per step), rotation rate * period
-    (radians a step)."""
+    one step every ``period`` seconds (:func:`fuzzygk.units.si_robot_fields`: sizes /
+    resolution, speed * period / resolution, acceleration * period^2 / resolution, rotation
+    rate * period)."""
     if family not in ROBOT_FAMILIES:
         raise InputError(
             f"robot family {family!r}: choose from {', '.join(ROBOT_FAMILIES)}", field="family"
         )
-    f = ROBOT_FAMILIES[family]
-    res, dt = float(resolution), float(period)
-    floor = f.get("floor")
-    return Robot(
-        length=f["length"] / res,
-        width=f["width"] / res,
-        max_speed=f["speed"] * dt / res,
-        max_acceleration=f["accel"] * dt * dt / res,
-        max_rotation=min(f["rate"] * dt, math.pi),
-        min_speed=None if floor is None else floor * dt / res,
-        turn_in_place=f.get("turn_in_place", True),
-    )
+    spec = {**ROBOT_FAMILIES[family], "period": float(period)}
+    spin = bool(spec.pop("turn_in_place", True))  # a flag: si_robot_fields checks numbers
+    fields = si_robot_fields(spec, resolution, source=f"robot family {family}")
+    return Robot(**fields, turn_in_place=spin)
 
 
 def benchmark_robot() -> Robot:

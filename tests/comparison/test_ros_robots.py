@@ -34,8 +34,9 @@ def world():
 
 
 def test_families_in_cells_of_the_map():
-    r = family_robot("turtlebot3-waffle", 0.05)
-    assert (r.length, r.width) == pytest.approx((6.0, 6.0))
+    r = family_robot("turtlebot3-waffle", 0.05)  # the preset: 0.281 x 0.306 m
+    assert (r.length, r.width) == pytest.approx((5.62, 6.12))
+    assert r.goal_region_radius == pytest.approx(5.0) and r.period == 0.1
     assert r.max_speed == pytest.approx(0.52)
     assert r.max_acceleration == pytest.approx(0.2)
     assert math.degrees(r.max_rotation) == pytest.approx(10.428, abs=1e-3)
@@ -47,6 +48,8 @@ def test_families_in_cells_of_the_map():
     car = family_robot("car", 0.02)  # 2.5 times the cells of the 5 cm map
     assert not car.turn_in_place and car.cruise_floor == pytest.approx(0.5)
     assert car.length == pytest.approx(22.5) and car.max_speed == pytest.approx(2.5)
+    assert not family_robot("f1tenth", 0.05).turn_in_place
+    assert family_robot("fast", 0.05, period=0.05).max_speed == pytest.approx(3.0)
     with pytest.raises(InputError, match="robot family 'tank'"):
         family_robot("tank", 0.05)
 
