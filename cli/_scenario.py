@@ -49,6 +49,8 @@ def scenario_and_map(args):
 #: Fields of a scenario's errors -> (the argument, the flag that gives it).
 _FLAG_FIELDS = {
     "time": ("map_time", "--map-time"),  # fuzzygk.recorders.ros2_map.read_occupancy_grid's
+    "start": ("start", "--start"),
+    "goal": ("goal", "--goal"),
     "start_heading": ("start_heading", "--start-heading"),
     "start_heading_deg": ("start_heading", "--start-heading"),
     "start_speed": ("start_speed", "--start-speed"),

@@ -237,8 +237,9 @@ def si_robot_fields(
             source=source,
             field=f"{prefix}{(rotations or _ROTATIONS)[-1]}",
         )
-    num = {k: _positive(spec, k, source, prefix) for k in spec if k in SI_KEYS}
-    num.pop("turn_in_place", None)
+    num = {
+        k: _positive(spec, k, source, prefix) for k in spec if k in SI_KEYS and k != "turn_in_place"
+    }
     if "turn_in_place" in spec and not isinstance(spec["turn_in_place"], bool):
         raise InputError(
             f"turn_in_place = {short_repr(spec['turn_in_place'])} must be true or false",
