@@ -128,7 +128,9 @@ def main(argv=None) -> int:
     print("\n".join(lines))
     if args.docs:
         body = table + "\n\n" + "\n".join(f"- {x}" for x in lines)
-        _docs.publish(args.docs, "ros-speed", body, "benchmarks.bench_ros_speed", start_load=start)
+        _docs.publish(
+            args.docs, "ros-speed", body, "benchmarks.bench_ros_speed", start_load=start, argv=argv
+        )
     return 0
 
 

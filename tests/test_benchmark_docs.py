@@ -74,3 +74,34 @@ def test_a_page_without_the_block_is_an_error_naming_it(tmp_path):
     assert res.returncode != 0
     assert str(page) in res.stderr and "'big-maps'" in res.stderr
     assert page.read_text(encoding="utf-8") == PAGE.format(name="other")
+
+
+def test_the_ros_robots_benchmark_writes_its_table_per_map_and_family(tmp_path):
+    page = tmp_path / "robustness.md"
+    page.write_text(PAGE.format(name="robustness-ros"), encoding="utf-8")
+    argv = ["--maps", "turtlebot3_world", "--families", "turtlebot3-burger", "--tb3-count", "1"]
+    argv += ["--no-progress", "--docs", str(page)]
+    res = _run("benchmarks.bench_robustness", "--ros", *argv)  # the same as bench_ros_robots
+    assert res.returncode == 0, res.stderr
+    assert "turtlebot3_world (0.05 m) turtlebot3-burger (2.8 x 3.6 cells" in res.stdout
+    block = _block(page, "robustness-ros")
+    rows = [line for line in block.splitlines() if line.startswith("|")]
+    assert rows[0].startswith("| map | robot family | success | failures |")
+    assert rows[2].startswith("| turtlebot3_world | turtlebot3-burger | ")
+    assert "Targets (every run together):" in block
+    _written(block, " ".join(["python -m benchmarks.bench_ros_robots", *argv]))
+
+
+def test_the_ros_speed_benchmark_writes_its_table(tmp_path):
+    page = tmp_path / "robustness.md"
+    page.write_text(PAGE.format(name="ros-speed"), encoding="utf-8")
+    argv = ["--maps", "turtlebot3_world", "--cases", "1", "--repeat", "2", "--docs", str(page)]
+    res = _run("benchmarks.bench_ros_speed", *argv)
+    assert res.returncode == 0, res.stderr
+    block = _block(page, "ros-speed")
+    rows = [line for line in block.splitlines() if line.startswith("|")]
+    assert rows[0].startswith("| map | cells | m/cell | plans (ok) | steps median | ms median |")
+    assert "| follow ms |" in rows[0] and len(rows) == 3
+    assert rows[2].startswith("| turtlebot3_world | 384 x 384 | 0.05 | 2 (")
+    assert "target 30 ms median on turtlebot3_world: " in block
+    _written(block, " ".join(["python -m benchmarks.bench_ros_speed", *argv]))
