@@ -371,7 +371,8 @@ def write_plan_bag(
             for m in sorted(messages, key=lambda m: m.log_time):  # stable: /clock first
                 writer.write(conns[m.topic], m.log_time, ts.serialize_cdr(m.msg, TOPICS[m.topic]))
         (tmp / f"{out.name}.rviz").write_text(
-            rviz_config(result.scenario, frames=frames, occupancy=occupancy), encoding="utf-8"
+            rviz_config(result.scenario, map_frame=frames.map, occupancy=occupancy),
+            encoding="utf-8",
         )
         check_new_bag(out)
         tmp.rename(out)

@@ -65,20 +65,20 @@ def _path(name: str, topic: str, color: str, width: float, z: float) -> dict:
     }
 
 
-def rviz_config(scenario, *, frames=None, occupancy=None) -> str:
+def rviz_config(scenario, *, map_frame: str | None = None, occupancy=None) -> str:
     """The ``.rviz`` text for a bag of ``scenario`` (its map, robot and name).
 
     Parameters
     ----------
     scenario : fuzzygk.scenario.Scenario
-    frames : fuzzygk.recorders.ros2_bag.Frames, optional
-        The bag's frames (default: ``map``, or the input bag's map frame).
+    map_frame : str, optional
+        The bag's map frame, the fixed frame (default: the input bag map's frame, else
+        ``map``).
     occupancy : fuzzygk.recorders.ros2_map.OccupancyMap, optional
         The input bag's map: its frame places the view.
     """
-    from .ros2_bag import Frames
-
-    frames = (frames or Frames()).resolved(occupancy)
+    if map_frame is None:
+        map_frame = getattr(occupancy, "frame_id", "") or "map"
     gmap, robot = scenario.map, scenario.robot
     if occupancy is not None:
         frame = occupancy.frame
@@ -169,7 +169,7 @@ def rviz_config(scenario, *, frames=None, occupancy=None) -> str:
             "Enabled": True,
             "Global Options": {
                 "Background Color": "48; 48; 48",
-                "Fixed Frame": frames.map,
+                "Fixed Frame": map_frame,
                 "Frame Rate": 30,
             },
             "Name": "root",
@@ -200,6 +200,6 @@ def rviz_config(scenario, *, frames=None, occupancy=None) -> str:
     }
     what = f"{scenario.name} ({gmap.width} x {gmap.height} cells)"
     header = _HEADER.format(
-        what=what, frame=frames.map, res=res, length=_round(length), width=_round(width)
+        what=what, frame=map_frame, res=res, length=_round(length), width=_round(width)
     )
     return header + yaml.safe_dump(doc, sort_keys=False, default_flow_style=False, width=100)
