@@ -15,7 +15,8 @@
 * The real robots on ROS maps (``suite == "ros"``): :func:`family_summary`, one line per map
   and robot family, then one per family over every map and ``all``: success, the failures
   by kind, the ratio, detours, loops, turn chatter, the longest stop (steps at speed 0 in a
-  row, the start's spot turn left out: median and max over the runs) and time per plan;
+  row, the start's spot turn left out: median and max over the runs), the median run's
+  shares of turn and of speed sign changes (stop-and-go) and time per plan;
   :func:`format_family_summary`, :func:`family_markdown_table`, :func:`ros_markdown`,
   :func:`failure_cases` (map, family, start, goal, heading and why, one line per failure).
 """
@@ -342,6 +343,7 @@ FAMILY_COLUMNS = (
     "dturn_median_deg",
     "dturn_p95_deg",
     "turn_sign_share",
+    "speed_sign_share",
     "stop_median",
     "stop_max",
     "ms_median",
@@ -368,6 +370,7 @@ def _family_aggregates():
         dturn.median().alias("dturn_median_deg"),
         dturn.quantile(0.95, "linear").alias("dturn_p95_deg"),
         pl.col("turn_sign_change_share").median().alias("turn_sign_share"),
+        pl.col("speed_sign_change_share").median().alias("speed_sign_share"),
         pl.col("longest_stop").median().alias("stop_median"),
         pl.col("longest_stop").max().alias("stop_max"),
         (pl.col("seconds").median() * 1e3).alias("ms_median"),
@@ -449,7 +452,7 @@ def format_family_summary(summary) -> str:
 #: The header of :func:`family_markdown_table`.
 FAMILY_MARKDOWN_HEADER = (
     "| map | robot family | success | failures | ratio median / p95 / max | detours | loops "
-    "| mean \\|dturn\\| median / p95 run (deg) | turn sign changes "
+    "| mean \\|dturn\\| median / p95 run (deg) | turn sign changes | speed sign changes "
     "| longest stop median / max (steps) | ms per plan median | steps outside limits |"
 )
 
@@ -462,6 +465,8 @@ def family_markdown_table(summary) -> str:
         ratio = " / ".join(_num(r[c], ".3f") for c in ("ratio_median", "ratio_p95", "ratio_max"))
         dturn = " / ".join(_num(r[c], ".1f") for c in ("dturn_median_deg", "dturn_p95_deg"))
         sign = _num(None if r["turn_sign_share"] is None else 100 * r["turn_sign_share"], ".0f")
+        vsign = r["speed_sign_share"]
+        vsign = _num(None if vsign is None else 100 * vsign, ".0f")
         cells = [
             r["map"],
             r["family"],
@@ -472,6 +477,7 @@ def family_markdown_table(summary) -> str:
             str(r["loops"]),
             dturn,
             f"{sign} %",
+            f"{vsign} %",
             f"{_num(r['stop_median'], '.0f')} / {_num(r['stop_max'], '.0f')}",
             _num(r["ms_median"], ".0f"),
             str(r["violations"]),

@@ -136,6 +136,7 @@ def _rows(specs) -> pl.DataFrame:
             longest_stop=stop,
             mean_abs_dturn_deg=2.0,
             turn_sign_change_share=0.5,
+            speed_sign_change_share=0.1 * (i + 1),
             mean_abs_dspeed=0.1,
             violations=0,
             explanation=None if ok else f"{kind} at step 40; why",
@@ -179,7 +180,8 @@ def test_family_table_per_map_and_family_then_per_family_and_all():
     assert "longest stop median / max (steps)" in md[0] and "robot family" in md[0]
     assert md[1].count("---") == md[0].count(" | ") + 1
     assert md[2].startswith("| world | waffle | 1/3 (33 %) | stalled 2 | 1.100 / ")
-    assert "| 7 / 30 |" in md[2]
+    assert "| 50 % | 20 % | 7 / 30 |" in md[2]  # turn and speed sign changes, the stops
+    assert "| turn sign changes | speed sign changes |" in md[0]
     text = rr.format_family_summary(s)
     assert max(len(line) for line in text.splitlines()) < 100
     assert "failures: stalled 2" in text
