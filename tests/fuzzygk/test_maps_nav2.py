@@ -32,6 +32,13 @@ def test_trinary_averages_alpha_in(tmp_path):
     assert m.grid.tolist() == [[0, 1, 1, 0]]  # unknown is an obstacle to the planner
 
 
+def test_trinary_averages_the_alpha_of_opaque_pixels_too(tmp_path):
+    # nav2 averages alpha in whenever the image has it: opaque grey 205 (unknown in a PGM)
+    # has shade (3 * 205 + 255) / 1020 = 0.853, p 0.147: free; opaque black 0.25: occupied
+    rgba = [[[205, 205, 205, 255], [0, 0, 0, 255]]]
+    assert load_map(write(tmp_path, rgba, "RGBA")).occupancy.tolist() == [[0, 100]]
+
+
 def test_trinary_without_alpha_is_the_grey_rule(tmp_path):
     # p = (255 - grey) / 255: 254 free, 205 and 200 (p 0.216) unknown, 0 occupied
     path = write(tmp_path, [[254, 205, 0, 200]], "L")
