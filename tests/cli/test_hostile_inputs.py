@@ -302,7 +302,7 @@ def test_a_start_in_metres_that_is_not_finite_is_one_line(bags, capsys):
     """metres_to_cells warned (numpy's RuntimeWarning, two more lines) before the error."""
     code, _, err = run(capsys, "plan", bags[0], "--start", "inf", "1", "--goal", "490", "9")
     assert code == exitcodes.USAGE
-    assert "field 'start': start must be a finite point (x, y)" in one_line(err)
+    assert "field '--start': start must be a finite point (x, y)" in one_line(err)
 
 
 def test_a_scenario_yaml_cut_short_is_one_line_with_its_line_and_column(tmp_path, capsys):
@@ -414,7 +414,7 @@ def test_a_reactive_plan_that_stalls_names_no_guide(tmp_path, capsys):
     robot = ["--length", "4", "--width", "4", "--max-speed", "4", "--max-acceleration", "2"]
     code, out, _ = run(
         capsys, "plan", tmp_path / "room.npy", "--start", "20", "20", "--goal", "60", "60",
-        "--reactive", "--rows", "0", *robot,
+        "--reactive", "--rows", "0", *robot, "--start-speed", "2",
     )  # fmt: skip
     assert code == exitcodes.NOT_DONE
     assert "FAILURE: stalled: no progress toward the goal for 80 steps (reactive planner)" in out
