@@ -332,7 +332,9 @@ class Escape:
             why = f"escape: turn on the spot to {math.degrees(_wrap(self.heading)):.1f} deg"
             return StepChoice(turn, 0.0, x, y, a + turn, law.target, why, "escape")
         turn = off if abs(off) <= rb.turn_limit(v) else 0.0
-        speed = min(v + rb.max_acceleration, rb.max_speed, max(self.left, 1e-9))
+        speed = min(v + rb.max_acceleration, rb.max_speed)
+        if speed > self.left:  # the last piece, as short as the acceleration limit lets it
+            speed = max(self.left, v - rb.max_acceleration, 1e-9)
         x1, y1, a1 = advance(x, y, a, turn, speed)
         if not step_clear(self.stop.footprint, x, y, a, turn, speed) or (
             self.stop.level(x1, y1, a1, speed, turn) != 2
@@ -442,7 +444,7 @@ def choose_step(
     at_rest = robot.turn_in_place and v <= 0.0 and v_next <= 0.0
     target_turn = deviation if at_rest else turn_prop
     alt = governor(stop, robot, pose, v_next, target_turn, n_turns, move=at_rest, keep=keep)
-    if at_rest and escape is not None and (alt is None or alt[1] <= 0.0):
+    if robot.turn_in_place and v <= 0.0 and escape is not None and (alt is None or alt[1] <= 0.0):
         # no safe step drives off: a committed escape rather than spot turns to and fro
         if escape.start(pose, deviation):
             held = escape.step(pose, law)

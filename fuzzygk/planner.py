@@ -298,7 +298,8 @@ def _follow(fp: FootprintOnGrid, scn: Scenario, controller, p: ResolvedParams, g
         log.add(_step_row(step, choice, a, price, target, proposal, follower.i))
         if _in_goal_region(goal, x, y, goal_r):
             return log.finish(True, REACHED)
-        if guard.stalled(step, follower.remaining(x, y)):
+        turning = choice.speed <= 0.0 and choice.speed_bound in ("spot", "escape")
+        if guard.stalled(step, follower.remaining(x, y), turning):
             return log.finish(False, _stalled(p.stall_steps, follower))
     return log.finish(False, f"step budget of {p.max_steps} steps exhausted")
 
@@ -307,12 +308,13 @@ class _Progress:
     """Progress along the guide, and the re-plan when it fails.
 
     Stalled: the remaining guide distance has not shrunk by ``stall_progress`` cells for
-    ``stall_steps`` steps. Before that, when the next guide point has been out of the
-    robot's sight for ``blind_steps`` steps in a row, the follower skips to a later guide
-    point in sight (:meth:`GuideFollower.rejoin`: the robot passed the next one round a
-    corner); when there is none (it left the guide's corridor), or when there has been no
-    progress for half of ``stall_steps``, the guide sequence is searched again from the
-    robot's pose (:func:`fuzzygk.stages.replan_guide`, at most ``max_replans`` times).
+    ``stall_steps`` steps, not counting the steps turning on the spot toward the target.
+    Before that, when the next guide point has been out of the robot's sight for
+    ``blind_steps`` steps in a row, the follower skips to a later guide point in sight
+    (:meth:`GuideFollower.rejoin`: the robot passed the next one round a corner); when
+    there is none (it left the guide's corridor), or when there has been no progress for
+    half of ``stall_steps``, the guide sequence is searched again from the robot's pose
+    (:func:`fuzzygk.stages.replan_guide`, at most ``max_replans`` times).
     """
 
     def __init__(self, remaining: float, p: ResolvedParams, search, fp: FootprintOnGrid):
@@ -320,7 +322,13 @@ class _Progress:
         self.p, self.search, self.fp = p, search, fp
         self.blind, self.replans = 0, 0
 
-    def stalled(self, step: int, remaining: float) -> bool:
+    def stalled(self, step: int, remaining: float, turning: bool = False) -> bool:
+        """Whether the plan has stalled at ``step``; ``turning``: the step turned the robot
+        on the spot toward its target or an escape's heading (:class:`fuzzygk.motion.
+        Escape`), which does not count toward the window (a robot turning 5 degrees a
+        step takes 72 steps to face the other way)."""
+        if turning:
+            self.best_step += 1
         if remaining < self.best - self.p.stall_progress:
             self.best, self.best_step = remaining, step
             return False
