@@ -12,10 +12,25 @@ A scenario file is a ROS ``map_server`` YAML file (``image``, ``resolution``, ``
     robot: {length: 10, width: 10, max_speed: 10, max_acceleration: 3,
             max_rotation_deg: 60, turn_at_max_speed: 0.5, min_speed: 3, goal_radius: 20}
 
-(the last three robot keys are optional). :func:`load_scenario` also takes a plain map
-file (image, ``.npy``, MovingAI ``.map``) when the start and goal are given as arguments.
-Every scenario is checked by :func:`validate_scenario`: the start and goal must lie on the
-map with room for the robot's footprint, and the start speed within the robot's limits.
+(the last three robot keys are optional; ``turn_in_place`` and ``period``, seconds a step,
+may be added). Optional keys besides::
+
+    frame: map                 # start, goal and headings in metres and map-frame yaw
+                               # (REP 103); default image: cells and the paper's heading
+    goal_heading_deg: 90       # the heading wanted at the goal (default: any)
+    goal_heading_tolerance_deg: 14.3239   # default 0.25 rad, nav2's yaw_goal_tolerance
+    clearance: 0.05m           # safety margin: 0.05m, 3cells, or a bare number (metres
+                               # with an SI robot or frame: map, else cells)
+    robot: {units: si, length: 0.138, width: 0.178, max_speed: 0.22,
+            max_acceleration: 1.0, max_rotation_rate: 2.84}   # SI keys: fuzzygk.units
+
+Without ``start_speed`` and ``start_heading_deg`` the robot starts at rest facing the goal,
+on every kind of map. :func:`load_scenario` also takes a plain map file (image, ``.npy``,
+MovingAI ``.map``) when the start and goal are given as arguments (such a map has no map
+frame: no ``frame: map``, no SI robot). Every scenario is checked by
+:func:`validate_scenario`: the start and goal must lie on the map with room for the
+robot's footprint, the start speed within the robot's limits, the goal heading, its
+tolerance and the clearance finite and in range.
 """
 
 from __future__ import annotations
@@ -618,7 +633,7 @@ def _assemble(
     elif "goal_heading_tolerance" in values:
         value, _, where = values["goal_heading_tolerance"]
         tolerance = _tolerance(value, "goal_heading_tolerance", where, degrees=False)
-    in_map = any(values[k][1] == "map" for k in values if k != "clearance")
+    in_map = any(values[k][1] == "map" for k in _POSE_KEYS if k in values)
     clearance = 0.0
     if "clearance" in values:
         value, fr, where = values["clearance"]
@@ -641,6 +656,17 @@ def _assemble(
         units="si" if (si_robot or in_map) else "cells",
         map_frame=map_frame,
     )
+
+
+#: The values whose frame decides the outputs' units (see :func:`_assemble`).
+_POSE_KEYS = (
+    "start",
+    "goal",
+    "start_heading",
+    "start_heading_deg",
+    "goal_heading",
+    "goal_heading_deg",
+)
 
 
 def _frame(value: Any, field: str, source: str | None) -> str:
