@@ -45,6 +45,8 @@ __all__ = [
     "spot_turn",
     "step_clear",
     "viable",
+    "Escape",
+    "align_step",
 ]
 
 #: Turns (as shares of the limit) tried by the one-step look-ahead of :func:`viable`.
@@ -345,6 +347,34 @@ class Escape:
         if self.left <= 1e-9:
             self.cancel()
         return StepChoice(turn, speed, x1, y1, a1, law.target, "escape: straight ahead", "escape")
+
+
+def align_step(stop, robot, pose, heading: float, rate: float) -> StepChoice | None:
+    """A step that turns a robot in the goal region to the goal ``heading``: braking (turning
+    toward it within the limit, or straight) while it moves, then on the spot by at most
+    ``rate`` radians a step; None when that step would collide (the robot then drives on
+    toward the goal, where its disc fits)."""
+    x, y, a, v = pose
+    off = _wrap(heading - a)
+    fp = stop.footprint
+    if v > 0.0:
+        s = max(v - robot.max_acceleration, 0.0)
+        lim = robot.turn_limit(s)
+        for t in (min(max(off, -lim), lim), 0.0):
+            if step_clear(fp, x, y, a, t, s):
+                x1, y1, a1 = advance(x, y, a, t, s)
+                why = "goal region: braking to turn to the goal heading"
+                return StepChoice(t, s, x1, y1, a1, 0.0, why, ALIGN)
+        return None
+    t = math.copysign(min(abs(off), rate), off)
+    if not step_clear(fp, x, y, a, t, 0.0):
+        return None
+    why = "goal region: turn on the spot to the goal heading"
+    return StepChoice(t, 0.0, x, y, a + t, 0.0, why, ALIGN)
+
+
+#: The speed bound of an :func:`align_step`.
+ALIGN = "goal heading"
 
 
 def _wrap(angle: float) -> float:

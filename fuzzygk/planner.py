@@ -30,7 +30,7 @@ from __future__ import annotations
 import functools
 import math
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -41,7 +41,7 @@ from .controller import StepContext, TurnController, measure
 from .errors import InputError
 from .footprint import FootprintOnGrid
 from .fuzzy import FuzzySystem
-from .motion import Escape, StepOptions, StopCheck, choose_step
+from .motion import ALIGN, Escape, StepOptions, StopCheck, align_step, choose_step
 from .params import PlannerParams, ResolvedParams
 from .recorder import Recorder, emitter
 from .records import Event, GuideSequence, MapRecord, PlanSummary, RunConfig, StageTiming
@@ -89,6 +89,8 @@ class PlanResult:
     summary: PlanSummary
     #: The parameters the plan ran with, every default filled in.
     params: ResolvedParams | None = None
+    #: Where the scenario's clearance could not be kept ("" when it was, or none asked).
+    clearance_note: str = ""
 
     @property
     def steps(self) -> int:
@@ -152,19 +154,142 @@ def plan(
     # the map's grid, checked when the map was built (GridMap), in a writable copy (see
     # FootprintOnGrid): the stages below take it as it is
     grid = np.array(scn.map.grid, dtype=np.uint8, order="C")
-    extent = float(grid.shape[0] + grid.shape[1])
     if emit:
         _emit_config(emit, scn, params, controller.fis, grid)
+    if getattr(scn, "clearance", 0.0) <= 0.0:
+        return _plan_stages(grid, scn, scn, params, controller, emit)
+    kept = _with_margin(scn)
+    if kept is not None:  # first with the margin: the robot grown by it on every side
+        held: list = []
+        res = _plan_stages(
+            grid, kept, scn, params, TurnController(controller.fis, kept.robot),
+            held.append if emit else None,
+        )  # fmt: skip
+        if res.success:
+            for record in held:
+                emit(record)
+            return replace(res, scenario=scn)
+        why = f"with it the plan failed: {res.reason}"
+    else:
+        why = "the start or the goal cannot hold the robot with it"
+    res = _plan_stages(grid, scn, scn, params, controller, emit)
+    note = _margin_note(res, scn.clearance, why)
+    if emit:
+        emit(Event(step=len(res.table), level="warning", message=note))
+    return replace(res, clearance_note=note)
+
+
+def _approach_point(scn: Scenario) -> tuple[float, float] | None:
+    """For a goal heading and a robot that cannot turn in place: the point the guide
+    passes before the goal, behind it along the heading, so the robot arrives along it:
+    ``goal - d (sin h, cos h)`` with ``d`` four minimum turning radii plus the goal
+    radius, halved until the point holds the robot's disc and the straight run from it to
+    the goal is clear for its width; None when no ``d`` down to the goal radius does, or
+    when none is needed."""
+    rb = scn.robot
+    if scn.goal_heading is None or rb.turn_in_place:
+        return None
+    from .search_space import LineOfSight
+
+    gmap = scn.map
+    sight = LineOfSight(gmap.clearance, gmap.grid, 0.5 * rb.width)
+    gx, gy = float(scn.goal[0]), float(scn.goal[1])
+    ux, uy = math.sin(scn.goal_heading), math.cos(scn.goal_heading)
+    d = 4.0 * rb.min_turning_radius + rb.goal_region_radius
+    while d >= rb.goal_region_radius:
+        px, py = gx - d * ux, gy - d * uy
+        if gmap.in_bounds(px, py):
+            cx, cy = int(round(px)), int(round(py))
+            room = gmap.clearance[cy, cx] - math.hypot(px - cx, py - cy)
+            if not gmap.grid[cy, cx] and room >= rb.half_diagonal and sight.clear(px, py, gx, gy):
+                return (px, py)
+        d *= 0.5
+    return None
+
+
+def _through_goal(guide: GuideSequence, goal) -> GuideSequence:
+    """``guide`` (ending at an approach point) on to ``goal``."""
+    end = np.asarray(goal, dtype=np.float64)
+    last = float(np.hypot(*(end - guide.points[-1])))
+    return replace(
+        guide,
+        points=np.vstack([guide.points, end]),
+        node_indices=np.append(guide.node_indices, -1),
+        cost=guide.cost + last,
+        length=guide.length + last,
+    )
+
+
+def _approach_words(point, scn: Scenario) -> str:
+    return (
+        f"goal heading {math.degrees(scn.goal_heading):.1f} deg for a robot that cannot turn "
+        f"in place: the guide runs through ({point[0]:.1f}, {point[1]:.1f}) to arrive along it"
+    )
+
+
+def _with_margin(scn: Scenario) -> Scenario | None:
+    """``scn`` with its robot grown by the scenario's clearance on every side (the same
+    limits and goal region): a footprint clear of the obstacles keeps the real one that
+    far from them. None when the start or the goal cannot hold it."""
+    c = float(scn.clearance)
+    rb = scn.robot
+    grown = replace(
+        rb, length=rb.length + 2.0 * c, width=rb.width + 2.0 * c, goal_radius=rb.goal_region_radius
+    )
+    try:
+        return _validated_copy(replace(scn, robot=grown))
+    except (InputError, ValueError):
+        return None
+
+
+def _validated_copy(scn: Scenario) -> Scenario:
+    from .scenario import validate_scenario
+
+    validate_scenario(scn)
+    return scn
+
+
+def _margin_note(res: PlanResult, clearance: float, why: str) -> str:
+    """Where a plan without the margin came closer than ``clearance`` cells."""
+    gap = np.asarray(res.table.clearance, dtype=np.float64)
+    close = np.flatnonzero(gap < clearance - 1e-9)
+    head = f"clearance {clearance:g} cells not kept everywhere ({why})"
+    if len(close) == 0:
+        return f"{head}; planned without it, no step came closer"
+    k = int(close[np.argmin(gap[close])])
+    t = res.table
+    return (
+        f"{head}; planned without it: {len(close)} of {len(gap)} steps closer, the closest "
+        f"{gap[k]:.2f} cells at step {int(t.step[k])} ({t.x[k]:.1f}, {t.y[k]:.1f})"
+    )
+
+
+def _plan_stages(grid, scn: Scenario, logged: Scenario, params, controller, emit) -> PlanResult:
+    """The stages of one plan of ``scn`` (its robot perhaps grown by a margin); the step
+    log measures the gap of ``logged``'s robot, the real one."""
+    extent = float(grid.shape[0] + grid.shape[1])
     timings: dict[str, float] = {}
     room = params.resolved(scn.robot, 0.0, extent).narrow_clearance
     task = _guide_task(scn, room) if params.use_guide else None
+    approach = _approach_point(scn) if task is not None else None
+    if approach is not None:  # the guide ends at the approach point, then the goal
+        task = task._replace(goal=np.array(approach, dtype=np.float64))
     search, clr, guide = _guide_stages(grid, scn, task, emit, timings)
+    if approach is not None and guide.found:
+        guide = _through_goal(guide, scn.goal)
+        search = replace(search, guide=guide)
+        if emit:
+            emit(Event(step=1, level="info", message=_approach_words(approach, scn)))
     p = params.resolved(scn.robot, _budget_length(guide, params.use_guide, extent), extent)
     if emit:
         emit(Event(step=1, level="info", message=f"step budget: {p.max_steps} steps"))
     fp = FootprintOnGrid(grid, scn.robot.length, scn.robot.width, clearance=clr, checked=True)
+    rb = logged.robot
+    log_fp = fp if rb is scn.robot else FootprintOnGrid(
+        grid, rb.length, rb.width, clearance=clr, checked=True
+    )  # fmt: skip
     t0 = time.perf_counter()
-    table, trace, success, reason = _follow(fp, scn, controller, p, guide, search, emit)
+    table, trace, success, reason = _follow(fp, scn, controller, p, guide, search, emit, log_fp)
     _stage_done("follow", t0, timings, emit)
     summary = _summary(table, success, reason, timings, guide)
     if emit:
@@ -247,22 +372,27 @@ def _budget_length(guide: GuideSequence, use_guide: bool, extent: float) -> floa
     return guide.length if guide.found else math.nan
 
 
-def _follow(fp: FootprintOnGrid, scn: Scenario, controller, p: ResolvedParams, guide, search, emit):
-    """The step loop (paper sec. 4). Returns (StepTable, FuzzyTrace, success, reason)."""
+def _follow(fp: FootprintOnGrid, scn: Scenario, controller, p, guide, search, emit, log_fp=None):
+    """The step loop (paper sec. 4). Returns (StepTable, FuzzyTrace, success, reason).
+    ``log_fp``: the footprint whose gap the log records (default ``fp``)."""
     robot = scn.robot
     sensor_cells = p.sensor_range * robot.max_speed
     goal = (float(scn.goal[0]), float(scn.goal[1]))
     goal_r = robot.goal_region_radius
-    log = StepLog(fp, sensor_cells, controller, emit)
+    log = StepLog(fp if log_fp is None else log_fp, sensor_cells, controller, emit)
     x, y = float(scn.start[0]), float(scn.start[1])
     a, v = float(scn.start_heading), float(scn.start_speed)
     log.add(_start_row(x, y, a, v))
     if not guide.found or len(guide.points) < 2:
         return log.finish(False, (search.unreachable if search else "") or NO_GUIDE)
-    if _in_goal_region(goal, x, y, goal_r):
+    arrived = _Arrival(scn)
+    if arrived(x, y, a):
         return log.finish(True, REACHED)
     points = np.asarray(guide.points, dtype=np.float64)
-    follower = GuideFollower(points, fp.clearance_map, fp.grid, robot, p, checked=True)
+    lock_from = len(points) - 1 if _approach_point(scn) is not None else 1
+    follower = GuideFollower(
+        points, fp.clearance_map, fp.grid, robot, p, checked=True, lock_from=lock_from
+    )
     guard = _Progress(follower.remaining(x, y), p, search, fp)
     stop = StopCheck(fp, robot)
     spot_rate = p.spot_turn_share * robot.max_rotation
@@ -286,19 +416,25 @@ def _follow(fp: FootprintOnGrid, scn: Scenario, controller, p: ResolvedParams, g
             escape,
         )
         keep = follower.sees_guide if follower.sees_guide(x, y) else None
-        choice = choose_step(
-            stop, robot, pose, proposal.turn, readings.heading_deviation, readings.front,
-            goal_dist, options, keep,
-        )  # fmt: skip
+        choice = None
+        if arrived.aligning:  # in the goal region, off the goal heading: turn to it
+            choice = align_step(stop, robot, pose, scn.goal_heading, spot_rate)
+        if choice is None:
+            choice = choose_step(
+                stop, robot, pose, proposal.turn, readings.heading_deviation, readings.front,
+                goal_dist, options, keep,
+            )  # fmt: skip
         if choice is None:
             return log.finish(False, _boxed_in(step))
         x, y, a, v = choice.x, choice.y, _wrap(choice.heading), choice.speed  # a in [-pi, pi)
         price += v
         prev_turn = choice.turn
         log.add(_step_row(step, choice, a, price, target, proposal, follower.i))
-        if _in_goal_region(goal, x, y, goal_r):
+        if arrived(x, y, a):
             return log.finish(True, REACHED)
-        turning = choice.speed <= 0.0 and choice.speed_bound in ("spot", "escape")
+        if emit and arrived.started:
+            emit(Event(step=step, level="info", message=arrived.started))
+        turning = choice.speed <= 0.0 and choice.speed_bound in ("spot", "escape", ALIGN)
         if guard.stalled(step, follower.remaining(x, y), turning):
             return log.finish(False, _stalled(p.stall_steps, follower))
     return log.finish(False, f"step budget of {p.max_steps} steps exhausted")
@@ -375,6 +511,41 @@ class _Progress:
             *new.events,
         ]
         return follower, Target(new.x, new.y, new.mode, events)
+
+
+class _Arrival:
+    """The end of a plan: the robot in the goal region and, when the scenario asks for a
+    goal heading, its heading within the tolerance of it. A robot that turns in place and
+    arrives off the heading turns to it there (:attr:`aligning`,
+    :func:`fuzzygk.motion.align_step`); one that cannot drives on until it arrives along
+    it."""
+
+    def __init__(self, scn: Scenario):
+        self.goal = (float(scn.goal[0]), float(scn.goal[1]))
+        self.radius = scn.robot.goal_region_radius
+        self.heading = scn.goal_heading
+        self.tolerance = scn.goal_heading_tolerance
+        self.turns = scn.robot.turn_in_place
+        self.aligning = False
+        self.started = ""  # the event of the step that began aligning
+
+    def __call__(self, x: float, y: float, a: float) -> bool:
+        self.started = ""
+        if not _in_goal_region(self.goal, x, y, self.radius):
+            self.aligning = False
+            return False
+        if self.heading is None:
+            return True
+        off = _wrap(self.heading - a)
+        if abs(off) <= self.tolerance:
+            return True
+        if self.turns and not self.aligning:
+            self.aligning = True
+            self.started = (
+                f"goal region reached {math.degrees(abs(off)):.1f} deg off the goal heading: "
+                "turning to it"
+            )
+        return False
 
 
 def _in_goal_region(goal, x, y, radius: float) -> bool:

@@ -67,6 +67,11 @@ class GuideFollower:
     checked : bool
         True: ``clearance`` and ``grid`` are the planner's, checked where the plan entered
         (:class:`fuzzygk.search_space.LineOfSight` takes them as they are).
+    lock_from : int
+        The target locks on the goal in sight only once the next guide point's index is
+        at least this (default 1: at once); the planner sets the goal's own index when the
+        guide ends with an approach point to pass first (a goal heading for a robot that
+        cannot turn in place).
 
     Attributes
     ----------
@@ -76,7 +81,9 @@ class GuideFollower:
         Per guide point: a narrow, large-angle turn, where the target is held.
     """
 
-    def __init__(self, guide: np.ndarray, clearance, grid, robot, params, *, checked=False):
+    def __init__(
+        self, guide: np.ndarray, clearance, grid, robot, params, *, checked=False, lock_from=1
+    ):
         # Python floats: read a few times per step, cheaper than numpy scalars
         self.g = [(x, y) for x, y in guide.tolist()]
         self.n = len(guide)
@@ -90,6 +97,9 @@ class GuideFollower:
         self.p = params
         self.use_guide = params.use_guide
         self.locked = False
+        # the target locks on the goal only once the next guide point is this one or a
+        # later one (an approach point before the goal must be passed first)
+        self.lock_from = int(lock_from)
         seg = np.hypot(*np.diff(guide, axis=0).T) if self.n > 1 else np.zeros(0)
         self.seg = seg.tolist()
         self.cum = np.concatenate([[0.0], np.cumsum(seg)]).tolist()  # arc length at point i
@@ -120,7 +130,7 @@ class GuideFollower:
         goal = self.g[-1]
         if not self.use_guide:
             return Target(goal[0], goal[1], "reactive", events)
-        if not self.locked and self.in_sight(x, y, goal):
+        if not self.locked and self.i >= self.lock_from and self.in_sight(x, y, goal):
             self.locked = True
             self.i = self.n - 1
             events.append("goal in line of sight: target locked on the goal")
