@@ -71,6 +71,14 @@ def run(args) -> int:
     }
     if s.unreachable:
         out["reason"] = s.unreachable
+    if scn.units == "si" and scn.map_frame is not None:  # metres beside the cells
+        from fuzzygk.frames import cells_to_metres
+
+        res = scn.map_frame.resolution
+        pts = cells_to_metres(scn.map_frame, [list(p) for p in g.points] or [[0.0, 0.0]])
+        out["guide_sequence_m"] = pts.tolist() if len(g.points) else []
+        out["length_m"] = out["length"] * res
+        out["turning_radius_m"] = out["turning_radius"] * res
     if args.json:
         reasons = dict.fromkeys(("cost", "length", "turning_cost"), s.unreachable or NO_GUIDE)
         print(dumps_strict(out, reasons))
@@ -97,6 +105,12 @@ def run(args) -> int:
             )
         else:
             print(f"guide sequence  none: {s.unreachable or NO_GUIDE.partition(': ')[2]}")
+        if "guide_sequence_m" in out and g.found:
+            print(
+                f"in metres       {out['length_m']:.3f} m long, r = "
+                f"{out['turning_radius_m']:.3f} m: "
+                + " -> ".join(f"({x:.2f}, {y:.2f})" for x, y in out["guide_sequence_m"])
+            )
         print("stage times     " + ", ".join(f"{k} {v:.2f} ms" for k, v in out["stage_ms"].items()))
     if args.plot:
         from fuzzygk.viewer.plotting import guide_figure

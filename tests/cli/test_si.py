@@ -143,3 +143,14 @@ def test_a_robot_file(tmp_path, capsys):
     )
     code, out, _ = run(capsys, "guide", TB3, "--robot", robot, *ROUTE, "--json")
     assert code == 0 and json.loads(out)["found"] is True
+
+
+def test_guide_in_metres(capsys):
+    code, out, _ = run(capsys, "guide", TB3, *BURGER, *ROUTE, "--json")
+    got = json.loads(out)
+    assert code == 0 and got["found"] is True
+    assert got["guide_sequence_m"][0] == pytest.approx([-2.0, -0.5])
+    assert got["guide_sequence_m"][-1] == pytest.approx([2.0, 0.5])
+    for (x, y), (xm, ym) in zip(got["guide_sequence"], got["guide_sequence_m"]):
+        assert (xm, ym) == pytest.approx((OX + RES * (x + 0.5), OY + RES * (H - 0.5 - y)))
+    assert got["length_m"] == pytest.approx(got["length"] * RES)
