@@ -1,8 +1,16 @@
 """numba without surprises (fuzzygk/_numba.py), each in a fresh interpreter: the first run of
 ``fuzzygk plan`` says at once that it compiles and shows each kernel, a warm run is quiet; a
 user's own cached function is cached where numba puts it and numba's configuration is left
-alone; without numba's private names the package compiles with plain ``cache=True`` and
-plans the goldens. Two cold compiles in all (the first and the last test)."""
+alone; without numba's private names every kernel of the package gets plain ``cache=True``,
+and those of a plan compile, plan its golden and load from numba's cache in the next
+interpreter.
+
+Two cold compiles in all (the first and the last test), each of the reactive planner's
+kernels (about a third of those a plan with the guide search compiles, and of its time).
+The fallback is the same per kernel (numba's own ``enable_caching``), so one plan's kernels
+show that compiling, saving and loading work with it; every other kernel is checked for
+numba's plain cache, and is compiled and compared with its reference by the rest of the
+suite."""
 
 from __future__ import annotations
 
@@ -19,7 +27,9 @@ import pytest
 
 from tests.conftest import MAPS, REPO
 
-PLAN = [sys.executable, "-m", "fuzzygk.cli", "plan", str(MAPS / "env1.yaml"), "--rows", "0"]
+#: The reactive planner (no guide search): a third of the kernels a guided plan compiles.
+PLAN = [sys.executable, "-m", "fuzzygk.cli", "plan", str(MAPS / "env1.yaml"), "--reactive"]
+PLAN += ["--rows", "0"]
 NUMBA_SETTINGS = (
     "NUMBA_CACHE_DIR",
     "NUMBA_CPU_NAME",
@@ -90,7 +100,7 @@ def test_a_cold_cache_says_it_compiles_at_once_and_shows_progress_a_warm_one_is_
     said = next(t for t, p in pieces if "compiling the numba" in p)
     assert said < pieces[-1][0] / 2
     names = {name for _, name in progress}
-    assert {"angles.wrap", "fuzzy._kernel.evaluate_packed"} <= names, sorted(names)
+    assert {"angles.difference", "fuzzy._kernel.evaluate_packed"} <= names, sorted(names)
     assert [int(n) for n, _ in progress] == list(range(1, len(progress) + 1))
     assert f"{len(progress)} kernels compiled in" in text
     kernels = list((home / "fuzzygk-numba").glob("*/fuzzygk/*.nbi"))
@@ -128,7 +138,8 @@ def test_a_users_own_cached_function_is_cached_where_numba_puts_it(home, tmp_pat
     assert not list(Path(got["ours"]).rglob("usermod*"))
 
 
-NO_PRIVATE_NAMES_CHILD = """
+#: numba without the private names fuzzygk/_numba.py takes, as another numba would be.
+NO_PRIVATE_NAMES = """
 import json, sys
 import numba.core, numba.core.caching as caching
 import numba.core.ccallback, numba.experimental  # numba's own importers of these names, first
@@ -137,27 +148,81 @@ for name in ("_CacheLocator", "CacheImpl", "CompileResultCacheImpl", "FunctionCa
 # numba's event API, gone for an importer (numba's own modules hold it already)
 del numba.core.event
 sys.modules["numba.core.event"] = None
+import importlib
+from pathlib import Path
+from numba.core.registry import CPUDispatcher
 from fuzzygk import _numba
 from tests import golden
-specs = [s for s in golden.case_specs() if s["name"] in ("env1", "mk-reactive")]
-seen = []
-with _numba.watch_compiles(seen.append):  # without numba's event API: nothing seen
-    problems = [p for spec in specs for p in golden.differences(spec, *golden.run(spec))]
-from fuzzygk.angles import wrap
-print(json.dumps({"folder": str(_numba.cache_folder()), "problems": problems, "seen": seen,
-                  "cases": len(specs), "wrap": wrap._cache._cache_path,
-                  "cache": type(wrap._cache).__module__}))
+spec = next(s for s in golden.case_specs() if s["name"] == "mk-reactive")
+
+
+def kernels():
+    # every kernel of the package: the modules below its folders that mention njit
+    found = {}
+    for package in ("fuzzygk", "fuzzygk.comparison", "fuzzygk.recorders"):
+        root = Path(importlib.import_module(package).__path__[0])
+        for f in sorted(root.rglob("*.py")):
+            if f.name != "_numba.py" and b"njit" in f.read_bytes():
+                parts = f.relative_to(root).with_suffix("").parts
+                module = importlib.import_module(".".join((package, *parts)))
+                for d in vars(module).values():
+                    if isinstance(d, CPUDispatcher) and d.py_func.__module__ == module.__name__:
+                        found[f"{module.__name__}.{d.py_func.__qualname__}"] = d
+    return found
 """
 
+NO_PRIVATE_NAMES_CHILD = (
+    NO_PRIVATE_NAMES
+    + """
+seen = []
+with _numba.watch_compiles(seen.append):  # without numba's event API: nothing seen
+    problems = golden.differences(spec, *golden.run(spec))
+found = kernels()
+print(json.dumps({"folder": str(_numba.cache_folder()), "problems": problems, "seen": seen,
+                  "kernels": {k: [type(d._cache).__module__, type(d._cache).__name__,
+                                  d.stats.cache_path, d.py_func.__code__.co_filename,
+                                  sum(d.stats.cache_misses.values())]
+                              for k, d in found.items()}}))
+"""
+)
 
-def test_without_numbas_private_names_the_kernels_get_plain_cache_and_plan_the_goldens(
+#: The next interpreter: the plan's kernels load from numba's cache, none compiles.
+LOAD_CHILD = (
+    NO_PRIVATE_NAMES
+    + """
+problems = golden.differences(spec, *golden.run(spec))
+found = kernels()
+print(json.dumps({"problems": problems,
+                  "hits": sum(sum(d.stats.cache_hits.values()) for d in found.values()),
+                  "misses": sum(sum(d.stats.cache_misses.values()) for d in found.values())}))
+"""
+)
+
+
+def test_without_numbas_private_names_the_kernels_get_plain_cache_and_plan_the_golden(
     tmp_path,
 ):
     cache = tmp_path / "numba"
     got = _child(NO_PRIVATE_NAMES_CHILD, [], REPO, NUMBA_CACHE_DIR=str(cache))
-    assert got["cases"] == 2 and got["problems"] == [] and got["seen"] == []
-    assert got["folder"] == "None" and got["cache"] == "numba.core.caching"
-    # numba's plain cache=True under NUMBA_CACHE_DIR: its own folder per source folder
-    assert Path(got["wrap"]).parent == cache and Path(got["wrap"]).name.startswith("fuzzygk_")
-    assert list(Path(got["wrap"]).glob("angles.wrap-*.nbi"))
+    assert got["problems"] == [] and got["seen"] == [] and got["folder"] == "None"
+    kernels = got["kernels"]
+    packages = {k.rpartition(".")[0].rpartition(".")[0] for k in kernels}
+    assert {"fuzzygk", "fuzzygk.fuzzy", "fuzzygk.comparison.baselines"} <= packages, packages
+    assert "fuzzygk.recorders" in packages and len(kernels) >= 80, sorted(kernels)
+    for name, (module, kind, path, source, _) in kernels.items():
+        assert (module, kind) == ("numba.core.caching", "FunctionCache"), name
+        # numba's plain cache=True under NUMBA_CACHE_DIR: its own folder per source folder
+        assert Path(path).parent == cache, (name, path)
+        assert Path(path).name.startswith(Path(source).parent.name + "_"), (name, path)
+    compiled = [k for k, v in kernels.items() if v[4]]
+    assert {"fuzzygk.angles.difference", "fuzzygk.fuzzy._kernel.evaluate_packed"} <= set(compiled)
+    assert len(compiled) >= 20, compiled
+    for name in compiled:  # each compiled kernel's index is where numba looks for it
+        path, qualname = Path(kernels[name][2]), name.rpartition(".")[2]
+        module = Path(kernels[name][3]).stem
+        assert list(path.glob(f"{module}.{qualname}-*.nbi")), name
     assert not (cache / "fuzzygk").exists()
+    # the next interpreter: the kernels the plan calls load (the kernels they call come
+    # with them), and none compiles
+    got = _child(LOAD_CHILD, [], REPO, NUMBA_CACHE_DIR=str(cache))
+    assert got["problems"] == [] and got["misses"] == 0 and got["hits"] > 0, got
