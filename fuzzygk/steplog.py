@@ -14,6 +14,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import _gap_kernels
 from .records import Event, StepRecord
 
 __all__ = ["FuzzyTrace", "StepLog", "StepRow", "StepTable"]
@@ -21,7 +22,12 @@ __all__ = ["FuzzyTrace", "StepLog", "StepRow", "StepTable"]
 
 @dataclass(frozen=True)
 class StepTable:
-    """The paper's Table 1 and more, one entry per step, as numpy columns."""
+    """The paper's Table 1 and more, one entry per step, as numpy columns.
+
+    ``clearance`` is the gap (cells) after the step: the exact Euclidean distance from the
+    footprint at the row's pose to the nearest obstacle square or the map's outside, 0 when
+    they touch, capped at the sensor range (:func:`fuzzygk.gap.footprint_gap`).
+    """
 
     step: np.ndarray
     x: np.ndarray
@@ -73,7 +79,8 @@ class FuzzyTrace:
 
 
 class StepRow(NamedTuple):
-    """One step as the loop took it (the footprint's clearance is added by the log)."""
+    """One step as the loop took it (the footprint's gap, ``clearance``, is added by the
+    log)."""
 
     step: int
     x: float
@@ -101,9 +108,11 @@ class StepLog:
     Parameters
     ----------
     footprint : FootprintOnGrid
-        With the clearance map: each row's footprint clearance is measured with it.
+        Each row's clearance is the footprint's gap at the row's pose
+        (:func:`fuzzygk.gap.footprint_gap`; the footprint's clearance map, when it has one,
+        bounds the search).
     clearance_cap : float
-        Clearances are capped here (the sensor range, cells).
+        Gaps are capped here (the sensor range, cells).
     controller : TurnController
         Its :meth:`~fuzzygk.controller.TurnController.snapshot` is the row's fuzzy part.
     emit : callable or None
@@ -111,7 +120,9 @@ class StepLog:
 
     def __init__(self, footprint, clearance_cap: float, controller, emit: Callable | None):
         self.footprint = footprint
-        self.cap = clearance_cap
+        self.cap = float(clearance_cap)
+        clr = footprint.clearance_map
+        self._clearance_map = np.zeros((0, 0)) if clr is None else clr
         self.controller = controller
         self.emit = emit
         self.rows: list[StepRow] = []
@@ -119,8 +130,11 @@ class StepLog:
         self.fuzzy: list[tuple[np.ndarray, ...]] = []
 
     def add(self, row: StepRow) -> None:
-        """Log one step: its clearance, the controller's arrays, its record."""
-        c = self.footprint.clearance(row.x, row.y, row.angle, self.cap)
+        """Log one step: its gap, the controller's arrays, its record."""
+        fp = self.footprint
+        c = _gap_kernels.footprint_gap(
+            fp.grid, self._clearance_map, row.x, row.y, row.angle, fp.length, fp.width, self.cap
+        )
         # one copy of each array serves the trace and the record (neither is written to)
         arrays = self.controller.snapshot()
         self.rows.append(row)

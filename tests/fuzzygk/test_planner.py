@@ -15,6 +15,7 @@ from fuzzygk import footprint as fp
 from fuzzygk.clearance import clearance_map
 from fuzzygk.errors import InputError, ScenarioError
 from fuzzygk.fuzzy import FuzzySystem
+from fuzzygk.gap import footprint_gap, footprint_gap_reference
 from fuzzygk.planner import MODES, REACHED, PlannerParams, default_fuzzy_system, plan
 from fuzzygk.recorder import MemoryRecorder
 from fuzzygk.robot import Robot
@@ -61,26 +62,26 @@ def assert_every_step_within_limits(res, exact_every=7):
 
 
 def assert_clearance_column(res, every=7):
-    """Each row's clearance is its footprint's (fuzzygk.footprint.footprint_clearance at the
-    row's pose on the plan's clearance map, capped at the sensor range), and on every
-    ``every``-th row a lower bound on the exact distance from the footprint to the nearest
-    obstacle square (tests/naive_footprint.py), at most 2 sqrt(0.5) + (sqrt(0.5) - 0.5) +
-    0.25 = 1.871 cells below it: twice the sample's offset from its cell's centre, the
-    cell clearance's own slack and half the sample spacing."""
+    """Each row's clearance is its footprint's gap (fuzzygk.gap.footprint_gap at the row's
+    pose on the plan's clearance map, capped at the sensor range), and on every
+    ``every``-th row the brute-force gap (fuzzygk.gap.footprint_gap_reference) and the
+    distance from a dense sampling of the perimeter (tests/naive_footprint.py, n = 200 a
+    side: at most half a sample's spacing over the gap)."""
     t, scn, p = res.table, res.scenario, res.params
     robot, grid = scn.robot, scn.map.grid
     cap = p.sensor_range * robot.max_speed
     clr = clearance_map(grid)
     for k in range(len(t)):
         pose = (t.x[k], t.y[k], t.angle[k])
-        assert t.clearance[k] == fp.footprint_clearance(clr, *pose, robot.length, robot.width, cap)
-    slack = 2 * math.sqrt(0.5) + (math.sqrt(0.5) - 0.5) + 0.25
+        assert t.clearance[k] == footprint_gap(grid, clr, *pose, robot.length, robot.width, cap)
     for k in range(0, len(t), every):
+        pose = (t.x[k], t.y[k], t.angle[k])
+        ref = footprint_gap_reference(grid, *pose, robot.length, robot.width, cap)
+        assert t.clearance[k] == pytest.approx(ref, abs=1e-12), k
         reach = cap + robot.half_diagonal + 1.0
-        exact = naive.footprint_distance(
-            grid, t.x[k], t.y[k], t.angle[k], robot.length, robot.width, reach=reach
-        )
-        assert min(exact, cap) - slack - 1e-9 <= t.clearance[k] <= min(exact, cap) + 1e-9, k
+        dense = naive.footprint_distance(grid, *pose, robot.length, robot.width, reach=reach)
+        spacing = max(robot.length, robot.width) / 200
+        assert min(dense, cap) - 0.5 * spacing - 1e-9 <= t.clearance[k] <= min(dense, cap) + 1e-9
 
 
 @pytest.mark.parametrize("name", SHIPPED)
