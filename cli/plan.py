@@ -73,6 +73,8 @@ def _summary_dict(res) -> dict:
         "max_abs_turn_deg": math.degrees(s.max_abs_turn),
         "max_abs_speed_change": s.max_abs_speed_change,
         "stage_ms": {k: v * 1e3 for k, v in s.stage_seconds.items()},
+        "clearance": float(res.scenario.clearance),
+        "clearance_note": res.clearance_note,
     }
 
 
@@ -318,6 +320,8 @@ def run(args) -> int:
     else:
         _print_table(res.table, args.rows)
         print(("SUCCESS: " if res.success else "FAILURE: ") + res.reason)
+        if res.clearance_note:
+            print("NOTE: " + res.clearance_note)
         print(
             f"steps {summ['steps']}, path length {summ['path_length']:.2f}, guide cost "
             f"{summ['guide_cost']:.2f}, min clearance {summ['min_clearance']:.2f}, "
