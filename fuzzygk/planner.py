@@ -158,25 +158,39 @@ def plan(
         _emit_config(emit, scn, params, controller.fis, grid)
     if getattr(scn, "clearance", 0.0) <= 0.0:
         return _plan_stages(grid, scn, scn, params, controller, emit)
-    kept = _with_margin(scn)
-    if kept is not None:  # first with the margin: the robot grown by it on every side
-        held: list = []
-        res = _plan_stages(
-            grid, kept, scn, params, TurnController(controller.fis, kept.robot),
-            held.append if emit else None,
-        )  # fmt: skip
-        if res.success:
-            for record in held:
-                emit(record)
-            return replace(res, scenario=scn)
-        why = f"with it the plan failed: {res.reason}"
-    else:
-        why = "the start or the goal cannot hold the robot with it"
+    first = ""
+    for share in MARGIN_SHARES:  # the whole margin, else as much of it as the space allows
+        margin = share * scn.clearance
+        kept = _with_margin(scn, margin)
+        if kept is None:
+            why = "the start or the goal cannot hold the robot with it"
+        else:  # the robot grown by the margin on every side
+            held: list = []
+            res = _plan_stages(
+                grid, kept, scn, params, TurnController(controller.fis, kept.robot),
+                held.append if emit else None,
+            )  # fmt: skip
+            if res.success:
+                for record in held:
+                    emit(record)
+                note = "" if share == 1.0 else _margin_note(
+                    res, scn.clearance, f"{first}; {margin:g} cells of it kept"
+                )  # fmt: skip
+                if emit and note:
+                    emit(Event(step=len(res.table), level="warning", message=note))
+                return replace(res, scenario=scn, clearance_note=note)
+            why = f"with it the plan failed: {res.reason}"
+        first = first or why
     res = _plan_stages(grid, scn, scn, params, controller, emit)
-    note = _margin_note(res, scn.clearance, why)
+    note = _margin_note(res, scn.clearance, f"{first}; planned without it")
     if emit:
         emit(Event(step=len(res.table), level="warning", message=note))
     return replace(res, clearance_note=note)
+
+
+#: The shares of a scenario's clearance tried in turn, before none: the whole margin
+#: where the space allows it, else half, then a quarter of it, kept along the whole plan.
+MARGIN_SHARES = (1.0, 0.5, 0.25)
 
 
 def _approach_point(scn: Scenario) -> tuple[float, float] | None:
@@ -227,17 +241,17 @@ def _approach_words(point, scn: Scenario) -> str:
     )
 
 
-def _with_margin(scn: Scenario) -> Scenario | None:
-    """``scn`` with its robot grown by the scenario's clearance on every side (the same
-    limits and goal region): a footprint clear of the obstacles keeps the real one that
-    far from them. None when the start or the goal cannot hold it."""
-    c = float(scn.clearance)
+def _with_margin(scn: Scenario, margin: float) -> Scenario | None:
+    """``scn`` with its robot grown by ``margin`` cells on every side (the same limits and
+    goal region): a footprint clear of the obstacles keeps the real one that far from
+    them. None when the start or the goal cannot hold it."""
+    c = float(margin)
     rb = scn.robot
     grown = replace(
         rb, length=rb.length + 2.0 * c, width=rb.width + 2.0 * c, goal_radius=rb.goal_region_radius
     )
     try:
-        return _validated_copy(replace(scn, robot=grown))
+        return _validated_copy(replace(scn, robot=grown, clearance=0.0))
     except (InputError, ValueError):
         return None
 
@@ -255,11 +269,11 @@ def _margin_note(res: PlanResult, clearance: float, why: str) -> str:
     close = np.flatnonzero(gap < clearance - 1e-9)
     head = f"clearance {clearance:g} cells not kept everywhere ({why})"
     if len(close) == 0:
-        return f"{head}; planned without it, no step came closer"
+        return f"{head}: no step came closer"
     k = int(close[np.argmin(gap[close])])
     t = res.table
     return (
-        f"{head}; planned without it: {len(close)} of {len(gap)} steps closer, the closest "
+        f"{head}: {len(close)} of {len(gap)} steps closer, the closest "
         f"{gap[k]:.2f} cells at step {int(t.step[k])} ({t.x[k]:.1f}, {t.y[k]:.1f})"
     )
 

@@ -425,6 +425,8 @@ def validate_scenario(s: Scenario) -> None:
             source=s.source,
             field="clearance",
         )
+    if s.clearance > 0.0:
+        _check_margin_fits(s)
     if s.units not in ("cells", "si"):
         raise ScenarioError(
             f"units = {short_repr(s.units)} must be cells or si", source=s.source, field="units"
@@ -433,6 +435,25 @@ def validate_scenario(s: Scenario) -> None:
 
 def _finite(v) -> bool:
     return isinstance(v, (int, float, np.floating)) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _check_margin_fits(s: Scenario) -> None:
+    """A clearance no path can keep: the start or the goal cannot hold the robot grown by
+    it on every side (the footprint the planner keeps clear, :func:`fuzzygk.planner.plan`)."""
+    gmap, robot, c = s.map, s.robot, float(s.clearance)
+    need = 0.5 * math.hypot(robot.length + 2.0 * c, robot.width + 2.0 * c)
+    for field, (x, y) in (("start", s.start), ("goal", s.goal)):
+        cx, cy = nearest_cell(x, y, gmap.shape)
+        room = float(gmap.clearance[cy, cx]) - math.hypot(x - cx, y - cy)
+        if room < need:
+            raise ScenarioError(
+                f"clearance {_fmt(c)} cells cannot be kept by any path: the {field} "
+                f"({_fmt(x)}, {_fmt(y)}) is {max(room, 0.0):.1f} cells from an obstacle and "
+                f"the robot with that margin needs {need:.2f} (half the diagonal of "
+                f"{robot.length + 2 * c:g} x {robot.width + 2 * c:g} cells)",
+                source=s.source,
+                field="clearance",
+            )
 
 
 def footprint_path_exists(

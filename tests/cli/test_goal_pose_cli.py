@@ -43,8 +43,17 @@ def test_the_clearance_in_metres_and_the_note_when_it_cannot_be_kept(capsys):
     code, kept = plan_json(capsys, "--clearance", "0.05")
     assert code == 0 and kept["clearance"] == 1.0 and kept["clearance_note"] == ""
     assert kept["min_clearance"] >= 1.0 and kept["min_clearance_m"] >= 0.05
-    code, wide = plan_json(capsys, "--clearance", "0.5")
-    assert code == 0 and wide["clearance_note"].startswith("clearance 10 cells not kept")
-    code = cli.main(["plan", str(TB3), *WAFFLE, *ROUTE, "--clearance", "0.5", "--rows", "0"])
+    code, part = plan_json(capsys, "--clearance", "0.15")
+    assert code == 0 and part["clearance_note"].startswith("clearance 3 cells not kept")
+    code = cli.main(["plan", str(TB3), *WAFFLE, *ROUTE, "--clearance", "0.15", "--rows", "0"])
     out = capsys.readouterr().out
-    assert code == 0 and "\nNOTE: clearance 10 cells not kept everywhere" in out
+    assert code == 0 and "\nNOTE: clearance 3 cells not kept everywhere" in out
+
+
+def test_a_clearance_no_path_keeps_is_exit_2_and_nothing_written(capsys, tmp_path):
+    mcap = tmp_path / "run.mcap"
+    argv = ["plan", str(TB3), *WAFFLE, *ROUTE, "--clearance", "0.5", "--mcap", str(mcap)]
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err
+    assert "field '--clearance': clearance 10 cells cannot be kept by any path" in err
+    assert len(err.strip().splitlines()) == 1 and list(tmp_path.iterdir()) == []

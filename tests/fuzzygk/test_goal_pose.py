@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from fuzzygk.errors import ScenarioError
 from fuzzygk.maps import load_map
 from fuzzygk.motion import ALIGN
 from fuzzygk.planner import REACHED, plan
@@ -101,12 +102,26 @@ def test_a_clearance_that_fits_is_kept_at_every_step():
     assert kept.scenario.robot == plain.scenario.robot  # the real robot, not the grown one
 
 
-def test_a_clearance_no_path_keeps_is_said_with_where_it_came_closer():
-    """0.5 m (10 cells) on turtlebot3_world: no plan keeps it; the plain plan runs and the
-    note says why and which step came closest."""
-    res = plan(_tb3_world((159.5, 193.5), (209.5, 173.5), 180.0, clearance_m=0.5))
+def test_a_clearance_the_space_allows_only_in_part_is_kept_in_part_and_said():
+    """0.15 m (3 cells): no guide keeps it all; half of it (1.5 cells) is kept at every
+    step, and the note says so and which step came closest to the 3 asked."""
+    res = plan(_tb3_world((159.5, 193.5), (209.5, 173.5), 180.0, clearance_m=0.15))
     assert res.success
+    gap = np.asarray(res.table.clearance)
+    assert gap.min() >= 1.5 - 1e-9 and gap.min() < 3.0
     note = res.clearance_note
-    assert note.startswith("clearance 10 cells not kept everywhere (")
-    k = int(np.argmin(res.table.clearance))
-    assert f"at step {int(res.table.step[k])} " in note
+    assert note.startswith("clearance 3 cells not kept everywhere (with it the plan failed: ")
+    assert "; 1.5 cells of it kept): " in note
+    k = int(np.argmin(gap))
+    assert f"the closest {gap[k]:.2f} cells at step {int(res.table.step[k])} " in note
+
+
+def test_a_clearance_no_path_keeps_is_refused_naming_the_field():
+    """0.5 m (10 cells): the start cannot hold the robot grown by it, so no path keeps it."""
+    with pytest.raises(ScenarioError) as err:
+        scn = _tb3_world((159.5, 193.5), (209.5, 173.5), 180.0)
+        make_scenario(scn.map, scn.start, scn.goal, robot=scn.robot, clearance=10.0)
+    assert err.value.field == "clearance"
+    assert "clearance 10 cells cannot be kept by any path: the start (159.5, 193.5)" in str(
+        err.value
+    )
