@@ -12,7 +12,7 @@ from fuzzygk.errors import InputError, ScenarioError
 from fuzzygk.frames import MapFrame, cells_to_metres
 from fuzzygk.robot import Robot
 from fuzzygk.scenario import load_scenario, make_scenario, map_scenario, parse_clearance
-from fuzzygk.units import PRESETS, preset, robot_spec, si_robot_fields
+from fuzzygk.units import PRESETS, SI_KEYS, preset, robot_spec, si_robot_fields
 from tests.conftest import REPO
 
 TB3 = REPO / "data" / "ros-maps" / "turtlebot3_world" / "map.yaml"
@@ -115,16 +115,22 @@ def test_map_frame_headings_and_clearance():
         goal_heading_deg=90,  # +y in the map = up the rows = the paper's 180
         goal_heading_tolerance_deg=30,
         clearance="0.1m",
+        robot="turtlebot3-burger",  # the default 10-cell robot and 2 cells a side do not fit
     )
     assert s.start_heading == pytest.approx(math.pi / 2)
     assert s.goal_heading == pytest.approx(math.pi) or s.goal_heading == pytest.approx(-math.pi)
     assert s.goal_heading_tolerance == pytest.approx(math.radians(30))
     assert s.clearance == pytest.approx(2.0)  # 0.1 m / 0.05 m
-    assert s.units == "si"  # the start came in metres
+    assert s.units == "si"
     # a bare number: metres in the map frame, cells in the image frame
-    bare = load_scenario(TB3, frame="map", start=(-2, -0.5), goal=(2, 0.5), clearance=0.1)
-    assert bare.clearance == pytest.approx(2.0)
-    c = load_scenario(TB3, start=(159.5, 193.5), goal=(239.5, 173.5), clearance=3)
+    small = {"length": 3, "width": 3}
+    bare = load_scenario(
+        TB3, frame="map", start=(-2, -0.5), goal=(2, 0.5), clearance=0.1, robot_overrides=small
+    )
+    assert bare.clearance == pytest.approx(2.0) and bare.units == "si"  # the start in metres
+    c = load_scenario(
+        TB3, start=(159.5, 193.5), goal=(239.5, 173.5), clearance=3, robot_overrides=small
+    )
     assert c.clearance == 3.0 and c.units == "cells"
     assert c.start_heading == pytest.approx(math.atan2(80, -20))  # paper bearing at the goal
 
@@ -230,7 +236,7 @@ def test_make_scenario_keeps_its_defaults_and_checks_the_goal_pose():
     g = np.zeros((40, 40), np.uint8)
     s = make_scenario(g, (8, 8), (30, 30))
     assert s.start_speed == Robot().cruise_floor and s.start_heading == 0.0
-    s = make_scenario(g, (8, 8), (30, 30), goal_heading=1.0, goal_heading_tolerance=0.5,
+    s = make_scenario(g, (15, 15), (25, 25), goal_heading=1.0, goal_heading_tolerance=0.5,
                       clearance=2)  # fmt: skip
     assert (s.goal_heading, s.goal_heading_tolerance, s.clearance) == (1.0, 0.5, 2.0)
     for kwargs, field in (
@@ -242,3 +248,14 @@ def test_make_scenario_keeps_its_defaults_and_checks_the_goal_pose():
         with pytest.raises(InputError) as e:
             make_scenario(g, (8, 8), (30, 30), **kwargs)
         assert e.value.field == field
+
+
+def test_the_json_schema_names_the_si_keys_and_holds_the_presets():
+    import json
+
+    schema = json.loads((REPO / "docs" / "robot.schema.json").read_text())
+    assert set(schema["properties"]) == {"units", *SI_KEYS}
+    for name in PRESETS:
+        spec = preset(name)
+        assert set(schema["required"]) <= set(spec) <= set(schema["properties"])
+        assert sum(k in spec for alt in schema["oneOf"] for k in alt["required"]) == 1
