@@ -154,3 +154,30 @@ def test_guide_in_metres(capsys):
     for (x, y), (xm, ym) in zip(got["guide_sequence"], got["guide_sequence_m"]):
         assert (xm, ym) == pytest.approx((OX + RES * (x + 0.5), OY + RES * (H - 0.5 - y)))
     assert got["length_m"] == pytest.approx(got["length"] * RES)
+
+
+def test_a_rotated_bag_map_in_metres_round_trips(tmp_path, capsys):
+    """A bag's map at 30 degrees: start, goal and start yaw in the map frame come back in the
+    JSON's metres and yaw as given."""
+    import numpy as np
+
+    from fuzzygk.frames import MapFrame, cells_to_metres
+    from tests.recorders.ros2_maps import occupancy_message, write_map_mcap
+
+    w, h, yaw0 = 60, 40, math.radians(30)
+    room = np.zeros((h, w), np.int8)
+    room[[0, -1], :] = room[:, [0, -1]] = 100
+    msg = occupancy_message(room.ravel(), w, h, RES, (1.0, -2.0, yaw0))
+    bag = write_map_mcap(tmp_path / "rot.mcap", [(0, msg)])
+    frame = MapFrame(RES, (1.0, -2.0, yaw0), h)
+    (sx, sy), (gx, gy) = cells_to_metres(frame, [[15.0, 20.0], [45.0, 20.0]]).tolist()
+    code, out, err = run(
+        capsys, "plan", bag, *BURGER, "--frame", "map", "--start", sx, sy, "--goal", gx, gy,
+        "--start-heading", "45", "--max-steps", "3", "--json",
+    )  # fmt: skip
+    got = json.loads(out)
+    first = got["table"][0]
+    assert code == 1 and (first["X"], first["Y"]) == pytest.approx((15.0, 20.0))
+    assert (first["x_m"], first["y_m"]) == pytest.approx((sx, sy))
+    assert first["yaw_rad"] == pytest.approx(math.radians(45))
+    assert first["speed_mps"] == 0.0  # at rest
