@@ -449,6 +449,6 @@ def lazy_guide_kernel(
     """
     _, path, cost, length, turning, state = lazy_guide_first(
         grid, clearance, nodes, radius, spacing, start, goal, start_heading, r, bucket,
-        prune_checks, 1 << 62,
+        prune_checks, np.int64(1 << 62),
     )  # fmt: skip
     return path, cost, length, turning, state[0], state[1]

@@ -129,7 +129,7 @@ def speed_levels(robot, params: HybridParams) -> np.ndarray:
     n = params.speed_levels
     if n is None:
         n = int(math.ceil((hi - lo) / robot.max_acceleration - 1e-9)) + 1
-    return np.linspace(lo, hi, n) if n > 1 and hi > lo else np.array([hi])
+    return np.linspace(lo, hi, n) if n > 1 and hi > lo else np.array([hi], dtype=np.float64)
 
 
 def dubins_radius(robot, levels, shares) -> tuple[float, float]:
