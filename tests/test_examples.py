@@ -49,3 +49,22 @@ def test_the_readme_python_example_runs(tmp_path):
     assert words == ["True", "reached", "goal", "region", "70"]
     assert abs(float(length) - 675.597) < 1e-3
     assert read_topic(tmp_path / "run.mcap", "/planner/steps").height == 70
+
+
+def test_the_readme_turtlebot3_example_prints_what_it_shows(tmp_path, capsys):
+    """README's TurtleBot3 example in metres, its outputs in ``tmp_path``: the three summary
+    lines it shows are what the command prints, and the bag's RViz config is where it says."""
+    import shlex
+
+    from fuzzygk import cli
+
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = text.split("## A TurtleBot3 on a ROS map, in metres", 1)[1]
+    command, shown = (b.split("```", 1)[0] for b in section.split("```\n")[1:4:2])
+    argv = shlex.split(command.replace("\\\n", " "))
+    assert argv[:2] == ["fuzzygk", "plan"]
+    argv = [a.replace("out/", f"{tmp_path}/") for a in argv[1:]]
+    assert cli.main(argv) == 0
+    printed = capsys.readouterr().out.splitlines()
+    assert [line for line in printed if not line.startswith("stage times")] == shown.splitlines()
+    assert (tmp_path / "tb3" / "tb3.rviz").is_file() and (tmp_path / "tb3.mcap").is_file()
