@@ -72,6 +72,10 @@ MAPSERVER_KEYS = (
 )
 
 
+#: A pickled map's occupancy when it is 100 times its grid (rebuilt from the grid).
+_AS_GRID = "as grid"
+
+
 @dataclass(frozen=True, eq=False)
 class GridMap:
     """An occupancy grid and where it came from.
@@ -158,7 +162,17 @@ class GridMap:
     def __getstate__(self) -> dict:
         state = dict(self.__dict__)
         state.pop("_clearance", None)
+        occ = state.get("occupancy")
+        if occ is not None and np.array_equal(occ, self.grid.astype(np.int8) * 100):
+            state["occupancy"] = _AS_GRID  # 0 and 100 where the grid says: not sent twice
         return state
+
+    def __setstate__(self, state: dict) -> None:
+        if isinstance(state.get("occupancy"), str):  # _AS_GRID
+            occ = state["grid"].astype(np.int8) * 100
+            occ.setflags(write=False)
+            state = {**state, "occupancy": occ}
+        self.__dict__.update(state)
 
     def in_bounds(self, x: float, y: float) -> bool:
         """True when the point ``(x, y)`` lies on the map: within a cell's square, i.e.
