@@ -64,15 +64,18 @@ def step_clear(grid, clearance, x, y, a, turn, speed, limits, sweep):
 @njit
 def can_drive_off(grid, clearance, x, y, a, limits, sweep):
     """True when a robot stopped at (x, y, a) can get going again without reversing: its
-    disc of half the diagonal fits (it can turn on the spot to any heading: the cell's
-    clearance, less half a cell's diagonal, is at least the half diagonal), or it can drive
+    disc of half the diagonal fits (it can turn on the spot to any heading: its nearest
+    cell's clearance, less the point's offset from that cell's centre, is at least the
+    half diagonal, the test a scenario's start passes), or it can drive
     off at the cruise floor speed with some turn of :data:`DRIVE_OFF_SHARES`, the swept
     footprint clear for the cruise floor's step or :data:`DRIVE_OFF_CELLS`, the longer."""
     h, w = clearance.shape
     cx = int(math.floor(x + 0.5))
     cy = int(math.floor(y + 0.5))
-    if 0 <= cx < w and 0 <= cy < h and clearance[cy, cx] - 0.7072 >= limits[7]:
-        return True
+    if 0 <= cx < w and 0 <= cy < h:
+        # the point's clearance is at least its cell's less its offset from the centre
+        if clearance[cy, cx] - math.sqrt((x - cx) ** 2 + (y - cy) ** 2) >= limits[7]:
+            return True
     s = limits[6]
     lim = turn_limit(s, limits)
     reach = max(s, DRIVE_OFF_CELLS, DRIVE_OFF_LENGTHS * limits[0])

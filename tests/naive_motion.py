@@ -20,8 +20,9 @@ def clear(grid, robot, x, y, a, turn, speed):
 def can_drive_off(grid, clearance, robot, x, y, a):
     cx, cy = math.floor(x + 0.5), math.floor(y + 0.5)
     h, w = clearance.shape
-    if 0 <= cx < w and 0 <= cy < h and clearance[cy, cx] - 0.7072 >= robot.half_diagonal:
-        return True
+    if 0 <= cx < w and 0 <= cy < h:
+        if clearance[cy, cx] - math.hypot(x - cx, y - cy) >= robot.half_diagonal:
+            return True
     s = robot.cruise_floor
     lim = robot.turn_limit(s)
     reach = max(s, 1.0, 0.5 * robot.length)  # room to move off

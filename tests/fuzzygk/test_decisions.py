@@ -452,25 +452,25 @@ def test_the_sweep_samples_every_half_cell_and_every_two_degrees():
     assert fp.step_collides(g, (20, 20, 0.0), (20, 20, DEG(40.0)), 20, 0.2)
 
 
-def test_a_stopped_robot_counts_on_turning_on_the_spot_only_with_half_a_cell_to_spare():
+def test_a_stopped_robot_counts_on_turning_on_the_spot_only_where_its_disc_fits():
     """A 4 x 4 robot (half diagonal 2.828) standing in a pocket 7 cells wide (x 7.5 to 14.5)
-    facing its closed end y = 14.5: at (11, 11.4) its cell (11, 11) has clearance 3.293,
-    which is at least 2.828 but less 0.7072 (half a cell's diagonal, for any point of the
-    cell) is not: the stop check does not count on a turn on the spot, and no drive-off
-    step at the cruise floor is clear (the wall is 3.1 ahead): it can stop (level 1), not go
-    on. In a pocket 9 wide, at (12, 10.4) (cell clearance 4.5 - 0.207 = 4.29, less 0.71 over
-    2.83) it can (level 2)."""
+    facing its closed end y = 14.5. At (11, 11.4) its cell (11, 11) has clearance 3.293,
+    less the point's offset 0.4 from the cell's centre 2.893 >= 2.828: its disc fits (the
+    point is 3.1 from the end, 3.5 from the sides), so it can turn on the spot and go on
+    (level 2). At (11, 11.8) the nearest cell (11, 12) has clearance 2.5, less 0.2: 2.3,
+    under 2.828 (the point is 2.7 from the end: the disc does not fit), and no drive-off
+    at the cruise floor is clear for the 2 cells asked (the wall is 0.7 ahead): it can
+    stop (level 1), not go on."""
     robot = Robot(length=4, width=4, max_speed=4, max_acceleration=1.5, max_rotation=DEG(60.0))
-    levels = []
-    for width, (x, y) in [(7, (11.0, 11.4)), (9, (12.0, 10.4))]:
-        g = np.ones((20, 22), np.uint8)
-        g[2:15, 8 : 8 + width] = 0
-        c = clearance_map(g)
-        stop = StopCheck(fp.FootprintOnGrid(g, 4, 4, clearance=c), robot)
-        levels.append((c[nearest_cell(x, y, c.shape)[::-1]], stop.level(x, y, 0.0, 0.0, 0.0)))
-    assert levels[0] == (pytest.approx(3.5 - (math.sqrt(2.0) - 1.0) / 2.0, abs=1e-9), 1)
-    assert levels[0][0] >= robot.half_diagonal > levels[0][0] - 0.7072
-    assert levels[1][1] == 2 and levels[1][0] - 0.7072 >= robot.half_diagonal
+    g = np.ones((20, 22), np.uint8)
+    g[2:15, 8:15] = 0
+    c = clearance_map(g)
+    stop = StopCheck(fp.FootprintOnGrid(g, 4, 4, clearance=c), robot)
+    assert c[11, 11] == pytest.approx(3.5 - (math.sqrt(2.0) - 1.0) / 2.0, abs=1e-9)
+    assert c[11, 11] - 0.4 >= robot.half_diagonal
+    assert stop.level(11.0, 11.4, 0.0, 0.0, 0.0) == 2
+    assert c[12, 11] - 0.2 < robot.half_diagonal
+    assert stop.level(11.0, 11.8, 0.0, 0.0, 0.0) == 1
 
 
 # -- guide following ------------------------------------------------------------------------

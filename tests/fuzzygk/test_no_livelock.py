@@ -21,6 +21,7 @@ from fuzzygk.params import PlannerParams
 from fuzzygk.planner import _Progress, plan
 from fuzzygk.robot import Robot
 from fuzzygk.scenario import make_scenario
+from fuzzygk.units import preset, si_robot_fields
 from tests import naive_motion
 
 ROS_MAPS = Path(__file__).resolve().parents[2] / "data" / "ros-maps"
@@ -41,6 +42,8 @@ def si_robot(length, width, speed, acceleration, rate, resolution=0.05, period=0
 
 #: 0.3 m square, 0.26 m/s, 1 m/s^2, 1.82 rad/s on a 5 cm map: 0.52 cells, 10.4 deg a step.
 TB3 = si_robot(0.3, 0.3, 0.26, 1.0, 1.82)
+#: The TurtleBot3 waffle preset (0.281 x 0.306 m, 0.26 m/s, 1.82 rad/s) on a 5 cm map.
+WAFFLE = Robot(**si_robot_fields(preset("turtlebot3-waffle"), 0.05))
 #: 0.6 x 0.3 m, 0.1 m/s, 0.5 m/s^2, 0.87 rad/s: 0.2 cells and 5 deg a step.
 LONG = si_robot(0.6, 0.3, 0.1, 0.5, 0.87)
 
@@ -178,6 +181,10 @@ def test_turning_on_the_spot_does_not_count_toward_the_stall_window():
         ("nav2_tb3_sandbox", LONG, (170.0, 170.0), (220.0, 218.0), -178.1),
         # crept 0.1 cells a step into a wedge it could neither turn nor drive out of
         ("nav2_depot", LONG, (324.0, 286.0), (289.0, 132.0), 150.2),
+        # a start 0.8 cells from a wall, facing away from the route: the disc test of a
+        # spot turn took half a cell's diagonal off a start that holds the disc, so the robot
+        # drove off instead of turning, into a wedge
+        ("turtlebot3_world", WAFFLE, (166.0, 152.0), (191.0, 183.0), -148.9),
     ],
 )
 def test_cases_that_stalled_on_real_ros_maps_arrive_without_spot_turns_to_and_fro(
