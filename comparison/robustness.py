@@ -132,9 +132,7 @@ def family_robot(family: str, resolution: float, period: float = CONTROL_PERIOD)
             f"robot family {family!r}: choose from {', '.join(ROBOT_FAMILIES)}", field="family"
         )
     spec = {**ROBOT_FAMILIES[family], "period": float(period)}
-    spin = bool(spec.pop("turn_in_place", True))  # a flag: si_robot_fields checks numbers
-    fields = si_robot_fields(spec, resolution, source=f"robot family {family}")
-    return Robot(**fields, turn_in_place=spin)
+    return Robot(**si_robot_fields(spec, resolution, source=f"robot family {family}"))
 
 
 def benchmark_robot() -> Robot:
