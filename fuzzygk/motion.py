@@ -142,12 +142,64 @@ def step_clear(footprint, x, y, a, turn, speed) -> bool:
 
 
 def viable(footprint, robot, x, y, a, v) -> bool:
-    """One step of look-ahead: from pose (x, y, a) at speed ``v`` some next step at the
-    slowest reachable speed is clear, i.e. the pose is not a dead end (for a robot that
-    cannot turn in place; see :class:`StopCheck` for the others)."""
-    s = max(v - robot.max_acceleration, robot.cruise_floor)
-    lim = robot.turn_limit(s)
-    return any(step_clear(footprint, x, y, a, k * lim, s) for k in LOOKAHEAD_SHARES)
+    """A way on for a robot that cannot turn in place (nor stop): from pose (x, y, a) at
+    speed ``v`` it can slow to its cruise floor at full deceleration, holding a straight
+    course or the turn limit to either side, every step clear, and from there some arc
+    at the turn limit that way (or straight ahead) stays clear for a quarter turn's
+    length (:func:`way_on`). One step of look-ahead alone let a car that needs several
+    steps to slow drive into a wall it could only have turned away from well before."""
+    floor = robot.cruise_floor
+    fp = footprint
+    for side in (0.0, 1.0, -1.0):
+        bx, by, ba, s = x, y, a, v
+        ok = True
+        for _ in range(MAX_BRAKE_STEPS):
+            s = max(s - robot.max_acceleration, floor)
+            t = side * robot.turn_limit(s)
+            if not step_clear(fp, bx, by, ba, t, s):
+                ok = False
+                break
+            bx, by, ba = advance(bx, by, ba, t, s)
+            if s <= floor:
+                break
+        if ok and way_on(fp, bx, by, ba, floor, robot.turn_limit(floor), side):
+            return True
+    return False
+
+
+#: Chords of the quarter turn :func:`way_on` sweeps; the most braking steps :func:`viable`
+#: simulates (a bound on the loop, far above max_speed / max_acceleration of any robot
+#: that plans in a sensible time).
+WAY_ON_CHORDS = 4
+MAX_BRAKE_STEPS = 1000
+
+
+def way_on(footprint, x, y, a, s, lim, side=0.0) -> bool:
+    """True when straight ahead, or the arc at the turn limit ``lim`` (per step at speed
+    ``s``) to ``side`` (+1 left, -1 right, 0 either), is clear for a quarter turn's length,
+    ``pi R / 2`` with ``R = s / (2 sin(lim / 2))`` (at least one step): the arc in
+    :data:`WAY_ON_CHORDS` chords, each swept as the robot's own steps are (turn, then
+    straight)."""
+    radius = s / (2.0 * math.sin(0.5 * lim)) if lim > 0.0 else math.inf
+    reach = max(s, 0.5 * math.pi * radius) if math.isfinite(radius) else s
+    ahead = (x + reach * math.sin(a), y + reach * math.cos(a), a)
+    if not footprint.step_collides(x, y, a, *ahead):
+        return True
+    if not math.isfinite(radius):
+        return False
+    turn = 0.5 * math.pi / WAY_ON_CHORDS
+    chord = 2.0 * radius * math.sin(0.5 * turn)
+    for k in (1.0, -1.0) if side == 0.0 else (side,):
+        bx, by, ba = x, y, a
+        for _ in range(WAY_ON_CHORDS):
+            b1 = ba + k * turn
+            nx, ny = bx + chord * math.sin(b1), by + chord * math.cos(b1)
+            if footprint.step_collides(bx, by, ba, nx, ny, b1):
+                break
+            bx, by, ba = nx, ny, b1
+        else:
+            return True
+    return False
 
 
 class StopCheck:

@@ -355,20 +355,27 @@ def test_the_governor_prefers_a_step_that_leaves_a_way_to_stop_and_go_on():
     assert (step.turn, step.speed) == (0.1875, 10.0)
 
 
-def test_a_pose_is_viable_when_a_step_at_the_slowest_reachable_speed_is_clear():
-    """From v = 10 the slowest next speed is 10 - 3 = 7, where the limit is 60 (1 - 0.35) =
-    39 deg; the look-ahead tries 0, +-1/4, +-1/2, +-3/4 and +-1 of it."""
-    assert viable(Footprint(START, blocked=lambda t, s: s > 7.5), PAPER, *START, 0.0, 10.0)
-    assert not viable(Footprint(START, blocked=lambda t, s: s < 7.5), PAPER, *START, 0.0, 10.0)
-    for share, tried in [(1.0, True), (-0.75, True), (0.25, True), (0.6, False)]:
+def test_a_car_is_viable_where_it_can_slow_to_its_floor_and_still_find_a_way_on():
+    """The paper's robot as a car (10 x 10, max speed 10, acceleration 3, floor 3) at speed
+    10 in a corridor 13 cells wide, heading down it (+y) toward a closed end. Slowing to the
+    floor takes steps of 7, 4 and 3 (14 cells), then it needs a quarter turn's length at the
+    floor straight on (pi R / 2 = 5.47 cells, R = 3 / (2 sin 25.5 deg) = 3.48: the corridor
+    is too narrow to turn in): 5 + 14 + 5.47 = 24.5 cells of corridor ahead of its centre.
+    With the end 13 cells ahead one step at 7 is clear (what a one-step look-ahead asked)
+    but the pose is not viable; with it 30 cells ahead it is; in the open it is."""
+    from fuzzygk.footprint import FootprintOnGrid
 
-        def only(t, s, share=share):
-            return abs(t - share * DEG(39.0)) > 1e-9
-
-        assert viable(Footprint(START, blocked=only), PAPER, *START, 0.0, 10.0) == tried, share
-    # from v = 4 the slowest is the cruise floor 3 (not 4 - 3 = 1): limit 51 deg
-    at_floor = Footprint(START, blocked=lambda t, s: abs(s - 3.0) > 1e-9)
-    assert viable(at_floor, PAPER, *START, 0.0, 4.0)
+    car = Robot(turn_in_place=False)
+    for end, want in ((13, False), (30, True), (None, True)):
+        g = np.zeros((200, 200), np.uint8)
+        g[0, :] = g[-1, :] = g[:, 0] = g[:, -1] = 1
+        if end is not None:
+            g[:, 93] = g[:, 107] = 1  # the corridor's sides, x 93.5 .. 106.5: 13 wide
+            g[int(100 + end + 0.5) :, 93:108] = 1  # its end
+        fp_ = FootprintOnGrid(g, 10, 10, clearance=clearance_map(g))
+        assert viable(fp_, car, 100.0, 100.0, 0.0, 10.0) == want, end
+        if end == 13:  # one step at 7 is clear: the old look-ahead said viable
+            assert not fp_.step_collides(100.0, 100.0, 0.0, 100.0, 107.0, 0.0)
 
 
 # -- stopping and turning on the spot ----------------------------------------------------------
