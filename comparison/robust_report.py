@@ -306,22 +306,29 @@ def markdown_table(summary) -> str:
 def markdown(rows, notes: Sequence[str] = (), command: str | None = None) -> str:
     """The report as markdown: the command, the notes, the summary table, the targets,
     the score and every failure."""
+    score_line = (
+        f"Score (lower is better, `fuzzygk.comparison.robust_report.score`): {score(rows):.3f}"
+    )
+    table = markdown_table(summarize(rows))
+    return _report(rows, notes, command, table, [score_line], failure_lines(rows))
+
+
+def _report(rows, notes, command, table: str, after: Sequence[str], fails) -> str:
+    """A report's markdown: the command, the notes, ``table``, the targets over every run,
+    the paragraphs ``after`` and the failures."""
     parts = []
     if command:
         parts.append(f"`{command}`")
     if notes:
         parts.append("\n".join(f"- {n}" for n in notes))
-    parts.append(markdown_table(summarize(rows)))
+    parts.append(table)
     parts.append(
         "Targets (every run together):\n\n"
         + "\n".join(
             f"- {'met' if t.met else '**not met**'}: {t.name}: {t.value}" for t in targets(rows)
         )
     )
-    parts.append(
-        f"Score (lower is better, `fuzzygk.comparison.robust_report.score`): {score(rows):.3f}"
-    )
-    fails = failure_lines(rows)
+    parts.extend(after)
     parts.append("Failures:\n\n" + ("\n".join(f"- {f}" for f in fails) if fails else "none"))
     return "\n\n".join(parts) + "\n"
 
@@ -505,18 +512,5 @@ def failure_cases(rows) -> list[str]:
 def ros_markdown(rows, notes: Sequence[str] = (), command: str | None = None) -> str:
     """The real-robot report as markdown: the command, the notes, the table per map and
     family, the targets over every run, and every failure."""
-    parts = []
-    if command:
-        parts.append(f"`{command}`")
-    if notes:
-        parts.append("\n".join(f"- {n}" for n in notes))
-    parts.append(family_markdown_table(family_summary(rows)))
-    parts.append(
-        "Targets (every run together):\n\n"
-        + "\n".join(
-            f"- {'met' if t.met else '**not met**'}: {t.name}: {t.value}" for t in targets(rows)
-        )
-    )
-    fails = failure_cases(rows)
-    parts.append("Failures:\n\n" + ("\n".join(f"- {f}" for f in fails) if fails else "none"))
-    return "\n\n".join(parts) + "\n"
+    table = family_markdown_table(family_summary(rows))
+    return _report(rows, notes, command, table, [], failure_cases(rows))
