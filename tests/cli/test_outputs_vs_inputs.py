@@ -21,21 +21,7 @@ import pytest
 from fuzzygk import cli
 from fuzzygk.errors import InputError
 from fuzzygk.recorders.outputs import atomic, check_outputs, commit_partial, partial_path
-from tests.recorders.ros2_maps import env1_bag
-
-#: env1's start and goal in the map frame of its bag (1 m cells, origin 0).
-ENV1_M = [
-    "--frame",
-    "map",
-    "--start",
-    "10.5",
-    "489.5",
-    "--goal",
-    "490.5",
-    "9.5",
-    "--start-heading",
-    "-30",
-]
+from tests.recorders.ros2_maps import ENV1_M, env1_bag
 
 
 def run(capsys, *argv) -> tuple[int, str, str]:

@@ -74,6 +74,22 @@ def write_map_mcap(path: Path, maps, *, topic="/map", extra_topics=()) -> Path:
     return path
 
 
+#: env1's start and goal in the map frame of :func:`env1_bag` (1 m cells, origin 0, 500
+#: rows), its start heading 60 deg (paper) as a map yaw: command-line flags.
+ENV1_M = [
+    "--frame",
+    "map",
+    "--start",
+    "10.5",
+    "489.5",
+    "--goal",
+    "490.5",
+    "9.5",
+    "--start-heading",
+    "-30",
+]
+
+
 def env1_bag(path: Path) -> Path:
     """maps/env1.yaml's grid as one OccupancyGrid (1 m cells, origin 0) in an MCAP file."""
     from fuzzygk.frames import grid_to_occupancy

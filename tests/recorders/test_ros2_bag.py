@@ -25,22 +25,9 @@ from fuzzygk.recorders.ros2_bag import TOPICS, write_plan_bag  # noqa: E402
 from fuzzygk.recorders.ros2_info import format_info  # noqa: E402
 from fuzzygk.recorders.ros2_map import bag_scenario  # noqa: E402
 from tests.conftest import MAPS  # noqa: E402
-from tests.recorders.ros2_maps import env1_bag  # noqa: E402
+from tests.recorders.ros2_maps import ENV1_M, env1_bag  # noqa: E402
 
-#: env1's start and goal in the map frame (1 m cells, origin 0, 500 rows), its start heading
-#: 60 deg (paper) as a map yaw, and the rest of its scenario as robot flags.
-ENV1_M = [
-    "--frame",
-    "map",
-    "--start",
-    "10.5",
-    "489.5",
-    "--goal",
-    "490.5",
-    "9.5",
-    "--start-heading",
-    "-30",
-]
+#: The rest of env1's scenario (beside ENV1_M) as flags.
 ENV1_REST = ["--start-speed", "4", "--goal-radius", "20"]
 #: The bags' start (2023-11-14 22:13:20 UTC): a fixed one, so the bytes are the same each run.
 START = 1_700_000_000 * 10**9
