@@ -132,7 +132,7 @@ def scenario_findings(result, footprint: FootprintOnGrid | None = None) -> list[
     t, scn = result.table, result.scenario
     robot = scn.robot
     out = []
-    margin = float(getattr(scn, "clearance", 0.0) or 0.0)
+    margin = float(scn.clearance)
     if margin > 0.0 and len(t) > 1:
         if footprint is None:
             footprint = FootprintOnGrid(scn.map.grid, robot.length, robot.width)
@@ -164,9 +164,9 @@ def _goal_pose_findings(t, scn) -> list[Finding]:
     dist = math.hypot(float(t.x[-1]) - float(scn.goal[0]), float(t.y[-1]) - float(scn.goal[1]))
     if dist > radius + SCENARIO_TOLERANCE:
         out.append(Finding(last, "goal_region", dist, radius))
-    heading = getattr(scn, "goal_heading", None)
+    heading = scn.goal_heading
     if heading is not None:
-        tol = float(getattr(scn, "goal_heading_tolerance", 0.25))
+        tol = float(scn.goal_heading_tolerance)
         off = abs(math.remainder(float(t.angle[-1]) - float(heading), 2.0 * math.pi))
         if off > tol + SCENARIO_TOLERANCE:
             out.append(Finding(last, "goal_heading", off, tol))

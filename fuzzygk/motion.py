@@ -32,7 +32,11 @@ from typing import NamedTuple
 import numpy as np
 
 from . import _motion_kernels as _mk
+from . import angles
 from .footprint import SWEEP_MAX_MOVE, SWEEP_MAX_ROTATION
+
+# angles.wrap as plain Python (the same code, py_func): a few calls a step, no dispatch
+_wrap = getattr(angles.wrap, "py_func", angles.wrap)
 
 __all__ = [
     "SpeedLaw",
@@ -427,11 +431,6 @@ def align_step(stop, robot, pose, heading: float, rate: float) -> StepChoice | N
 
 #: The speed bound of an :func:`align_step`.
 ALIGN = "goal heading"
-
-
-def _wrap(angle: float) -> float:
-    """``angle`` in [-pi, pi)."""
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
 class StepChoice(NamedTuple):

@@ -45,7 +45,7 @@ from .motion import ALIGN, Escape, StepOptions, StopCheck, align_step, choose_st
 from .params import PlannerParams, ResolvedParams
 from .recorder import Recorder, emitter
 from .records import Event, GuideSequence, MapRecord, PlanSummary, RunConfig, StageTiming
-from .scenario import Scenario, load_scenario
+from .scenario import Scenario, load_scenario, validate_scenario
 from .stages import GuideTask, SearchSpace, _replan_guide, _search_space
 from .steplog import FuzzyTrace, StepLog, StepRow, StepTable
 from .target import GuideFollower, Target
@@ -156,7 +156,7 @@ def plan(
     grid = np.array(scn.map.grid, dtype=np.uint8, order="C")
     if emit:
         _emit_config(emit, scn, params, controller.fis, grid)
-    if getattr(scn, "clearance", 0.0) <= 0.0:
+    if scn.clearance <= 0.0:
         return _plan_stages(grid, scn, scn, params, controller, emit)
     first = ""
     for share in MARGIN_SHARES:  # the whole margin, else as much of it as the space allows
@@ -250,17 +250,12 @@ def _with_margin(scn: Scenario, margin: float) -> Scenario | None:
     grown = replace(
         rb, length=rb.length + 2.0 * c, width=rb.width + 2.0 * c, goal_radius=rb.goal_region_radius
     )
+    kept = replace(scn, robot=grown, clearance=0.0)
     try:
-        return _validated_copy(replace(scn, robot=grown, clearance=0.0))
+        validate_scenario(kept)
     except (InputError, ValueError):
         return None
-
-
-def _validated_copy(scn: Scenario) -> Scenario:
-    from .scenario import validate_scenario
-
-    validate_scenario(scn)
-    return scn
+    return kept
 
 
 def _margin_note(res: PlanResult, clearance: float, why: str) -> str:
@@ -303,7 +298,10 @@ def _plan_stages(grid, scn: Scenario, logged: Scenario, params, controller, emit
         grid, rb.length, rb.width, clearance=clr, checked=True
     )  # fmt: skip
     t0 = time.perf_counter()
-    table, trace, success, reason = _follow(fp, scn, controller, p, guide, search, emit, log_fp)
+    lock_from = len(guide.points) - 1 if approach is not None and guide.found else 1
+    table, trace, success, reason = _follow(
+        fp, scn, controller, p, guide, search, emit, log_fp, lock_from
+    )
     _stage_done("follow", t0, timings, emit)
     summary = _summary(table, success, reason, timings, guide)
     if emit:
@@ -386,9 +384,11 @@ def _budget_length(guide: GuideSequence, use_guide: bool, extent: float) -> floa
     return guide.length if guide.found else math.nan
 
 
-def _follow(fp: FootprintOnGrid, scn: Scenario, controller, p, guide, search, emit, log_fp=None):
+def _follow(fp: FootprintOnGrid, scn, controller, p, guide, search, emit, log_fp=None, lock_from=1):
     """The step loop (paper sec. 4). Returns (StepTable, FuzzyTrace, success, reason).
-    ``log_fp``: the footprint whose gap the log records (default ``fp``)."""
+    ``log_fp``: the footprint whose gap the log records (default ``fp``); ``lock_from``:
+    the guide point from which the target may lock on the goal (the goal's own index
+    after an approach point, :class:`fuzzygk.target.GuideFollower`)."""
     robot = scn.robot
     sensor_cells = p.sensor_range * robot.max_speed
     goal = (float(scn.goal[0]), float(scn.goal[1]))
@@ -403,7 +403,6 @@ def _follow(fp: FootprintOnGrid, scn: Scenario, controller, p, guide, search, em
     if arrived(x, y, a):
         return log.finish(True, REACHED)
     points = np.asarray(guide.points, dtype=np.float64)
-    lock_from = len(points) - 1 if _approach_point(scn) is not None else 1
     follower = GuideFollower(
         points, fp.clearance_map, fp.grid, robot, p, checked=True, lock_from=lock_from
     )

@@ -229,7 +229,7 @@ def bag_options(args) -> dict:
 
 def step_ns_of(robot) -> int:
     """Nanoseconds per step: the robot's ``period`` (seconds per step, 0.1 by default)."""
-    return max(1, round(float(getattr(robot, "period", 0.1)) * 1e9))
+    return max(1, round(float(robot.period) * 1e9))
 
 
 @dataclass(frozen=True)
