@@ -68,11 +68,18 @@ def _distance_map(grid: np.ndarray, bias: float) -> np.ndarray:
     if n == 1:
         return _k.distance_map(grid, bias)
     out = np.empty((h, w))
+    if max(h, w) >= _k.MAX_SIDE:
+        cols = [(_k.column_pass_wide, grid, out, a, b) for a, b in _blocks(w, n)]
+        rows = [(_k.row_pass_wide, out, bias, a, b) for a, b in _blocks(h, n)]
+    else:
+        tf, stride = _k.column_store(out)
+        g1 = grid.reshape(-1)
+        cols = [(_k.column_pass, g1, tf, w, stride, a, b) for a, b in _blocks(w, n)]
+        rows = [(_k.row_pass, tf, stride, out, bias, a, b) for a, b in _blocks(h, n)]
     with ThreadPoolExecutor(n) as pool:
-        for f in [pool.submit(_k.column_pass, grid, out, a, b) for a, b in _blocks(w, n)]:
-            f.result()
-        for f in [pool.submit(_k.row_pass, out, bias, a, b) for a, b in _blocks(h, n)]:
-            f.result()
+        for stage in (cols, rows):
+            for f in [pool.submit(*job) for job in stage]:
+                f.result()
     return out
 
 

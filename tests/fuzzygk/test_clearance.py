@@ -145,3 +145,22 @@ def test_a_maps_clearance_is_computed_once_and_shared_by_its_scenarios_and_plans
     assert not np.shares_memory(kept, res.search.clearance)
     assert res.summary.stage_seconds["clearance"] > 0.0
     assert res.table.to_polars().equals(first.table.to_polars())
+
+
+def test_tall_and_wide_maps_take_their_own_paths_with_the_same_numbers():
+    """65535 rows or more: the column distances as int32 in the result's rows; a side of
+    MAX_SIDE or more: the float64 kernels (the envelope's int64 products would not fit).
+    Both equal scipy's exact EDT, on one call and on threaded blocks."""
+    from fuzzygk import _clearance_kernels as k
+
+    rng = np.random.default_rng(3)
+    tall = (rng.random((k.UINT16_ROWS + 3, 3)) < 0.001).astype(np.uint8)
+    tall[:, 1] = 0
+    assert k.column_store(np.empty(tall.shape))[0].dtype == np.int32
+    wide = (rng.random((1, k.MAX_SIDE + 5)) < 0.0001).astype(np.uint8)
+    for g in (tall, wide, wide.T.copy()):
+        ref = scipy_center_distance(g)
+        assert np.array_equal(k.distance_map(g, 0.0), ref)
+        assert np.array_equal(clearance._distance_map(g, 0.0), ref)
+        want = np.maximum(ref - HALF_CELL_DIAGONAL, 0.0)
+        assert np.array_equal(clearance.clearance_map(g), want)
