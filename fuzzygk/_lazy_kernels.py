@@ -57,11 +57,18 @@ import math
 
 import numpy as np
 
-from ._graph_kernels import first_turning_price, goal_terms, move_cost, state_key, walk_back
+from ._graph_kernels import (
+    first_turning_price,
+    goal_terms,
+    move_cost,
+    state_key,
+    turning_price,
+    walk_back,
+)
 from ._heap import heap_size, new_heap, pop, push_entry
 from ._numba import njit
 from ._visibility_kernels import BLOCKED, UNKNOWN, VISIBLE, decide_pair
-from .angles import heading
+from .angles import abs_difference, heading
 
 #: Detour buckets per node: bucket j starts at ``bucket * (2 ** (j / BUCKETS_PER_OCTAVE) -
 #: 1)``, at most BUCKETS of them (the last is open-ended). Octaves of :data:`DETOUR_BUCKET`
@@ -76,7 +83,13 @@ BOUND_SLACK = 1e-9
 PAUSED = -3
 #: Rows of the pool's float and int arrays.
 LEN, HEAD, DIST, KEY = 0, 1, 2, 3
-SRC, DST, PRED, NEXT, CLOSED = 0, 1, 2, 3, 4
+SRC, DST, PRED, NEXT, CLOSED, LINK = 0, 1, 2, 3, 4, 5
+#: Closed states at a node that a popped state is compared with for dominance (at most).
+DOMINANCE_SCAN = 32
+#: A pair state (``UNKNOWN``, ``VISIBLE``, ``BLOCKED``) is ``vis[v, w] & STATE``; the search
+#: sets the bit ``SEEN`` where it read it (:func:`looked_up_visible_pairs`).
+STATE = 3
+SEEN = 4
 
 
 @njit
@@ -190,7 +203,7 @@ def _sort_block(blocks, v, nodes, togo, buckets, vis, stats):
 
 @njit
 def _new_pool(cap):
-    return (np.empty((4, cap)), np.empty((5, cap), dtype=np.int64), np.zeros(1, dtype=np.int64))
+    return (np.empty((4, cap)), np.empty((6, cap), dtype=np.int64), np.zeros(1, dtype=np.int64))
 
 
 @njit
@@ -198,11 +211,11 @@ def _grown_pool(pool, need):
     fl, it, count = pool
     cap = max(2 * fl.shape[1], need)
     f2 = np.empty((4, cap))
-    i2 = np.empty((5, cap), dtype=np.int64)
+    i2 = np.empty((6, cap), dtype=np.int64)
     for f in range(count[0]):
         for k in range(4):
             f2[k, f] = fl[k, f]
-        for k in range(5):
+        for k in range(6):
             i2[k, f] = it[k, f]
     return (f2, i2, count)
 
@@ -217,10 +230,11 @@ def _build_bucket(order_b, a0, a1, v, fl, it, used, grid, clearance, nodes, vis,
     xmin = np.inf
     for a in range(a0, a1):
         w = np.int64(order_b[a])
-        s = vis[v, w]
+        s = np.int64(vis[v, w] & STATE)
         if s == UNKNOWN:
             stats[1] += 1
             s = decide_pair(grid, clearance, nodes, vis, radius, spacing, v, w)
+        vis[v, w] = np.uint8(s | SEEN)
         if s != VISIBLE:
             continue
         dx = nodes[w, 0] - nodes[v, 0]
@@ -280,6 +294,29 @@ def _pop_next(hf, hi, fl, it, stats):
 
 
 @njit
+def _dominated(e, fl, it, kept, r):
+    """Whether the state ``e``, just closed, is dominated by a state closed before it at
+    the same node: one arrived at cost ``d1`` heading ``h1`` with ``d1 + 2 r |h1 - h| <= d``
+    (``d``, ``h`` those of ``e``) reaches every successor at no more cost than ``e`` (eq. 3:
+    the turn from ``h1`` is at most ``|h1 - h|`` more than the turn from ``h``). Otherwise
+    ``e`` joins the node's kept states (``kept[v]``, linked through ``LINK``; the first
+    :data:`DOMINANCE_SCAN` are compared)."""
+    v = it[DST, e]
+    d = fl[DIST, e]
+    h = fl[HEAD, e]
+    k = kept[v]
+    for _ in range(DOMINANCE_SCAN):
+        if k < 0:
+            break
+        if fl[DIST, k] + turning_price(abs_difference(fl[HEAD, k], h), r) <= d:
+            return True
+        k = it[LINK, k]
+    it[LINK, e] = kept[v]
+    kept[v] = e
+    return False
+
+
+@njit
 def _search(sight, cost, buckets, blocks, pool, stats, run, budget):
     """The passes: expand a state or a continuation, pop the next (module docstring), until
     the goal is popped, the heap runs out or this call's ``budget`` of work (passes plus
@@ -295,13 +332,13 @@ def _search(sight, cost, buckets, blocks, pool, stats, run, budget):
     lo = buckets[0]
     nb = lo.shape[0] - 1
     blk, _, bptr, vstart, vcnt, vmin, built, _ = blocks
-    hf, hi, at, key = run
+    hf, hi, at, key, kept = run
     e, start_next, pop_key = at[0], at[1], key[0]  # e = -1: the start
     spent = stats[1] + at[2] + budget  # segment tests plus passes, when the budget is spent
     for _ in range(nodes.shape[0] ** 2 * (nb + 1) + 1 - at[2]):  # n * n states, nb conts.
         if stats[1] + at[2] >= spent:
             at[0], at[1], key[0] = e, start_next, pop_key
-            return PAUSED, blocks, pool, (hf, hi, at, key)
+            return PAUSED, blocks, pool, (hf, hi, at, key, kept)
         at[2] += 1
         fl, it, _ = pool
         u, v = (-1, start) if e < 0 else (it[SRC, e], it[DST, e])
@@ -330,10 +367,11 @@ def _search(sight, cost, buckets, blocks, pool, stats, run, budget):
                 if it[CLOSED, f] != 0 or w == u:
                     continue
                 if u >= 0:
-                    sv = vis[u, w]
+                    sv = np.int64(vis[u, w] & STATE)
                     if sv == UNKNOWN and prune_checks:
                         stats[1] += 1
                         sv = decide_pair(grid, clearance, nodes, vis, radius, spacing, u, w)
+                    vis[u, w] = np.uint8(sv | SEEN)
                     if sv == VISIBLE:
                         continue  # the shortcut u -> w
                 hd = fl[HEAD, f]
@@ -355,25 +393,40 @@ def _search(sight, cost, buckets, blocks, pool, stats, run, budget):
             it[NEXT, e] = j
         e, pop_key, closed = _pop_next(hf, hi, pool[0], pool[1], stats)
         if closed and pool[1][DST, e] == goal:
-            return e, blocks, pool, (hf, hi, at, key)
+            return e, blocks, pool, (hf, hi, at, key, kept)
         if e == -2:
             break
-    return -1, blocks, pool, (hf, hi, at, key)
+        if closed and _dominated(e, pool[0], pool[1], kept, r):
+            pool[1][NEXT, e] = nb  # nothing to relax: a kept state does it as well
+            stats[7] += 1
+    return -1, blocks, pool, (hf, hi, at, key, kept)
 
 
 @njit
-def lazy_guide_begin(nodes, goal, bucket):
+def lazy_guide_begin(nodes, goal, bucket, known):
     """The state of a lazy guide search over ``nodes`` toward node ``goal`` that has not
-    started: ``(vis, stats, buckets, to_goal, blocks, pool, run)`` (the module docstring;
-    ``run`` as :func:`_search` takes it, its heap empty)."""
+    started: ``(vis, stats, buckets, to_goal, blocks, pool, run)`` (the module
+    docstring; ``run`` as :func:`_search` takes it, its heap empty). ``known`` is an
+    (n, n) matrix of pair states of earlier searches over the same nodes but the first
+    two (:class:`fuzzygk.memo.SearchMemo`): the search reads and extends it in place, its
+    rows and columns 0 and 1 (start and goal) reset first; any other shape: a fresh
+    matrix. The search sets :data:`SEEN` in ``vis[v, w]`` where it read the state of
+    (v, w); :func:`looked_up_visible_pairs` clears it."""
     n = nodes.shape[0]
-    vis = np.zeros((n, n), dtype=np.uint8)
-    stats = np.zeros(7, dtype=np.int64)
+    if known.shape[0] == n and known.shape[1] == n:
+        vis = known
+        for k in range(n):
+            for a in range(min(2, n)):
+                vis[a, k] = UNKNOWN
+                vis[k, a] = UNKNOWN
+    else:
+        vis = np.zeros((n, n), dtype=np.uint8)
+    stats = np.zeros(8, dtype=np.int64)
     buckets = detour_buckets(nodes, bucket)
     blocks = _new_blocks(n, buckets[0].shape[0] - 1)
     hf, hi = new_heap(16 * n)
     at = np.array([-1, 0, 0], dtype=np.int64)
-    run = (hf, hi, at, np.full(1, -np.inf))
+    run = (hf, hi, at, np.full(1, -np.inf), np.full(n, -1, dtype=np.int64))
     return vis, stats, buckets, goal_terms(nodes, goal), blocks, _new_pool(16 * n), run
 
 
@@ -406,13 +459,13 @@ def lazy_guide_end(state, found, start, start_heading, r):
 
 @njit
 def lazy_guide_first(grid, clearance, nodes, radius, spacing, start, goal, start_heading, r,
-                     bucket, prune_checks, budget):  # fmt: skip
+                     bucket, prune_checks, budget, known):  # fmt: skip
     """A lazy guide search started (:func:`lazy_guide_begin`) and run for at most ``budget``
     passes and segment tests (:func:`lazy_guide_step`), in one call: a search that ends
     within it loads and runs one kernel. Returns ``(found, path, cost, length, turning,
     state)``: the path and costs of :func:`lazy_guide_end` unless ``found`` is
     :data:`PAUSED` (then empty and infinite: go on with ``state``)."""
-    state = lazy_guide_begin(nodes, goal, bucket)
+    state = lazy_guide_begin(nodes, goal, bucket, known)
     found = np.int64(-1)
     if start == goal:  # already there
         found = np.int64(-4)
@@ -431,6 +484,31 @@ def lazy_guide_first(grid, clearance, nodes, radius, spacing, start, goal, start
 
 
 @njit
+def looked_up_visible_pairs(vis):
+    """(E, 2) int64 pairs i < j whose state the search read (:data:`SEEN` either way)
+    and that are visible, row-major: the pairs this search tested and found visible, as
+    if it had started from nothing (:func:`lazy_guide_begin`). Clears :data:`SEEN`."""
+    n = vis.shape[0]
+    m = 0
+    for i in range(n):
+        for j in range(i + 1, n):
+            if vis[i, j] & STATE == VISIBLE and (vis[i, j] | vis[j, i]) & SEEN:
+                m += 1
+    out = np.empty((m, 2), dtype=np.int64)
+    k = 0
+    for i in range(n):
+        for j in range(i + 1, n):
+            if vis[i, j] & STATE == VISIBLE and (vis[i, j] | vis[j, i]) & SEEN:
+                out[k, 0] = i
+                out[k, 1] = j
+                k += 1
+    for i in range(n):
+        for j in range(n):
+            vis[i, j] &= STATE
+    return out
+
+
+@njit
 def lazy_guide_kernel(
     grid, clearance, nodes, radius, spacing, start, goal, start_heading, r, bucket, prune_checks
 ):
@@ -443,12 +521,17 @@ def lazy_guide_kernel(
     path : (G,) int64 node indices, empty when the goal is unreachable
     cost, length, turning : float
     vis : (n, n) uint8, ``VISIBLE`` / ``BLOCKED`` for every tested pair, else ``UNKNOWN``
-    stats : (7,) int64
+    stats : (8,) int64
         states expanded, pairs tested with :func:`segment_clear_kernel`, nodes that have
-        been current, continuations pushed, relaxations, states pushed, stale heap entries
+        been current, continuations pushed, relaxations, states pushed, stale heap entries,
+        states dominated (closed, not expanded: :func:`_dominated`)
     """
     _, path, cost, length, turning, state = lazy_guide_first(
         grid, clearance, nodes, radius, spacing, start, goal, start_heading, r, bucket,
-        prune_checks, np.int64(1 << 62),
+        prune_checks, np.int64(1 << 62), np.zeros((0, 0), dtype=np.uint8),
     )  # fmt: skip
-    return path, cost, length, turning, state[0], state[1]
+    vis = state[0]
+    for i in range(vis.shape[0]):
+        for j in range(vis.shape[1]):
+            vis[i, j] &= STATE
+    return path, cost, length, turning, vis, state[1]

@@ -106,6 +106,8 @@ GOAL_INDEX = 1
 #: Work (passes plus segment tests) of one slice of the lazy guide search: tens of
 #: milliseconds on a large map, so Ctrl-C takes effect between slices at once.
 SLICE_WORK = 1 << 15
+#: The pair states of a search that starts from nothing (:func:`_lazy_guide`).
+_NO_PAIRS = np.zeros((0, 0), dtype=np.uint8)
 #: Passes of :func:`pull_guide` over the guide points, and halvings of each point's move.
 PULL_PASSES = 4
 PULL_HALVINGS = 6
@@ -244,7 +246,9 @@ def lazy_guide(
     return _lazy_guide(c, g, robot, nd, h, float(bucket))
 
 
-def _lazy_guide(c, g, robot: Robot, nd, h, bucket: float = lz.DETOUR_BUCKET, give_up=None):
+def _lazy_guide(
+    c, g, robot: Robot, nd, h, bucket: float = lz.DETOUR_BUCKET, give_up=None, known=None
+):
     """:func:`lazy_guide` of checked arrays (the clearance map, the kernels' grid or a
     (0, 0) one, the nodes of :func:`graph_nodes`), a checked bucket and a start heading
     that is finite or None (free).
@@ -254,22 +258,26 @@ def _lazy_guide(c, g, robot: Robot, nd, h, bucket: float = lz.DETOUR_BUCKET, giv
     :func:`~fuzzygk._lazy_kernels.lazy_guide_step`), so that Python sees Ctrl-C between
     them (numba's code does not); the answer does not depend on the slicing. ``give_up``,
     when given, is called once if the first slice did not end the search: when it returns
-    True the search stops there, the goal not found."""
+    True the search stops there, the goal not found. ``known``, when given, is the (n, n)
+    pair-state matrix of earlier searches over the same markers (:mod:`fuzzygk.memo`),
+    read and extended in place; the records and the guide are those of a search without
+    it, only ``pair_tests`` is smaller."""
     h = math.nan if h is None else float(h)
     r = float(robot.min_turning_radius)
     s_pt, g_pt = nd[START_INDEX], nd[GOAL_INDEX]
     if s_pt[0] == g_pt[0] and s_pt[1] == g_pt[1]:  # already there: nothing to drive
         path = np.array([START_INDEX, GOAL_INDEX], dtype=np.int64)
-        vis = np.zeros((nd.shape[0], nd.shape[0]), dtype=np.uint8)
-        st = np.zeros(7, dtype=np.int64)
+        pairs = np.empty((0, 2), dtype=np.int64)
+        st = np.zeros(8, dtype=np.int64)
         guide = GuideSequence(nd[path].copy(), path, 0.0, 0.0, 0.0, found=True)
     else:
-        path, length, turning, state = _sliced_search(g, c, nd, robot, h, bucket, give_up)
-        vis, st = state[0], state[1]
+        path, length, turning, state = _sliced_search(g, c, nd, robot, h, bucket, give_up, known)
+        pairs = lz.looked_up_visible_pairs(state[0])
+        st = state[1]
         guide = _guide_record(nd, path, length, turning)
     keys = ("expanded", "pair_tests", "current_nodes", "continuations", "relaxations")
     stats = {k: int(v) for k, v in zip(keys, st[:5], strict=True)}
-    return _tested_graph(nd, vis, r), guide, stats
+    return _tested_graph(nd, pairs, r), guide, stats
 
 
 @contextmanager
@@ -289,7 +297,7 @@ def _interrupt_as_such():
         raise
 
 
-def _sliced_search(g, c, nd, robot: Robot, h: float, bucket: float, give_up):
+def _sliced_search(g, c, nd, robot: Robot, h: float, bucket: float, give_up, known=None):
     """The lazy search run to its end in slices (:func:`_lazy_guide`): the first slice and
     the search's start in one kernel (:func:`fuzzygk._lazy_kernels.lazy_guide_first`), the
     next ones each in a call of its own. Returns ``(path, length, turning, state)``, the
@@ -298,7 +306,7 @@ def _sliced_search(g, c, nd, robot: Robot, h: float, bucket: float, give_up):
     with _interrupt_as_such():
         found, path, _, length, turning, state = lz.lazy_guide_first(
             g, c, nd, radius, SAMPLE_SPACING, START_INDEX, GOAL_INDEX, h, r, bucket, True,
-            SLICE_WORK,
+            SLICE_WORK, _NO_PAIRS if known is None else known,
         )  # fmt: skip
     if found != lz.PAUSED:
         return path, length, turning, state
@@ -430,9 +438,8 @@ def _check_nodes(nodes) -> np.ndarray:
     return nd
 
 
-def _tested_graph(nodes, vis, r) -> SearchGraph:
-    """The record of the pairs the lazy search tested and found visible."""
-    pairs = vk.visible_pairs_of(vis)
+def _tested_graph(nodes, pairs, r) -> SearchGraph:
+    """The record of the pairs the lazy search tested and found visible ((E, 2), i < j)."""
     d = nodes[pairs[:, 1]] - nodes[pairs[:, 0]]
     return SearchGraph(
         nodes=nodes,

@@ -159,9 +159,23 @@ class GridMap:
             object.__setattr__(self, "_clearance", c)
         return c
 
+    @property
+    def search_memo(self):
+        """The :class:`fuzzygk.memo.SearchMemo` of this map: boundary points, markers and
+        pair tests of the plans on it, kept for the plans after them (the grid is
+        read-only). Created empty the first time it is asked for; not pickled."""
+        memo = self.__dict__.get("_search_memo")
+        if memo is None:
+            from .memo import SearchMemo
+
+            memo = SearchMemo()
+            object.__setattr__(self, "_search_memo", memo)
+        return memo
+
     def __getstate__(self) -> dict:
         state = dict(self.__dict__)
         state.pop("_clearance", None)
+        state.pop("_search_memo", None)
         occ = state.get("occupancy")
         if occ is not None and np.array_equal(occ, self.grid.astype(np.int8) * 100):
             state["occupancy"] = _AS_GRID  # 0 and 100 where the grid says: not sent twice

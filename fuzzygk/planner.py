@@ -343,7 +343,9 @@ def _guide_stages(grid, scn: Scenario, task: GuideTask | None, emit, timings: di
     Without a task (the reactive planner) only the clearance is computed and the guide is
     start -> goal."""
     if task is not None:
-        search = _search_space(grid, scn.robot, task, lambda: scn.map.clearance, emit)
+        search = _search_space(
+            grid, scn.robot, task, lambda: scn.map.clearance, emit, memo=scn.map.search_memo
+        )
         timings.update(search.timings)
         return search, search.clearance, search.guide
     t0 = time.perf_counter()

@@ -159,15 +159,19 @@ class GuideTask(NamedTuple):
 
 
 def _search_space(
-    g, robot: Robot, task: GuideTask, clearance, emit, full_graph: bool = False
+    g, robot: Robot, task: GuideTask, clearance, emit, full_graph: bool = False, memo=None
 ) -> SearchSpace:
     """:func:`build_search_space` of the kernels' grid (:func:`fuzzygk.checks.kernel_grid`,
     checked where the plan entered) and a checked ``task``; the stages below take the grid
-    as it is."""
+    as it is. ``memo``: the :class:`fuzzygk.memo.SearchMemo` of the map ``g`` is the grid
+    of (and ``clearance`` its clearance map), or None: the boundary points, the markers and
+    the pair tests are taken from it where known and kept in it."""
     clock = _StageClock(emit)
-    c, boundary, mk = _grid_stages(g, robot, clearance, clock)
-    run = _guide_on_full_graph if full_graph else _guide_lazily
-    graph, guide, why = run(g, c, robot, task, mk.points, clock)
+    c, boundary, mk = _grid_stages(g, robot, clearance, clock, memo)
+    if full_graph:
+        graph, guide, why = _guide_on_full_graph(g, c, robot, task, mk.points, clock)
+    else:
+        graph, guide, why = _guide_lazily(g, c, robot, task, mk.points, clock, memo)
     return SearchSpace(
         boundary=boundary,
         markers=mk,
@@ -194,8 +198,9 @@ class _StageClock:
             self.emit(StageTiming(stage=stage, seconds=self.timings[stage]))
 
 
-def _grid_stages(g, robot, clearance, clock):
-    """clearance, boundary_points, markers: (clearance map, BoundaryPoints, Markers)."""
+def _grid_stages(g, robot, clearance, clock, memo=None):
+    """clearance, boundary_points, markers: (clearance map, BoundaryPoints, Markers), the
+    last two from ``memo`` when it has them."""
     t0 = time.perf_counter()
     if callable(clearance):
         clearance = clearance()
@@ -203,11 +208,19 @@ def _grid_stages(g, robot, clearance, clock):
     clock.done("clearance", t0)
 
     t0 = time.perf_counter()
-    boundary = BoundaryPoints(points=_boundary_points(g))
+    if memo is None:
+        boundary = BoundaryPoints(points=_boundary_points(g))
+    else:
+        boundary = memo.boundary(lambda: BoundaryPoints(points=_boundary_points(g)))
     clock.done("boundary_points", t0, boundary)
 
     t0 = time.perf_counter()
-    mk = _markers(g, c, robot, boundary.points, default_merge_radius(robot))
+    if memo is None:
+        mk = _markers(g, c, robot, boundary.points, default_merge_radius(robot))
+    else:
+        mk = memo.markers(
+            robot, lambda: _markers(g, c, robot, boundary.points, default_merge_radius(robot))
+        )
     clock.done("markers", t0, mk)
     return c, boundary, mk
 
@@ -227,7 +240,7 @@ def _guide_on_full_graph(g, c, robot, task: GuideTask, marker_points, clock):
     return graph, guide, why
 
 
-def _guide_lazily(g, c, robot, task: GuideTask, marker_points, clock):
+def _guide_lazily(g, c, robot, task: GuideTask, marker_points, clock, memo=None):
     """graph: only the node array; guide: the lazy search, segment tests included, and the
     pull. A search that its first slice does not end runs the reach test, and stops when it
     fails: on a large map its cost (a flood fill) is paid by long searches only; a search
@@ -244,7 +257,8 @@ def _guide_lazily(g, c, robot, task: GuideTask, marker_points, clock):
         why.append(_unreachable(g, c, robot, task))
         return bool(why[0])
 
-    graph, guide, _ = _lazy_guide(c, g, robot, nodes, h, give_up=give_up)
+    known = None if memo is None else memo.pairs(robot, nodes.shape[0])
+    graph, guide, _ = _lazy_guide(c, g, robot, nodes, h, give_up=give_up, known=known)
     if not guide.found and not why:  # ended in its first slice: why, when the test knows
         give_up()
     guide = _pull_guide(guide, c, g, robot, h, room)
@@ -289,8 +303,10 @@ def replan_guide(grid, clearance, robot: Robot, markers, start, goal, start_head
     return _replan_guide(g, c, robot, markers, GuideTask(start, goal, h, room))
 
 
-def _replan_guide(g, c, robot: Robot, markers, task: GuideTask) -> GuideSequence:
-    """:func:`replan_guide` of the plan's checked grid and clearance map."""
+def _replan_guide(g, c, robot: Robot, markers, task: GuideTask, memo=None) -> GuideSequence:
+    """:func:`replan_guide` of the plan's checked grid and clearance map; ``memo`` as in
+    :func:`_search_space`."""
     nodes = graph_nodes(task.start, task.goal, markers)
-    _, guide, _ = _lazy_guide(c, g, robot, nodes, task.start_heading)
+    known = None if memo is None else memo.pairs(robot, nodes.shape[0])
+    _, guide, _ = _lazy_guide(c, g, robot, nodes, task.start_heading, known=known)
     return _pull_guide(guide, c, g, robot, task.start_heading, task.room)
