@@ -28,6 +28,7 @@ from . import angles
 from .errors import InputError
 from .footprint import ObstacleDistances
 from .fuzzy import STATUS_NO_RULE_FIRED, STATUS_OK, FuzzySystem
+from .fuzzy._kernel import evaluate_flat as _evaluate_flat
 from .motion import DIAGONAL_WEIGHT
 
 # The angle functions are numba functions; run once per step from Python, their plain
@@ -217,7 +218,15 @@ class TurnController:
         self.fis = fis
         self.robot = robot
         self.measures = bind_inputs(fis)
-        self.buffers = fis.buffers()
+        self.buffers = b = fis.buffers()
+        # FuzzySystem.evaluate_buffers(b)'s kernel and arguments, taken once
+        self._packed = fis.flat_arguments(b)
+        self._rot = robot.max_rotation
+        # the traced arrays lie end to end at the start of the flat buffer (Buffers.flat)
+        sizes = [b.inputs.size, b.memberships.size, b.strengths.size, b.aggregated.size]
+        ends = np.cumsum(sizes).tolist()
+        self._spans = tuple(zip([0, *ends[:-1]], ends))
+        self._traced = b.flat[: ends[-1]]
         # each input as (Readings field index, divisor or None for the pace):
         # Measure.value without lookups
         self._fill = tuple(
@@ -233,8 +242,8 @@ class TurnController:
         pace = readings.pace
         for i, (field, divisor) in enumerate(self._fill):
             inputs[i] = readings[field] / (pace if divisor is None else divisor)
-        crisp, status = self.fis.evaluate_buffers(self.buffers)  # Python float and int
-        rot = self.robot.max_rotation
+        crisp, status = _evaluate_flat(*self._packed)  # Python float and int
+        rot = self._rot
         if status == STATUS_OK:
             return Proposal(crisp * rot, crisp, True, "")
         why = "no rule fired: steer at target" if status == STATUS_NO_RULE_FIRED else "nan input"
@@ -245,3 +254,13 @@ class TurnController:
         """Copies of the last evaluation's inputs, memberships, strengths and aggregated set."""
         b = self.buffers
         return b.inputs.copy(), b.memberships.copy(), b.strengths.copy(), b.aggregated.copy()
+
+    def traced(self) -> np.ndarray:
+        """One copy of the last evaluation's inputs, memberships, strengths and aggregated
+        set, end to end (:meth:`trace_spans` cuts it): the step log's copy per step."""
+        return self._traced.copy()
+
+    def trace_spans(self) -> tuple[tuple[int, int], ...]:
+        """The (start, stop) of the inputs, memberships, strengths and aggregated set in
+        :meth:`traced`'s array."""
+        return self._spans

@@ -169,9 +169,10 @@ class FootprintOnGrid:
 
     def step_collides(self, x0: float, y0: float, a0: float, x1, y1, a1) -> bool:
         """:func:`step_collides` from pose (x0, y0, a0) to pose (x1, y1, a1)."""
-        return _sweep(
-            self.grid, self._sweep_clearance, (x0, y0, a0, x1, y1, a1), self.length, self.width
-        )
+        return _k.step_collides(
+            self.grid, self._sweep_clearance, x0, y0, a0, x1, y1, a1, self.length, self.width,
+            SWEEP_MAX_MOVE, SWEEP_MAX_ROTATION,
+        )  # fmt: skip
 
     def clearance(self, x: float, y: float, heading: float, cap: float = 1e9) -> float:
         """:func:`footprint_clearance` at pose (x, y, heading) (needs ``clearance``)."""

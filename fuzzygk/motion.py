@@ -100,21 +100,28 @@ def speed_law(robot, v, turn_prop, front, goal_dist, cap=math.inf) -> SpeedLaw:
         since an obstacle 45 degrees off the heading is in the swept path only if the robot
         turns toward it (the stop check keeps every step safe; this law is about pace).
     """
-    a = robot.max_acceleration
-    floor = robot.cruise_floor
-    k = 1.0 - robot.turn_at_max_speed
-    share = abs(turn_prop) / robot.max_rotation
-    v_turn = robot.max_speed * (1.0 - share) / k if k > 0 else robot.max_speed
+    return _speed_law(_limits(robot), v, turn_prop, front, goal_dist, cap)
+
+
+def _speed_law(c: _Limits, v, turn_prop, front, goal_dist, cap) -> SpeedLaw:
+    """:func:`speed_law` with the robot's numbers read once (:func:`_limits`)."""
+    a = c.max_acceleration
+    floor = c.cruise_floor
+    k = c.k
+    top = c.max_speed
+    share = abs(turn_prop) / c.max_rotation
+    v_turn = top * (1.0 - share) / k if k > 0 else top
+    brake = math.sqrt(2.0 * a * max(front - 1.0, 0.0))
     ceilings = (
-        (robot.max_speed, "max_speed"),
+        (top, "max_speed"),
         (max(v_turn, floor), "turn"),
-        (math.sqrt(2.0 * a * max(front - 1.0, 0.0)), "braking"),
+        (brake, "braking"),
         (math.sqrt(floor * floor + 2.0 * a * max(goal_dist, 0.0)), "goal"),
         (cap, "corner"),
     )
     v_target, bound = min(ceilings)
     low = floor
-    if robot.turn_in_place and min(ceilings[2][0], cap) < floor:
+    if c.turn_in_place and min(brake, cap) < floor:
         low = 0.0  # brake to a stop
     if v_target > v + a:
         v_target_clipped, bound = v + a, "acceleration"
@@ -123,11 +130,57 @@ def speed_law(robot, v, turn_prop, front, goal_dist, cap=math.inf) -> SpeedLaw:
     else:
         v_target_clipped = v_target
     if v_target_clipped < low:
-        return SpeedLaw(min(low, robot.max_speed), v_target, "cruise_floor")
-    speed = min(v_target_clipped, robot.max_speed)
+        return SpeedLaw(min(low, top), v_target, "cruise_floor")
+    speed = min(v_target_clipped, top)
     if speed <= 0.0:
         return SpeedLaw(0.0, v_target, "stop")
     return SpeedLaw(speed, v_target, bound)
+
+
+class _Limits:
+    """A robot's numbers that the step reads, taken once (a Robot's ``cruise_floor`` is a
+    property computed at each read): :func:`_limits`."""
+
+    __slots__ = (
+        "robot",
+        "max_speed",
+        "max_acceleration",
+        "max_rotation",
+        "turn_at_max_speed",
+        "cruise_floor",
+        "turn_in_place",
+        "k",
+        "floor_limit",
+    )
+
+    def __init__(self, robot):
+        self.robot = robot
+        self.max_speed = robot.max_speed
+        self.max_acceleration = robot.max_acceleration
+        self.max_rotation = robot.max_rotation
+        self.turn_at_max_speed = robot.turn_at_max_speed
+        self.cruise_floor = robot.cruise_floor
+        self.turn_in_place = robot.turn_in_place
+        self.k = 1.0 - robot.turn_at_max_speed
+        self.floor_limit = robot.turn_limit(self.cruise_floor)
+
+    def turn_limit(self, speed: float) -> float:
+        """:meth:`fuzzygk.robot.Robot.turn_limit`, the same arithmetic."""
+        s = min(max(speed / self.max_speed, 0.0), 1.0)
+        return self.max_rotation * (1.0 - (1.0 - self.turn_at_max_speed) * s)
+
+
+_LIMITS: dict[int, _Limits] = {}  # id(robot) -> its numbers (the entry keeps the robot)
+
+
+def _limits(robot) -> _Limits:
+    """The :class:`_Limits` of ``robot`` (a Robot is frozen: they never change)."""
+    c = _LIMITS.get(id(robot))
+    if c is None or c.robot is not robot:
+        if len(_LIMITS) >= 64:
+            _LIMITS.clear()
+        c = _LIMITS[id(robot)] = _Limits(robot)
+    return c
 
 
 def advance(x, y, a, turn, speed):
@@ -249,7 +302,11 @@ def spot_turn(robot, deviation: float, rate: float) -> float | None:
     robot at rest: None when it needs none (it can turn that far while driving off at the
     cruise floor, or cannot turn in place); else at most ``rate`` radians, and no more than
     the deviation, so the heading comes round onto the target."""
-    if not robot.turn_in_place or abs(deviation) <= robot.turn_limit(robot.cruise_floor):
+    return _spot_turn(_limits(robot), deviation, rate)
+
+
+def _spot_turn(c: _Limits, deviation: float, rate: float) -> float | None:
+    if not c.turn_in_place or abs(deviation) <= c.floor_limit:
         return None
     return math.copysign(min(abs(deviation), rate), deviation)
 
@@ -492,24 +549,27 @@ def choose_step(
     """
     x, y, a, v = pose
     n_turns, spot_rate, cap, settle, escape = options
-    law = speed_law(robot, v, turn_prop, front, goal_dist, cap)
+    c = _limits(robot)
+    law = _speed_law(c, v, turn_prop, front, goal_dist, cap)
     if escape is not None and escape.active:
         held = escape.step(pose, law)
         if held is not None:
             return held
-    spot = spot_turn(robot, deviation, spot_rate) if v <= 0.0 else None
+    spot = _spot_turn(c, deviation, spot_rate) if v <= 0.0 else None
     if spot is not None:
         turn, v_next, how, bound = spot, 0.0, "turn on the spot", "spot"
     else:
-        lim = robot.turn_limit(law.speed)
-        turn, v_next, how, bound = min(max(turn_prop, -lim), lim), law.speed, "", law.bound
+        v_next, bound = law.speed, law.bound
+        lim = c.turn_limit(v_next)
+        turn, how = min(max(turn_prop, -lim), lim), ""
         if settle:
             turn, how = 0.0, "settling at a held corner: straight"
-    x1, y1, a1 = advance(x, y, a, turn, v_next)
-    ok = step_clear(stop.footprint, x, y, a, turn, v_next)
+    a1 = a + turn  # advance(), inline: its pose is the one step_clear() sweeps to
+    x1, y1 = x + v_next * math.sin(a1), y + v_next * math.cos(a1)
+    ok = not stop.footprint.step_collides(x, y, a, x1, y1, a1)
     # at rest, the robot turns on the spot toward its target (spot) or drives off: a fuzzy
     # turn at speed 0 (the speed law braking for an obstacle ahead) is no step of its own
-    standing = robot.turn_in_place and v <= 0.0 and v_next <= 0.0 and spot is None
+    standing = c.turn_in_place and v <= 0.0 and v_next <= 0.0 and spot is None
     safe = ok and not standing and stop.level(x1, y1, a1, v_next, turn) == 2
     if safe and (keep is None or settle or keep(x1, y1)):
         return StepChoice(turn, v_next, x1, y1, a1, law.target, how, bound)

@@ -603,12 +603,17 @@ def _step_row(step, choice, heading, price, target, proposal, guide_index) -> St
         target_y=target.y,
         mode=target.mode,
         guide_index=guide_index,
-        fallback="; ".join(f for f in (proposal.fallback, choice.governor) if f),
+        fallback=_joined(proposal.fallback, choice.governor),
         crisp=proposal.crisp,
         fired=proposal.fired,
         speed_target=choice.speed_target,
         speed_bound=choice.speed_bound,
     )
+
+
+def _joined(a: str, b: str) -> str:
+    """``"; ".join`` of the non-empty ones of ``a`` and ``b``."""
+    return f"{a}; {b}" if a and b else a or b
 
 
 def _boxed_in(step: int) -> str:

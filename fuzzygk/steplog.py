@@ -114,7 +114,7 @@ class StepLog:
     clearance_cap : float
         Gaps are capped here (the sensor range, cells).
     controller : TurnController
-        Its :meth:`~fuzzygk.controller.TurnController.snapshot` is the row's fuzzy part.
+        Its :meth:`~fuzzygk.controller.TurnController.traced` is the row's fuzzy part.
     emit : callable or None
     """
 
@@ -127,7 +127,8 @@ class StepLog:
         self.emit = emit
         self.rows: list[StepRow] = []
         self.clearances: list[float] = []
-        self.fuzzy: list[tuple[np.ndarray, ...]] = []
+        self.fuzzy: list[np.ndarray] = []  # TurnController.traced() per row
+        self._spans = controller.trace_spans()
 
     def add(self, row: StepRow) -> None:
         """Log one step: its gap, the controller's arrays, its record."""
@@ -135,13 +136,14 @@ class StepLog:
         c = _gap_kernels.footprint_gap(
             fp.grid, self._clearance_map, row.x, row.y, row.angle, fp.length, fp.width, self.cap
         )
-        # one copy of each array serves the trace and the record (neither is written to)
-        arrays = self.controller.snapshot()
+        # one copy of the controller's arrays serves the trace and the record (neither
+        # is written to)
+        traced = self.controller.traced()
         self.rows.append(row)
         self.clearances.append(c)
-        self.fuzzy.append(arrays)
+        self.fuzzy.append(traced)
         if self.emit:
-            self.emit(_step_record(row, c, arrays))
+            self.emit(_step_record(row, c, tuple(traced[i:j] for i, j in self._spans)))
 
     def finish(self, success: bool, reason: str):
         """(StepTable, FuzzyTrace, success, reason); the closing Event goes to ``emit``."""
@@ -150,7 +152,8 @@ class StepLog:
             **{k: cols[k] for k in StepTable.__dataclass_fields__ if k != "clearance"},
             clearance=np.asarray(self.clearances),
         )
-        inputs, memberships, strengths, aggregated = (np.asarray(a) for a in zip(*self.fuzzy))
+        rows = np.array(self.fuzzy)
+        inputs, memberships, strengths, aggregated = (rows[:, i:j].copy() for i, j in self._spans)
         trace = FuzzyTrace(inputs, memberships, strengths, aggregated, cols["crisp"], cols["fired"])
         if self.emit:
             self.emit(

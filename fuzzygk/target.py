@@ -22,6 +22,7 @@ the speed at which the robot can still slow for the coming corners
 from __future__ import annotations
 
 import math
+from bisect import bisect_right
 from typing import NamedTuple
 
 import numpy as np
@@ -112,6 +113,9 @@ class GuideFollower:
         self.heading = 0.0  # the robot's, at the last target()
         self.released = 0  # the last fixed guide point let go of
         self.corner_speed = _corner_speeds(guide, self.fixed, robot, turns)
+        # speed_cap's braking reach and deceleration, the robot's own
+        self._reach = robot.max_speed**2 / (2.0 * robot.max_acceleration) + robot.max_speed
+        self._acc = robot.max_acceleration
 
     def remaining(self, x, y) -> float:
         """Distance to the goal along the guide, from the robot's nearest point, plus the
@@ -194,7 +198,9 @@ class GuideFollower:
     def point_at(self, s: float) -> tuple[float, float]:
         """The point of the guide polyline at arc length ``s`` (clipped to its ends)."""
         s = min(max(s, 0.0), self.total)
-        k = min(max(int(np.searchsorted(self.cum, s, side="right")) - 1, 0), self.n - 2)
+        # bisect_right on the list: np.searchsorted(side="right") without the list's
+        # conversion to an array
+        k = min(max(bisect_right(self.cum, s) - 1, 0), self.n - 2)
         t = 0.0 if self.seg[k] == 0.0 else (s - self.cum[k]) / self.seg[k]
         (ax, ay), (bx, by) = self.g[k], self.g[k + 1]
         return ax + t * (bx - ax), ay + t * (by - ay)
@@ -205,10 +211,10 @@ class GuideFollower:
         braking by ``a`` a step covers ``v + (v^2 - v_c^2) / (2 a)``, so ``v = sqrt(a^2 +
         2 a d + v_c^2) - a`` for the guide distance ``d`` to the corner (the straight one
         for a corner where it stops); the least over the corners within braking reach."""
-        rb = self.robot
         if self.locked or not self.use_guide:
             return math.inf
-        reach = rb.max_speed**2 / (2.0 * rb.max_acceleration) + rb.max_speed
+        reach = self._reach
+        acc = self._acc
         cap = math.inf
         first = self.i if self.hold is None else min(self.i, self.hold)
         for j in range(first, self.n - 1):
@@ -223,7 +229,6 @@ class GuideFollower:
                     d = math.hypot(self.g[j][0] - x, self.g[j][1] - y)
                     if d <= self.p.switch_radius and self._behind(x, y, j):
                         d = 0.0  # passing it: stop here rather than circle back
-            acc = rb.max_acceleration
             cap = min(cap, math.sqrt(acc * acc + 2.0 * acc * max(d, 0.0) + vc * vc) - acc)
         return cap
 

@@ -296,6 +296,12 @@ class FuzzySystem:
         """
         return _kernel.evaluate_flat(self._fdata, self._idata, b.flat)
 
+    def flat_arguments(self, b: Buffers) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The arguments of :meth:`evaluate_buffers`'s kernel for ``b``:
+        ``fuzzygk.fuzzy._kernel.evaluate_flat(*args)`` is ``evaluate_buffers(b)`` (a
+        caller that evaluates once a step keeps them, and saves the method's call)."""
+        return self._fdata, self._idata, b.flat
+
     def evaluate_into(
         self, inputs, memberships, strengths, aggregated, work=None
     ) -> tuple[float, int]:
