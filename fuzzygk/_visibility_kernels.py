@@ -27,15 +27,24 @@ farther than ``radius`` from every obstacle square and the map's outside
    is tested exactly once, first (its distance is least at an end point).
 
 Before the sweep the points at 1/2, 1/4, 3/4, 1/8, ... of the segment (a bisection order,
-while more than ``PRECHECK_GAP`` cells apart) are refuted cheaply
-: their lower bound fails and (with a grid) their upper bound
-is below ``radius``. End points are put in a canonical (lexicographic) order first. The
+while more than ``PRECHECK_GAP`` cells apart) are refuted cheaply: the point lies in an
+obstacle square's cell (the upper bound is its distance to the cell's centre, one read of
+the occupancy grid), or its lower bound fails and the clearance map's upper bound
+(``clearance + UB_SLACK + distance to the cell's centre``, an upper bound on any cell) is
+below ``radius``. The points of the finest level checked are kept: the sweep takes such a
+point as its next sample whenever its margin reaches back to the proven part (its bounds
+are then in the cache). End points are put in a canonical (lexicographic) order first. The
 bounds only decide when they clear ``radius`` by ``BOUND_EPS``, so rounding never decides a
 grazing case: with a grid the answer is that of
 :func:`fuzzygk._disc_kernels.segment_free_exact` on the canonically ordered segment (every
 square it measures is measured with the same arithmetic, every other is farther than
 ``radius + BOUND_EPS`` or nearer than ``radius - BOUND_EPS``), so it does not depend on the
-direction either.
+direction, nor on where the samples are. Without a grid the lower bounds alone decide
+(:func:`_segment_clear_lb`: the bisection points, then the sweep from the start).
+
+The bounds are computed in line in :func:`segment_clear_kernel`: a helper that takes the
+arrays costs reference counts on each call, and most tests end at the first or second
+bisection point (85-95 % of the pairs a guide search tests are blocked).
 
 A segment is passed between the helpers as the tuple ``(px, py, qx, qy, dx, dy, length)``.
 """
@@ -47,7 +56,13 @@ import math
 import numpy as np
 
 from ._disc_kernels import border_dist, squares_clear_near
-from ._grid_kernels import BOUND_EPS, point_clearance_lb, point_distance_ub, point_fits
+from ._grid_kernels import (
+    BOUND_EPS,
+    UB_SLACK,
+    point_clearance_lb,
+    point_distance_ub,
+    point_fits,
+)
 from ._numba import njit
 
 #: Largest spacing between the points where :func:`segment_clear_kernel` may fail a sample.
@@ -106,21 +121,113 @@ def segment_clear_kernel(grid, clearance, px, py, qx, qy, radius, spacing):
     """Is the disc of ``radius`` swept from p to q farther than ``radius`` from every
     obstacle square and the map's outside? Exact with a grid (``grid`` the (H, W)
     occupancy grid of ``clearance``), conservative with a (0, 0) array (see the module
-    docstring). One function for the bisection rejects and the sweep: each call of a
-    helper that takes the arrays costs reference counts, 10 % of the guide search."""
-    exact = grid.shape[0] > 0
+    docstring). The bounds of the precheck and the sweep are computed in line: each call of
+    a helper that takes the arrays costs reference counts."""
+    if grid.shape[0] == 0:
+        return _segment_clear_lb(clearance, px, py, qx, qy, radius, spacing)
     if (px > qx) or (px == qx and py > qy):
         px, qx, py, qy = qx, px, qy, py
     dx = qx - px
     dy = qy - py
     length = math.hypot(dx, dy)
     if length == 0.0:
-        if not exact:
-            return point_clearance_lb(clearance, px, py) - radius - BOUND_EPS >= 0.0
         return point_fits(grid, clearance, px, py, radius)
-    seg = (px, py, qx, qy, dx, dy, length)
+    h, w = clearance.shape
     half = 0.5 * spacing
-    parts = 2  # the bisection rejects: 1/2, 1/4, 3/4, 1/8, ... while PRECHECK_GAP apart
+    reach = radius + BOUND_EPS  # a margin e = lower bound - reach >= 0 proves clear
+    # The bisection rejects: 1/2, 1/4, 3/4, 1/8, ... while PRECHECK_GAP apart. Point k of
+    # the finest level probed (of `parts` - 1) is kept for the sweep (its bounds cached).
+    parts = 1
+    while parts < 1 << PRECHECK_LEVELS and length >= 2 * parts * PRECHECK_GAP:
+        parts *= 2
+        for k in range(1, parts, 2):
+            t = k / parts
+            x = px + t * dx
+            y = py + t * dy
+            cx = int(math.floor(x + 0.5))
+            cy = int(math.floor(y + 0.5))
+            ex = x - cx
+            ey = y - cy
+            d = math.sqrt(ex * ex + ey * ey)
+            if not (0 <= cx < w and 0 <= cy < h):
+                if BOUND_EPS <= radius:  # off the map: the upper bound is 0
+                    return False
+                continue
+            if grid[cy, cx] != 0 and d + BOUND_EPS <= radius:
+                return False  # in an obstacle square: the upper bound is d
+            c = clearance[cy, cx]
+            if c - d - reach < half and c + UB_SLACK + d + BOUND_EPS <= radius:
+                return False
+    if border_dist(px, py, qx, qy, h, w) <= radius:
+        return False  # the map's outside is within reach (exactly: least at an end point)
+    piece = PIECE_RADII * radius + PIECE_MIN
+    seg = (px, py, qx, qy, dx, dy, length)
+    gap = length / parts  # the kept points are at arc lengths j * gap, 0 < j < parts
+    j = 1
+    tried = 0  # the kept point whose margin `ej` is known
+    ej = 0.0
+    proven = 0.0  # the sweep: [0, proven] is known to be clear
+    for _ in range(int(length / spacing) + parts + 3):
+        while j < parts and j * gap <= proven:
+            j += 1
+        if j < parts:  # a kept point ahead: its margin may reach back to `proven`
+            sj = j * gap
+            if tried != j:
+                tried = j
+                t = j / parts
+                x = px + t * dx
+                y = py + t * dy
+                cx = int(math.floor(x + 0.5))
+                cy = int(math.floor(y + 0.5))
+                ex = x - cx
+                ey = y - cy
+                d = math.sqrt(ex * ex + ey * ey)
+                ej = (clearance[cy, cx] - d if 0 <= cx < w and 0 <= cy < h else -d) - reach
+            if ej >= sj - proven:  # covers [sj - ej, sj + ej], which holds [proven, sj]
+                proven = sj + ej
+                j += 1
+                if proven >= length:
+                    return True
+                continue
+        s = min(proven + half, length)
+        if s >= length:
+            x, y = qx, qy
+        else:
+            t = s / length
+            x = px + t * dx
+            y = py + t * dy
+        cx = int(math.floor(x + 0.5))
+        cy = int(math.floor(y + 0.5))
+        ex = x - cx
+        ey = y - cy
+        d = math.sqrt(ex * ex + ey * ey)
+        e = (clearance[cy, cx] - d if 0 <= cx < w and 0 <= cy < h else -d) - reach
+        if e >= half:  # covers [s - e, s + e], which holds [proven, s] (s - proven <= half)
+            proven = s + e
+            if proven >= length:
+                return True
+            continue
+        end = min(proven + piece, length)  # a near miss: decided over [proven, end]
+        if not _piece_clear(grid, clearance, seg, proven, end, radius, half):
+            return False
+        if end >= length:
+            return True
+        proven = end
+    return False  # not reached: each step proves at least `spacing` more
+
+
+@njit
+def _segment_clear_lb(clearance, px, py, qx, qy, radius, spacing):
+    """:func:`segment_clear_kernel` without a grid: the lower bounds alone."""
+    if (px > qx) or (px == qx and py > qy):
+        px, qx, py, qy = qx, px, qy, py
+    dx = qx - px
+    dy = qy - py
+    length = math.hypot(dx, dy)
+    if length == 0.0:
+        return point_clearance_lb(clearance, px, py) - radius - BOUND_EPS >= 0.0
+    half = 0.5 * spacing
+    parts = 2
     for _ in range(PRECHECK_LEVELS):
         if length < parts * PRECHECK_GAP:
             break
@@ -128,33 +235,21 @@ def segment_clear_kernel(grid, clearance, px, py, qx, qy, radius, spacing):
             x = px + k / parts * dx
             y = py + k / parts * dy
             if point_clearance_lb(clearance, x, y) - radius - BOUND_EPS < half:
-                if not exact or point_distance_ub(grid, clearance, x, y) + BOUND_EPS <= radius:
-                    return False
+                return False
         parts *= 2
-    if exact and border_dist(px, py, qx, qy, clearance.shape[0], clearance.shape[1]) <= radius:
-        return False  # the map's outside is within reach (exactly: least at an end point)
-    piece = PIECE_RADII * radius + PIECE_MIN
-    proven = 0.0  # the sweep: [0, proven] is known to be clear
+    proven = 0.0
     s = 0.0
     for _ in range(int(length / spacing) + 3):
         x, y = _at(px, py, dx, dy, length, s)
         e = point_clearance_lb(clearance, x, y) - radius - BOUND_EPS
-        if e >= half:  # covers [s - e, s + e], which holds [proven, s] (s - proven <= half)
+        if e >= half:
             proven = s + e
             if proven >= length:
                 return True
             s = min(proven + half, length)
             continue
-        if not exact:
-            return False
-        end = min(proven + piece, length)  # a near miss: decided over [proven, end]
-        if not _piece_clear(grid, clearance, seg, proven, end, radius, half):
-            return False
-        if end >= length:
-            return True
-        proven = end
-        s = min(end + half, length)
-    return False  # not reached: each step proves at least `spacing` more
+        return False
+    return False
 
 
 @njit
