@@ -61,42 +61,53 @@ def _grown(a, n, size):
 def boundary_points_kernel(grid):
     """(N, 2) int64 (x, y) of obstacle cells with >= 2 free 4-neighbours, row-major.
 
-    One pass over the grid, row by row: the free-neighbour counts of a row are summed
-    without branches (outside the map adds nothing), then the row's hits are appended
-    (the write is unconditional, only the count moves) to a buffer that doubles when a
-    row might not fit (memory in boundary points, not in cells).
+    One pass over the grid, row by row: a row's hit flags (obstacle, and at most 2 of its
+    4-neighbours obstacles, outside the map counting as obstacle) in branch-free uint8
+    arithmetic that runs on vector registers, then the row's hits are appended, 8 flags at
+    a time read as one uint64 word and skipped when it is 0 (most are), to a buffer that
+    doubles when a row might not fit (memory in boundary points, not in cells).
     """
     h, w = grid.shape
+    wp = (w + 7) // 8 * 8
+    hit = np.zeros(wp, dtype=np.uint8)  # bytes w.. stay 0
+    words = hit.view(np.uint64)
+    wall = np.ones(w, dtype=np.uint8)  # the row outside the map: obstacles
     hits = np.empty(4 * w, dtype=np.int64)  # flat indices, grown as needed (a row at most)
-    cnt = np.empty(w, dtype=np.uint8)
     k = 0
     for y in range(h):
         if k + w > hits.shape[0]:
             hits = _grown(hits, k, 2 * hits.shape[0] + w)
         row = grid[y]
-        for x in range(w):
-            cnt[x] = 0
-        if y > 0:
-            up = grid[y - 1]
-            for x in range(w):
-                cnt[x] += np.uint8(up[x] == 0)
-        if y < h - 1:
-            down = grid[y + 1]
-            for x in range(w):
-                cnt[x] += np.uint8(down[x] == 0)
-        for x in range(1, w):
-            cnt[x] += np.uint8(row[x - 1] == 0)
-        for x in range(w - 1):
-            cnt[x] += np.uint8(row[x + 1] == 0)
+        up = grid[y - 1] if y > 0 else wall
+        down = grid[y + 1] if y < h - 1 else wall
+        if w == 1:
+            hit[0] = (row[0] != 0) & (up[0] == 0) & (down[0] == 0)
+        else:
+            hit[0] = _boundary_flag(row[0], up[0], down[0], 1, row[1])
+            for x in range(1, w - 1):
+                hit[x] = _boundary_flag(row[x], up[x], down[x], row[x - 1], row[x + 1])
+            hit[w - 1] = _boundary_flag(row[w - 1], up[w - 1], down[w - 1], row[w - 2], 1)
         base = y * w
-        for x in range(w):
-            hits[k] = base + x
-            k += (row[x] != 0) & (cnt[x] >= 2)
+        for j in range(wp // 8):
+            if words[j] != 0:
+                for x in range(8 * j, 8 * j + 8):
+                    hits[k] = base + x  # unconditional write, only the count moves
+                    k += hit[x]
     out = np.empty((k, 2), dtype=np.int64)
     for i in range(k):
         out[i, 0] = hits[i] % w
         out[i, 1] = hits[i] // w
     return out
+
+
+@njit(inline="always")
+def _boundary_flag(c, up, down, left, right):
+    """1 when cell value ``c`` is an obstacle with at most 2 of its 4-neighbours ``up``,
+    ``down``, ``left``, ``right`` obstacles (nonzero), else 0: uint8 arithmetic, no branch."""
+    s = np.uint8(
+        np.uint8(up != 0) + np.uint8(down != 0) + np.uint8(left != 0) + np.uint8(right != 0)
+    )
+    return np.uint8(c != 0) & np.uint8(s <= np.uint8(2))
 
 
 @njit
