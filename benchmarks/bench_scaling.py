@@ -316,6 +316,7 @@ def figure(results: list[dict], path: Path, clock: str = "CPU") -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
     from fuzzygk.recorders.outputs import atomic
 
@@ -344,8 +345,8 @@ def figure(results: list[dict], path: Path, clock: str = "CPU") -> None:
         ax.plot(xlim, [y0 * xlim[0] / x0, y0 * xlim[1] / x0], ":", color="0.55", lw=1.2,
                 label="linear in cells (slope 1)")  # fmt: skip
         r = rows[0]
-        ax.set_title(f"{name} (robot {ROBOT_CELLS.get(name, r['robot'] / r['factor']):g} cells"
-                     " of the original)", fontsize=9.5)  # fmt: skip
+        w = r["robot"] / r["factor"]
+        ax.set_title(f"{name} (robot {w:g} original cells wide)", fontsize=9.5)
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.grid(True, which="major", alpha=0.3)
@@ -356,28 +357,39 @@ def figure(results: list[dict], path: Path, clock: str = "CPU") -> None:
     ax.set_ylim(min(ys) / 2, max(ys) * 2)
     handles, labels = first.get_legend_handles_labels()
     ax = fig.add_subplot(nrows, ncols, len(maps) + 1)
-    for name, colour in zip(maps, plt.rcParams["axes.prop_cycle"].by_key()["color"]):
+    sides = sorted({d["side"] for d in results})
+    palette = plt.get_cmap("Dark2").colors  # not the stages' colours
+    for name, colour in zip(maps, palette * (len(maps) // len(palette) + 1)):
         rows = sorted((d for d in results if d["map"] == name), key=lambda d: d["cells"])
-        ax.plot([d["n_markers"] for d in rows], [max(d["guide"], 1e-6) for d in rows], "-o",
-                ms=3.5, color=colour, label=name)  # fmt: skip
-    mk = [d["n_markers"] for d in results if d["n_markers"] > 0]
+        x = [d["n_markers"] for d in rows]
+        y = [max(d["guide"], 1e-6) for d in rows]
+        ax.plot(x, y, "-", color=colour, lw=0.8, alpha=0.6)
+        size = [12 + 70 * sides.index(d["side"]) / max(len(sides) - 1, 1) for d in rows]
+        ax.scatter(x, y, s=size, color=colour, label=name, alpha=0.8, edgecolors="none")
+    mk = [d for d in results if d["n_markers"] > 0]
     if mk:
-        lo, hi = min(mk) / 1.5, max(mk) * 1.5
-        d0 = max((d for d in results if d["n_markers"] > 0), key=lambda d: d["n_markers"])
+        lo = min(d["n_markers"] for d in mk) / 1.5
+        hi = max(d["n_markers"] for d in mk) * 1.5
+        # through the points' centre (means of the logarithms)
+        x0 = math.exp(statistics.fmean(math.log(d["n_markers"]) for d in mk))
+        y0 = math.exp(statistics.fmean(math.log(max(d["guide"], 1e-6)) for d in mk))
         for p, style in ((1, ":"), (2, "-.")):
-            ax.plot([lo, hi], [d0["guide"] * (lo / d0["n_markers"]) ** p,
-                               d0["guide"] * (hi / d0["n_markers"]) ** p], style, color="0.55",
-                    lw=1.2, label=f"slope {p}")  # fmt: skip
+            ys = [y0 * (lo / x0) ** p, y0 * (hi / x0) ** p]
+            ax.plot([lo, hi], ys, style, color="0.55", lw=1.2, label=f"slope {p}")
         ax.set_xlim(lo, hi)
     ax.set_xscale("log")
     ax.set_yscale("log")
+    ax.xaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.xaxis.set_minor_formatter(NullFormatter())
     ax.grid(True, which="major", alpha=0.3)
-    ax.set_title("guide stage against markers", fontsize=9.5)
+    ax.set_title(
+        f"guide against markers (dot size: side, {sides[0]} ... {sides[-1]})", fontsize=9.5
+    )
     ax.set_xlabel("markers (graph nodes - 2)")
     ax.set_ylabel(f"guide {clock} seconds (median)")
     ax.legend(fontsize=7.5, loc="upper left")
     fig.legend(handles, labels, loc="outside upper center", ncols=len(labels), fontsize=8.5)
-    fig.suptitle("")
     with atomic(path, option="--figure") as tmp:
         fig.savefig(tmp, dpi=110)
     plt.close(fig)
