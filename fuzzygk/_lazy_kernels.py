@@ -174,18 +174,20 @@ def _sort_block(blocks, v, nodes, togo, buckets, vis, stats):
     stats[2] += 1
     cnt = np.zeros(nb + 1, dtype=np.int64)
     bucket_of = np.empty(n, dtype=np.int64)
+    xv, yv, tv, tmax = nodes[v, 0], nodes[v, 1], togo[v], table.shape[0] - 1
+    for w in range(n):  # the detour's table entry: no branch, so the loop vectorises
+        dx = nodes[w, 0] - xv
+        dy = nodes[w, 1] - yv
+        x = math.sqrt(dx * dx + dy * dy) + togo[w] - tv
+        bucket_of[w] = min(int(max(x, 0.0) / q), tmax)
     for w in range(n):
-        dx = nodes[w, 0] - nodes[v, 0]
-        dy = nodes[w, 1] - nodes[v, 1]
-        d2 = dx * dx + dy * dy
-        if d2 == 0.0:  # v itself, or a node at the same position: never joined
-            if w != v:
+        if nodes[w, 0] == xv and nodes[w, 1] == yv:  # v itself, or a node at its position
+            if w != v:  # never joined
                 vis[v, w] = BLOCKED
                 vis[w, v] = BLOCKED
             bucket_of[w] = -1
             continue
-        x = math.sqrt(d2) + togo[w] - togo[v]  # the detour, and its bucket
-        j = table[min(int(x / q) if x > 0.0 else 0, table.shape[0] - 1)]
+        j = table[bucket_of[w]]
         bucket_of[w] = j
         cnt[j + 1] += 1
     for j in range(nb):
