@@ -412,7 +412,9 @@ def main() -> None:
     ap.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     _docs.add_option(ap, _docs.DOCS / "performance.md", "scaling")
     args = ap.parse_args()
-    repeat = args.repeat or (2 if args.quick else 5)
+    repeat = args.repeat if args.repeat is not None else (2 if args.quick else 5)
+    if repeat < 1:
+        ap.error(f"--repeat: {repeat} must be at least 1")
     if args.child:
         return _child(args.child[0], int(args.child[1]), repeat, args.wall)
     for name in args.maps:
@@ -423,7 +425,7 @@ def main() -> None:
     if min(sizes) < 1:
         ap.error(f"--sizes: {min(sizes)} is not a positive side")
     fig_path = args.figure or (_docs.DOCS / "scaling.png" if args.docs else None)
-    start, results, t_run = _docs.load(), [], time.monotonic()
+    start, results, missing, t_run = _docs.load(), [], [], time.monotonic()
     clock = "wall" if args.wall else "CPU"
     print(f"ms {clock}, medians; stages and counts of the new-map plans")
     print(HEAD, flush=True)
@@ -438,6 +440,7 @@ def main() -> None:
             if estimated_bytes(cells) > MEMORY_LIMIT:
                 need = estimated_bytes(cells) / 2**30
                 print(f"{name:24s} {side}: skipped ({cells:,} cells, ~{need:.1f} GB)")
+                missing.append(f"{name} {side} skipped (~{need:.1f} GB)")
                 continue
             rep = repeat if side < 4096 else 1
             cmd = [sys.executable, "-m", "benchmarks.bench_scaling", "--child", name, str(side)]
@@ -448,9 +451,12 @@ def main() -> None:
                 )
             except subprocess.TimeoutExpired:
                 print(f"{name:24s} {side}: stopped after {CHILD_TIMEOUT} s")
+                missing.append(f"{name} {side} stopped after {CHILD_TIMEOUT} s")
                 continue
             if done.returncode != 0:
                 print(f"{name:24s} {side}: failed:\n{done.stderr[-2000:]}")
+                why = (done.stderr.strip().splitlines() or ["no message"])[-1]
+                missing.append(f"{name} {side} failed ({why[:200]})")
                 continue
             d = json.loads(done.stdout.strip().splitlines()[-1])
             results.append(d)
@@ -470,6 +476,8 @@ def main() -> None:
             f"\n\nms of {clock_words} time, medians of {repeat} rounds below 4096 "
             "(1 from 4096 up); stages and counts of the plans on a new map."
         )
+        if missing:
+            body += " Not measured: " + "; ".join(missing) + "."
         _docs.publish(args.docs, "scaling", body, "benchmarks.bench_scaling", start_load=start)
 
 
