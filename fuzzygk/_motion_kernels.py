@@ -128,3 +128,15 @@ def brake_level(grid, clearance, x, y, a, v, turn, limits, sweep):
             return 2
         best = 1
     return best
+
+
+@njit
+def step_level(grid, clearance, x, y, a, x1, y1, a1, v, turn, limits, sweep):
+    """One step from (x, y, a) to (x1, y1, a1) at speed ``v`` after a turn ``turn``: -1
+    when its swept footprint collides, else :func:`brake_level` at its end (the two
+    kernels the step asks in turn, in one call)."""
+    if step_collides(
+        grid, clearance, x, y, a, x1, y1, a1, limits[0], limits[1], sweep[0], sweep[1]
+    ):
+        return -1
+    return brake_level(grid, clearance, x1, y1, a1, v, turn, limits, sweep)

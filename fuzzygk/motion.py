@@ -104,24 +104,28 @@ def speed_law(robot, v, turn_prop, front, goal_dist, cap=math.inf) -> SpeedLaw:
 
 
 def _speed_law(c: _Limits, v, turn_prop, front, goal_dist, cap) -> SpeedLaw:
-    """:func:`speed_law` with the robot's numbers read once (:func:`_limits`)."""
+    """:func:`speed_law` with the robot's numbers read once (:func:`_limits`); ``b if b >
+    a else a`` is ``max(a, b)`` and ``b if b < a else a`` is ``min(a, b)``, NaN and all,
+    without the builtins' calls."""
     a = c.max_acceleration
     floor = c.cruise_floor
     k = c.k
     top = c.max_speed
     share = abs(turn_prop) / c.max_rotation
     v_turn = top * (1.0 - share) / k if k > 0 else top
-    brake = math.sqrt(2.0 * a * max(front - 1.0, 0.0))
+    d = front - 1.0
+    brake = math.sqrt(2.0 * a * (0.0 if 0.0 > d else d))
+    g = 0.0 if 0.0 > goal_dist else goal_dist
     ceilings = (
         (top, "max_speed"),
-        (max(v_turn, floor), "turn"),
+        (floor if floor > v_turn else v_turn, "turn"),
         (brake, "braking"),
-        (math.sqrt(floor * floor + 2.0 * a * max(goal_dist, 0.0)), "goal"),
+        (math.sqrt(floor * floor + 2.0 * a * g), "goal"),
         (cap, "corner"),
     )
     v_target, bound = min(ceilings)
     low = floor
-    if c.turn_in_place and min(brake, cap) < floor:
+    if c.turn_in_place and (cap if cap < brake else brake) < floor:
         low = 0.0  # brake to a stop
     if v_target > v + a:
         v_target_clipped, bound = v + a, "acceleration"
@@ -130,8 +134,8 @@ def _speed_law(c: _Limits, v, turn_prop, front, goal_dist, cap) -> SpeedLaw:
     else:
         v_target_clipped = v_target
     if v_target_clipped < low:
-        return SpeedLaw(min(low, top), v_target, "cruise_floor")
-    speed = min(v_target_clipped, top)
+        return SpeedLaw(top if top < low else low, v_target, "cruise_floor")
+    speed = top if top < v_target_clipped else v_target_clipped
     if speed <= 0.0:
         return SpeedLaw(0.0, v_target, "stop")
     return SpeedLaw(speed, v_target, bound)
@@ -165,8 +169,11 @@ class _Limits:
         self.floor_limit = robot.turn_limit(self.cruise_floor)
 
     def turn_limit(self, speed: float) -> float:
-        """:meth:`fuzzygk.robot.Robot.turn_limit`, the same arithmetic."""
-        s = min(max(speed / self.max_speed, 0.0), 1.0)
+        """:meth:`fuzzygk.robot.Robot.turn_limit`, the same arithmetic (``min(max(s, 0.0),
+        1.0)`` written out, as :func:`_speed_law` does)."""
+        s = speed / self.max_speed
+        s = 0.0 if 0.0 > s else s
+        s = 1.0 if 1.0 < s else s
         return self.max_rotation * (1.0 - (1.0 - self.turn_at_max_speed) * s)
 
 
@@ -295,6 +302,18 @@ class StopCheck:
         if not self.robot.turn_in_place:
             return 2 if viable(self.footprint, self.robot, x, y, a, v) else 0
         return _mk.brake_level(self.grid, self.clearance, x, y, a, v, turn, self.limits, self.sweep)
+
+    def step_level(self, x, y, a, x1, y1, a1, v, turn) -> int:
+        """-1 when the step from (x, y, a) to (x1, y1, a1) collides
+        (:meth:`FootprintOnGrid.step_collides`), else :meth:`level` after it: for a
+        robot that turns in place in one kernel call."""
+        if not self.robot.turn_in_place:
+            if self.footprint.step_collides(x, y, a, x1, y1, a1):
+                return -1
+            return self.level(x1, y1, a1, v, turn)
+        return _mk.step_level(
+            self.grid, self.clearance, x, y, a, x1, y1, a1, v, turn, self.limits, self.sweep
+        )
 
 
 def spot_turn(robot, deviation: float, rate: float) -> float | None:
@@ -566,11 +585,16 @@ def choose_step(
             turn, how = 0.0, "settling at a held corner: straight"
     a1 = a + turn  # advance(), inline: its pose is the one step_clear() sweeps to
     x1, y1 = x + v_next * math.sin(a1), y + v_next * math.cos(a1)
-    ok = not stop.footprint.step_collides(x, y, a, x1, y1, a1)
     # at rest, the robot turns on the spot toward its target (spot) or drives off: a fuzzy
     # turn at speed 0 (the speed law braking for an obstacle ahead) is no step of its own
     standing = c.turn_in_place and v <= 0.0 and v_next <= 0.0 and spot is None
-    safe = ok and not standing and stop.level(x1, y1, a1, v_next, turn) == 2
+    both = None if standing else getattr(stop, "step_level", None)
+    if both is not None:  # the sweep and the stop check in one call
+        level = both(x, y, a, x1, y1, a1, v_next, turn)
+        ok, safe = level >= 0, level == 2
+    else:
+        ok = not stop.footprint.step_collides(x, y, a, x1, y1, a1)
+        safe = ok and not standing and stop.level(x1, y1, a1, v_next, turn) == 2
     if safe and (keep is None or settle or keep(x1, y1)):
         return StepChoice(turn, v_next, x1, y1, a1, law.target, how, bound)
     if safe:  # safe, but it loses the guide: the nearest safe step that keeps it, if any

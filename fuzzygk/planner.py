@@ -413,13 +413,14 @@ def _follow(fp: FootprintOnGrid, scn, controller, p, guide, search, emit, log_fp
     spot_rate = p.spot_turn_share * robot.max_rotation
     escape = Escape(stop, robot, spot_rate) if robot.turn_in_place else None
     price, prev_turn, distances = 0.0, 0.0, np.zeros(6)
+    floor = robot.cruise_floor  # a property: read once
     for step in range(2, p.max_steps + 1):
         target = follower.target(x, y, v, a)
         follower, target = guard.replanned(step, (x, y, a, v), follower, target, goal)
         for message in target.events if emit else ():
             emit(Event(step=step, level="info", message=message))
         pose = (x, y, a, v)
-        context = StepContext(prev_turn, follower.remaining(x, y), robot.cruise_floor)
+        context = StepContext(prev_turn, follower.remaining(x, y), floor)
         readings = measure(fp, pose, (target.x, target.y), context, sensor_cells, distances)
         proposal = controller.propose(readings)
         goal_dist = math.hypot(goal[0] - x, goal[1] - y) - goal_r
@@ -591,24 +592,14 @@ def _start_row(x, y, a, v) -> StepRow:
 def _step_row(step, choice, heading, price, target, proposal, guide_index) -> StepRow:
     """The row of a step taken: ``choice`` (fuzzygk.motion.StepChoice) toward ``target``
     after ``proposal`` (fuzzygk.controller.Proposal); ``heading`` wrapped."""
+    # positional, in StepRow's field order (a NamedTuple builds faster so than by keyword):
+    # step, x, y, angle, speed, price, turn, target_x, target_y, mode, guide_index,
+    # fallback, crisp, fired, speed_target, speed_bound
     return StepRow(
-        step=step,
-        x=choice.x,
-        y=choice.y,
-        angle=heading,
-        speed=choice.speed,
-        price=price,
-        turn=choice.turn,
-        target_x=target.x,
-        target_y=target.y,
-        mode=target.mode,
-        guide_index=guide_index,
-        fallback=_joined(proposal.fallback, choice.governor),
-        crisp=proposal.crisp,
-        fired=proposal.fired,
-        speed_target=choice.speed_target,
-        speed_bound=choice.speed_bound,
-    )
+        step, choice.x, choice.y, heading, choice.speed, price, choice.turn, target.x,
+        target.y, target.mode, guide_index, _joined(proposal.fallback, choice.governor),
+        proposal.crisp, proposal.fired, choice.speed_target, choice.speed_bound,
+    )  # fmt: skip
 
 
 def _joined(a: str, b: str) -> str:

@@ -250,13 +250,20 @@ class GuideFollower:
     def _project(self, x, y, events: list[str]) -> None:
         """Move the robot's nearest guide point forward (over at most the next three
         segments) and note the guide points passed."""
-        best, bk, bs = math.inf, self.i - 1, self.s
-        for k in range(self.i - 1, min(self.i + 2, self.n - 1)):
-            (ax, ay), (bx, by) = self.g[k], self.g[k + 1]
+        i = self.i
+        best, bk, bs = math.inf, i - 1, self.s
+        g, hypot = self.g, math.hypot
+        for k in range(i - 1, min(i + 2, self.n - 1)):
+            (ax, ay), (bx, by) = g[k], g[k + 1]
             dx, dy = bx - ax, by - ay
             l2 = dx * dx + dy * dy
-            t = 0.0 if l2 == 0.0 else min(max(((x - ax) * dx + (y - ay) * dy) / l2, 0.0), 1.0)
-            d = math.hypot(ax + t * dx - x, ay + t * dy - y)
+            if l2 == 0.0:
+                t = 0.0
+            else:  # min(max(u, 0.0), 1.0), written out
+                t = ((x - ax) * dx + (y - ay) * dy) / l2
+                t = 0.0 if 0.0 > t else t
+                t = 1.0 if 1.0 < t else t
+            d = hypot(ax + t * dx - x, ay + t * dy - y)
             if d < best - 1e-9:
                 best, bk, bs = d, k, self.cum[k] + t * self.seg[k]
         for k in range(self.i, bk + 1):
