@@ -31,6 +31,18 @@ UINT16_ROWS = 65535
 
 
 @njit
+def touch(out, r0, r1):
+    """Writes 0 into one element of every 4096 bytes of ``out``'s rows ``r0 <= r < r1``: the
+    memory of a fresh array is mapped (and zeroed by the system) when first written, one
+    page at a time; threads that each touch their own block of rows first map the pages
+    at once, where the column pass's blocks of columns, sharing every page, would queue."""
+    w = out.shape[1]
+    flat = out.reshape(-1)
+    for i in range(r0 * w, r1 * w, 512):
+        flat[i] = 0.0
+
+
+@njit
 def column_pass(g1, tf, w, stride, c0, c1):
     """``tf[r * stride + c]`` for the columns ``c0 <= c < c1`` = distance from cell (c, r)
     to the nearest obstacle in column c, the rows -1 and H being obstacles; ``g1`` the flat

@@ -62,12 +62,14 @@ def _blocks(n: int, parts: int) -> list[tuple[int, int]]:
 
 def _distance_map(grid: np.ndarray, bias: float) -> np.ndarray:
     """``_k.distance_map(grid, bias)``, the same numbers, on :func:`_threads` threads for a
-    large map: the column pass in blocks of columns, then the row pass in blocks of rows."""
+    large map: the result's memory mapped in blocks of rows, the column pass in blocks of
+    columns, then the row pass in blocks of rows."""
     h, w = grid.shape
     n = _threads(h * w)
     if n == 1:
         return _k.distance_map(grid, bias)
     out = np.empty((h, w))
+    touch = [(_k.touch, out, a, b) for a, b in _blocks(h, n)]
     if max(h, w) >= _k.MAX_SIDE:
         cols = [(_k.column_pass_wide, grid, out, a, b) for a, b in _blocks(w, n)]
         rows = [(_k.row_pass_wide, out, bias, a, b) for a, b in _blocks(h, n)]
@@ -77,7 +79,7 @@ def _distance_map(grid: np.ndarray, bias: float) -> np.ndarray:
         cols = [(_k.column_pass, g1, tf, w, stride, a, b) for a, b in _blocks(w, n)]
         rows = [(_k.row_pass, tf, stride, out, bias, a, b) for a, b in _blocks(h, n)]
     with ThreadPoolExecutor(n) as pool:
-        for stage in (cols, rows):
+        for stage in (touch, cols, rows):
             for f in [pool.submit(*job) for job in stage]:
                 f.result()
     return out
