@@ -26,6 +26,9 @@ from ._numba import njit
 #: A square whose centre is farther than ``r + REACH_SLACK`` from a segment cannot be within
 #: ``r`` of it (half a cell diagonal, ~0.70711, rounded up).
 REACH_SLACK = 0.7072
+#: :func:`squares_clear_near` skips the cells of a row whose centre is farther than
+#: ``r + REACH_SLACK + BAND_MARGIN`` from the segment's line (far above rounding).
+BAND_MARGIN = 1e-6
 
 
 @njit
@@ -117,8 +120,19 @@ def squares_clear_near(grid, ax, ay, bx, by, r, ux, uy, vx, vy):
     y0 = max(int(math.floor(min(uy, vy) - r - 0.5)), 0)
     y1 = min(int(math.ceil(max(uy, vy) + r + 0.5)), h - 1)
     reach = r + REACH_SLACK
+    vx = bx - ax
+    vy = by - ay
+    length = math.sqrt(vx * vx + vy * vy)
+    # Per row, the centres within reach of ab's line (a margin above rounding) are an
+    # interval of x when the line is not horizontal: the rest of the box is skipped.
+    band = (reach + BAND_MARGIN) * length / abs(vy) if vy != 0.0 else math.inf
     for y in range(y0, y1 + 1):
-        for x in range(x0, x1 + 1):
+        xa, xb = x0, x1
+        if band < x1 - x0:
+            xm = ax + (y - ay) * vx / vy
+            xa = max(xa, int(math.ceil(xm - band)))
+            xb = min(xb, int(math.floor(xm + band)))
+        for x in range(xa, xb + 1):
             if grid[y, x] == 0:
                 continue
             if point_seg_dist(float(x), float(y), ax, ay, bx, by) > reach:

@@ -14,17 +14,15 @@ farther than ``radius`` from every obstacle square and the map's outside
    point within ``e(s)`` of ``s`` is clear. A sample passes when ``e(s) >= spacing / 2`` and
    the next one is placed ``spacing / 2`` beyond the covered part (sphere tracing), so the
    covered intervals overlap and each step gains at least ``spacing``.
-2. **Refutation** (:func:`_piece_refuted`). Where a sample fails,
-   :func:`~fuzzygk._grid_kernels.point_distance_ub` (an upper bound on the true distance)
-   at samples at most ``spacing / 2`` apart over the next piece of the segment
-   (``PIECE_RADII * radius + PIECE_MIN`` cells from the last proven point): a bound below
-   ``radius`` proves the segment blocked.
-3. **Square by square** (:func:`_piece_clear`). Otherwise the piece is a near miss: every
-   obstacle square near the piece is measured against the whole segment
+2. **Square by square** (:func:`_piece_clear`). Where a sample fails, the next piece of
+   the segment (``PIECE_RADII * radius + PIECE_MIN`` cells from the last proven point) is a
+   near miss: every obstacle square near the piece is measured against the whole segment
    (:func:`fuzzygk._disc_kernels.squares_clear_near`, the arithmetic of
    :func:`fuzzygk._disc_kernels.segment_free_exact`); one within ``radius`` blocks the
-   segment, else the piece joins the proven part and the sweep goes on. The map's outside
-   is tested exactly once, first (its distance is least at an end point).
+   segment, else the piece joins the proven part and the sweep goes on. (Upper bounds over
+   the piece first would cost more than they save: a near miss of a pair that is blocked
+   at all is rare, the bisection rejects below catch nearly all.) The map's outside is
+   tested exactly once, before the sweep (its distance is least at an end point).
 
 Before the sweep the points at 1/2, 1/4, 3/4, 1/8, ... of the segment (a bisection order,
 while more than ``PRECHECK_GAP`` cells apart) are refuted cheaply: the point lies in an
@@ -60,7 +58,6 @@ from ._grid_kernels import (
     BOUND_EPS,
     UB_SLACK,
     point_clearance_lb,
-    point_distance_ub,
     point_fits,
 )
 from ._numba import njit
@@ -75,6 +72,8 @@ PRECHECK_GAP = 4.0
 #: ``PIECE_RADII * radius + PIECE_MIN`` cells of the segment.
 PIECE_RADII = 1.0
 PIECE_MIN = 2.0
+#: Above the distance of a point to its cell's centre (at most sqrt(1/2)) plus BOUND_EPS.
+CELL_REACH = 0.7072
 #: Pair states of a visibility cache (:func:`decide_pair`).
 UNKNOWN = 0
 VISIBLE = 1
@@ -92,24 +91,9 @@ def _at(px, py, dx, dy, length, s):
 
 
 @njit
-def _piece_refuted(grid, clearance, seg, proven, end, radius, half):
-    """Upper bounds at most ``half`` apart over [proven, end]: True when one refutes."""
-    px, py, _, _, dx, dy, length = seg
-    n = int(math.ceil((end - proven) / half)) + 1
-    for k in range(n):
-        u = proven + (end - proven) * k / (n - 1)
-        x, y = _at(px, py, dx, dy, length, u)
-        if point_distance_ub(grid, clearance, x, y) + BOUND_EPS <= radius:
-            return True
-    return False
-
-
-@njit
 def _piece_clear(grid, clearance, seg, proven, end, radius, half):
-    """The near miss [proven, end]: refuted by the upper bounds, else decided square by
-    square against the whole segment. True when the piece is clear."""
-    if _piece_refuted(grid, clearance, seg, proven, end, radius, half):
-        return False
+    """The near miss [proven, end], decided square by square against the whole segment.
+    True when the piece is clear."""
     px, py, qx, qy, dx, dy, length = seg
     ux, uy = _at(px, py, dx, dy, length, proven)
     vx, vy = _at(px, py, dx, dy, length, end)
@@ -129,7 +113,7 @@ def segment_clear_kernel(grid, clearance, px, py, qx, qy, radius, spacing):
         px, qx, py, qy = qx, px, qy, py
     dx = qx - px
     dy = qy - py
-    length = math.hypot(dx, dy)
+    length = math.sqrt(dx * dx + dy * dy)  # not hypot: a tenth of a blocked pair's test
     if length == 0.0:
         return point_fits(grid, clearance, px, py, radius)
     h, w = clearance.shape
@@ -146,18 +130,20 @@ def segment_clear_kernel(grid, clearance, px, py, qx, qy, radius, spacing):
             y = py + t * dy
             cx = int(math.floor(x + 0.5))
             cy = int(math.floor(y + 0.5))
-            ex = x - cx
-            ey = y - cy
-            d = math.sqrt(ex * ex + ey * ey)
             if not (0 <= cx < w and 0 <= cy < h):
                 if BOUND_EPS <= radius:  # off the map: the upper bound is 0
                     return False
                 continue
-            if grid[cy, cx] != 0 and d + BOUND_EPS <= radius:
-                return False  # in an obstacle square: the upper bound is d
+            ex = x - cx
+            ey = y - cy
+            if grid[cy, cx] != 0:  # in an obstacle square: the upper bound is d
+                if radius >= CELL_REACH or math.sqrt(ex * ex + ey * ey) + BOUND_EPS <= radius:
+                    return False
             c = clearance[cy, cx]
-            if c - d - reach < half and c + UB_SLACK + d + BOUND_EPS <= radius:
-                return False
+            if c - reach - half < CELL_REACH:  # else it passes, whatever d (< CELL_REACH)
+                d = math.sqrt(ex * ex + ey * ey)
+                if c - d - reach < half and c + UB_SLACK + d + BOUND_EPS <= radius:
+                    return False
     if border_dist(px, py, qx, qy, h, w) <= radius:
         return False  # the map's outside is within reach (exactly: least at an end point)
     piece = PIECE_RADII * radius + PIECE_MIN

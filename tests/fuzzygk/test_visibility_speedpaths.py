@@ -137,3 +137,53 @@ def test_marker_pairs_on_a_real_map_match_the_definition():
     assert clear > 300 and len(pts) - clear > 1000, clear
     pts, radii, d = _cases(rng, g, 1000, 100.0)
     _check(g, pts, radii)
+
+
+@numba.njit(cache=False)
+def _box_scan_free(grid, ax, ay, bx, by, r):
+    """segment_free_exact scanning every cell of the grown bounding box (no row bands)."""
+    h, w = grid.shape
+    if dk.border_dist(ax, ay, bx, by, h, w) <= r:
+        return False
+    x0 = max(int(math.floor(min(ax, bx) - r - 0.5)), 0)
+    x1 = min(int(math.ceil(max(ax, bx) + r + 0.5)), w - 1)
+    y0 = max(int(math.floor(min(ay, by) - r - 0.5)), 0)
+    y1 = min(int(math.ceil(max(ay, by) + r + 0.5)), h - 1)
+    for y in range(y0, y1 + 1):
+        for x in range(x0, x1 + 1):
+            if grid[y, x] == 0:
+                continue
+            if dk.point_seg_dist(float(x), float(y), ax, ay, bx, by) > r + dk.REACH_SLACK:
+                continue
+            if dk.seg_box_dist(ax, ay, bx, by, float(x), float(y)) <= r:
+                return False
+    return True
+
+
+@numba.njit(cache=False)
+def _band_differences(grid, pts, radii):
+    bad = 0
+    for k in range(pts.shape[0]):
+        a = dk.segment_free_exact(grid, pts[k, 0], pts[k, 1], pts[k, 2], pts[k, 3], radii[k])
+        bad += a != _box_scan_free(grid, pts[k, 0], pts[k, 1], pts[k, 2], pts[k, 3], radii[k])
+    return bad
+
+
+def test_row_bands_of_squares_clear_near_skip_only_far_cells():
+    """segment_free_exact (squares_clear_near's row bands) against the whole box, on steep,
+    shallow and nearly horizontal segments, on and off the quarter-cell lattice."""
+    rng = np.random.default_rng(5)
+    for trial in range(16):
+        h, w = rng.integers(10, 90, size=2)
+        g = (rng.random((h, w)) < [0.01, 0.05, 0.2, 0.5][trial % 4]).astype(np.uint8)
+        p = rng.uniform(-0.5, [w - 0.5, h - 0.5], size=(4000, 2))
+        q = p + rng.uniform(-50, 50, size=(4000, 2)) * rng.choice([1.0, 0.1], size=(4000, 1))
+        lattice = rng.random(4000) < 0.5
+        p[lattice] = np.round(p[lattice] * 4) / 4
+        q[lattice] = np.round(q[lattice] * 4) / 4
+        flat = rng.random(4000) < 0.3
+        q[flat, 1] = p[flat, 1] + rng.choice([0.0, 1e-9, 0.25, 1.0], size=flat.sum())
+        pts = np.ascontiguousarray(np.column_stack([p, q]))
+        radii = rng.choice([0.0, 0.5, 1.0, 2.0, 2.5, 5.0, 12.0], size=4000)
+        radii = np.maximum(radii + rng.choice([0.0, 1e-12, -1e-12, 0.1], size=4000), 0.0)
+        assert _band_differences(np.ascontiguousarray(g, dtype=np.uint8), pts, radii) == 0
