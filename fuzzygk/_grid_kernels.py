@@ -72,11 +72,11 @@ def boundary_points_kernel(grid):
     hit = np.zeros(wp, dtype=np.uint8)  # bytes w.. stay 0
     words = hit.view(np.uint64)
     wall = np.ones(w, dtype=np.uint8)  # the row outside the map: obstacles
-    hits = np.empty(4 * w, dtype=np.int64)  # flat indices, grown as needed (a row at most)
+    hits = np.empty(4 * wp, dtype=np.int64)  # flat indices, grown as needed
     k = 0
     for y in range(h):
-        if k + w > hits.shape[0]:
-            hits = _grown(hits, k, 2 * hits.shape[0] + w)
+        if k + wp > hits.shape[0]:  # a row writes at most wp (its words' 8 flags each)
+            hits = _grown(hits, k, 2 * hits.shape[0] + wp)
         row = grid[y]
         up = grid[y - 1] if y > 0 else wall
         down = grid[y + 1] if y < h - 1 else wall
