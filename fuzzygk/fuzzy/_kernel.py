@@ -131,30 +131,69 @@ def _aggregate(cuts, out_mf, out_used, aggregated):
     return fired
 
 
+@njit(inline="always")
+def _above(ya, y):
+    """Whether an output term's sample ``ya`` counts as above its cut level ``y``
+    (``find_memberships``: strictly above a cut of 0, else at or above it)."""
+    return ya > y if y == 0.0 else ya >= y
+
+
 @njit
-def _cut_crossings(cuts, out_x, out_mf, out_used, merged):
+def _next_crossing(out_mf, k, y, j, n_out):
+    """The first sample interval ``[j', j' + 1]`` with ``j' >= j`` in which term ``k``
+    crosses its cut level ``y`` (:func:`_above` differs at its ends), or ``n_out - 1``."""
+    row = out_mf[k]
+    prev = _above(row[j], y)
+    if y == 0.0:  # _above for each case, the test out of the loop
+        while j < n_out - 1:
+            cur = row[j + 1] > y
+            if cur != prev:
+                return j
+            j += 1
+    else:
+        while j < n_out - 1:
+            cur = row[j + 1] >= y
+            if cur != prev:
+                return j
+            j += 1
+    return n_out - 1
+
+
+@njit
+def _cut_crossings(cuts, out_x, out_mf, out_used, merged, following):
     """The output samples joined by the points where each used term crosses its cut
-    level (scikit-fuzzy's ``find_memberships``), into ``merged``; returns their count."""
+    level (scikit-fuzzy's ``find_memberships``), into ``merged``; returns their count.
+
+    Interval by interval, each sample then that interval's crossings in term order; the
+    crossings are found term by term along a term's row (``following[k]``: term k's next
+    crossing interval, a scratch of K floats), and the samples between them are copied
+    in runs: the same points in the same order as the interval-by-interval scan."""
     n_out = out_x.size
+    none = n_out - 1
+    for k in range(out_used.size):
+        following[k] = _next_crossing(out_mf, k, cuts[k], 0, n_out) if out_used[k] else none
     m = 0
-    for j in range(n_out - 1):
-        merged[m] = out_x[j]
-        m += 1
+    j = 0
+    while True:
+        jn = none  # the next interval with a crossing
         for k in range(out_used.size):
-            if not out_used[k]:
-                continue
-            y = cuts[k]
-            ya = out_mf[k, j]
-            yb = out_mf[k, j + 1]
-            if y == 0.0:
-                ca = ya > y
-                cb = yb > y
-            else:
-                ca = ya >= y
-                cb = yb >= y
-            if ca != cb:
-                merged[m] = out_x[j] + (y - ya) * (out_x[j + 1] - out_x[j]) / (yb - ya)
+            f = int(following[k])
+            if f < jn:
+                jn = f
+        for i in range(j, min(jn, n_out - 2) + 1):
+            merged[m] = out_x[i]
+            m += 1
+        if jn >= none:
+            break
+        for k in range(out_used.size):
+            if int(following[k]) == jn:
+                y = cuts[k]
+                ya = out_mf[k, jn]
+                yb = out_mf[k, jn + 1]
+                merged[m] = out_x[jn] + (y - ya) * (out_x[jn + 1] - out_x[jn]) / (yb - ya)
                 m += 1
+                following[k] = _next_crossing(out_mf, k, y, jn + 1, n_out)
+        j = jn + 1
     merged[m] = out_x[n_out - 1]
     return m + 1
 
@@ -255,7 +294,8 @@ def pack(c):
         A header of sizes, then grid_start, term_start, table_start, rule_terms
         (row-major), rule_negated, rule_size, rule_consequent, out_used.
     work_size : int
-        Length of the float64 scratch array: cuts (K) + merged points.
+        Length of the float64 scratch array: cuts (K), each term's next crossing (K),
+        merged points.
     """
     n_rules, width = c.rule_terms.shape
     k, n = c.out_mf.shape
@@ -285,7 +325,7 @@ def pack(c):
     fdata = np.concatenate(
         [c.grid, c.term_table, c.out_universe, c.out_mf.ravel(), c.out_slope.ravel()]
     ).astype(np.float64)
-    return fdata, idata, k + c.merged_capacity
+    return fdata, idata, 2 * k + c.merged_capacity
 
 
 @njit
@@ -305,8 +345,9 @@ def evaluate_packed(inputs, fdata, idata, memberships, strengths, aggregated, wo
         Every rule's firing strength (all 0 when an input is NaN).
     aggregated : (N,) float64, out
         The aggregated output set on the output universe samples.
-    work : (K + N + K * (N - 1),) float64, scratch
-        The cuts of the K output terms, then the merged output points.
+    work : (2 K + N + K * (N - 1),) float64, scratch
+        The cuts of the K output terms, their next crossings, then the merged output
+        points.
 
     Returns
     -------
@@ -349,7 +390,7 @@ def evaluate_packed(inputs, fdata, idata, memberships, strengths, aggregated, wo
     out_mf = fdata[q : q + k * n_out].reshape((k, n_out))
     q += k * n_out
     out_slope = fdata[q : q + k * (n_out - 1)].reshape((k, n_out - 1))
-    cuts, merged = work[:k], work[k:]
+    cuts, following, merged = work[:k], work[k : 2 * k], work[2 * k :]
     if _fuzzify(inputs, grid, grid_start, term_start, term_table, table_start, memberships):
         strengths[:] = 0.0
         aggregated[:] = 0.0
@@ -357,7 +398,7 @@ def evaluate_packed(inputs, fdata, idata, memberships, strengths, aggregated, wo
     _fire_rules(memberships, rule_terms, rule_negated, rule_size, rule_consequent, strengths, cuts)
     if not _aggregate(cuts, out_mf, out_used, aggregated):
         return 0.0, STATUS_NO_RULE_FIRED
-    m = _cut_crossings(cuts, out_x, out_mf, out_used, merged)
+    m = _cut_crossings(cuts, out_x, out_mf, out_used, merged, following)
     m = _sort_unique(merged, m)
     return _centroid(merged, m, cuts, out_x, out_mf, out_slope, out_used, aggregated), STATUS_OK
 
