@@ -86,6 +86,8 @@ LEN, HEAD, DIST, KEY = 0, 1, 2, 3
 SRC, DST, PRED, NEXT, CLOSED, LINK = 0, 1, 2, 3, 4, 5
 #: Closed states at a node that a popped state is compared with for dominance (at most).
 DOMINANCE_SCAN = 32
+#: ``LINK`` of a state not among its node's kept states.
+NOT_KEPT = -2
 #: A pair state (``UNKNOWN``, ``VISIBLE``, ``BLOCKED``) is ``vis[v, w] & STATE``; the search
 #: sets the bit ``SEEN`` where it read it (:func:`looked_up_visible_pairs`).
 STATE = 3
@@ -174,12 +176,12 @@ def _sort_block(blocks, v, nodes, togo, buckets, vis, stats):
     stats[2] += 1
     cnt = np.zeros(nb + 1, dtype=np.int64)
     bucket_of = np.empty(n, dtype=np.int64)
-    xv, yv, tv, tmax = nodes[v, 0], nodes[v, 1], togo[v], table.shape[0] - 1
+    xv, yv, tv, ftmax = nodes[v, 0], nodes[v, 1], togo[v], float(table.shape[0] - 1)
     for w in range(n):  # the detour's table entry: no branch, so the loop vectorises
         dx = nodes[w, 0] - xv
         dy = nodes[w, 1] - yv
         x = math.sqrt(dx * dx + dy * dy) + togo[w] - tv
-        bucket_of[w] = min(int(max(x, 0.0) / q), tmax)
+        bucket_of[w] = int(min(max(x, 0.0) / q, ftmax))  # an infinite bound: the last
     for w in range(n):
         if nodes[w, 0] == xv and nodes[w, 1] == yv:  # v itself, or a node at its position
             if w != v:  # never joined
@@ -251,6 +253,7 @@ def _build_bucket(order_b, a0, a1, v, fl, it, used, grid, clearance, nodes, vis,
         it[PRED, used] = -1
         it[NEXT, used] = 0
         it[CLOSED, used] = 0
+        it[LINK, used] = NOT_KEPT
         used += 1
     return used, xmin
 
@@ -310,11 +313,12 @@ def _dominated(e, fl, it, kept, r):
     for _ in range(DOMINANCE_SCAN):
         if k < 0:
             break
-        if fl[DIST, k] + turning_price(abs_difference(fl[HEAD, k], h), r) <= d:
+        if k != e and fl[DIST, k] + turning_price(abs_difference(fl[HEAD, k], h), r) <= d:
             return True
         k = it[LINK, k]
-    it[LINK, e] = kept[v]
-    kept[v] = e
+    if it[LINK, e] == NOT_KEPT:  # (closed again after it was reached for less: kept already)
+        it[LINK, e] = kept[v]
+        kept[v] = e
     return False
 
 
@@ -337,7 +341,9 @@ def _search(sight, cost, buckets, blocks, pool, stats, run, budget):
     hf, hi, at, key, kept = run
     e, start_next, pop_key = at[0], at[1], key[0]  # e = -1: the start
     spent = stats[1] + at[2] + budget  # segment tests plus passes, when the budget is spent
-    for _ in range(nodes.shape[0] ** 2 * (nb + 1) + 1 - at[2]):  # n * n states, nb conts.
+    reopen = lo[0] < 0.0  # an inconsistent bound: states may be reached again for less
+    passes = nodes.shape[0] ** 2 * (nb + 1) * (4 if reopen else 1) + 1  # n * n states, nb conts.
+    for _ in range(passes - at[2]):
         if stats[1] + at[2] >= spent:
             at[0], at[1], key[0] = e, start_next, pop_key
             return PAUSED, blocks, pool, (hf, hi, at, key, kept)
@@ -366,7 +372,7 @@ def _search(sight, cost, buckets, blocks, pool, stats, run, budget):
             for f in range(vstart[b, j], vstart[b, j] + vcnt[b, j]):
                 w = it[DST, f]
                 stats[4] += 1
-                if it[CLOSED, f] != 0 or w == u:
+                if w == u or (it[CLOSED, f] != 0 and not reopen):
                     continue
                 if u >= 0:
                     sv = np.int64(vis[u, w] & STATE)
@@ -383,6 +389,11 @@ def _search(sight, cost, buckets, blocks, pool, stats, run, budget):
                     d = move_cost(de, fl[LEN, f], hd, eh, r)
                 if d < fl[DIST, f]:
                     k = state_key(d, togo[w], aim[w], w == goal, hd, r)
+                    if k == np.inf:  # w cannot reach the goal (its bound is infinite)
+                        continue
+                    if it[CLOSED, f] != 0:  # reached again at less cost: open again
+                        it[CLOSED, f] = 0
+                        it[NEXT, f] = 0
                     fl[DIST, f] = d
                     fl[KEY, f] = k
                     it[PRED, f] = e
@@ -405,14 +416,17 @@ def _search(sight, cost, buckets, blocks, pool, stats, run, budget):
 
 
 @njit
-def lazy_guide_begin(nodes, goal, bucket, known):
+def lazy_guide_begin(nodes, goal, bucket, known, bound, slack):
     """The state of a lazy guide search over ``nodes`` toward node ``goal`` that has not
     started: ``(vis, stats, buckets, to_goal, blocks, pool, run)`` (the module
     docstring; ``run`` as :func:`_search` takes it, its heap empty). ``known`` is an
     (n, n) matrix of pair states of earlier searches over the same nodes but the first
     two (:class:`fuzzygk.memo.SearchMemo`): the search reads and extends it in place, its
     rows and columns 0 and 1 (start and goal) reset first; any other shape: a fresh
-    matrix. The search sets :data:`SEEN` in ``vis[v, w]`` where it read the state of
+    matrix. ``bound`` (n,), when given, is a lower bound on each node's guide length to the
+    goal in place of the straight line (:mod:`fuzzygk._geodesic_kernels`), consistent to
+    within ``slack`` (> 0: states reached again for less are opened again, detours start at
+    ``-slack``); an empty array: the straight line. The search sets :data:`SEEN` in ``vis[v, w]`` where it read the state of
     (v, w); :func:`looked_up_visible_pairs` clears it."""
     n = nodes.shape[0]
     if known.shape[0] == n and known.shape[1] == n:
@@ -425,11 +439,16 @@ def lazy_guide_begin(nodes, goal, bucket, known):
         vis = np.zeros((n, n), dtype=np.uint8)
     stats = np.zeros(8, dtype=np.int64)
     buckets = detour_buckets(nodes, bucket)
+    togo, aim, gi = goal_terms(nodes, goal)
+    if bound.shape[0] == n:
+        togo = bound.copy()
+        if slack > 0.0:
+            buckets[0][0] = -slack  # bucket 0 holds the detours below its top
     blocks = _new_blocks(n, buckets[0].shape[0] - 1)
     hf, hi = new_heap(16 * n)
     at = np.array([-1, 0, 0], dtype=np.int64)
     run = (hf, hi, at, np.full(1, -np.inf), np.full(n, -1, dtype=np.int64))
-    return vis, stats, buckets, goal_terms(nodes, goal), blocks, _new_pool(16 * n), run
+    return vis, stats, buckets, (togo, aim, gi), blocks, _new_pool(16 * n), run
 
 
 @njit
@@ -461,16 +480,18 @@ def lazy_guide_end(state, found, start, start_heading, r):
 
 @njit
 def lazy_guide_first(grid, clearance, nodes, radius, spacing, start, goal, start_heading, r,
-                     bucket, prune_checks, budget, known):  # fmt: skip
+                     bucket, prune_checks, budget, known, bound, slack):  # fmt: skip
     """A lazy guide search started (:func:`lazy_guide_begin`) and run for at most ``budget``
     passes and segment tests (:func:`lazy_guide_step`), in one call: a search that ends
     within it loads and runs one kernel. Returns ``(found, path, cost, length, turning,
     state)``: the path and costs of :func:`lazy_guide_end` unless ``found`` is
     :data:`PAUSED` (then empty and infinite: go on with ``state``)."""
-    state = lazy_guide_begin(nodes, goal, bucket, known)
+    state = lazy_guide_begin(nodes, goal, bucket, known, bound, slack)
     found = np.int64(-1)
     if start == goal:  # already there
         found = np.int64(-4)
+    elif state[3][0][start] == np.inf:  # its bound says no guide leaves the start
+        found = np.int64(-1)
     else:
         found, state = lazy_guide_step(
             grid, clearance, nodes, radius, spacing, start, start_heading, r, prune_checks,
@@ -530,7 +551,7 @@ def lazy_guide_kernel(
     """
     _, path, cost, length, turning, state = lazy_guide_first(
         grid, clearance, nodes, radius, spacing, start, goal, start_heading, r, bucket,
-        prune_checks, np.int64(1 << 62), np.zeros((0, 0), dtype=np.uint8),
+        prune_checks, np.int64(1 << 62), np.zeros((0, 0), dtype=np.uint8), np.empty(0), 0.0,
     )  # fmt: skip
     vis = state[0]
     for i in range(vis.shape[0]):

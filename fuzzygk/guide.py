@@ -73,6 +73,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from . import _geodesic_kernels as gk
 from . import _graph_kernels as gr
 from . import _lazy_kernels as lz
 from . import _pull_kernels as pk
@@ -108,6 +109,39 @@ GOAL_INDEX = 1
 SLICE_WORK = 1 << 15
 #: The pair states of a search that starts from nothing (:func:`_lazy_guide`).
 _NO_PAIRS = np.zeros((0, 0), dtype=np.uint8)
+#: No lower bound on the guide length but the straight line (:func:`_lazy_guide`).
+_NO_BOUND = np.empty(0, dtype=np.float64)
+
+
+def distance_bounds(grid, clearance, robot: Robot, nodes, memo=None) -> tuple[np.ndarray, float]:
+    """``(bound, slack)``: for each node a lower bound on the length of any guide from it
+    to the goal (node 1) for the disc of ``robot.width / 2`` that goes round the walls
+    (:mod:`fuzzygk._geodesic_kernels`: steps between open blocks of the map, at least the
+    straight line; inf where no open block joins the node to the goal), and ``slack``, by
+    how much it may fail to be consistent (the block side).
+
+    Parameters
+    ----------
+    grid, clearance : (H, W) arrays
+        The kernels' occupancy grid and its clearance map.
+    robot : Robot
+    nodes : (n, 2) float64
+        :func:`graph_nodes`: start (0), goal (1), markers.
+    memo : SearchMemo, optional
+        The map's memo: its open blocks for this footprint are reused (computed the first
+        time).
+    """
+    h, w = grid.shape
+    side = gk.block_side(h, w)
+    radius = 0.5 * robot.width
+
+    def compute():
+        return gk.open_blocks_kernel(grid, clearance, radius, side)
+
+    blocks = compute() if memo is None else memo.open_blocks(robot, compute)
+    goal = nodes[GOAL_INDEX]
+    hops = gk.block_hops_kernel(blocks, gk.point_blocks(goal[0], goal[1], side, h, w))
+    return gk.node_bounds_kernel(nodes, GOAL_INDEX, hops, side, h, w), float(side)
 #: Passes of :func:`pull_guide` over the guide points, and halvings of each point's move.
 PULL_PASSES = 4
 PULL_HALVINGS = 6
@@ -247,8 +281,9 @@ def lazy_guide(
 
 
 def _lazy_guide(
-    c, g, robot: Robot, nd, h, bucket: float = lz.DETOUR_BUCKET, give_up=None, known=None
-):
+    c, g, robot: Robot, nd, h, bucket: float = lz.DETOUR_BUCKET, give_up=None, known=None,
+    memo=None,
+):  # fmt: skip
     """:func:`lazy_guide` of checked arrays (the clearance map, the kernels' grid or a
     (0, 0) one, the nodes of :func:`graph_nodes`), a checked bucket and a start heading
     that is finite or None (free).
@@ -261,7 +296,10 @@ def _lazy_guide(
     True the search stops there, the goal not found. ``known``, when given, is the (n, n)
     pair-state matrix of earlier searches over the same markers (:mod:`fuzzygk.memo`),
     read and extended in place; the records and the guide are those of a search without
-    it, only ``pair_tests`` is smaller."""
+    it, only ``pair_tests`` is smaller. With the occupancy grid the search's lower bound on
+    the guide length still to go is :func:`distance_bounds` (its open blocks kept in
+    ``memo``, a :class:`fuzzygk.memo.SearchMemo`, when given); without it the straight
+    line."""
     h = math.nan if h is None else float(h)
     r = float(robot.min_turning_radius)
     s_pt, g_pt = nd[START_INDEX], nd[GOAL_INDEX]
@@ -271,7 +309,10 @@ def _lazy_guide(
         st = np.zeros(8, dtype=np.int64)
         guide = GuideSequence(nd[path].copy(), path, 0.0, 0.0, 0.0, found=True)
     else:
-        path, length, turning, state = _sliced_search(g, c, nd, robot, h, bucket, give_up, known)
+        bound, slack = distance_bounds(g, c, robot, nd, memo) if g.size else (_NO_BOUND, 0.0)
+        path, length, turning, state = _sliced_search(
+            g, c, nd, robot, h, bucket, give_up, known, bound, slack
+        )
         pairs = lz.looked_up_visible_pairs(state[0])
         st = state[1]
         guide = _guide_record(nd, path, length, turning)
@@ -297,7 +338,9 @@ def _interrupt_as_such():
         raise
 
 
-def _sliced_search(g, c, nd, robot: Robot, h: float, bucket: float, give_up, known=None):
+def _sliced_search(
+    g, c, nd, robot: Robot, h: float, bucket: float, give_up, known=None, bound=None, slack=0.0
+):
     """The lazy search run to its end in slices (:func:`_lazy_guide`): the first slice and
     the search's start in one kernel (:func:`fuzzygk._lazy_kernels.lazy_guide_first`), the
     next ones each in a call of its own. Returns ``(path, length, turning, state)``, the
@@ -307,6 +350,7 @@ def _sliced_search(g, c, nd, robot: Robot, h: float, bucket: float, give_up, kno
         found, path, _, length, turning, state = lz.lazy_guide_first(
             g, c, nd, radius, SAMPLE_SPACING, START_INDEX, GOAL_INDEX, h, r, bucket, True,
             SLICE_WORK, _NO_PAIRS if known is None else known,
+            _NO_BOUND if bound is None else bound, float(slack),
         )  # fmt: skip
     if found != lz.PAUSED:
         return path, length, turning, state

@@ -7,8 +7,9 @@ robot's width. Only the start and the goal, nodes 0 and 1 of the search graph
 (:func:`fuzzygk.guide.graph_nodes`), are new in each plan. So a :class:`SearchMemo`, kept
 with its :class:`fuzzygk.maps.GridMap` as the clearance map is
 (:attr:`fuzzygk.maps.GridMap.search_memo`), holds per map the boundary points and per
-footprint the markers and the answer of every pair test a guide search on that map has
-made (a lazily filled visibility matrix, as a PRM keeps its roadmap between queries). A
+footprint the markers, the answer of every pair test a guide search on that map has
+made (a lazily filled visibility matrix, as a PRM keeps its roadmap between queries) and
+the open blocks of the guide length bound (:mod:`fuzzygk._geodesic_kernels`). A
 later plan on the map starts from those answers and tests only the pairs no plan has
 tested yet: the same answers, so the same guide, the same records
 (:attr:`fuzzygk.records.SearchGraph.edges` are the pairs this search looked at and found
@@ -47,12 +48,13 @@ def footprint_key(robot: Robot) -> tuple[float, float]:
 class _Footprint:
     """The markers of one footprint and the pair states between the search graph's nodes."""
 
-    __slots__ = ("markers", "pairs")
+    __slots__ = ("markers", "pairs", "open_blocks")
 
     def __init__(self, markers: Markers):
         self.markers = markers
         n = int(markers.points.shape[0]) + 2
         self.pairs = np.zeros((n, n), dtype=np.uint8)
+        self.open_blocks: np.ndarray | None = None
 
 
 class SearchMemo:
@@ -95,6 +97,17 @@ class SearchMemo:
                 self._footprints.popitem(last=False)
         self._footprints.move_to_end(key)
         return entry
+
+    def open_blocks(self, robot: Robot, compute: Callable[[], np.ndarray]) -> np.ndarray:
+        """The open blocks of the guide length bound for ``robot``'s disc
+        (:mod:`fuzzygk._geodesic_kernels`), ``compute()`` the first time; only for a
+        footprint whose markers are kept (else computed and not kept)."""
+        entry = self._footprints.get(footprint_key(robot))
+        if entry is None:
+            return compute()
+        if entry.open_blocks is None:
+            entry.open_blocks = compute()
+        return entry.open_blocks
 
     @property
     def nbytes(self) -> int:

@@ -258,7 +258,7 @@ def _guide_lazily(g, c, robot, task: GuideTask, marker_points, clock, memo=None)
         return bool(why[0])
 
     known = None if memo is None else memo.pairs(robot, nodes.shape[0])
-    graph, guide, _ = _lazy_guide(c, g, robot, nodes, h, give_up=give_up, known=known)
+    graph, guide, _ = _lazy_guide(c, g, robot, nodes, h, give_up=give_up, known=known, memo=memo)
     if not guide.found and not why:  # ended in its first slice: why, when the test knows
         give_up()
     guide = _pull_guide(guide, c, g, robot, h, room)
@@ -308,5 +308,5 @@ def _replan_guide(g, c, robot: Robot, markers, task: GuideTask, memo=None) -> Gu
     :func:`_search_space`."""
     nodes = graph_nodes(task.start, task.goal, markers)
     known = None if memo is None else memo.pairs(robot, nodes.shape[0])
-    _, guide, _ = _lazy_guide(c, g, robot, nodes, task.start_heading, known=known)
+    _, guide, _ = _lazy_guide(c, g, robot, nodes, task.start_heading, known=known, memo=memo)
     return _pull_guide(guide, c, g, robot, task.start_heading, task.room)

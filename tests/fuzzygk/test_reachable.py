@@ -174,10 +174,13 @@ def test_the_search_stops_after_its_first_slice(monkeypatch):
     nodes = graph_nodes(start, (150.0, 30.0), markers(grid, ROBOT, clearance=c).points)
     _, sliced, stats = gd.lazy_guide(c, ROBOT, nodes, 0.0, grid=grid)
     assert sliced.found and len(calls) > 10
-    path, cost, length, turning, _, st = lz.lazy_guide_kernel(
+    bound, slack = gd.distance_bounds(kernel_grid(grid), c, ROBOT, nodes)
+    _, path, cost, length, turning, state = lz.lazy_guide_first(
         kernel_grid(grid), c, nodes, 2.0, SAMPLE_SPACING, 0, 1, 0.0,
-        float(ROBOT.min_turning_radius), lz.DETOUR_BUCKET, True,
+        float(ROBOT.min_turning_radius), lz.DETOUR_BUCKET, True, 1 << 62,
+        np.zeros((0, 0), dtype=np.uint8), bound, slack,
     )  # fmt: skip
+    st = state[1]
     assert np.array_equal(sliced.node_indices, path)
     assert (sliced.cost, sliced.length, sliced.turning_cost) == (cost, length, turning)
     assert stats["pair_tests"] == st[1] and stats["expanded"] == st[0]

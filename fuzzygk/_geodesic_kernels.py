@@ -1,0 +1,142 @@
+"""Numba kernels of a lower bound on the length of any guide from a node to the goal.
+
+Private: :func:`fuzzygk.guide.distance_bounds` checks the inputs; the tests compare with a
+plain breadth-first search (``tests/naive_guide.py``).
+
+The straight line to the goal bounds a guide's length from below, but on a maze or a city
+it is a poor bound, and the guide search (:mod:`fuzzygk._lazy_kernels`, eqs. 1-4) then
+looks at every node whose straight-line detour fits under the optimum. This bound goes
+round the walls. The map is cut into blocks of ``B x B`` cells; a block is **open** when
+one of its cells is open (:mod:`fuzzygk._reach_kernels`: some point of the cell's square may
+be farther than the disc's radius from every obstacle). ``hops[b]`` is the least number of
+steps between 8-neighbouring open blocks from block ``b`` to the goal's block.
+
+**Why it is a lower bound.** Every point of a guide segment is farther than the radius
+from every obstacle, so it lies in an open cell, in an open block. Walk along a guide of
+length ``l`` from a node to the goal and mark a point each time the walk has moved ``B``
+cells (less a hair) from the last mark in x or in y: two marked points are then less than
+``B`` apart in each coordinate, so their blocks are 8-neighbours (or the same), and there
+are at most ``l / B + 1`` steps. So ``hops <= l / B + 1``: ``B (hops - 1) <= l``. The node's
+bound is the larger of that and the straight-line distance; nodes whose block the search
+from the goal never reaches get ``inf`` (no guide joins them to the goal).
+
+**Not consistent, by at most B.** For nodes ``v, w`` that see each other the same walk
+along the segment gives ``bound(v) <= bound(w) + |v w| + B``: so the search keeps the
+optimum by reopening a state it reaches again at a lower cost, and by treating detours down
+to ``-B`` (:func:`fuzzygk._lazy_kernels.detour_buckets`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._numba import njit
+from ._reach_kernels import OPEN_SLACK
+
+#: Blocks of the bound's search at most (the block side grows with the map to keep it so).
+MAX_BLOCKS = 1 << 18
+#: A node within this of a square's edge counts as in the squares on both sides.
+EDGE = 1e-9
+
+
+def block_side(height: int, width: int) -> int:
+    """The block side ``B`` for a map: 1 up to :data:`MAX_BLOCKS` cells, else the least
+    ``B`` with at most that many blocks."""
+    cells = height * width
+    if cells <= MAX_BLOCKS:
+        return 1
+    b = math.isqrt(cells // MAX_BLOCKS)
+    while -(-height // b) * -(-width // b) > MAX_BLOCKS:
+        b += 1
+    return b
+
+
+@njit
+def open_blocks_kernel(grid, clearance, radius, side):
+    """(ceil(H / B), ceil(W / B)) uint8: 1 where some cell of the block is free with
+    ``clearance + OPEN_SLACK > radius``."""
+    h, w = grid.shape
+    hb = (h + side - 1) // side
+    wb = (w + side - 1) // side
+    out = np.zeros((hb, wb), dtype=np.uint8)
+    for y in range(h):
+        by = y // side
+        for x in range(w):
+            if grid[y, x] == 0 and clearance[y, x] + OPEN_SLACK > radius:
+                out[by, x // side] = 1
+    return out
+
+
+@njit
+def block_hops_kernel(blocks, sources):
+    """(hb, wb) int32: 8-connected steps through open blocks from the nearest of the
+    blocks ``sources`` (k, 2) int64 (x, y) that are open; -1 where none leads."""
+    hb, wb = blocks.shape
+    hops = np.full((hb, wb), -1, dtype=np.int32)
+    queue = np.empty(hb * wb, dtype=np.int64)
+    head, tail = 0, 0
+    for i in range(sources.shape[0]):
+        gx, gy = sources[i, 0], sources[i, 1]
+        if 0 <= gx < wb and 0 <= gy < hb and blocks[gy, gx] != 0 and hops[gy, gx] < 0:
+            hops[gy, gx] = 0
+            queue[tail] = gy * wb + gx
+            tail += 1
+    while head < tail:  # each open block enters the queue once: at most hb * wb passes
+        c = queue[head]
+        head += 1
+        y, x = c // wb, c % wb
+        d = hops[y, x] + 1
+        for dy in range(-1, 2):
+            yy = y + dy
+            if yy < 0 or yy >= hb:
+                continue
+            for dx in range(-1, 2):
+                xx = x + dx
+                if 0 <= xx < wb and blocks[yy, xx] != 0 and hops[yy, xx] < 0:
+                    hops[yy, xx] = d
+                    queue[tail] = yy * wb + xx
+                    tail += 1
+    return hops
+
+
+@njit
+def point_blocks(x, y, side, height, width):
+    """(4, 2) int64 (x, y): the blocks of the cells whose squares hold the point (the same
+    block repeated when it is in one square)."""
+    out = np.empty((4, 2), dtype=np.int64)
+    k = 0
+    for ex in (-EDGE, EDGE):
+        cx = min(max(int(math.floor(x + 0.5 + ex)), 0), width - 1)
+        for ey in (-EDGE, EDGE):
+            cy = min(max(int(math.floor(y + 0.5 + ey)), 0), height - 1)
+            out[k, 0] = cx // side
+            out[k, 1] = cy // side
+            k += 1
+    return out
+
+
+@njit
+def node_bounds_kernel(nodes, goal, hops, side, height, width):
+    """(n,) float64: each node's lower bound on a guide's length to node ``goal`` (the
+    module docstring): ``max(|v g|, B (hops - 1))``, ``hops`` the least of the blocks of
+    the cells whose squares hold the node; inf where that is -1."""
+    n = nodes.shape[0]
+    out = np.empty(n, dtype=np.float64)
+    gx, gy = nodes[goal, 0], nodes[goal, 1]
+    for v in range(n):
+        x, y = nodes[v, 0], nodes[v, 1]
+        k = -1  # the least over the cells whose squares hold the node (2 on an edge)
+        cells = point_blocks(x, y, side, height, width)
+        for i in range(4):
+            kk = hops[cells[i, 1], cells[i, 0]]
+            if kk >= 0 and (k < 0 or kk < k):
+                k = kk
+        straight = math.hypot(x - gx, y - gy)
+        if k < 0:
+            out[v] = np.inf
+        else:
+            out[v] = max(straight, side * (k - 1.0))
+    out[goal] = 0.0
+    return out
