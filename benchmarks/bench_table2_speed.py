@@ -11,8 +11,17 @@ MovingAI maps of Table 2 and the repository's five other MovingAI maps (at ``--s
 passages two robot widths). Both planners plan each scenario in turn, so they share the
 machine's load. Prints per map the scenarios, each planner's successes and median time per
 plan over all its runs, the ratio of the medians, and whether Fuzzy-GK's median is at most
-:data:`TARGET_RATIO` of Hybrid A*'s. ``--docs`` writes the table into block ``table2-speed``
-of ``docs/performance.md`` (``benchmarks._docs``).
+:data:`TARGET_RATIO` of Hybrid A*'s.
+
+A map keeps what the plans on it found (:mod:`fuzzygk.memo`: boundary points, markers, pair
+tests), so in that run every Fuzzy-GK plan after a map's first reuses some of it (and the
+least of the repeats, all of it). The **new map** column times Fuzzy-GK without it: each
+scenario planned ``--time-repeats`` times, each time on a copy of its map that no plan has
+seen but whose clearance map is the original's (a per-map distance transform every planner
+of the run shares), the least kept; its median over the scenarios.
+
+``--docs`` writes the table into block ``table2-speed`` of ``docs/performance.md``
+(``benchmarks._docs``).
 """
 
 from __future__ import annotations
@@ -92,7 +101,51 @@ def bench(name: str, extra: list[str], args) -> pl.DataFrame:
     return rows.with_columns(pl.lit(name).alias("map"))
 
 
-def table(rows: pl.DataFrame) -> tuple[list[str], list[list[object]]]:
+def scenarios_of(name: str, args) -> list:
+    """The scenarios ``fuzzygk bench`` plans for run ``name`` (the same choice)."""
+    import math
+
+    from fuzzygk.cli.bench import MOVINGAI_ROBOT
+    from fuzzygk.comparison.movingai import movingai_scenarios
+    from fuzzygk.comparison.scaling import scale_of
+    from fuzzygk.maps import load_map
+    from fuzzygk.robot import Robot
+    from fuzzygk.scenario import load_scenario
+
+    if name == "shipped":
+        return [load_scenario(REPO / "maps" / f"{m}.yaml") for m in SHIPPED]
+    path = REPO / "data" / "movingai" / f"{name}.map"
+    spec = dict(MOVINGAI_ROBOT)  # the CLI's MovingAI robot
+    robot = Robot(max_rotation=math.radians(spec.pop("max_rotation_deg")), **spec)
+    scale = scale_of(MOVINGAI.get(name, "auto"), load_map(path).grid, robot)
+    sel = movingai_scenarios(path, path.with_suffix(".scen"), scale=scale, robot=robot,
+                             count=args.count)  # fmt: skip
+    return sel.scenarios
+
+
+def new_map_medians(name: str, args) -> dict[str, float]:
+    """Map name -> median ms of Fuzzy-GK plans on maps no plan has seen (module
+    docstring)."""
+    from dataclasses import replace
+
+    from fuzzygk.planner import plan
+
+    per_map: dict[str, list[float]] = {}
+    for scn in scenarios_of(name, args):
+        best = float("inf")
+        for _ in range(args.time_repeats):
+            gmap = replace(scn.map)  # no memo, no clearance map ...
+            object.__setattr__(gmap, "_clearance", scn.map.clearance)  # ... but the map's
+            fresh = replace(scn, map=gmap)
+            t0 = time.perf_counter()
+            plan(fresh)
+            best = min(best, time.perf_counter() - t0)
+        key = scn.name if name == "shipped" else name
+        per_map.setdefault(key, []).append(1000 * best)
+    return {k: statistics.median(v) for k, v in per_map.items()}
+
+
+def table(rows: pl.DataFrame, new_map: dict[str, float]) -> tuple[list[str], list[list[object]]]:
     header = [
         "map",
         "scenarios",
@@ -102,6 +155,8 @@ def table(rows: pl.DataFrame) -> tuple[list[str], list[list[object]]]:
         "Hybrid A* median (ms)",
         "ratio",
         f"at most {TARGET_RATIO:g}",
+        "Fuzzy-GK on a new map (ms)",
+        "ratio, new map",
     ]
     body = []
     for (name,), part in rows.group_by(["map"], maintain_order=True):
@@ -125,6 +180,8 @@ def table(rows: pl.DataFrame) -> tuple[list[str], list[list[object]]]:
                 f"{ha[2]:.1f}",
                 f"{ratio:.2f}",
                 "yes" if ratio <= TARGET_RATIO else "**no**",
+                f"{new_map[name]:.1f}" if name in new_map else "–",
+                f"{new_map[name] / ha[2]:.2f}" if name in new_map else "–",
             ]
         )
     return header, body
@@ -136,7 +193,10 @@ def main(argv=None) -> int:
     start = _docs.load()
     parts = [bench(name, extra, args) for name, extra in runs(args)]
     rows = pl.concat(parts, how="diagonal_relaxed")
-    header, body = table(rows)
+    new_map = {}
+    for name, _ in runs(args):
+        new_map.update(new_map_medians(name, args))
+    header, body = table(rows, new_map)
     text = _docs.table(header, body)
     print(text)
     if args.docs:

@@ -426,8 +426,9 @@ def lazy_guide_begin(nodes, goal, bucket, known, bound, slack):
     matrix. ``bound`` (n,), when given, is a lower bound on each node's guide length to the
     goal in place of the straight line (:mod:`fuzzygk._geodesic_kernels`), consistent to
     within ``slack`` (> 0: states reached again for less are opened again, detours start at
-    ``-slack``); an empty array: the straight line. The search sets :data:`SEEN` in ``vis[v, w]`` where it read the state of
-    (v, w); :func:`looked_up_visible_pairs` clears it."""
+    ``-slack``); an empty array: the straight line. The search sets :data:`SEEN` in
+    ``vis[v, w]`` where it read the state of (v, w); :func:`looked_up_visible_pairs` clears
+    it."""
     n = nodes.shape[0]
     if known.shape[0] == n and known.shape[1] == n:
         vis = known

@@ -72,7 +72,10 @@ def test_the_block_side_keeps_the_blocks_few():
         assert b == 1 or -(-h // (b - 1)) * -(-w // (b - 1)) > gk.MAX_BLOCKS
 
 
-@pytest.mark.parametrize(("name", "scale", "entry"), [("Berlin_1_256", 2, 0), ("maze-128-128-2", 8, 0), ("den312d", 4, 2)])
+CASES = [("Berlin_1_256", 2, 0), ("maze-128-128-2", 8, 0), ("den312d", 4, 2)]
+
+
+@pytest.mark.parametrize(("name", "scale", "entry"), CASES)
 def test_the_bound_is_below_the_shortest_guide_and_nearly_consistent(name, scale, entry):
     sel = movingai_scenarios(
         MOVINGAI / f"{name}.map", MOVINGAI / f"{name}.scen", scale=scale, count=entry + 1
