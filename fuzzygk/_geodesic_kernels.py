@@ -39,6 +39,8 @@ from ._reach_kernels import OPEN_SLACK
 MAX_BLOCKS = 1 << 18
 #: A node within this of a square's edge counts as in the squares on both sides.
 EDGE = 1e-9
+#: Rounding guard of the clearance map's growth bound (a block decided by its middle cell).
+LIPSCHITZ_EPS = 1e-6
 
 
 def block_side(height: int, width: int) -> int:
@@ -56,16 +58,33 @@ def block_side(height: int, width: int) -> int:
 @njit
 def open_blocks_kernel(grid, clearance, radius, side):
     """(ceil(H / B), ceil(W / B)) uint8: 1 where some cell of the block is free with
-    ``clearance + OPEN_SLACK > radius``."""
+    ``clearance + OPEN_SLACK > radius``. A block is decided by its middle cell when it is
+    open, or when its clearance is so low that no cell of the block can be (the clearance
+    map grows by at most the distance between cell centres); only the others are scanned."""
     h, w = grid.shape
     hb = (h + side - 1) // side
     wb = (w + side - 1) // side
     out = np.zeros((hb, wb), dtype=np.uint8)
-    for y in range(h):
-        by = y // side
-        for x in range(w):
-            if grid[y, x] == 0 and clearance[y, x] + OPEN_SLACK > radius:
-                out[by, x // side] = 1
+    for by in range(hb):
+        y0, y1 = by * side, min(by * side + side, h)
+        my = (y0 + y1 - 1) // 2
+        for bx in range(wb):
+            x0, x1 = bx * side, min(bx * side + side, w)
+            mx = (x0 + x1 - 1) // 2
+            c = clearance[my, mx]
+            if grid[my, mx] == 0 and c + OPEN_SLACK > radius:
+                out[by, bx] = 1
+                continue
+            reach = math.hypot(max(mx - x0, x1 - 1 - mx), max(my - y0, y1 - 1 - my))
+            if c + reach + OPEN_SLACK + LIPSCHITZ_EPS <= radius:
+                continue  # no cell of the block is open
+            for y in range(y0, y1):
+                for x in range(x0, x1):
+                    if grid[y, x] == 0 and clearance[y, x] + OPEN_SLACK > radius:
+                        out[by, bx] = 1
+                        break
+                if out[by, bx]:
+                    break
     return out
 
 

@@ -142,6 +142,12 @@ def distance_bounds(grid, clearance, robot: Robot, nodes, memo=None) -> tuple[np
     goal = nodes[GOAL_INDEX]
     hops = gk.block_hops_kernel(blocks, gk.point_blocks(goal[0], goal[1], side, h, w))
     return gk.node_bounds_kernel(nodes, GOAL_INDEX, hops, side, h, w), float(side)
+
+
+#: ``give_up`` of :func:`_lazy_guide` is asked once the search has run this many slices
+#: without ending (the reach test it runs is a flood fill of the map: on 8192 x 8192 cells
+#: it costs more than most searches, which end within a few slices).
+REACH_SLICES = 4
 #: Passes of :func:`pull_guide` over the guide points, and halvings of each point's move.
 PULL_PASSES = 4
 PULL_HALVINGS = 6
@@ -292,8 +298,8 @@ def _lazy_guide(
     (:func:`fuzzygk._lazy_kernels.lazy_guide_first`, then
     :func:`~fuzzygk._lazy_kernels.lazy_guide_step`), so that Python sees Ctrl-C between
     them (numba's code does not); the answer does not depend on the slicing. ``give_up``,
-    when given, is called once if the first slice did not end the search: when it returns
-    True the search stops there, the goal not found. ``known``, when given, is the (n, n)
+    when given, is called once if :data:`REACH_SLICES` slices did not end the search: when it
+    returns True the search stops there, the goal not found. ``known``, when given, is the (n, n)
     pair-state matrix of earlier searches over the same markers (:mod:`fuzzygk.memo`),
     read and extended in place; the records and the guide are those of a search without
     it, only ``pair_tests`` is smaller. With the occupancy grid the search's lower bound on
@@ -354,13 +360,15 @@ def _sliced_search(
         )  # fmt: skip
     if found != lz.PAUSED:
         return path, length, turning, state
-    if give_up is not None and give_up():
-        return np.empty(0, dtype=np.int64), math.inf, math.inf, state
-    while found == lz.PAUSED:
+    for slices in range(1, 1 << 62):  # each slice does SLICE_WORK more: the search ends
+        if slices == REACH_SLICES and give_up is not None and give_up():
+            return np.empty(0, dtype=np.int64), math.inf, math.inf, state
         with _interrupt_as_such():
             found, state = lz.lazy_guide_step(
                 g, c, nd, radius, SAMPLE_SPACING, START_INDEX, h, r, True, state, SLICE_WORK
             )
+        if found != lz.PAUSED:
+            break
     path, _, length, turning = lz.lazy_guide_end(state, found, START_INDEX, h, r)
     return path, length, turning, state
 

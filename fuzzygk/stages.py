@@ -242,16 +242,16 @@ def _guide_on_full_graph(g, c, robot, task: GuideTask, marker_points, clock):
 
 def _guide_lazily(g, c, robot, task: GuideTask, marker_points, clock, memo=None):
     """graph: only the node array; guide: the lazy search, segment tests included, and the
-    pull. A search that its first slice does not end runs the reach test, and stops when it
-    fails: on a large map its cost (a flood fill) is paid by long searches only; a search
-    that fails in its first slice runs it after, for the reason. Returns (graph, guide, why
-    the goal is unreachable or "")."""
+    pull. A search that its first :data:`fuzzygk.guide.REACH_SLICES` slices do not end runs
+    the reach test, and stops when it fails: on a large map its cost (a flood fill) is paid
+    by long searches only; a search that fails before runs it after, for the reason.
+    Returns (graph, guide, why the goal is unreachable or "")."""
     s, q, h, room = task
     t0 = time.perf_counter()
     nodes = graph_nodes(s, q, marker_points)
     t_nodes = time.perf_counter() - t0
     t0 = time.perf_counter()
-    why = []  # the reach test runs only when the search's first slice does not end it
+    why = []  # the reach test runs only when the search's first slices do not end it
 
     def give_up() -> bool:
         why.append(_unreachable(g, c, robot, task))
@@ -259,7 +259,7 @@ def _guide_lazily(g, c, robot, task: GuideTask, marker_points, clock, memo=None)
 
     known = None if memo is None else memo.pairs(robot, nodes.shape[0])
     graph, guide, _ = _lazy_guide(c, g, robot, nodes, h, give_up=give_up, known=known, memo=memo)
-    if not guide.found and not why:  # ended in its first slice: why, when the test knows
+    if not guide.found and not why:  # ended in its first slices: why, when the test knows
         give_up()
     guide = _pull_guide(guide, c, g, robot, h, room)
     t_search = time.perf_counter() - t0

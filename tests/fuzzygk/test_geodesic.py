@@ -64,6 +64,17 @@ def test_the_kernels_are_a_plain_breadth_first_search(seed):
         assert np.array_equal(gk.block_hops_kernel(blocks, sources), plain_hops(blocks, sources))
 
 
+def test_open_blocks_of_a_real_map_with_wide_blocks():
+    from fuzzygk.maps import load_map
+
+    gmap = load_map(MOVINGAI / "den312d.map", upscale=4)
+    g, c = kernel_grid(gmap.grid), gmap.clearance
+    for side, radius in ((8, 2.0), (16, 5.0), (33, 1.0)):
+        got = gk.open_blocks_kernel(g, c, radius, side).astype(bool)
+        assert np.array_equal(got, plain_open_blocks(g, c, radius, side))
+        assert 0 < got.mean() < 1
+
+
 def test_the_block_side_keeps_the_blocks_few():
     assert gk.block_side(512, 512) == 1
     for h, w in ((2048, 2048), (8192, 8192), (3000, 1313), (100_000, 7)):
