@@ -353,16 +353,22 @@ def governor(stop, robot, pose, v_next, turn_prop, n_turns, move=False, keep=Non
     else:
         speeds = [v_next] + [s for s in np.linspace(v_next, v_lo, 3)[1:] if s < v_next - 1e-9]
     fallback = {}
+    both = getattr(stop, "step_level", None)  # the sweep and the stop check in one call
     for s in speeds:
         lim = robot.turn_limit(s)
         t0 = min(max(turn_prop, -lim), lim)
         for t in sorted(
             np.linspace(-lim, lim, 2 * n_turns + 1).tolist(), key=lambda t: (abs(t - t0), t)
         ):
-            if not step_clear(stop.footprint, x, y, a, t, s):
-                continue
-            x1, y1, a1 = advance(x, y, a, t, s)
-            level = stop.level(x1, y1, a1, s, t)
+            x1, y1, a1 = advance(x, y, a, t, s)  # the pose step_clear() sweeps to
+            if both is not None:
+                level = both(x, y, a, x1, y1, a1, s, t)
+                if level < 0:
+                    continue
+            else:
+                if not step_clear(stop.footprint, x, y, a, t, s):
+                    continue
+                level = stop.level(x1, y1, a1, s, t)
             if level == 2 and keep is not None and not keep(x1, y1):
                 level = 1.75  # safe, but it leaves the guide: only if no step keeps it
             if level == 2 and not (move and s <= 0.0 and t == 0.0):
