@@ -70,7 +70,8 @@ def collect(name: str) -> list[dict]:
         *_, vis, _ = lz.lazy_guide_kernel(
             grid, clearance, nodes, radius, vk.SAMPLE_SPACING, 0, 1, h, r, lz.DETOUR_BUCKET, True
         )
-        a, b = np.nonzero(np.triu(vis != 0, 1))
+        state = vis & getattr(lz, "STATE", 0xFF)  # the pair state, without any flag bits
+        a, b = np.nonzero(np.triu(state != 0, 1))
         keep = (nodes[a] != nodes[b]).any(axis=1)  # same position: marked, never tested
         a, b = a[keep], b[keep]
         out.append(
@@ -81,7 +82,7 @@ def collect(name: str) -> list[dict]:
                 "radius": radius,
                 "a": a.astype(np.int64),
                 "b": b.astype(np.int64),
-                "visible": vis[a, b] == vk.VISIBLE,
+                "visible": state[a, b] == vk.VISIBLE,
             }
         )
     return out
@@ -160,7 +161,7 @@ def guide_times(repeat: int) -> None:
     total = 0.0
     for scn in _scenarios("berlin"):
         plan(scn)
-        t = statistics.median(plan(scn).stage_seconds["guide"] for _ in range(repeat))
+        t = statistics.median(plan(scn).summary.stage_seconds["guide"] for _ in range(repeat))
         total += t
         print(f"guide {scn.name:28s} {1e3 * t:8.2f} ms", flush=True)
     print(f"guide sum of medians {1e3 * total:8.2f} ms")
