@@ -13,17 +13,18 @@ whose start and goal fit the robot at 512 and lie in one 8-connected piece of fr
 space for it, the farthest apart; a cell (x, y) becomes ``(x * s + (s - 1) / 2, ...)``
 (the centre of its block), as in :mod:`fuzzygk.comparison.movingai`.
 
-Each size runs in a child process of its own (so that its peak memory is its own): one
-plan to warm up (numba's cache compiles the kernels once), then ``--repeat`` rounds (1 from
-4096 up) of two warm plans: one on a copy of the map (**new map**: a map no plan has seen,
-its clearance map computed in the plan's clearance stage), one on the scenario's map
-(**plan**: its clearance map, :attr:`fuzzygk.maps.GridMap.clearance`, computed once per map
-when the scenario was checked, is reused, as every later plan on a map does). Printed: the
-medians of each stage (``PlanSummary.stage_seconds``; clearance: of the new-map plans, the
-rest of the others) and of both totals, the peak of Python-tracked memory during one plan of
-each kind (``tracemalloc``, numpy arrays included; arrays numba allocates are not), the
-child's peak resident set (``ru_maxrss``, the map, the scenario and everything), and "ok"
-when both plans reached the goal with the same step table.
+Each size runs in a child process of its own (so that its peak memory is its own): one plan
+to warm up (numba's cache compiles the kernels once), then ``--repeat`` rounds (1 from 4096
+up) of two warm plans: one on a copy of the map (**new map**: a map no plan has seen, its
+clearance map computed in the plan's clearance stage), one on the scenario's map (**plan**:
+its clearance map, :attr:`fuzzygk.maps.GridMap.clearance`, computed once per map when the
+scenario was checked, is reused, as every later plan on a map does, with what the map keeps
+from the plans before, :mod:`fuzzygk.memo`). Printed: the medians of each stage of the new-
+map plans (``PlanSummary.stage_seconds``: each stage does its whole work), of the guide
+stage of the others (**guide, map seen**), and of both totals, the peak of Python-tracked
+memory during one plan of each kind (``tracemalloc``, numpy arrays included; arrays numba
+allocates are not), the child's peak resident set (``ru_maxrss``, the map, the scenario and
+everything), and "ok" when both plans reached the goal with the same step table.
 
 Times are CPU seconds of the child (``time.process_time``; the planner's stage clocks are
 pointed at it), steadier than wall time when other processes share the cores and equal to it
@@ -125,18 +126,18 @@ def _child(size: int, repeat: int, wall: bool) -> None:
         res = plan(s, recorder=NULL_RECORDER)
         peaks.append(tracemalloc.get_traced_memory()[1])
         tracemalloc.stop()
-    stages = {k: [] for k in (*STAGE_NAMES, "total", "new_map")}
+    stages = {k: [] for k in (*STAGE_NAMES, "guide_seen", "total", "new_map")}
     for _ in range(repeat):
         fresh = new_map()
         t0 = time.perf_counter()
         first = plan(fresh, recorder=NULL_RECORDER)
         stages["new_map"].append(time.perf_counter() - t0)
-        stages["clearance"].append(first.summary.stage_seconds["clearance"])
+        for k in STAGE_NAMES:
+            stages[k].append(first.summary.stage_seconds.get(k, 0.0))
         t0 = time.perf_counter()
         res = plan(scn, recorder=NULL_RECORDER)
         stages["total"].append(time.perf_counter() - t0)
-        for k in STAGE_NAMES[1:]:
-            stages[k].append(res.summary.stage_seconds.get(k, 0.0))
+        stages["guide_seen"].append(res.summary.stage_seconds.get("guide", 0.0))
     out = {k: statistics.median(v) for k, v in stages.items()}
     out.update(
         scenario=t_scn,
@@ -199,7 +200,7 @@ def _diagnose(size: int) -> None:
 
 
 def _row(size: int, d: dict) -> str:
-    ms = " ".join(f"{1e3 * d[k]:9.1f}" for k in (*STAGE_NAMES, "total", "new_map"))
+    ms = " ".join(f"{1e3 * d[k]:9.1f}" for k in (*STAGE_NAMES, "guide_seen", "total", "new_map"))
     mb = f"{d['peak_traced'] / 2**20:6.0f} {d['peak_new_map'] / 2**20:6.0f}"
     ok = "ok" if d["success"] and d["same"] else "FAIL"
     return f"{size:5d} {ms} {mb} {d['maxrss'] / 2**20:6.0f} {d['nodes']:6d} {d['steps']:5d} {ok}"
@@ -213,12 +214,13 @@ def docs_table(results: dict[int, dict]) -> str:
 
     rows = []
     for size, d in results.items():
-        stages = [ms(d[k]) for k in STAGE_NAMES if k != "graph"]
+        stages = [ms(d[k]) for k in STAGE_NAMES if k != "graph"] + [ms(d["guide_seen"])]
         mb = f"{d['peak_traced'] / 2**20:.0f} / {d['peak_new_map'] / 2**20:.0f} MB"
         ok = "yes" if d["success"] and d["same"] else "NO"
         rss = f"{d['maxrss'] / 2**20:.0f} MB"
         rows.append([size, *stages, ms(d["total"]), ms(d["new_map"]), mb, rss, ok])
-    head = ["size", "clearance", "boundary points", "markers", "guide", "follow", "plan"]
+    head = ["size", "clearance", "boundary points", "markers", "guide", "follow"]
+    head += ["guide, map seen", "plan"]
     head += ["new map", "traced peak: plan / new map", "resident", "goal reached, same steps"]
     return _docs.table(head, rows)
 
@@ -239,7 +241,7 @@ def main() -> None:
     if args.child:
         return _child(args.child, args.repeat, args.wall)
     start, results = _docs.load(), {}
-    head = " ".join(f"{k[:9]:>9}" for k in (*STAGE_NAMES, "plan", "new map"))
+    head = " ".join(f"{k[:9]:>9}" for k in (*STAGE_NAMES, "guide seen", "plan", "new map"))
     clock = "wall" if args.wall else "cpu"
     print(f"ms {clock}, medians; traced MB of a plan on the map, on a new map; peak RSS MB")
     print(f" size {head} traced    new    rss  nodes steps")
