@@ -36,7 +36,7 @@ from ._numba import njit
 from ._reach_kernels import OPEN_SLACK
 
 #: Blocks of the bound's search at most (the block side grows with the map to keep it so).
-MAX_BLOCKS = 1 << 18
+MAX_BLOCKS = 1 << 16
 #: A node within this of a square's edge counts as in the squares on both sides.
 EDGE = 1e-9
 #: Rounding guard of the clearance map's growth bound (a block decided by its middle cell).
@@ -159,3 +159,102 @@ def node_bounds_kernel(nodes, goal, hops, side, height, width):
             out[v] = max(straight, side * (k - 1.0))
     out[goal] = 0.0
     return out
+
+
+#: Blocks of the landmarks' hop fields at most (:func:`landmark_side`).
+LANDMARK_BLOCKS = 1 << 14
+#: Hop fields from landmarks of the map, besides the goal's (:func:`landmark_fields`).
+LANDMARKS = 4
+#: A node's hops when they prove nothing: any pair passes (:func:`node_marks_kernel`).
+UNSURE_LO, UNSURE_HI = -(1 << 40), 1 << 40
+
+
+def landmark_side(height: int, width: int) -> int:
+    """The block side of the landmarks' fields: at most :data:`LANDMARK_BLOCKS` blocks."""
+    b = 1
+    while -(-height // b) * -(-width // b) > LANDMARK_BLOCKS:
+        b += 1
+    return b
+
+
+@njit
+def landmark_fields(blocks, count):
+    """(count, hb, wb) int32 hop fields (:func:`block_hops_kernel`) from ``count`` open
+    blocks spread over the map: the first the one farthest in hops from the first open block
+    in row order, each next the open block farthest from those before (farthest-point
+    sampling), so that walls between two nodes show in one of them. Fewer fields (down to
+    none) when the map has fewer open blocks reachable that way."""
+    hb, wb = blocks.shape
+    fields = np.full((count, hb, wb), -1, dtype=np.int32)
+    first = -1
+    for c in range(hb * wb):
+        if blocks[c // wb, c % wb] != 0:
+            first = c
+            break
+    if first < 0:
+        return fields[:0]
+    src = np.empty((1, 2), dtype=np.int64)
+    src[0, 0], src[0, 1] = first % wb, first // wb
+    near = block_hops_kernel(blocks, src)  # only to pick the first landmark
+    nearest = np.full((hb, wb), -1, dtype=np.int64)  # hops to the nearest landmark so far
+    for k in range(count):
+        best, at = -1, -1
+        for y in range(hb):
+            for x in range(wb):
+                d = near[y, x] if k == 0 else nearest[y, x]
+                if d > best:
+                    best, at = d, y * wb + x
+        if best <= 0:
+            return fields[:k]
+        src[0, 0], src[0, 1] = at % wb, at // wb
+        fields[k] = block_hops_kernel(blocks, src)
+        for y in range(hb):
+            for x in range(wb):
+                f = fields[k, y, x]
+                if f >= 0 and (nearest[y, x] < 0 or f < nearest[y, x]):
+                    nearest[y, x] = f
+    return fields
+
+
+@njit
+def node_marks_kernel(nodes, fields, blocks, side, height, width):
+    """``(lo, hi)`` (n, F) int64: per node and field the least and most hops of the open
+    blocks that may hold the node (those of the cells whose squares hold it); when one of
+    them is open but not reached, :data:`UNSURE_LO` and :data:`UNSURE_HI` (they prove
+    nothing)."""
+    n = nodes.shape[0]
+    nf = fields.shape[0]
+    lo = np.empty((n, nf), dtype=np.int64)
+    hi = np.empty((n, nf), dtype=np.int64)
+    for v in range(n):
+        cells = point_blocks(nodes[v, 0], nodes[v, 1], side, height, width)
+        for f in range(nf):
+            a, b = UNSURE_HI, UNSURE_LO
+            for i in range(4):
+                x, y = cells[i, 0], cells[i, 1]
+                if blocks[y, x] == 0:
+                    continue  # not open: not the node's block
+                k = fields[f, y, x]
+                if k < 0:
+                    a, b = UNSURE_LO, UNSURE_HI
+                    break
+                a, b = min(a, k), max(b, k)
+            if a > b:  # no open block holds it (not a valid node): prove nothing
+                a, b = UNSURE_LO, UNSURE_HI
+            lo[v, f], hi[v, f] = a, b
+    return lo, hi
+
+
+@njit(inline="always")
+def apart(marks, v, w, dx, dy):
+    """Whether the hop fields prove that no segment from node v to node w, displaced by
+    (dx, dy), stays in open blocks: for some field, v's least hops exceed w's most by more
+    than the ``floor(max(|dx|, |dy|) / side) + 1`` steps such a segment can take (marks
+    every ``side`` cells of it land in neighbouring blocks), or the other way round.
+    ``marks`` is ``(lo, hi, side)`` of :func:`node_marks_kernel` (no fields: never)."""
+    lo, hi, side = marks
+    steps = np.int64(math.floor(max(abs(dx), abs(dy)) / side)) + 1
+    for f in range(lo.shape[1]):
+        if lo[v, f] > hi[w, f] + steps or lo[w, f] > hi[v, f] + steps:
+            return True
+    return False

@@ -57,6 +57,7 @@ import math
 
 import numpy as np
 
+from ._geodesic_kernels import apart
 from ._graph_kernels import (
     first_turning_price,
     goal_terms,
@@ -224,9 +225,25 @@ def _grown_pool(pool, need):
     return (f2, i2, count)
 
 
+@njit(inline="always")
+def _decide(grid, clearance, nodes, vis, radius, spacing, a, b, mlo, mhi, mside, stats):
+    """The state of the pair (a, b), cached both ways in ``vis``: blocked without a segment
+    test where the landmarks' hop fields prove it (:func:`fuzzygk._geodesic_kernels.apart`,
+    counted in ``stats[8]``), else :func:`decide_pair` (counted in ``stats[1]``)."""
+    dx = nodes[b, 0] - nodes[a, 0]
+    dy = nodes[b, 1] - nodes[a, 1]
+    if apart((mlo, mhi, mside), a, b, dx, dy):
+        stats[8] += 1
+        vis[a, b] = BLOCKED
+        vis[b, a] = BLOCKED
+        return np.int64(BLOCKED)
+    stats[1] += 1
+    return np.int64(decide_pair(grid, clearance, nodes, vis, radius, spacing, a, b))
+
+
 @njit
 def _build_bucket(order_b, a0, a1, v, fl, it, used, grid, clearance, nodes, vis, radius,
-                  spacing, togo, stats):  # fmt: skip
+                  spacing, togo, stats, mlo, mhi, mside):  # fmt: skip
     """Add the states (v -> w) for the visible nodes ``w = order_b[a0:a1]`` (a bucket of
     v's block) to the pool from ``used`` on (there is room); returns the new ``used`` and
     the least detour of those w. The arrays come one by one (a tuple of arrays costs
@@ -236,8 +253,7 @@ def _build_bucket(order_b, a0, a1, v, fl, it, used, grid, clearance, nodes, vis,
         w = np.int64(order_b[a])
         s = np.int64(vis[v, w] & STATE)
         if s == UNKNOWN:
-            stats[1] += 1
-            s = decide_pair(grid, clearance, nodes, vis, radius, spacing, v, w)
+            s = _decide(grid, clearance, nodes, vis, radius, spacing, v, w, mlo, mhi, mside, stats)
         vis[v, w] = np.uint8(s | SEEN)
         if s != VISIBLE:
             continue
@@ -262,7 +278,8 @@ def _build_bucket(order_b, a0, a1, v, fl, it, used, grid, clearance, nodes, vis,
 def _build_buckets(blocks, b, v, j, pool, sight, togo, lo, stats):
     """Add v's visible states of its block ``b``'s buckets not yet built, to ``j``, to the
     pool (:func:`_build_bucket`, the pool grown as needed); returns the pool."""
-    grid, clearance, nodes, vis, radius, spacing, _ = sight
+    grid, clearance, nodes, vis, radius, spacing, _, marks = sight
+    mlo, mhi, mside = marks
     _, order, bptr, vstart, vcnt, vmin, built, _ = blocks
     for jj in range(built[b], j + 1):
         a0, a1 = bptr[b, jj], bptr[b, jj + 1]
@@ -271,7 +288,7 @@ def _build_buckets(blocks, b, v, j, pool, sight, togo, lo, stats):
         fl, it, count = pool
         used, xmin = _build_bucket(
             order[b], a0, a1, v, fl, it, count[0], grid, clearance, nodes, vis, radius,
-            spacing, togo, stats,
+            spacing, togo, stats, mlo, mhi, mside,
         )  # fmt: skip
         vstart[b, jj], vcnt[b, jj], count[0] = count[0], used - count[0], used
         vmin[b, jj] = max(xmin, lo[jj])
@@ -333,7 +350,8 @@ def _search(sight, cost, buckets, blocks, pool, stats, run, budget):
     The relaxation stays inline: numba counts a reference per array at each call of a helper
     taking arrays, and a relaxation helper made the search 25 % slower on maps/env2; building
     the buckets (:func:`_build_buckets`) and popping (:func:`_pop_next`) happen once a pass."""
-    grid, clearance, nodes, vis, radius, spacing, prune_checks = sight
+    grid, clearance, nodes, vis, radius, spacing, prune_checks, marks = sight
+    mlo, mhi, mside = marks
     (togo, aim, goal), r, start, start_heading = cost
     lo = buckets[0]
     nb = lo.shape[0] - 1
@@ -377,8 +395,10 @@ def _search(sight, cost, buckets, blocks, pool, stats, run, budget):
                 if u >= 0:
                     sv = np.int64(vis[u, w] & STATE)
                     if sv == UNKNOWN and prune_checks:
-                        stats[1] += 1
-                        sv = decide_pair(grid, clearance, nodes, vis, radius, spacing, u, w)
+                        sv = _decide(
+                            grid, clearance, nodes, vis, radius, spacing, u, w, mlo, mhi, mside,
+                            stats,
+                        )  # fmt: skip
                     vis[u, w] = np.uint8(sv | SEEN)
                     if sv == VISIBLE:
                         continue  # the shortcut u -> w
@@ -416,7 +436,7 @@ def _search(sight, cost, buckets, blocks, pool, stats, run, budget):
 
 
 @njit
-def lazy_guide_begin(nodes, goal, bucket, known, bound, slack):
+def lazy_guide_begin(nodes, goal, bucket, known, bound, slack, marks):
     """The state of a lazy guide search over ``nodes`` toward node ``goal`` that has not
     started: ``(vis, stats, buckets, to_goal, blocks, pool, run)`` (the module
     docstring; ``run`` as :func:`_search` takes it, its heap empty). ``known`` is an
@@ -426,7 +446,9 @@ def lazy_guide_begin(nodes, goal, bucket, known, bound, slack):
     matrix. ``bound`` (n,), when given, is a lower bound on each node's guide length to the
     goal in place of the straight line (:mod:`fuzzygk._geodesic_kernels`), consistent to
     within ``slack`` (> 0: states reached again for less are opened again, detours start at
-    ``-slack``); an empty array: the straight line. The search sets :data:`SEEN` in
+    ``-slack``); an empty array: the straight line. ``marks`` = ``(lo, hi, side)`` of
+    :func:`fuzzygk._geodesic_kernels.node_marks_kernel` (hop fields with no columns: none)
+    proves pairs blocked without a segment test. The search sets :data:`SEEN` in
     ``vis[v, w]`` where it read the state of (v, w); :func:`looked_up_visible_pairs` clears
     it."""
     n = nodes.shape[0]
@@ -438,7 +460,7 @@ def lazy_guide_begin(nodes, goal, bucket, known, bound, slack):
                 vis[k, a] = UNKNOWN
     else:
         vis = np.zeros((n, n), dtype=np.uint8)
-    stats = np.zeros(8, dtype=np.int64)
+    stats = np.zeros(9, dtype=np.int64)
     buckets = detour_buckets(nodes, bucket)
     togo, aim, gi = goal_terms(nodes, goal)
     if bound.shape[0] == n:
@@ -449,7 +471,7 @@ def lazy_guide_begin(nodes, goal, bucket, known, bound, slack):
     hf, hi = new_heap(16 * n)
     at = np.array([-1, 0, 0], dtype=np.int64)
     run = (hf, hi, at, np.full(1, -np.inf), np.full(n, -1, dtype=np.int64))
-    return vis, stats, buckets, (togo, aim, gi), blocks, _new_pool(16 * n), run
+    return vis, stats, buckets, (togo, aim, gi), blocks, _new_pool(16 * n), run, marks
 
 
 @njit
@@ -458,11 +480,11 @@ def lazy_guide_step(grid, clearance, nodes, radius, spacing, start, start_headin
     """Go on with the search ``state`` (:func:`lazy_guide_begin`) for at most ``budget``
     passes and segment tests. Returns ``(found, state)``: ``found`` the state into the goal,
     -1 when the goal is unreachable, :data:`PAUSED` when the search is not done."""
-    vis, stats, buckets, to_goal, blocks, pool, run = state
-    sight = (grid, clearance, nodes, vis, radius, spacing, prune_checks)
+    vis, stats, buckets, to_goal, blocks, pool, run, marks = state
+    sight = (grid, clearance, nodes, vis, radius, spacing, prune_checks, marks)
     cost = (to_goal, r, start, start_heading)
     found, blocks, pool, run = _search(sight, cost, buckets, blocks, pool, stats, run, budget)
-    return found, (vis, stats, buckets, to_goal, blocks, pool, run)
+    return found, (vis, stats, buckets, to_goal, blocks, pool, run, marks)
 
 
 @njit
@@ -481,13 +503,13 @@ def lazy_guide_end(state, found, start, start_heading, r):
 
 @njit
 def lazy_guide_first(grid, clearance, nodes, radius, spacing, start, goal, start_heading, r,
-                     bucket, prune_checks, budget, known, bound, slack):  # fmt: skip
+                     bucket, prune_checks, budget, known, bound, slack, marks):  # fmt: skip
     """A lazy guide search started (:func:`lazy_guide_begin`) and run for at most ``budget``
     passes and segment tests (:func:`lazy_guide_step`), in one call: a search that ends
     within it loads and runs one kernel. Returns ``(found, path, cost, length, turning,
     state)``: the path and costs of :func:`lazy_guide_end` unless ``found`` is
     :data:`PAUSED` (then empty and infinite: go on with ``state``)."""
-    state = lazy_guide_begin(nodes, goal, bucket, known, bound, slack)
+    state = lazy_guide_begin(nodes, goal, bucket, known, bound, slack, marks)
     found = np.int64(-1)
     if start == goal:  # already there
         found = np.int64(-4)
@@ -533,6 +555,12 @@ def looked_up_visible_pairs(vis):
 
 
 @njit
+def no_marks(n):
+    """Hop-field marks that prove nothing (no fields), for ``n`` nodes."""
+    return (np.zeros((n, 0), dtype=np.int64), np.zeros((n, 0), dtype=np.int64), 1.0)
+
+
+@njit
 def lazy_guide_kernel(
     grid, clearance, nodes, radius, spacing, start, goal, start_heading, r, bucket, prune_checks
 ):
@@ -545,14 +573,16 @@ def lazy_guide_kernel(
     path : (G,) int64 node indices, empty when the goal is unreachable
     cost, length, turning : float
     vis : (n, n) uint8, ``VISIBLE`` / ``BLOCKED`` for every tested pair, else ``UNKNOWN``
-    stats : (8,) int64
+    stats : (9,) int64
         states expanded, pairs tested with :func:`segment_clear_kernel`, nodes that have
         been current, continuations pushed, relaxations, states pushed, stale heap entries,
-        states dominated (closed, not expanded: :func:`_dominated`)
+        states dominated (closed, not expanded: :func:`_dominated`), pairs proved blocked by
+        the hop fields (no segment test)
     """
     _, path, cost, length, turning, state = lazy_guide_first(
         grid, clearance, nodes, radius, spacing, start, goal, start_heading, r, bucket,
         prune_checks, np.int64(1 << 62), np.zeros((0, 0), dtype=np.uint8), np.empty(0), 0.0,
+        no_marks(nodes.shape[0]),
     )  # fmt: skip
     vis = state[0]
     for i in range(vis.shape[0]):

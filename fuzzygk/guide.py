@@ -138,10 +138,33 @@ def distance_bounds(grid, clearance, robot: Robot, nodes, memo=None) -> tuple[np
     def compute():
         return gk.open_blocks_kernel(grid, clearance, radius, side)
 
-    blocks = compute() if memo is None else memo.open_blocks(robot, compute)
+    blocks = compute() if memo is None else memo.grid_of(robot, "open blocks", compute)
     goal = nodes[GOAL_INDEX]
     hops = gk.block_hops_kernel(blocks, gk.point_blocks(goal[0], goal[1], side, h, w))
     return gk.node_bounds_kernel(nodes, GOAL_INDEX, hops, side, h, w), float(side)
+
+
+def pair_marks(grid, clearance, robot: Robot, nodes, memo=None):
+    """``(lo, hi, side)``: each node's hops in the hop fields of a few landmarks of the
+    map and of the goal (:func:`fuzzygk._geodesic_kernels.node_marks_kernel`), with which
+    the guide search proves pairs of nodes blocked without a segment test
+    (:func:`fuzzygk._geodesic_kernels.apart`: a pair whose hops from a landmark differ by
+    more than a segment between them could step). The landmarks' fields are kept in
+    ``memo`` (a :class:`fuzzygk.memo.SearchMemo`) when given."""
+    h, w = grid.shape
+    side = gk.landmark_side(h, w)
+    radius = 0.5 * robot.width
+
+    def compute():
+        blocks = gk.open_blocks_kernel(grid, clearance, radius, side)
+        return blocks, gk.landmark_fields(blocks, gk.LANDMARKS)
+
+    blocks, fields = compute() if memo is None else memo.grid_of(robot, "landmarks", compute)
+    goal = nodes[GOAL_INDEX]
+    to_goal = gk.block_hops_kernel(blocks, gk.point_blocks(goal[0], goal[1], side, h, w))
+    fields = np.concatenate([fields, to_goal[None]])
+    lo, hi = gk.node_marks_kernel(nodes, fields, blocks, side, h, w)
+    return lo, hi, float(side)
 
 
 #: ``give_up`` of :func:`_lazy_guide` is asked once the search has run this many slices
@@ -312,12 +335,16 @@ def _lazy_guide(
     if s_pt[0] == g_pt[0] and s_pt[1] == g_pt[1]:  # already there: nothing to drive
         path = np.array([START_INDEX, GOAL_INDEX], dtype=np.int64)
         pairs = np.empty((0, 2), dtype=np.int64)
-        st = np.zeros(8, dtype=np.int64)
+        st = np.zeros(9, dtype=np.int64)
         guide = GuideSequence(nd[path].copy(), path, 0.0, 0.0, 0.0, found=True)
     else:
-        bound, slack = distance_bounds(g, c, robot, nd, memo) if g.size else (_NO_BOUND, 0.0)
+        if g.size:
+            bound, slack = distance_bounds(g, c, robot, nd, memo)
+            marks = pair_marks(g, c, robot, nd, memo)
+        else:
+            bound, slack, marks = _NO_BOUND, 0.0, None
         path, length, turning, state = _sliced_search(
-            g, c, nd, robot, h, bucket, give_up, known, bound, slack
+            g, c, nd, robot, h, bucket, give_up, known, bound, slack, marks
         )
         pairs = lz.looked_up_visible_pairs(state[0])
         st = state[1]
@@ -345,8 +372,9 @@ def _interrupt_as_such():
 
 
 def _sliced_search(
-    g, c, nd, robot: Robot, h: float, bucket: float, give_up, known=None, bound=None, slack=0.0
-):
+    g, c, nd, robot: Robot, h: float, bucket: float, give_up, known=None, bound=None,
+    slack=0.0, marks=None,
+):  # fmt: skip
     """The lazy search run to its end in slices (:func:`_lazy_guide`): the first slice and
     the search's start in one kernel (:func:`fuzzygk._lazy_kernels.lazy_guide_first`), the
     next ones each in a call of its own. Returns ``(path, length, turning, state)``, the
@@ -357,6 +385,7 @@ def _sliced_search(
             g, c, nd, radius, SAMPLE_SPACING, START_INDEX, GOAL_INDEX, h, r, bucket, True,
             SLICE_WORK, _NO_PAIRS if known is None else known,
             _NO_BOUND if bound is None else bound, float(slack),
+            lz.no_marks(nd.shape[0]) if marks is None else marks,
         )  # fmt: skip
     if found != lz.PAUSED:
         return path, length, turning, state

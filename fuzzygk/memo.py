@@ -9,7 +9,8 @@ with its :class:`fuzzygk.maps.GridMap` as the clearance map is
 (:attr:`fuzzygk.maps.GridMap.search_memo`), holds per map the boundary points and per
 footprint the markers, the answer of every pair test a guide search on that map has
 made (a lazily filled visibility matrix, as a PRM keeps its roadmap between queries) and
-the open blocks of the guide length bound (:mod:`fuzzygk._geodesic_kernels`). A
+the open blocks and landmark hop fields of the guide search's bound and pair proofs
+(:mod:`fuzzygk._geodesic_kernels`). A
 later plan on the map starts from those answers and tests only the pairs no plan has
 tested yet: the same answers, so the same guide, the same records
 (:attr:`fuzzygk.records.SearchGraph.edges` are the pairs this search looked at and found
@@ -48,13 +49,13 @@ def footprint_key(robot: Robot) -> tuple[float, float]:
 class _Footprint:
     """The markers of one footprint and the pair states between the search graph's nodes."""
 
-    __slots__ = ("markers", "pairs", "open_blocks")
+    __slots__ = ("markers", "pairs", "grids")
 
     def __init__(self, markers: Markers):
         self.markers = markers
         n = int(markers.points.shape[0]) + 2
         self.pairs = np.zeros((n, n), dtype=np.uint8)
-        self.open_blocks: np.ndarray | None = None
+        self.grids: dict[str, object] = {}
 
 
 class SearchMemo:
@@ -98,21 +99,28 @@ class SearchMemo:
         self._footprints.move_to_end(key)
         return entry
 
-    def open_blocks(self, robot: Robot, compute: Callable[[], np.ndarray]) -> np.ndarray:
-        """The open blocks of the guide length bound for ``robot``'s disc
-        (:mod:`fuzzygk._geodesic_kernels`), ``compute()`` the first time; only for a
-        footprint whose markers are kept (else computed and not kept)."""
+    def grid_of(self, robot: Robot, name: str, compute: Callable[[], object]):
+        """What the guide search derives from the grid for ``robot``'s disc under ``name``
+        (the open blocks of its length bound and the landmarks' hop fields,
+        :mod:`fuzzygk._geodesic_kernels`), ``compute()`` the first time; kept only for a
+        footprint whose markers are kept."""
         entry = self._footprints.get(footprint_key(robot))
         if entry is None:
             return compute()
-        if entry.open_blocks is None:
-            entry.open_blocks = compute()
-        return entry.open_blocks
+        if name not in entry.grids:
+            entry.grids[name] = compute()
+        return entry.grids[name]
 
     @property
     def nbytes(self) -> int:
-        """Bytes held by the pair matrices (the records are the plans')."""
-        return sum(e.pairs.nbytes for e in self._footprints.values())
+        """Bytes held by the pair matrices and the grids derived for the search (the
+        records are the plans')."""
+        total = 0
+        for e in self._footprints.values():
+            total += e.pairs.nbytes
+            for g in e.grids.values():
+                total += sum(a.nbytes for a in (g if isinstance(g, tuple) else (g,)))
+        return total
 
     def known_pairs(self, robot: Robot) -> int:
         """Pairs of distinct markers of ``robot``'s footprint whose state is known."""

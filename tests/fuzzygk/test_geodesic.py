@@ -76,7 +76,7 @@ def test_open_blocks_of_a_real_map_with_wide_blocks():
 
 
 def test_the_block_side_keeps_the_blocks_few():
-    assert gk.block_side(512, 512) == 1
+    assert gk.block_side(256, 256) == 1 and gk.block_side(512, 512) == 2
     for h, w in ((2048, 2048), (8192, 8192), (3000, 1313), (100_000, 7)):
         b = gk.block_side(h, w)
         assert -(-h // b) * -(-w // b) <= gk.MAX_BLOCKS
@@ -110,3 +110,33 @@ def test_the_bound_is_below_the_shortest_guide_and_nearly_consistent(name, scale
     assert (bound[reach] > straight[reach] + 5).mean() > 0.2  # and better than the line
     assert (bound[e[:, 0]] <= bound[e[:, 1]] + wts + slack + 1e-9).all()  # visible pairs
     assert (bound[e[:, 1]] <= bound[e[:, 0]] + wts + slack + 1e-9).all()
+
+
+@pytest.mark.parametrize(("name", "scale", "entry"), CASES)
+def test_the_landmarks_prove_only_blocked_pairs_blocked(name, scale, entry):
+    """Every visible pair of the full graph passes the landmarks' proof; most blocked pairs
+    the search would test do not."""
+    from fuzzygk.guide import pair_marks
+
+    sel = movingai_scenarios(
+        MOVINGAI / f"{name}.map", MOVINGAI / f"{name}.scen", scale=scale, count=entry + 1
+    )
+    scn = sel.scenarios[entry]
+    g, c = kernel_grid(scn.map.grid), scn.map.clearance
+    space = _search_space(g, scn.robot, GuideTask(scn.start, scn.goal, None, None), c, None)
+    nodes = graph_nodes(scn.start, scn.goal, space.markers.points)
+    graph = search_graph(
+        c, scn.robot, scn.start, scn.goal, space.markers.points, prune=False, grid=g
+    )
+    marks = pair_marks(g, c, scn.robot, nodes)
+    assert marks[0].shape == (len(nodes), gk.LANDMARKS + 1)
+    e = graph.edges
+    d = nodes[e[:, 1]] - nodes[e[:, 0]]
+    proved = [gk.apart(marks, a, b, dx, dy) for (a, b), (dx, dy) in zip(e, d, strict=True)]
+    assert not any(proved)  # no visible pair is ever proved blocked
+    rng = np.random.default_rng(0)
+    pairs = rng.integers(0, len(nodes), size=(4000, 2))
+    visible = {tuple(p) for p in e} | {tuple(p[::-1]) for p in e}
+    blocked = [(a, b) for a, b in pairs if a != b and (a, b) not in visible]
+    hits = [gk.apart(marks, a, b, *(nodes[b] - nodes[a])) for a, b in blocked]
+    assert np.mean(hits) > 0.5  # and most blocked ones are

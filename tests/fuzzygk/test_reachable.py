@@ -179,6 +179,7 @@ def test_the_search_stops_after_its_first_slice(monkeypatch):
         kernel_grid(grid), c, nodes, 2.0, SAMPLE_SPACING, 0, 1, 0.0,
         float(ROBOT.min_turning_radius), lz.DETOUR_BUCKET, True, 1 << 62,
         np.zeros((0, 0), dtype=np.uint8), bound, slack,
+        gd.pair_marks(kernel_grid(grid), c, ROBOT, nodes),
     )  # fmt: skip
     st = state[1]
     assert np.array_equal(sliced.node_indices, path)
