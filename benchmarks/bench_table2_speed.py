@@ -13,12 +13,13 @@ machine's load. Prints per map the scenarios, each planner's successes and media
 plan over all its runs, the ratio of the medians, and whether Fuzzy-GK's median is at most
 :data:`TARGET_RATIO` of Hybrid A*'s.
 
-A map keeps what the plans on it found (:mod:`fuzzygk.memo`: boundary points, markers, pair
-tests), so in that run every Fuzzy-GK plan after a map's first reuses some of it (and the
-least of the repeats, all of it). The **new map** column times Fuzzy-GK without it: each
-scenario planned ``--time-repeats`` times, each time on a copy of its map that no plan has
-seen but whose clearance map is the original's (a per-map distance transform every planner
-of the run shares), the least kept; its median over the scenarios.
+``fuzzygk bench`` plans each Fuzzy-GK run on a copy of the scenario's map that no plan has
+seen: its time includes the distance transform and every stage's whole work, as the other
+planners' times include what they compute from the grid. A map keeps what the plans on it
+found (:mod:`fuzzygk.memo`: the clearance map, boundary points, markers, pair tests, the
+search's hop fields), as a planner serving many queries on one static map would; the
+**map seen** column times that: each scenario planned once on its own map, then
+``--time-repeats`` times again on it, the least kept; its median over the scenarios.
 
 ``--docs`` writes the table into block ``table2-speed`` of ``docs/performance.md``
 (``benchmarks._docs``).
@@ -123,22 +124,18 @@ def scenarios_of(name: str, args) -> list:
     return sel.scenarios
 
 
-def new_map_medians(name: str, args) -> dict[str, float]:
-    """Map name -> median ms of Fuzzy-GK plans on maps no plan has seen (module
+def seen_map_medians(name: str, args) -> dict[str, float]:
+    """Map name -> median ms of Fuzzy-GK plans on a map planned on before (module
     docstring)."""
-    from dataclasses import replace
-
     from fuzzygk.planner import plan
 
     per_map: dict[str, list[float]] = {}
     for scn in scenarios_of(name, args):
+        plan(scn)
         best = float("inf")
         for _ in range(args.time_repeats):
-            gmap = replace(scn.map)  # no memo, no clearance map ...
-            object.__setattr__(gmap, "_clearance", scn.map.clearance)  # ... but the map's
-            fresh = replace(scn, map=gmap)
             t0 = time.perf_counter()
-            plan(fresh)
+            plan(scn)
             best = min(best, time.perf_counter() - t0)
         key = scn.name if name == "shipped" else name
         per_map.setdefault(key, []).append(1000 * best)
@@ -155,8 +152,8 @@ def table(rows: pl.DataFrame, new_map: dict[str, float]) -> tuple[list[str], lis
         "Hybrid A* median (ms)",
         "ratio",
         f"at most {TARGET_RATIO:g}",
-        "Fuzzy-GK on a new map (ms)",
-        "ratio, new map",
+        "Fuzzy-GK, map seen (ms)",
+        "ratio, map seen",
     ]
     body = []
     for (name,), part in rows.group_by(["map"], maintain_order=True):
@@ -195,7 +192,7 @@ def main(argv=None) -> int:
     rows = pl.concat(parts, how="diagonal_relaxed")
     new_map = {}
     for name, _ in runs(args):
-        new_map.update(new_map_medians(name, args))
+        new_map.update(seen_map_medians(name, args))
     header, body = table(rows, new_map)
     text = _docs.table(header, body)
     print(text)
