@@ -25,6 +25,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import angles
+from ._controller_kernels import sense_and_evaluate as _sense_and_evaluate
 from .errors import InputError
 from .footprint import ObstacleDistances
 from .fuzzy import STATUS_NO_RULE_FIRED, STATUS_OK, FuzzySystem
@@ -233,6 +234,15 @@ class TurnController:
             (Readings._fields.index(m.reading), None if m.per == "pace" else _divisor(m, robot))
             for m in self.measures
         )
+        # step()'s kernel arguments: the readings row, each input's field and divisor (NaN:
+        # the pace), and the fuzzy kernel's arrays (the inputs lie first in the flat one)
+        self._row = np.zeros(len(Readings._fields))
+        self._step_arrays = (
+            self._row,
+            np.array([field for field, _ in self._fill], dtype=np.int64),
+            np.array([math.nan if d is None else float(d) for _, d in self._fill]),
+            *self._packed,
+        )
 
     def propose(self, readings: Readings) -> Proposal:
         """Fill the inputs by name, evaluate, and turn: the fuzzy turn scaled by
@@ -249,6 +259,38 @@ class TurnController:
         why = "no rule fired: steer at target" if status == STATUS_NO_RULE_FIRED else "nan input"
         turn = min(max(readings.heading_deviation, -rot), rot)
         return Proposal(turn, crisp, False, why)
+
+    def step(self, footprint, pose, target, context: StepContext, max_range: float):
+        """:func:`measure` then :meth:`propose`, the same numbers, in one kernel call
+        (:func:`fuzzygk._controller_kernels.sense_and_evaluate`); ``footprint`` is a
+        :class:`~fuzzygk.footprint.FootprintOnGrid`.
+
+        Returns
+        -------
+        proposal : Proposal
+        deviation : float
+            :attr:`Readings.heading_deviation`.
+        front : float
+            :attr:`Readings.front`.
+        """
+        x, y, a, v = pose
+        tx, ty = target
+        previous_turn, goal_distance, floor = context
+        deviation = _difference(_bearing(x, y, tx, ty), a)
+        distance = math.hypot(tx - x, ty - y)
+        pace = floor if floor > v else v  # max(v, floor)
+        crisp, status = _sense_and_evaluate(
+            footprint.grid, x, y, a, v, footprint.length, footprint.width, max_range,
+            deviation, distance, previous_turn, goal_distance, pace, *self._step_arrays,
+        )  # fmt: skip
+        fl, fr, _, _, lfe, rfe = self._row[1:7].tolist()
+        front = min(fl, fr, DIAGONAL_WEIGHT * lfe, DIAGONAL_WEIGHT * rfe)
+        rot = self._rot
+        if status == STATUS_OK:
+            return Proposal(crisp * rot, crisp, True, ""), deviation, front
+        why = "no rule fired: steer at target" if status == STATUS_NO_RULE_FIRED else "nan input"
+        turn = min(max(deviation, -rot), rot)
+        return Proposal(turn, crisp, False, why), deviation, front
 
     def snapshot(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Copies of the last evaluation's inputs, memberships, strengths and aggregated set."""

@@ -11,7 +11,8 @@ and the module that holds each piece of a step::
     parameters                 fuzzygk.params.PlannerParams -> ResolvedParams
     temporary target           fuzzygk.target.GuideFollower
     obstacle distances         fuzzygk.controller.measure (FootprintOnGrid.sense)
-    fuzzy inference            fuzzygk.controller.TurnController (inputs filled by name)
+    fuzzy inference            fuzzygk.controller.TurnController (inputs filled by name;
+                               its step() is measure then propose in one kernel call)
     speed law, step, governor  fuzzygk.motion.choose_step
     bookkeeping                fuzzygk.steplog.StepLog (StepTable, FuzzyTrace, StepRecord)
 
@@ -37,7 +38,7 @@ import numpy as np
 
 from . import angles
 from ._version import __version__
-from .controller import StepContext, TurnController, measure
+from .controller import StepContext, TurnController
 from .errors import InputError
 from .footprint import FootprintOnGrid
 from .fuzzy import FuzzySystem
@@ -412,7 +413,7 @@ def _follow(fp: FootprintOnGrid, scn, controller, p, guide, search, emit, log_fp
     stop = StopCheck(fp, robot)
     spot_rate = p.spot_turn_share * robot.max_rotation
     escape = Escape(stop, robot, spot_rate) if robot.turn_in_place else None
-    price, prev_turn, distances = 0.0, 0.0, np.zeros(6)
+    price, prev_turn = 0.0, 0.0
     floor = robot.cruise_floor  # a property: read once
     for step in range(2, p.max_steps + 1):
         target = follower.target(x, y, v, a)
@@ -421,8 +422,10 @@ def _follow(fp: FootprintOnGrid, scn, controller, p, guide, search, emit, log_fp
             emit(Event(step=step, level="info", message=message))
         pose = (x, y, a, v)
         context = StepContext(prev_turn, follower.remaining(x, y), floor)
-        readings = measure(fp, pose, (target.x, target.y), context, sensor_cells, distances)
-        proposal = controller.propose(readings)
+        # measure() then propose(), in one kernel call
+        proposal, deviation, front = controller.step(
+            fp, pose, (target.x, target.y), context, sensor_cells
+        )
         goal_dist = math.hypot(goal[0] - x, goal[1] - y) - goal_r
         options = StepOptions(
             p.governor_turns,
@@ -437,8 +440,7 @@ def _follow(fp: FootprintOnGrid, scn, controller, p, guide, search, emit, log_fp
             choice = align_step(stop, robot, pose, scn.goal_heading, spot_rate)
         if choice is None:
             choice = choose_step(
-                stop, robot, pose, proposal.turn, readings.heading_deviation, readings.front,
-                goal_dist, options, keep,
+                stop, robot, pose, proposal.turn, deviation, front, goal_dist, options, keep,
             )  # fmt: skip
         if choice is None:
             return log.finish(False, _boxed_in(step))
