@@ -167,6 +167,9 @@ def pair_marks(grid, clearance, robot: Robot, nodes, memo=None):
     return lo, hi, float(side)
 
 
+#: Work of the guide search's first slice, after which the landmarks' marks are computed
+#: (:func:`_sliced_search`).
+FIRST_WORK = 1 << 12
 #: ``give_up`` of :func:`_lazy_guide` is asked once the search has run this many slices
 #: without ending (the reach test it runs is a flood fill of the map: on 8192 x 8192 cells
 #: it costs more than most searches, which end within a few slices).
@@ -340,7 +343,7 @@ def _lazy_guide(
     else:
         if g.size:
             bound, slack = distance_bounds(g, c, robot, nd, memo)
-            marks = pair_marks(g, c, robot, nd, memo)
+            marks = lambda: pair_marks(g, c, robot, nd, memo)  # noqa: E731
         else:
             bound, slack, marks = _NO_BOUND, 0.0, None
         path, length, turning, state = _sliced_search(
@@ -377,18 +380,23 @@ def _sliced_search(
 ):  # fmt: skip
     """The lazy search run to its end in slices (:func:`_lazy_guide`): the first slice and
     the search's start in one kernel (:func:`fuzzygk._lazy_kernels.lazy_guide_first`), the
-    next ones each in a call of its own. Returns ``(path, length, turning, state)``, the
-    path empty when the goal was not found (or the search given up)."""
+    next ones each in a call of its own. ``marks``, a function returning the landmarks'
+    marks (:func:`pair_marks`), is called when the first slice, of :data:`FIRST_WORK`, has
+    not ended the search: the marks only spare segment tests (the same answers, the same
+    search), and a search that short does not repay their hop fields. Returns ``(path,
+    length, turning, state)``, the path empty when the goal was not found (or the search
+    given up)."""
     radius, r = 0.5 * robot.width, float(robot.min_turning_radius)
     with _interrupt_as_such():
         found, path, _, length, turning, state = lz.lazy_guide_first(
             g, c, nd, radius, SAMPLE_SPACING, START_INDEX, GOAL_INDEX, h, r, bucket, True,
-            SLICE_WORK, _NO_PAIRS if known is None else known,
-            _NO_BOUND if bound is None else bound, float(slack),
-            lz.no_marks(nd.shape[0]) if marks is None else marks,
+            FIRST_WORK, _NO_PAIRS if known is None else known,
+            _NO_BOUND if bound is None else bound, float(slack), lz.no_marks(nd.shape[0]),
         )  # fmt: skip
     if found != lz.PAUSED:
         return path, length, turning, state
+    if marks is not None:
+        state = (*state[:-1], marks())
     for slices in range(1, 1 << 62):  # each slice does SLICE_WORK more: the search ends
         if slices == REACH_SLICES and give_up is not None and give_up():
             return np.empty(0, dtype=np.int64), math.inf, math.inf, state

@@ -165,6 +165,7 @@ def test_the_search_stops_after_its_first_slice(monkeypatch):
         return step(*args)
 
     monkeypatch.setattr(gd, "SLICE_WORK", 16)
+    monkeypatch.setattr(gd, "FIRST_WORK", 16)
     monkeypatch.setattr(lz, "lazy_guide_step", counted)
     grid, start, goal = _walled_off()
     res = plan(make_scenario(GridMap(grid), start, goal, ROBOT, start_heading=0.0))
