@@ -530,28 +530,41 @@ def lazy_guide_first(grid, clearance, nodes, radius, spacing, start, goal, start
 
 
 @njit
-def looked_up_visible_pairs(vis):
+def looked_up_visible_pairs(vis, blk):
     """(E, 2) int64 pairs i < j whose state the search read (:data:`SEEN` either way)
-    and that are visible, row-major: the pairs this search tested and found visible, as
-    if it had started from nothing (:func:`lazy_guide_begin`). Clears :data:`SEEN`."""
+    and that are visible, row-major: the pairs this search tested and found visible, as if
+    it had started from nothing (:func:`lazy_guide_begin`). Clears :data:`SEEN`. The search
+    reads only rows of nodes that have been current (``blk[v] >= 0``: a bucket's node, or a
+    state's previous node), so only those rows are looked at."""
     n = vis.shape[0]
+    keys = np.empty(16, dtype=np.int64)
     m = 0
-    for i in range(n):
-        for j in range(i + 1, n):
-            if vis[i, j] & STATE == VISIBLE and (vis[i, j] | vis[j, i]) & SEEN:
-                m += 1
+    for v in range(n):
+        if blk[v] < 0:
+            continue
+        for w in range(n):
+            s = vis[v, w]
+            if s & SEEN == 0:
+                continue
+            vis[v, w] = s & STATE
+            if s & STATE != VISIBLE:
+                continue
+            if m == keys.shape[0]:  # (a pair read both ways comes twice: one is dropped)
+                grown = np.empty(2 * m, dtype=np.int64)
+                grown[:m] = keys
+                keys = grown
+            keys[m] = min(v, w) * n + max(v, w)
+            m += 1
+    keys = np.sort(keys[:m])
     out = np.empty((m, 2), dtype=np.int64)
     k = 0
-    for i in range(n):
-        for j in range(i + 1, n):
-            if vis[i, j] & STATE == VISIBLE and (vis[i, j] | vis[j, i]) & SEEN:
-                out[k, 0] = i
-                out[k, 1] = j
-                k += 1
-    for i in range(n):
-        for j in range(n):
-            vis[i, j] &= STATE
-    return out
+    for i in range(m):
+        if i > 0 and keys[i] == keys[i - 1]:
+            continue
+        out[k, 0] = keys[i] // n
+        out[k, 1] = keys[i] % n
+        k += 1
+    return out[:k]
 
 
 @njit

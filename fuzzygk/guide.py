@@ -349,7 +349,7 @@ def _lazy_guide(
         path, length, turning, state = _sliced_search(
             g, c, nd, robot, h, bucket, give_up, known, bound, slack, marks
         )
-        pairs = lz.looked_up_visible_pairs(state[0])
+        pairs = lz.looked_up_visible_pairs(state[0], state[4][0])
         st = state[1]
         guide = _guide_record(nd, path, length, turning)
     keys = ("expanded", "pair_tests", "current_nodes", "continuations", "relaxations")
