@@ -31,6 +31,17 @@ built only as far as the search asks for it, and every tested pair is cached bot
   tested for this; without, only pairs already known to be visible prune. Either way a
   fully shortcut optimal path stays, so the minimum is unchanged.
 
+* **Dominance** (:func:`_dominated`). A state closed at a node is compared with the
+  states closed there before it; one that cannot beat an earlier one on any successor is
+  closed without being expanded.
+* **A bound other than the straight line** (``bound`` of :func:`lazy_guide_begin`, e.g.
+  :func:`fuzzygk.guide.distance_bounds`) takes the place of ``|v g|`` in the keys and the
+  detours; when it is consistent only to within ``slack``, bucket 0 starts at ``-slack``
+  and a closed state reached again for less is opened again (from its first bucket), so the
+  first state popped into the goal is still the minimum (the bound is admissible).
+* **Proofs** (``marks``, :func:`fuzzygk._geodesic_kernels.apart`) answer some pairs blocked
+  without a segment test, with the answer the test would give.
+
 The open list is a :mod:`fuzzygk._heap` of entries ordered by key alone (stale entries are
 skipped when popped): a state f's entry is ``(key, f)``, a
 continuation of state e is ``(bound, -(e + 2))`` (e = -1 is the start).

@@ -57,6 +57,19 @@ the lazy search:
   shortcut rule it changes nothing for the search (i -> j -> k is skipped when i sees k,
   the edge i -> k taken instead, at the same cost).
 
+**What else keeps the search small** (each leaves the optimum as it is):
+
+* a state closed at a node dominates later ones there that cannot beat it on any successor
+  (:func:`fuzzygk._lazy_kernels._dominated`);
+* with the occupancy grid the key's length term is :func:`distance_bounds`, a lower bound
+  that goes round the walls (steps between open blocks of the map), in place of the
+  straight line; it is consistent only to within a block, so states reached again for less
+  are opened again;
+* pairs whose hops from a landmark of the map differ by more than a segment between them
+  could step are blocked without a segment test (:func:`pair_marks`);
+* the map's :class:`fuzzygk.memo.SearchMemo` keeps every pair test's answer for the plans
+  after.
+
 **Reach test.** Before the search, :func:`reach` floods the open cells of the map for the
 search's disc (cells some point of which may be farther than ``width / 2`` from every
 obstacle square, 8-connected) from the start's cell and from the goal's: every segment of
