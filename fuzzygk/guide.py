@@ -182,7 +182,7 @@ def pair_marks(grid, clearance, robot: Robot, nodes, memo=None):
 
 #: Work of the guide search's first slice, after which the landmarks' marks are computed
 #: (:func:`_sliced_search`).
-FIRST_WORK = 1 << 12
+FIRST_WORK = 1 << 14
 #: ``give_up`` of :func:`_lazy_guide` is asked once the search has run this many slices
 #: without ending (the reach test it runs is a flood fill of the map: on 8192 x 8192 cells
 #: it costs more than most searches, which end within a few slices).
