@@ -90,6 +90,7 @@ def _counting(monkeypatch, then=None):
         return step(*args)
 
     monkeypatch.setattr(gd, "SLICE_WORK", 16)
+    monkeypatch.setattr(gd, "FIRST_WORK", 16)
     monkeypatch.setattr(lz, "lazy_guide_step", counted)
     return calls
 
