@@ -105,3 +105,23 @@ def test_the_ros_speed_benchmark_writes_its_table(tmp_path):
     assert rows[2].startswith("| turtlebot3_world | 384 x 384 | 0.05 | 2 (")
     assert "target 30 ms median on turtlebot3_world: " in block
     _written(block, " ".join(["python -m benchmarks.bench_ros_speed", *argv]))
+
+
+def test_the_table2_speed_benchmark_writes_both_planners_times_per_map(tmp_path):
+    page = tmp_path / "performance.md"
+    page.write_text(PAGE.format(name="table2-speed"), encoding="utf-8")
+    out = tmp_path / "runs"
+    argv = ["--maps", "random-32-32-10", "--count", "2", "--time-repeats", "1"]
+    argv += ["--out", str(out), "--docs", str(page)]
+    res = _run("benchmarks.bench_table2_speed", *argv)
+    assert res.returncode == 0, res.stderr
+    block = _block(page, "table2-speed")
+    rows = [line for line in block.splitlines() if line.startswith("|")]
+    assert rows[0].startswith("| map | scenarios | Fuzzy-GK success | Hybrid A* success |")
+    cells = rows[2].split(" | ")
+    assert cells[0] == "| random-32-32-10" and cells[1] == "2" and cells[2] == "2/2"
+    fg, ha, ratio = float(cells[4]), float(cells[5]), float(cells[6])
+    assert abs(ratio - fg / ha) < 0.01 + 0.06 / ha and cells[7] in ("yes", "**no**")
+    assert float(cells[8]) > 0  # the plan on a map planned on before
+    _written(block, " ".join(["python -m benchmarks.bench_table2_speed", *argv]))
+    assert sorted(p.name for p in out.iterdir()) == ["random-32-32-10.parquet"]
