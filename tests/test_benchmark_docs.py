@@ -121,7 +121,7 @@ def test_the_table2_speed_benchmark_writes_both_planners_times_per_map(tmp_path)
     cells = rows[2].split(" | ")
     assert cells[0] == "| random-32-32-10" and cells[1] == "2" and cells[2] == "2/2"
     fg, ha, ratio = float(cells[4]), float(cells[5]), float(cells[6])
-    assert abs(ratio - fg / ha) < 0.01 + 0.06 / ha and cells[7] in ("yes", "**no**")
+    assert abs(ratio - fg / ha) < 0.01 + 0.06 * (1 + fg / ha) / ha and cells[7] in ("yes", "**no**")
     assert float(cells[8]) > 0  # the plan on a map planned on before
     _written(block, " ".join(["python -m benchmarks.bench_table2_speed", *argv]))
     assert sorted(p.name for p in out.iterdir()) == ["random-32-32-10.parquet"]
