@@ -152,9 +152,16 @@ def distance_bounds(grid, clearance, robot: Robot, nodes, memo=None) -> tuple[np
         return gk.open_blocks_kernel(grid, clearance, radius, side)
 
     blocks = compute() if memo is None else memo.grid_of(robot, "open blocks", compute)
-    goal = nodes[GOAL_INDEX]
-    hops = gk.block_hops_kernel(blocks, gk.point_blocks(goal[0], goal[1], side, h, w))
+    hops = _goal_hops(blocks, nodes, side, grid.shape)
     return gk.node_bounds_kernel(nodes, GOAL_INDEX, hops, side, h, w), float(side)
+
+
+def _goal_hops(blocks, nodes, side: int, shape) -> np.ndarray:
+    """The hop field of ``blocks`` (of ``side`` cells on a map of ``shape``) from the goal
+    node's blocks (:func:`fuzzygk._geodesic_kernels.block_hops_kernel`)."""
+    goal = nodes[GOAL_INDEX]
+    sources = gk.point_blocks(goal[0], goal[1], side, shape[0], shape[1])
+    return gk.block_hops_kernel(blocks, sources)
 
 
 def pair_marks(grid, clearance, robot: Robot, nodes, memo=None):
@@ -173,9 +180,7 @@ def pair_marks(grid, clearance, robot: Robot, nodes, memo=None):
         return blocks, gk.landmark_fields(blocks, gk.LANDMARKS)
 
     blocks, fields = compute() if memo is None else memo.grid_of(robot, "landmarks", compute)
-    goal = nodes[GOAL_INDEX]
-    to_goal = gk.block_hops_kernel(blocks, gk.point_blocks(goal[0], goal[1], side, h, w))
-    fields = np.concatenate([fields, to_goal[None]])
+    fields = np.concatenate([fields, _goal_hops(blocks, nodes, side, grid.shape)[None]])
     lo, hi = gk.node_marks_kernel(nodes, fields, blocks, side, h, w)
     return lo, hi, float(side)
 

@@ -208,19 +208,19 @@ def _grid_stages(g, robot, clearance, clock, memo=None):
     clock.done("clearance", t0)
 
     t0 = time.perf_counter()
-    if memo is None:
-        boundary = BoundaryPoints(points=_boundary_points(g))
-    else:
-        boundary = memo.boundary(lambda: BoundaryPoints(points=_boundary_points(g)))
+
+    def find_boundary():
+        return BoundaryPoints(points=_boundary_points(g))
+
+    boundary = find_boundary() if memo is None else memo.boundary(find_boundary)
     clock.done("boundary_points", t0, boundary)
 
     t0 = time.perf_counter()
-    if memo is None:
-        mk = _markers(g, c, robot, boundary.points, default_merge_radius(robot))
-    else:
-        mk = memo.markers(
-            robot, lambda: _markers(g, c, robot, boundary.points, default_merge_radius(robot))
-        )
+
+    def find_markers():
+        return _markers(g, c, robot, boundary.points, default_merge_radius(robot))
+
+    mk = find_markers() if memo is None else memo.markers(robot, find_markers)
     clock.done("markers", t0, mk)
     return c, boundary, mk
 
